@@ -1,0 +1,62 @@
+// Durable store of demonstrations (SQLite, WAL, schema version, per-demonstration checksum).
+// A demonstration is committed atomically or not at all; a corrupt store is reported with the
+// file's name and never loaded silently.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <memory>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace ilogmr::store {
+
+//! One (x, y) sample of the arm experiment: the paper's 8-D state and the hand velocity.
+struct Sample {
+  std::int64_t utime = 0;               //!< [us] time the state was taken
+  std::array<double, 8> state{};        //!< [m] see protocol/arm_features.hpp
+  std::array<double, 2> velocity{};     //!< [m/s]
+};
+
+struct DemoInfo {
+  std::int64_t id = 0;            //!< [-] assigned at commit, increasing
+  std::int64_t created_utime = 0; //!< [us] wall clock at commit
+  std::int64_t num_samples = 0;   //!< [-]
+  std::string source;             //!< free text: "teacher", "csv:<file>", ...
+};
+
+//! Errors name the file and what is wrong ("<path>: checksum mismatch in demonstration 7").
+class StoreError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+class DemoStore {
+ public:
+  static constexpr int kSchemaVersion = 1;
+  //! Opens the store, creating it unless read_only. Throws StoreError if the file is not a
+  //! store of this schema, is corrupt, or cannot be opened.
+  explicit DemoStore(const std::string& path, bool read_only = false);
+  ~DemoStore();
+  DemoStore(const DemoStore&) = delete;
+  DemoStore& operator=(const DemoStore&) = delete;
+
+  //! Commits one demonstration atomically; returns its id. Throws StoreError (e.g. disk full),
+  //! in which case nothing of it is stored and earlier demonstrations are untouched.
+  std::int64_t commit(const std::vector<Sample>& samples, const std::string& source);
+  std::vector<DemoInfo> list() const;
+  //! Samples of one demonstration; throws StoreError if missing or its checksum fails.
+  std::vector<Sample> load(std::int64_t id) const;
+  //! Every demonstration, verified, in id order.
+  std::vector<std::pair<DemoInfo, std::vector<Sample>>> load_all() const;
+  //! Deletes one demonstration; false if no such id.
+  bool remove(std::int64_t id);
+  const std::string& path() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace ilogmr::store
