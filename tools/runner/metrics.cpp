@@ -1,0 +1,221 @@
+#include "metrics.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+
+namespace ilogmr::metrics {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+double dist(const Point& a, const Point& b) { return std::hypot(a[0] - b[0], a[1] - b[1]); }
+
+// Linear-interpolated quantile of sorted values, q in [0, 1].
+double quantile_sorted(const std::vector<double>& v, double q) {
+  if (v.empty()) return 0.0;
+  const double pos = q * static_cast<double>(v.size() - 1);
+  const auto lo = static_cast<std::size_t>(std::floor(pos));
+  const std::size_t hi = std::min(lo + 1, v.size() - 1);
+  const double frac = pos - static_cast<double>(lo);
+  return v[lo] * (1.0 - frac) + v[hi] * frac;
+}
+
+}  // namespace
+
+const char* to_string(Frame f) {
+  switch (f) {
+    case Frame::kStart: return "hand-start";
+    case Frame::kRobot: return "hand-robot";
+    case Frame::kObject: return "hand-object";
+  }
+  return "?";
+}
+
+Path to_frame(const Trajectory& tr, Frame f) {
+  Point origin{0.0, 0.0};
+  if (f == Frame::kStart) origin = tr.start;
+  if (f == Frame::kObject) origin = tr.object;
+  Path out;
+  out.reserve(tr.hand.size());
+  for (const Point& p : tr.hand) out.push_back({p[0] - origin[0], p[1] - origin[1]});
+  return out;
+}
+
+double dtw_mean_distance(const Path& a, const Path& b) {
+  if (a.empty() || b.empty()) throw std::invalid_argument("dtw_mean_distance: empty path");
+  const std::size_t m = b.size();
+  constexpr double kInf = std::numeric_limits<double>::infinity();
+  // Two rows of accumulated cost and of the optimal path's length (ties: shorter path).
+  std::vector<double> prev_cost(m + 1, kInf), cur_cost(m + 1, kInf);
+  std::vector<long> prev_len(m + 1, 0), cur_len(m + 1, 0);
+  prev_cost[0] = 0.0;
+  for (std::size_t i = 1; i <= a.size(); ++i) {
+    cur_cost[0] = kInf;
+    cur_len[0] = 0;
+    for (std::size_t j = 1; j <= m; ++j) {
+      // Candidates: diagonal (i-1, j-1), vertical (i-1, j), horizontal (i, j-1).
+      double best = prev_cost[j - 1];
+      long len = prev_len[j - 1];
+      if (prev_cost[j] < best || (prev_cost[j] == best && prev_len[j] < len)) {
+        best = prev_cost[j];
+        len = prev_len[j];
+      }
+      if (cur_cost[j - 1] < best || (cur_cost[j - 1] == best && cur_len[j - 1] < len)) {
+        best = cur_cost[j - 1];
+        len = cur_len[j - 1];
+      }
+      cur_cost[j] = best + dist(a[i - 1], b[j - 1]);
+      cur_len[j] = len + 1;
+    }
+    std::swap(prev_cost, cur_cost);
+    std::swap(prev_len, cur_len);
+    prev_cost[0] = kInf;
+  }
+  return prev_cost[m] / static_cast<double>(prev_len[m]);
+}
+
+Path decimate(const Path& p, std::size_t max_points) {
+  if (max_points < 2 || p.size() <= max_points) return p;
+  Path out;
+  out.reserve(max_points);
+  const double step = static_cast<double>(p.size() - 1) / static_cast<double>(max_points - 1);
+  for (std::size_t k = 0; k < max_points; ++k) {
+    const auto idx = static_cast<std::size_t>(std::lround(step * static_cast<double>(k)));
+    out.push_back(p[std::min(idx, p.size() - 1)]);
+  }
+  return out;
+}
+
+double extent(const Path& p) {
+  if (p.size() < 2) return 0.0;
+  Point lo = p.front(), hi = p.front();
+  for (const Point& q : p) {
+    lo = {std::min(lo[0], q[0]), std::min(lo[1], q[1])};
+    hi = {std::max(hi[0], q[0]), std::max(hi[1], q[1])};
+  }
+  return dist(lo, hi);
+}
+
+double swept_angle(const Path& p, double min_radius) {
+  double total = 0.0;
+  bool have_prev = false;
+  double prev = 0.0;
+  for (const Point& q : p) {
+    if (std::hypot(q[0], q[1]) < min_radius) continue;
+    const double a = std::atan2(q[1], q[0]);
+    if (have_prev) {
+      double d = a - prev;
+      while (d > kPi) d -= 2.0 * kPi;
+      while (d < -kPi) d += 2.0 * kPi;
+      total += d;
+    }
+    prev = a;
+    have_prev = true;
+  }
+  return total;
+}
+
+double median_radius(const Path& p) {
+  std::vector<double> r;
+  r.reserve(p.size());
+  for (const Point& q : p) r.push_back(std::hypot(q[0], q[1]));
+  std::sort(r.begin(), r.end());
+  return quantile_sorted(r, 0.5);
+}
+
+Frame relevant_frame(int task) {
+  switch (task) {
+    case 1: return Frame::kObject;
+    case 2: return Frame::kStart;
+    case 3: return Frame::kObject;
+    case 4: return Frame::kRobot;
+    default: throw std::invalid_argument("relevant_frame: task must be 1..4, got " + std::to_string(task));
+  }
+}
+
+const char* task_name(int task) {
+  switch (task) {
+    case 1: return "reach the object";
+    case 2: return "draw an S from the start";
+    case 3: return "encircle the object";
+    case 4: return "rounded square around the robot";
+    default: return "?";
+  }
+}
+
+TaskReference make_reference(int task, const std::vector<Trajectory>& demos, const Criteria& criteria) {
+  if (demos.empty()) throw std::invalid_argument("make_reference: task " + std::to_string(task) + " has no demonstrations");
+  TaskReference ref;
+  ref.task = task;
+  ref.frame = relevant_frame(task);
+  const double n = static_cast<double>(demos.size());
+  for (const Trajectory& d : demos) {
+    if (d.hand.empty()) throw std::invalid_argument("make_reference: empty demonstration");
+    const Path in_frame = to_frame(d, ref.frame);
+    ref.size += extent(in_frame) / n;
+    ref.demos.push_back(decimate(in_frame, criteria.dtw_points));
+    const Path rel_obj = to_frame(d, Frame::kObject);
+    ref.reach_size += std::hypot(rel_obj.front()[0], rel_obj.front()[1]) / n;
+    ref.demo_final_distance += std::hypot(rel_obj.back()[0], rel_obj.back()[1]) / n;
+    ref.demo_radius += median_radius(rel_obj) / n;
+    ref.demo_swept += std::fabs(swept_angle(rel_obj)) / n;
+  }
+  if (!(ref.size > 0.0)) throw std::invalid_argument("make_reference: task " + std::to_string(task) + " demonstrations have zero size");
+  return ref;
+}
+
+Evaluation evaluate(const TaskReference& ref, const Trajectory& repro, const Criteria& criteria) {
+  if (repro.hand.empty()) throw std::invalid_argument("evaluate: empty reproduction");
+  Evaluation ev;
+  const Path in_frame = decimate(to_frame(repro, ref.frame), criteria.dtw_points);
+  double best = std::numeric_limits<double>::infinity();
+  for (std::size_t k = 0; k < ref.demos.size(); ++k) {
+    const double d = dtw_mean_distance(in_frame, ref.demos[k]);
+    if (d < best) {
+      best = d;
+      ev.nearest_demo = static_cast<int>(k);
+    }
+  }
+  ev.error = best / ref.size;
+  const Path rel_obj = to_frame(repro, Frame::kObject);
+  ev.final_distance = std::hypot(rel_obj.back()[0], rel_obj.back()[1]);
+  ev.swept_deg = std::fabs(swept_angle(rel_obj)) * 180.0 / kPi;
+  ev.radius_ratio = ref.demo_radius > 0.0 ? median_radius(rel_obj) / ref.demo_radius : 0.0;
+  switch (ref.task) {
+    case 1:
+      ev.success = ev.final_distance <= criteria.reach_tolerance * ref.reach_size;
+      break;
+    case 3:
+      ev.success = ev.swept_deg * kPi / 180.0 >= criteria.encircle_min_angle &&
+                   std::fabs(ev.radius_ratio - 1.0) <= criteria.encircle_radius_tolerance;
+      break;
+    default:
+      ev.success = ev.error <= criteria.shape_tolerance;
+      break;
+  }
+  return ev;
+}
+
+double pair_distance(const Trajectory& a, const Trajectory& b, Frame f, double size, std::size_t dtw_points) {
+  if (!(size > 0.0)) throw std::invalid_argument("pair_distance: size must be > 0");
+  return dtw_mean_distance(decimate(to_frame(a, f), dtw_points), decimate(to_frame(b, f), dtw_points)) / size;
+}
+
+Summary summarize(std::vector<double> values) {
+  Summary s;
+  s.count = values.size();
+  if (values.empty()) return s;
+  std::sort(values.begin(), values.end());
+  double sum = 0.0;
+  for (double v : values) sum += v;
+  s.mean = sum / static_cast<double>(values.size());
+  s.median = quantile_sorted(values, 0.5);
+  s.p90 = quantile_sorted(values, 0.9);
+  s.min = values.front();
+  s.max = values.back();
+  return s;
+}
+
+}  // namespace ilogmr::metrics

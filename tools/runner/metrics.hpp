@@ -1,0 +1,124 @@
+// Evaluation metrics of the paper's experiment (section III): trajectories in the three frames,
+// dynamic time warping, demonstration size, swept angle and the per-task success criteria.
+// Evaluation only: the controller never sees any of this (in particular not the task).
+#pragma once
+
+#include <array>
+#include <cstddef>
+#include <string>
+#include <vector>
+
+namespace ilogmr::metrics {
+
+using Point = std::array<double, 2>;  //!< [m] a planar position
+using Path = std::vector<Point>;      //!< [m] positions in time order
+
+//! Frames of reference of the paper (fig. 3); all share the robot frame's orientation.
+enum class Frame : int {
+  kStart = 0,   //!< hand - episode start
+  kRobot = 1,   //!< hand in the robot frame
+  kObject = 2,  //!< hand - object
+};
+const char* to_string(Frame f);
+
+//! One episode: the hand's path with the episode's (fixed) start and object, robot frame.
+struct Trajectory {
+  std::vector<double> t;  //!< [s] time since the episode's first sample
+  Path hand;              //!< [m] hand positions, same length as t
+  Point start{};          //!< [m] the episode's starting position
+  Point object{};         //!< [m] the object position
+};
+
+//! The hand's path in frame f.
+Path to_frame(const Trajectory& tr, Frame f);
+
+//! Dynamic time warping with steps (1,0), (0,1), (1,1) and Euclidean point cost. Returns the
+//! mean point distance along the optimal warping path: total cost / path length [m].
+//! Identical paths give 0; a path shifted by d (perpendicular to a straight-line path) gives |d|.
+//! Throws std::invalid_argument if either path is empty.
+double dtw_mean_distance(const Path& a, const Path& b);
+
+//! At most max_points samples of p, evenly spaced in index (always keeps first and last).
+Path decimate(const Path& p, std::size_t max_points);
+
+//! Diagonal of the axis-aligned bounding box of p [m] (0 for fewer than two points).
+double extent(const Path& p);
+
+//! Net signed angle swept by p around the origin [rad] (sum of wrapped angle steps; counter-
+//! clockwise positive). Points closer than min_radius to the origin are skipped.
+double swept_angle(const Path& p, double min_radius = 1e-6);
+
+//! Median distance of the points of p from the origin [m] (0 for an empty path).
+double median_radius(const Path& p);
+
+//! The four tasks of the paper, by the object's corner (scene::Corner values).
+enum class Task : int { kReach = 1, kDrawS = 2, kEncircle = 3, kSquare = 4 };
+//! The frame in which the task is defined (paper section III): object for 1 and 3, start for
+//! 2, robot for 4.
+Frame relevant_frame(int task);
+const char* task_name(int task);
+
+//! Thresholds of the success criteria (all relative to the demonstrations' size).
+struct Criteria {
+  //! Task 1: success if the final hand-object distance <= reach_tolerance x reach size (the
+  //! demonstrations' mean initial hand-object distance).
+  double reach_tolerance = 0.15;
+  //! Tasks 2 and 4: success if the normalised DTW error <= shape_tolerance.
+  double shape_tolerance = 0.12;
+  //! Task 3: success if the net angle swept around the object >= encircle_min_angle [rad] ...
+  double encircle_min_angle = 300.0 * 3.14159265358979323846 / 180.0;
+  //! ... and the median hand-object distance is within this fraction of the demonstrated one.
+  double encircle_radius_tolerance = 0.35;
+  //! Points per path kept for DTW (decimated evenly; bounds the cost at O(points^2)).
+  std::size_t dtw_points = 200;
+};
+
+//! What the demonstrations of one task define: its frame, its demonstrations in that frame and
+//! the sizes used to normalise. Built from the task's demonstrations only.
+struct TaskReference {
+  int task = 0;                 //!< [-] 1..4
+  Frame frame = Frame::kStart;  //!< [-] relevant frame
+  std::vector<Path> demos;      //!< [m] demonstrations in `frame`, decimated
+  double size = 0.0;            //!< [m] mean bounding-box diagonal of the demos in `frame`
+  double reach_size = 0.0;      //!< [m] mean initial hand-object distance (task 1)
+  double demo_final_distance = 0.0;  //!< [m] mean final hand-object distance of the demos
+  double demo_radius = 0.0;     //!< [m] mean median hand-object distance of the demos (task 3)
+  double demo_swept = 0.0;      //!< [rad] mean |swept angle| around the object of the demos
+};
+
+//! Builds the reference of `task` from its demonstrations. Throws std::invalid_argument if
+//! there are none or if they have zero size.
+TaskReference make_reference(int task, const std::vector<Trajectory>& demos,
+                             const Criteria& criteria = {});
+
+//! The evaluation of one reproduction.
+struct Evaluation {
+  //! [-] normalised DTW distance to the nearest demonstration in the relevant frame:
+  //! dtw_mean_distance / reference size. The error used for all ratios and comparisons.
+  double error = 0.0;
+  bool success = false;        //!< the task's success criterion (see Criteria)
+  double final_distance = 0.0; //!< [m] final hand-object distance
+  double swept_deg = 0.0;      //!< [deg] |net angle| swept around the object
+  double radius_ratio = 0.0;   //!< [-] median hand-object distance / demonstrated one
+  int nearest_demo = -1;       //!< [-] index of the nearest demonstration (DTW)
+};
+
+//! Evaluates a reproduction against the task's reference. Throws on an empty trajectory.
+Evaluation evaluate(const TaskReference& ref, const Trajectory& repro, const Criteria& criteria = {});
+
+//! Normalised DTW between two trajectories in frame f (used for demonstration pairs).
+double pair_distance(const Trajectory& a, const Trajectory& b, Frame f, double size,
+                     std::size_t dtw_points = 200);
+
+//! Summary statistics of a list of values (empty: all zero, count 0).
+struct Summary {
+  std::size_t count = 0;
+  double mean = 0.0;
+  double median = 0.0;
+  double p90 = 0.0;
+  double min = 0.0;
+  double max = 0.0;
+};
+Summary summarize(std::vector<double> values);
+
+}  // namespace ilogmr::metrics
