@@ -32,6 +32,8 @@ class StoreError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+//! Thread-safe: every member may be called from any thread (calls are serialised). Several
+//! processes may open the same file (SQLite WAL: one writer at a time, readers never blocked).
 class DemoStore {
  public:
   static constexpr int kSchemaVersion = 1;
@@ -53,6 +55,13 @@ class DemoStore {
   //! Deletes one demonstration; false if no such id.
   bool remove(std::int64_t id);
   const std::string& path() const;
+  //! True if opened read-only (commit and remove then throw StoreError).
+  bool read_only() const;
+  //! Caps the file's size [bytes] (SQLite max_page_count); a commit beyond it fails exactly
+  //! like a full disk: StoreError, nothing of the demonstration stored.
+  void set_size_limit(std::int64_t max_bytes);
+  //! Largest demonstration commit() accepts [samples].
+  static constexpr std::int64_t kMaxSamples = 10'000'000;
 
  private:
   struct Impl;

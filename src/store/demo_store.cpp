@@ -1,0 +1,417 @@
+// SQLite demonstration store. Layout (schema 1):
+//   PRAGMA application_id = 0x494C4F47 ('ILOG'), PRAGMA user_version = 1,
+//   meta(key, value)      : format description,
+//   demos(id, created_utime, num_samples, source, checksum, samples)
+// `samples` is one blob per demonstration: num_samples records of 88 bytes, little-endian
+// (int64 utime [us], float64 state[8], float64 velocity[2]); `checksum` is FNV-1a 64 of the blob.
+// Journal: WAL with synchronous=FULL, so a committed demonstration survives power loss and a
+// commit interrupted at any point (kill -9, full disk) leaves the store as it was before.
+#include "store/demo_store.hpp"
+
+#include <sqlite3.h>
+#include <sys/stat.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstring>
+#include <mutex>
+#include <sstream>
+
+namespace ilogmr::store {
+namespace {
+
+constexpr std::int32_t kApplicationId = 0x494C4F47;  // 'ILOG'
+constexpr std::size_t kRecordBytes = 8 + 8 * 8 + 2 * 8;
+
+std::uint64_t fnv1a64(const unsigned char* p, std::size_t n) {
+  std::uint64_t h = 0xcbf29ce484222325ull;
+  for (std::size_t i = 0; i < n; ++i) {
+    h ^= p[i];
+    h *= 0x100000001b3ull;
+  }
+  return h;
+}
+
+void put_u64(unsigned char* p, std::uint64_t v) {
+  for (int i = 0; i < 8; ++i) p[i] = static_cast<unsigned char>(v >> (8 * i));
+}
+std::uint64_t get_u64(const unsigned char* p) {
+  std::uint64_t v = 0;
+  for (int i = 0; i < 8; ++i) v |= static_cast<std::uint64_t>(p[i]) << (8 * i);
+  return v;
+}
+void put_f64(unsigned char* p, double d) {
+  std::uint64_t v;
+  std::memcpy(&v, &d, 8);
+  put_u64(p, v);
+}
+double get_f64(const unsigned char* p) {
+  const std::uint64_t v = get_u64(p);
+  double d;
+  std::memcpy(&d, &v, 8);
+  return d;
+}
+
+std::vector<unsigned char> encode_samples(const std::vector<Sample>& samples) {
+  std::vector<unsigned char> blob(samples.size() * kRecordBytes);
+  unsigned char* p = blob.data();
+  for (const Sample& s : samples) {
+    put_u64(p, static_cast<std::uint64_t>(s.utime));
+    p += 8;
+    for (double v : s.state) {
+      put_f64(p, v);
+      p += 8;
+    }
+    for (double v : s.velocity) {
+      put_f64(p, v);
+      p += 8;
+    }
+  }
+  return blob;
+}
+
+bool finite_sample(const Sample& s) {
+  for (double v : s.state)
+    if (!std::isfinite(v)) return false;
+  for (double v : s.velocity)
+    if (!std::isfinite(v)) return false;
+  return true;
+}
+
+std::int64_t wall_utime() {
+  return std::chrono::duration_cast<std::chrono::microseconds>(
+             std::chrono::system_clock::now().time_since_epoch())
+      .count();
+}
+
+//! Owns a prepared statement.
+class Stmt {
+ public:
+  Stmt(sqlite3* db, const char* sql) {
+    rc_ = sqlite3_prepare_v2(db, sql, -1, &stmt_, nullptr);
+  }
+  ~Stmt() { sqlite3_finalize(stmt_); }
+  Stmt(const Stmt&) = delete;
+  Stmt& operator=(const Stmt&) = delete;
+  bool ok() const { return rc_ == SQLITE_OK && stmt_ != nullptr; }
+  int prepare_rc() const { return rc_; }
+  sqlite3_stmt* get() { return stmt_; }
+  int step() { return sqlite3_step(stmt_); }
+
+ private:
+  sqlite3_stmt* stmt_ = nullptr;
+  int rc_ = SQLITE_ERROR;
+};
+
+}  // namespace
+
+struct DemoStore::Impl {
+  std::string path;
+  bool read_only = false;
+  sqlite3* db = nullptr;
+  mutable std::mutex mu;
+
+  ~Impl() {
+    if (db != nullptr) sqlite3_close_v2(db);
+  }
+
+  //! "<path>: <what>" with SQLite's own wording for the usual failure classes.
+  [[noreturn]] void fail(const std::string& what, int rc) const {
+    std::ostringstream m;
+    m << path << ": ";
+    const int primary = rc & 0xff;
+    const char* msg = db != nullptr ? sqlite3_errmsg(db) : sqlite3_errstr(rc);
+    if (primary == SQLITE_CORRUPT) {
+      m << "database disk image is malformed (while " << what << ")";
+    } else if (primary == SQLITE_NOTADB) {
+      m << "not an ilogmr store (file is not a database)";
+    } else {
+      m << what << ": " << (msg != nullptr ? msg : sqlite3_errstr(rc));
+    }
+    throw StoreError(m.str());
+  }
+  [[noreturn]] void fail_msg(const std::string& what) const { throw StoreError(path + ": " + what); }
+
+  void exec(const char* sql, const char* what) const {
+    char* err = nullptr;
+    const int rc = sqlite3_exec(db, sql, nullptr, nullptr, &err);
+    sqlite3_free(err);
+    if (rc != SQLITE_OK) fail(what, rc);
+  }
+
+  std::int64_t pragma_int(const char* sql, const char* what) const {
+    Stmt st(db, sql);
+    if (!st.ok()) fail(what, st.prepare_rc());
+    const int rc = st.step();
+    if (rc == SQLITE_ROW) return sqlite3_column_int64(st.get(), 0);
+    if (rc == SQLITE_DONE) return 0;
+    fail(what, rc);
+  }
+
+  void rollback_if_open() const {
+    if (db != nullptr && sqlite3_get_autocommit(db) == 0) {
+      sqlite3_exec(db, "ROLLBACK", nullptr, nullptr, nullptr);
+    }
+  }
+
+  void create_schema() {
+    exec("BEGIN IMMEDIATE", "cannot start the schema transaction");
+    try {
+      // Another process may have created it between our check and the lock.
+      if (pragma_int("SELECT count(*) FROM sqlite_master", "reading the schema") == 0) {
+        exec("CREATE TABLE meta(key TEXT PRIMARY KEY, value TEXT NOT NULL);"
+             "INSERT INTO meta VALUES('format','ilogmr demonstration store');"
+             "INSERT INTO meta VALUES('sample_layout',"
+             "'little-endian records: int64 utime [us], float64 state[8] [m], "
+             "float64 velocity[2] [m/s]');"
+             "INSERT INTO meta VALUES('checksum','FNV-1a 64 of the samples blob');"
+             "CREATE TABLE demos(id INTEGER PRIMARY KEY AUTOINCREMENT,"
+             " created_utime INTEGER NOT NULL, num_samples INTEGER NOT NULL,"
+             " source TEXT NOT NULL, checksum INTEGER NOT NULL, samples BLOB NOT NULL);",
+             "cannot create the schema");
+        exec(("PRAGMA application_id=" + std::to_string(kApplicationId)).c_str(),
+             "cannot set application_id");
+        exec(("PRAGMA user_version=" + std::to_string(kSchemaVersion)).c_str(),
+             "cannot set user_version");
+      }
+      exec("COMMIT", "cannot commit the schema");
+    } catch (...) {
+      rollback_if_open();
+      throw;
+    }
+  }
+
+  void validate_schema() const {
+    const std::int64_t app = pragma_int("PRAGMA application_id", "reading the header");
+    const std::int64_t version = pragma_int("PRAGMA user_version", "reading the header");
+    if (app != kApplicationId) {
+      std::ostringstream m;
+      m << "not an ilogmr store (schema: application_id " << app << ", user_version " << version
+        << "; expected application_id " << kApplicationId << ")";
+      fail_msg(m.str());
+    }
+    if (version != kSchemaVersion) {
+      std::ostringstream m;
+      m << "not an ilogmr store (schema " << version << ", this program reads schema "
+        << kSchemaVersion << ")";
+      fail_msg(m.str());
+    }
+    Stmt st(db, "SELECT id, created_utime, num_samples, source, checksum, samples FROM demos LIMIT 0");
+    if (!st.ok()) {
+      if ((st.prepare_rc() & 0xff) == SQLITE_CORRUPT) fail("reading the schema", st.prepare_rc());
+      fail_msg(std::string("not an ilogmr store (schema 1 without a valid demos table: ") +
+               sqlite3_errmsg(db) + ")");
+    }
+  }
+
+  void quick_check() const {
+    Stmt st(db, "PRAGMA quick_check");
+    if (!st.ok()) fail("checking integrity", st.prepare_rc());
+    const int rc = st.step();
+    if (rc != SQLITE_ROW) fail("checking integrity", rc);
+    const unsigned char* txt = sqlite3_column_text(st.get(), 0);
+    std::string result = txt != nullptr ? reinterpret_cast<const char*>(txt) : "";
+    if (result == "ok") return;
+    for (char& c : result)
+      if (c == '\n') c = ' ';
+    if (result.size() > 200) result = result.substr(0, 200) + "...";
+    fail_msg("database disk image is malformed (quick_check: " + result + ")");
+  }
+
+  //! Decodes and verifies one row of `SELECT id, created_utime, num_samples, source, checksum,
+  //! samples`.
+  std::vector<Sample> decode_row(sqlite3_stmt* st, DemoInfo& info) const {
+    info.id = sqlite3_column_int64(st, 0);
+    info.created_utime = sqlite3_column_int64(st, 1);
+    info.num_samples = sqlite3_column_int64(st, 2);
+    const unsigned char* src = sqlite3_column_text(st, 3);
+    info.source = src != nullptr ? reinterpret_cast<const char*>(src) : "";
+    const auto checksum = static_cast<std::uint64_t>(sqlite3_column_int64(st, 4));
+    const auto* blob = static_cast<const unsigned char*>(sqlite3_column_blob(st, 5));
+    const auto bytes = static_cast<std::size_t>(sqlite3_column_bytes(st, 5));
+    const std::string demo = "demonstration " + std::to_string(info.id);
+    if (info.num_samples <= 0 || info.num_samples > kMaxSamples ||
+        bytes != static_cast<std::size_t>(info.num_samples) * kRecordBytes) {
+      std::ostringstream m;
+      m << "sample count mismatch in " << demo << " (" << info.num_samples << " samples recorded, "
+        << bytes << " bytes stored, " << kRecordBytes << " per sample)";
+      fail_msg(m.str());
+    }
+    if (blob == nullptr || fnv1a64(blob, bytes) != checksum) fail_msg("checksum mismatch in " + demo);
+    std::vector<Sample> out(static_cast<std::size_t>(info.num_samples));
+    const unsigned char* p = blob;
+    for (std::size_t i = 0; i < out.size(); ++i) {
+      Sample& s = out[i];
+      s.utime = static_cast<std::int64_t>(get_u64(p));
+      p += 8;
+      for (double& v : s.state) {
+        v = get_f64(p);
+        p += 8;
+      }
+      for (double& v : s.velocity) {
+        v = get_f64(p);
+        p += 8;
+      }
+      if (!finite_sample(s)) fail_msg("non-finite value in sample " + std::to_string(i) + " of " + demo);
+    }
+    return out;
+  }
+};
+
+DemoStore::DemoStore(const std::string& path, bool read_only) : impl_(std::make_unique<Impl>()) {
+  Impl& s = *impl_;
+  s.path = path;
+  s.read_only = read_only;
+  struct stat st {};
+  const bool exists = ::stat(path.c_str(), &st) == 0;
+  if (read_only && !exists) s.fail_msg("no such store (file does not exist)");
+  if (exists && S_ISDIR(st.st_mode)) s.fail_msg("is a directory, not an ilogmr store");
+  const int flags = read_only ? SQLITE_OPEN_READONLY : (SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE);
+  const int rc = sqlite3_open_v2(path.c_str(), &s.db, flags, nullptr);
+  if (rc != SQLITE_OK) s.fail("cannot open", rc);
+  sqlite3_extended_result_codes(s.db, 1);
+  sqlite3_busy_timeout(s.db, 5000);
+  // Reading the header is the first access: a file that is not SQLite fails here.
+  // Reading the header is the first access: a file that is not SQLite fails here.
+  const std::int64_t app = s.pragma_int("PRAGMA application_id", "reading the header");
+  const std::int64_t tables = s.pragma_int("SELECT count(*) FROM sqlite_master", "reading the schema");
+  const bool blank = tables == 0 && app == 0 && s.pragma_int("PRAGMA user_version", "reading the header") == 0;
+  if (blank && read_only) s.fail_msg("not an ilogmr store (empty database, no schema)");
+  // Validate before any write, so a foreign database is never modified.
+  if (!blank) s.validate_schema();
+  if (!read_only) {
+    // WAL + synchronous=FULL: a commit is durable once commit() returns.
+    Stmt wal(s.db, "PRAGMA journal_mode=WAL");
+    if (!wal.ok()) s.fail("cannot set WAL mode", wal.prepare_rc());
+    const int wrc = wal.step();
+    if (wrc != SQLITE_ROW) s.fail("cannot set WAL mode", wrc);
+    const unsigned char* mode = sqlite3_column_text(wal.get(), 0);
+    if (mode == nullptr || std::strcmp(reinterpret_cast<const char*>(mode), "wal") != 0) {
+      s.fail_msg("cannot switch to WAL journal mode");
+    }
+  }
+  s.exec("PRAGMA synchronous=FULL", "cannot set synchronous=FULL");
+  s.exec("PRAGMA cell_size_check=ON", "cannot enable cell_size_check");
+  if (blank) {
+    s.create_schema();
+    s.validate_schema();
+  }
+  s.quick_check();
+}
+
+DemoStore::~DemoStore() = default;
+
+const std::string& DemoStore::path() const { return impl_->path; }
+bool DemoStore::read_only() const { return impl_->read_only; }
+
+void DemoStore::set_size_limit(std::int64_t max_bytes) {
+  Impl& s = *impl_;
+  std::lock_guard<std::mutex> lock(s.mu);
+  const std::int64_t page = s.pragma_int("PRAGMA page_size", "reading the page size");
+  const std::int64_t pages = std::max<std::int64_t>(1, max_bytes / std::max<std::int64_t>(page, 512));
+  s.pragma_int(("PRAGMA max_page_count=" + std::to_string(pages)).c_str(), "setting the size limit");
+}
+
+std::int64_t DemoStore::commit(const std::vector<Sample>& samples, const std::string& source) {
+  Impl& s = *impl_;
+  if (s.read_only) s.fail_msg("opened read-only; cannot commit a demonstration");
+  if (samples.empty()) s.fail_msg("refusing an empty demonstration");
+  if (static_cast<std::int64_t>(samples.size()) > kMaxSamples) {
+    s.fail_msg("refusing a demonstration of " + std::to_string(samples.size()) +
+               " samples (maximum " + std::to_string(kMaxSamples) + ")");
+  }
+  for (std::size_t i = 0; i < samples.size(); ++i) {
+    if (!finite_sample(samples[i])) {
+      s.fail_msg("refusing a demonstration: sample " + std::to_string(i) + " has a non-finite value");
+    }
+  }
+  const std::vector<unsigned char> blob = encode_samples(samples);
+  const std::uint64_t checksum = fnv1a64(blob.data(), blob.size());
+
+  std::lock_guard<std::mutex> lock(s.mu);
+  try {
+    s.exec("BEGIN IMMEDIATE", "cannot commit demonstration");
+    Stmt ins(s.db,
+             "INSERT INTO demos(created_utime, num_samples, source, checksum, samples) "
+             "VALUES(?,?,?,?,?)");
+    if (!ins.ok()) s.fail("cannot commit demonstration", ins.prepare_rc());
+    sqlite3_bind_int64(ins.get(), 1, wall_utime());
+    sqlite3_bind_int64(ins.get(), 2, static_cast<std::int64_t>(samples.size()));
+    sqlite3_bind_text(ins.get(), 3, source.c_str(), -1, SQLITE_TRANSIENT);
+    sqlite3_bind_int64(ins.get(), 4, static_cast<std::int64_t>(checksum));
+    sqlite3_bind_blob64(ins.get(), 5, blob.data(), blob.size(), SQLITE_STATIC);
+    const int rc = ins.step();
+    if (rc != SQLITE_DONE) s.fail("cannot commit demonstration", rc);
+    const std::int64_t id = sqlite3_last_insert_rowid(s.db);
+    s.exec("COMMIT", "cannot commit demonstration");
+    return id;
+  } catch (...) {
+    s.rollback_if_open();
+    throw;
+  }
+}
+
+std::vector<DemoInfo> DemoStore::list() const {
+  const Impl& s = *impl_;
+  std::lock_guard<std::mutex> lock(s.mu);
+  Stmt st(s.db, "SELECT id, created_utime, num_samples, source FROM demos ORDER BY id");
+  if (!st.ok()) s.fail("cannot list demonstrations", st.prepare_rc());
+  std::vector<DemoInfo> out;
+  int rc;
+  while ((rc = st.step()) == SQLITE_ROW) {
+    DemoInfo d;
+    d.id = sqlite3_column_int64(st.get(), 0);
+    d.created_utime = sqlite3_column_int64(st.get(), 1);
+    d.num_samples = sqlite3_column_int64(st.get(), 2);
+    const unsigned char* src = sqlite3_column_text(st.get(), 3);
+    d.source = src != nullptr ? reinterpret_cast<const char*>(src) : "";
+    out.push_back(std::move(d));
+  }
+  if (rc != SQLITE_DONE) s.fail("cannot list demonstrations", rc);
+  return out;
+}
+
+std::vector<Sample> DemoStore::load(std::int64_t id) const {
+  const Impl& s = *impl_;
+  std::lock_guard<std::mutex> lock(s.mu);
+  Stmt st(s.db,
+          "SELECT id, created_utime, num_samples, source, checksum, samples FROM demos WHERE id=?");
+  if (!st.ok()) s.fail("cannot load demonstration " + std::to_string(id), st.prepare_rc());
+  sqlite3_bind_int64(st.get(), 1, id);
+  const int rc = st.step();
+  if (rc == SQLITE_DONE) s.fail_msg("no demonstration " + std::to_string(id));
+  if (rc != SQLITE_ROW) s.fail("cannot load demonstration " + std::to_string(id), rc);
+  DemoInfo info;
+  return s.decode_row(st.get(), info);
+}
+
+std::vector<std::pair<DemoInfo, std::vector<Sample>>> DemoStore::load_all() const {
+  const Impl& s = *impl_;
+  std::lock_guard<std::mutex> lock(s.mu);
+  Stmt st(s.db,
+          "SELECT id, created_utime, num_samples, source, checksum, samples FROM demos ORDER BY id");
+  if (!st.ok()) s.fail("cannot load demonstrations", st.prepare_rc());
+  std::vector<std::pair<DemoInfo, std::vector<Sample>>> out;
+  int rc;
+  while ((rc = st.step()) == SQLITE_ROW) {
+    DemoInfo info;
+    std::vector<Sample> samples = s.decode_row(st.get(), info);
+    out.emplace_back(std::move(info), std::move(samples));
+  }
+  if (rc != SQLITE_DONE) s.fail("cannot load demonstrations", rc);
+  return out;
+}
+
+bool DemoStore::remove(std::int64_t id) {
+  Impl& s = *impl_;
+  if (s.read_only) s.fail_msg("opened read-only; cannot delete a demonstration");
+  std::lock_guard<std::mutex> lock(s.mu);
+  Stmt st(s.db, "DELETE FROM demos WHERE id=?");
+  if (!st.ok()) s.fail("cannot delete demonstration " + std::to_string(id), st.prepare_rc());
+  sqlite3_bind_int64(st.get(), 1, id);
+  const int rc = st.step();
+  if (rc != SQLITE_DONE) s.fail("cannot delete demonstration " + std::to_string(id), rc);
+  return sqlite3_changes(s.db) > 0;
+}
+
+}  // namespace ilogmr::store

@@ -1,0 +1,10 @@
+# Tests of the demonstration tools: store, CSV reader, recorder, teacher tasks.
+ilogmr_add_test(demo_store_test SOURCES demo_store_test.cpp LIBS ilogmr::store SQLite::SQLite3 LABELS tools store)
+ilogmr_add_test(demo_csv_test SOURCES demo_csv_test.cpp LIBS ilogmr::store LABELS tools store)
+if(TARGET ilogmr::teacher)
+  ilogmr_add_test(teacher_tasks_test SOURCES teacher_tasks_test.cpp LIBS ilogmr::teacher LABELS tools teacher)
+endif()
+if(TARGET ilogmr::recorder)
+  ilogmr_add_test(recorder_test SOURCES recorder_test.cpp LIBS ilogmr::recorder ilogmr::store LABELS tools recorder
+                  TIMEOUT 120)
+endif()
