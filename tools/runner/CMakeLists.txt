@@ -6,3 +6,21 @@ add_library(ilogmr_runner_metrics STATIC metrics.cpp)
 add_library(ilogmr::runner_metrics ALIAS ilogmr_runner_metrics)
 target_include_directories(ilogmr_runner_metrics PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 ilogmr_target_defaults(ilogmr_runner_metrics)
+
+# Children, bus and writers (used by the orchestrator and its tests).
+add_library(ilogmr_runner STATIC process.cpp results.cpp)
+add_library(ilogmr::runner ALIAS ilogmr_runner)
+target_include_directories(ilogmr_runner PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(ilogmr_runner PUBLIC ilogmr::runner_metrics)
+ilogmr_target_defaults(ilogmr_runner)
+
+if(TARGET ilogmr::store)
+  add_executable(ilogmr-experiment main.cpp experiment.cpp pipeline.cpp bus.cpp)
+  ilogmr_target_defaults(ilogmr-experiment)
+  target_link_libraries(ilogmr-experiment PRIVATE ilogmr::runner ilogmr::store ilogmr::protocol ilogmr::lcmtypes
+                                                  CLI11::CLI11 Threads::Threads)
+  target_compile_definitions(ilogmr-experiment PRIVATE ILOGMR_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+                                                       ILOGMR_DEFAULT_PYTHON="${ILOGMR_PYTHON}")
+else()
+  message(STATUS "tools/runner: ilogmr::store not available yet, ilogmr-experiment not built")
+endif()

@@ -47,33 +47,34 @@ double dtw_mean_distance(const Path& a, const Path& b) {
   if (a.empty() || b.empty()) throw std::invalid_argument("dtw_mean_distance: empty path");
   const std::size_t m = b.size();
   constexpr double kInf = std::numeric_limits<double>::infinity();
-  // Two rows of accumulated cost and of the optimal path's length (ties: shorter path).
-  std::vector<double> prev_cost(m + 1, kInf), cur_cost(m + 1, kInf);
-  std::vector<long> prev_len(m + 1, 0), cur_len(m + 1, 0);
-  prev_cost[0] = 0.0;
+  // Two rows (alternating by i's parity) of accumulated cost and of the optimal path's length;
+  // ties go to the shorter path.
+  const std::size_t w = m + 1;
+  std::vector<double> cost(2 * w, kInf);
+  std::vector<long> len(2 * w, 0);
+  cost[0] = 0.0;
   for (std::size_t i = 1; i <= a.size(); ++i) {
-    cur_cost[0] = kInf;
-    cur_len[0] = 0;
+    const std::size_t prev = ((i - 1) & 1u) * w, cur = (i & 1u) * w;
+    cost[cur] = kInf;
+    len[cur] = 0;
     for (std::size_t j = 1; j <= m; ++j) {
       // Candidates: diagonal (i-1, j-1), vertical (i-1, j), horizontal (i, j-1).
-      double best = prev_cost[j - 1];
-      long len = prev_len[j - 1];
-      if (prev_cost[j] < best || (prev_cost[j] == best && prev_len[j] < len)) {
-        best = prev_cost[j];
-        len = prev_len[j];
+      double best = cost[prev + j - 1];
+      long l = len[prev + j - 1];
+      if (cost[prev + j] < best || (cost[prev + j] == best && len[prev + j] < l)) {
+        best = cost[prev + j];
+        l = len[prev + j];
       }
-      if (cur_cost[j - 1] < best || (cur_cost[j - 1] == best && cur_len[j - 1] < len)) {
-        best = cur_cost[j - 1];
-        len = cur_len[j - 1];
+      if (cost[cur + j - 1] < best || (cost[cur + j - 1] == best && len[cur + j - 1] < l)) {
+        best = cost[cur + j - 1];
+        l = len[cur + j - 1];
       }
-      cur_cost[j] = best + dist(a[i - 1], b[j - 1]);
-      cur_len[j] = len + 1;
+      cost[cur + j] = best + dist(a[i - 1], b[j - 1]);
+      len[cur + j] = l + 1;
     }
-    std::swap(prev_cost, cur_cost);
-    std::swap(prev_len, cur_len);
-    prev_cost[0] = kInf;
   }
-  return prev_cost[m] / static_cast<double>(prev_len[m]);
+  const std::size_t last = (a.size() & 1u) * w;
+  return cost[last + m] / static_cast<double>(len[last + m]);
 }
 
 Path decimate(const Path& p, std::size_t max_points) {

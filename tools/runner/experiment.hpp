@@ -1,0 +1,39 @@
+// The paper's experiment (section III) over the real processes: teach, reproduce under each
+// condition, evaluate, write results and figures. See tools/runner/README.md for the protocol
+// and the metrics.
+#pragma once
+
+#include <cstdint>
+#include <string>
+
+#include "metrics.hpp"
+
+namespace ilogmr::runner {
+
+struct Config {
+  std::string out_dir = "out";       //!< outputs
+  std::uint64_t seed = 1;            //!< teacher and scene seed
+  std::string demos_csv;             //!< teach from this CSV instead of the scripted teacher
+  bool quick = false;                //!< few runs per condition (a smoke test)
+  int jobs = 2;                      //!< [-] pipelines (sim + controller) run concurrently
+  std::string bin_dir;               //!< folder of the four programs
+  std::string python;                //!< interpreter for the plots ("" : no plots)
+  std::string plot_script;           //!< tools/py/experiment_plots.py
+  int demos_per_task = 5;            //!< [-] scripted teacher
+  int in_area_runs = 20;             //!< [-] per task
+  int outside_runs = 10;             //!< [-] per task
+  int degradation_runs = 10;         //!< [-] per task and number of tasks stored
+  int framing_runs = 10;             //!< [-] fig. 11, per variant
+  int fig12_runs = 10;               //!< [-] fig. 12, per pair
+  double duration_factor = 1.25;     //!< [-] reproduction duration / the task's mean demonstration duration
+  double rate_hz = 100.0;            //!< [Hz] sim step rate
+  metrics::Criteria criteria;        //!< success thresholds
+  //! Applies --quick (fewer runs); call once after parsing.
+  void apply_quick();
+};
+
+//! Runs everything; returns the process exit code (0: finished, whatever the targets say;
+//! 1: the experiment could not run). Errors are printed on stderr.
+int run_experiment(const Config& config);
+
+}  // namespace ilogmr::runner

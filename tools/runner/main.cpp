@@ -1,0 +1,79 @@
+// ilogmr-experiment: the paper's experiment (section III) over the real processes.
+#include <CLI/CLI.hpp>
+#include <unistd.h>
+
+#include <climits>
+#include <cstdio>
+#include <string>
+#include <thread>
+
+#include "experiment.hpp"
+#include "process.hpp"
+
+#ifndef ILOGMR_SOURCE_DIR
+#define ILOGMR_SOURCE_DIR ""
+#endif
+#ifndef ILOGMR_DEFAULT_PYTHON
+#define ILOGMR_DEFAULT_PYTHON ""
+#endif
+
+namespace {
+std::string self_dir() {
+  char buf[PATH_MAX];
+  const ssize_t n = readlink("/proc/self/exe", buf, sizeof buf - 1);
+  if (n <= 0) return ".";
+  std::string p(buf, static_cast<std::size_t>(n));
+  const auto slash = p.rfind('/');
+  return slash == std::string::npos ? "." : p.substr(0, slash);
+}
+}  // namespace
+
+int main(int argc, char** argv) {
+  ilogmr::runner::Config cfg;
+  cfg.bin_dir = self_dir();
+  cfg.python = ILOGMR_DEFAULT_PYTHON;
+  cfg.plot_script = std::string(ILOGMR_SOURCE_DIR) + "/tools/py/experiment_plots.py";
+  const unsigned hw = std::thread::hardware_concurrency();
+  cfg.jobs = hw >= 2 ? 2 : 1;
+  bool no_plots = false;
+
+  CLI::App app{
+      "ilogmr-experiment: the ILO-GMR paper's experiment (section III) with the real processes. Starts "
+      "ilogmr-sim and ilogmr-controller in lockstep, ilogmr-recorder and ilogmr-teacher, on a private udpm "
+      "URL (ttl=0); teaches 4 tasks x 5 demonstrations in shuffled order, unlabelled; then reproduces each "
+      "task from in-area and outside starts, with 1..4 tasks stored, with and without framings (task 2) and "
+      "from two demonstrations (task 2), evaluates, and writes results.json, results.md, CSVs and PNG "
+      "figures to --out."};
+  app.add_option("--out", cfg.out_dir, "output folder")->capture_default_str();
+  app.add_option("--seed", cfg.seed, "seed of the teacher and of the scenes")->capture_default_str();
+  app.add_option("--demos", cfg.demos_csv,
+                 "teach from this CSV (columns demo,t,hand_x,hand_y,object_x,object_y, robot frame, m and s) "
+                 "instead of the scripted teacher")
+      ->check(CLI::ExistingFile);
+  app.add_flag("--quick", cfg.quick, "few reproductions per condition (a smoke test, about a minute)");
+  app.add_option("--jobs", cfg.jobs, "sim+controller pipelines run at once")->capture_default_str()->check(CLI::Range(1, 16));
+  app.add_option("--bin-dir", cfg.bin_dir, "folder of ilogmr-sim, -controller, -recorder, -teacher")->capture_default_str();
+  app.add_option("--python", cfg.python, "Python with matplotlib for the figures")->capture_default_str();
+  app.add_flag("--no-plots", no_plots, "skip the PNG figures");
+  app.add_option("--demos-per-task", cfg.demos_per_task, "scripted teacher: demonstrations per task")
+      ->capture_default_str()->check(CLI::Range(1, 100));
+  app.add_option("--in-area-runs", cfg.in_area_runs, "reproductions per task from the start square")
+      ->capture_default_str()->check(CLI::Range(1, 1000));
+  app.add_option("--outside-runs", cfg.outside_runs, "reproductions per task from outside it")
+      ->capture_default_str()->check(CLI::Range(0, 1000));
+  app.add_option("--degradation-runs", cfg.degradation_runs, "reproductions per task and number of tasks stored")
+      ->capture_default_str()->check(CLI::Range(0, 1000));
+  app.add_option("--framing-runs", cfg.framing_runs, "task 2 reproductions with and without framings (fig. 11)")
+      ->capture_default_str()->check(CLI::Range(0, 1000));
+  app.add_option("--fig12-runs", cfg.fig12_runs, "task 2 reproductions per demonstration pair (fig. 12)")
+      ->capture_default_str()->check(CLI::Range(0, 1000));
+  app.add_option("--duration-factor", cfg.duration_factor,
+                 "reproduction duration / the task's mean demonstration duration")
+      ->capture_default_str()->check(CLI::Range(0.2, 10.0));
+  app.add_option("--rate-hz", cfg.rate_hz, "[Hz] sim step rate")->capture_default_str()->check(CLI::Range(10.0, 1000.0));
+  CLI11_PARSE(app, argc, argv);
+  cfg.apply_quick();
+  if (no_plots) cfg.python.clear();
+  ilogmr::runner::install_signal_handlers();
+  return ilogmr::runner::run_experiment(cfg);
+}

@@ -1,0 +1,262 @@
+#include "pipeline.hpp"
+
+#include <unistd.h>
+
+#include <atomic>
+#include <cmath>
+#include <random>
+#include <sstream>
+#include <stdexcept>
+#include <thread>
+
+#include "ilogmr/controller_mode_t.hpp"
+#include "ilogmr/demo_event_t.hpp"
+#include "ilogmr/velocity_command_t.hpp"
+
+namespace ilogmr::runner {
+
+using namespace std::chrono_literals;
+using Clock = std::chrono::steady_clock;
+
+namespace {
+std::string fmt(double v) {
+  std::ostringstream o;
+  o.precision(17);
+  o << v;
+  return o.str();
+}
+}  // namespace
+
+// ---- Programs: the command lines of the four programs ----------------------------------------
+
+std::vector<std::string> Programs::sim(const std::string& url) const {
+  return {path("ilogmr-sim"), "--url", url, "--lockstep", "--rate-hz", fmt(rate_hz), "--progress-s", "0"};
+}
+
+std::vector<std::string> Programs::controller(const std::string& url, const std::string& store,
+                                              const std::string& framings) const {
+  std::vector<std::string> a{path("ilogmr-controller"), "--url", url, "--lockstep", "--store", store};
+  if (!framings.empty()) {
+    a.push_back("--framings");
+    a.push_back(framings);
+  }
+  return a;
+}
+
+std::vector<std::string> Programs::recorder(const std::string& url, const std::string& store) const {
+  return {path("ilogmr-recorder"), "record", "--url", url, "--store", store};
+}
+
+std::vector<std::string> Programs::teacher(const std::string& url, const std::string& tasks, int demos_per_task,
+                                           std::uint64_t seed, const std::string& csv) const {
+  std::vector<std::string> a{path("ilogmr-teacher"), "--url", url, "--seed", std::to_string(seed)};
+  if (csv.empty()) {
+    a.insert(a.end(), {"--tasks", tasks, "--demos-per-task", std::to_string(demos_per_task)});
+  } else {
+    a.insert(a.end(), {"--csv", csv});
+  }
+  return a;
+}
+
+void Programs::check() const {
+  std::string missing;
+  for (const char* p : {"ilogmr-sim", "ilogmr-controller", "ilogmr-recorder", "ilogmr-teacher"}) {
+    if (access(path(p).c_str(), X_OK) != 0) missing += std::string(missing.empty() ? "" : ", ") + path(p);
+  }
+  if (!missing.empty())
+    throw std::runtime_error("missing programs: " + missing + " (build them: cmake --build <build> or use tools/experiment)");
+}
+
+std::string unique_udpm_url() {
+  static std::atomic<unsigned> counter{0};
+  std::random_device rd;
+  std::mt19937 rng(rd() ^ (static_cast<unsigned>(getpid()) << 16) ^ counter.fetch_add(1) * 7919u);
+  std::uniform_int_distribution<int> port(20000, 59999);
+  return "udpm://239.255.76.67:" + std::to_string(port(rng)) + "?ttl=0";
+}
+
+// ---- Pipeline ---------------------------------------------------------------------------------
+
+Pipeline::Pipeline(const Programs& programs, PipelineOptions options)
+    : programs_(programs), options_(std::move(options)) {
+  bus_ = std::make_unique<Bus>(options_.url);
+  const std::string log = options_.log_dir + "/" + options_.name;
+  sim_ = std::make_unique<Process>(options_.name + "/sim", programs_.sim(options_.url), log + "-sim.log");
+  controller_ = std::make_unique<Process>(options_.name + "/controller",
+                                          programs_.controller(options_.url, options_.store, options_.framings),
+                                          log + "-controller.log");
+  // Ready: the sim publishes states and the controller publishes its status.
+  const auto deadline = Clock::now() + options_.ready_timeout;
+  while (!(bus_->latest_state() && bus_->latest_status())) {
+    check_alive();
+    throw_if_interrupted();
+    if (Clock::now() > deadline)
+      fail(std::string("no ") + (bus_->latest_state() ? "controller status" : "arm state") + " on " + options_.url +
+           " within " + std::to_string(options_.ready_timeout.count()) + " ms");
+    std::this_thread::sleep_for(10ms);
+  }
+}
+
+Pipeline::~Pipeline() {
+  try {
+    stop();
+  } catch (...) {
+  }
+}
+
+void Pipeline::stop() {
+  if (controller_) controller_->stop();
+  if (recorder_) recorder_->stop();
+  if (sim_) sim_->stop();
+}
+
+void Pipeline::fail(const std::string& what) {
+  std::string msg = options_.name + ": " + what;
+  for (Process* p : {sim_.get(), controller_.get(), recorder_.get()}) {
+    if (p == nullptr) continue;
+    msg += "\n--- " + p->name() + " (" + p->command_line() + ")" +
+           (p->exit_status() ? " exited with " + std::to_string(*p->exit_status()) : std::string(" running")) +
+           ", log tail:\n" + p->log_tail(1500);
+  }
+  throw std::runtime_error(msg);
+}
+
+void Pipeline::check_alive() {
+  for (Process* p : {sim_.get(), controller_.get(), recorder_.get()}) {
+    if (p != nullptr && !p->running()) fail(p->name() + " exited unexpectedly with status " + std::to_string(*p->exit_status()));
+  }
+}
+
+void Pipeline::set_mode(int mode, std::chrono::milliseconds timeout) {
+  const auto deadline = Clock::now() + timeout;
+  auto next_send = Clock::now();
+  for (;;) {
+    const auto st = bus_->latest_status();
+    if (st && st->mode == mode) return;
+    if (Clock::now() >= next_send) {
+      bus_->publish_mode(mode);
+      next_send = Clock::now() + 300ms;
+    }
+    check_alive();
+    throw_if_interrupted();
+    if (Clock::now() > deadline) fail("controller did not report mode " + std::to_string(mode));
+    std::this_thread::sleep_for(5ms);
+  }
+}
+
+void Pipeline::start_recorder(const std::string& store) {
+  recorder_ = std::make_unique<Process>(options_.name + "/recorder", programs_.recorder(options_.url, store),
+                                        options_.log_dir + "/" + options_.name + "-recorder.log");
+  std::this_thread::sleep_for(300ms);  // let it subscribe before the first demonstration begins
+  check_alive();
+}
+
+void Pipeline::stop_recorder() {
+  if (recorder_) {
+    const int rc = recorder_->stop(10s);
+    if (rc != 0 && rc != 128 + 15)
+      fail("recorder exited with status " + std::to_string(rc) + " on stop");
+  }
+}
+
+void Pipeline::run_teacher(const std::string& tasks, int demos_per_task, std::uint64_t seed, const std::string& csv,
+                           std::chrono::seconds timeout, const std::function<void(int)>& on_demo_end) {
+  Process teacher(options_.name + "/teacher", programs_.teacher(options_.url, tasks, demos_per_task, seed, csv),
+                  options_.log_dir + "/" + options_.name + "-teacher.log");
+  const auto deadline = Clock::now() + timeout;
+  int ends = 0;
+  for (;;) {
+    const Bus::Batch b = bus_->wait_drain(50ms);
+    for (const auto& [type, id] : b.demo_events) {
+      (void)id;
+      if (type == ilogmr::demo_event_t::END) on_demo_end(++ends);
+    }
+    if (const auto rc = teacher.wait_for(0ms)) {
+      if (*rc != 0)
+        fail("teacher exited with status " + std::to_string(*rc) + "; teacher log tail:\n" + teacher.log_tail(2000));
+      return;
+    }
+    check_alive();
+    throw_if_interrupted();
+    if (Clock::now() > deadline) fail("teacher did not finish within " + std::to_string(timeout.count()) + " s");
+  }
+}
+
+void Pipeline::wait_controller_demos(std::int64_t demos, std::chrono::milliseconds timeout) {
+  const auto deadline = Clock::now() + timeout;
+  for (;;) {
+    const auto st = bus_->latest_status();
+    if (st && st->demos >= demos) return;
+    check_alive();
+    throw_if_interrupted();
+    if (Clock::now() > deadline)
+      fail("controller reports " + std::to_string(st ? st->demos : -1) + " demonstrations, expected " +
+           std::to_string(demos));
+    std::this_thread::sleep_for(20ms);
+  }
+}
+
+EpisodeData Pipeline::run_episode(const Scene& scene, int steps) {
+  EpisodeData ep;
+  const auto t_begin = Clock::now();
+  const auto prev = bus_->latest_state();
+  const std::int64_t last_episode = prev ? prev->episode : -1;
+  bus_->drain();
+  bus_->publish_reset(scene.object, scene.start);
+  auto next_resend = Clock::now() + 1000ms;
+  auto last_progress = Clock::now();
+  std::int64_t episode = -1, first_seq = -1;
+  ep.traj.hand.reserve(static_cast<std::size_t>(steps));
+  std::int64_t first_utime = 0;
+  while (static_cast<int>(ep.traj.hand.size()) < steps) {
+    const Bus::Batch b = bus_->wait_drain(100ms);
+    for (const StateRecord& s : b.states) {
+      if (episode < 0 && s.episode > last_episode) {
+        episode = s.episode;
+        first_seq = s.seq;
+        first_utime = s.utime;
+        ep.traj.start = s.start;
+        ep.traj.object = s.object;
+      }
+      if (s.episode != episode || static_cast<int>(ep.traj.hand.size()) >= steps) continue;
+      ep.traj.hand.push_back(s.hand);
+      ep.traj.t.push_back(static_cast<double>(s.utime - first_utime) * 1e-6);
+      last_progress = Clock::now();
+    }
+    if (episode >= 0) {
+      for (const StatusRecord& r : b.statuses) {
+        if (r.last_state_seq < first_seq || r.msg.mode != ilogmr::controller_mode_t::REPRODUCE) continue;
+        const int step = static_cast<int>(r.last_state_seq - first_seq);
+        if (step >= steps) continue;
+        std::array<double, 4> w{};
+        for (int f = 0; f < 4; ++f) w[static_cast<std::size_t>(f)] = r.msg.framing_weight[f];
+        ep.weight_step.push_back(step);
+        ep.weights.push_back(w);
+        ep.num_framings = r.msg.num_framings;
+        ep.tick_us.push_back(r.msg.tick_compute_us);
+        ep.tick_p99_us.push_back(r.msg.tick_compute_p99_us);
+        ep.tick_max_us.push_back(r.msg.tick_compute_max_us);
+      }
+      for (const CommandRecord& c : b.commands) {
+        if (c.state_seq < first_seq || c.state_seq >= first_seq + steps) continue;
+        ++ep.commands;
+        if (c.flags & ilogmr::velocity_command_t::FLAG_VALID) ++ep.commands_valid;
+        if (c.flags & ilogmr::velocity_command_t::FLAG_CLAMPED) ++ep.commands_clamped;
+        if (c.latency_us >= 0.0) ep.latency_us.push_back(c.latency_us);
+      }
+    } else if (Clock::now() > next_resend) {
+      bus_->publish_reset(scene.object, scene.start);  // lost on the bus: ask again
+      next_resend = Clock::now() + 1000ms;
+    }
+    throw_if_interrupted();
+    if (Clock::now() - last_progress > 10s) {
+      check_alive();
+      fail(episode < 0 ? "the sim did not apply the scene reset within 10 s"
+                       : "no state for 10 s during a reproduction (step " + std::to_string(ep.traj.hand.size()) + ")");
+    }
+  }
+  ep.wall_s = std::chrono::duration<double>(Clock::now() - t_begin).count();
+  return ep;
+}
+
+}  // namespace ilogmr::runner

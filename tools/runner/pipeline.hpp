@@ -1,0 +1,112 @@
+// One running system for the experiment: ilogmr-sim and ilogmr-controller in lockstep on a
+// private LCM URL (optionally with ilogmr-recorder and ilogmr-teacher), plus the experiment's
+// Bus. Reproduction episodes: reset the scene, let the controller drive for a number of steps,
+// and collect the hand's path, the framing weights and the timing seen on the bus.
+#pragma once
+
+#include <array>
+#include <chrono>
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "bus.hpp"
+#include "metrics.hpp"
+#include "process.hpp"
+
+namespace ilogmr::runner {
+
+//! Where the programs are and how they are called (the only place that knows their flags).
+struct Programs {
+  std::string bin_dir;  //!< folder holding ilogmr-sim, ilogmr-controller, ilogmr-recorder, ilogmr-teacher
+  double rate_hz = 100.0;  //!< [Hz] sim step rate (dt = 1 / rate_hz)
+  std::string path(const std::string& program) const { return bin_dir + "/" + program; }
+  std::vector<std::string> sim(const std::string& url) const;
+  //! framings: "" for the paper's three, "all" for one over all 8 dimensions.
+  std::vector<std::string> controller(const std::string& url, const std::string& store, const std::string& framings) const;
+  std::vector<std::string> recorder(const std::string& url, const std::string& store) const;
+  //! csv empty: the scripted teacher (tasks "1,2,3,4"); else teach the CSV's demonstrations.
+  std::vector<std::string> teacher(const std::string& url, const std::string& tasks, int demos_per_task,
+                                   std::uint64_t seed, const std::string& csv) const;
+  //! Checks that every program exists and is executable; throws naming the missing ones.
+  void check() const;
+};
+
+//! A reproduction's scene [m, robot frame].
+struct Scene {
+  std::array<double, 2> start{};
+  std::array<double, 2> object{};
+};
+
+//! What one reproduction episode produced.
+struct EpisodeData {
+  metrics::Trajectory traj;                 //!< hand path from the reset on, robot frame
+  std::vector<int> weight_step;             //!< [-] step at which each status was received
+  std::vector<std::array<double, 4>> weights;  //!< [-] normalised framing weights per status
+  int num_framings = 0;                     //!< [-] framings the controller reported
+  std::vector<double> tick_us;              //!< [us] controller's last-tick compute per status
+  std::vector<double> tick_p99_us;          //!< [us] controller's windowed p99 per status
+  std::vector<double> tick_max_us;          //!< [us] controller's windowed max per status
+  std::vector<double> latency_us;           //!< [us] state -> command on the bus, per step
+  int commands = 0;                         //!< [-] commands answering this episode's states
+  int commands_valid = 0;                   //!< [-] of which FLAG_VALID
+  int commands_clamped = 0;                 //!< [-] of which FLAG_CLAMPED
+  double wall_s = 0.0;                      //!< [s] wall time of the episode
+};
+
+struct PipelineOptions {
+  std::string name;         //!< tag for logs and errors ("teach", "deg-t1-k2", ...)
+  std::string url;          //!< private LCM URL
+  std::string store;        //!< the controller's store file
+  std::string framings;     //!< "" (paper) or "all"
+  std::string log_dir;      //!< children's logs go to <log_dir>/<name>-<program>.log
+  std::chrono::milliseconds ready_timeout{30000};  //!< start-up budget
+};
+
+//! Not thread-safe: one thread owns a Pipeline (and must outlive it: children die with it).
+class Pipeline {
+ public:
+  //! Starts the sim and the controller and waits until both talk. Throws with the logs' tails
+  //! if either fails to start.
+  Pipeline(const Programs& programs, PipelineOptions options);
+  ~Pipeline();
+  Pipeline(const Pipeline&) = delete;
+  Pipeline& operator=(const Pipeline&) = delete;
+
+  Bus& bus() { return *bus_; }
+  const PipelineOptions& options() const { return options_; }
+  //! Requests a controller mode and waits until its status reports it. Throws on timeout.
+  void set_mode(int mode, std::chrono::milliseconds timeout = std::chrono::milliseconds(10000));
+  //! Starts ilogmr-recorder on `store` (kept until the pipeline stops or stop_recorder()).
+  void start_recorder(const std::string& store);
+  void stop_recorder();
+  //! Runs ilogmr-teacher to completion (polls, checks the other children); throws on failure or
+  //! timeout. Progress callback receives END events seen so far.
+  void run_teacher(const std::string& tasks, int demos_per_task, std::uint64_t seed, const std::string& csv,
+                   std::chrono::seconds timeout, const std::function<void(int)>& on_demo_end);
+  //! Waits until the controller's status reports `demos` demonstrations. Throws on timeout.
+  void wait_controller_demos(std::int64_t demos, std::chrono::milliseconds timeout);
+  //! One reproduction: reset to `scene`, record `steps` states of the new episode.
+  EpisodeData run_episode(const Scene& scene, int steps);
+  //! Throws (with the log's tail) if a child has exited.
+  void check_alive();
+  //! Stops every child (controller first, so its last zero command still reaches the sim).
+  void stop();
+
+ private:
+  [[noreturn]] void fail(const std::string& what);
+
+  Programs programs_;
+  PipelineOptions options_;
+  std::unique_ptr<Bus> bus_;
+  std::unique_ptr<Process> sim_;
+  std::unique_ptr<Process> controller_;
+  std::unique_ptr<Process> recorder_;
+};
+
+//! A fresh private udpm URL (random port, ttl=0): concurrent runs never hear each other.
+std::string unique_udpm_url();
+
+}  // namespace ilogmr::runner
