@@ -1,0 +1,51 @@
+#!/usr/bin/env bash
+# Teaching from someone else's CSV: the test writes its own demonstrations (not produced by the
+# teacher: its own reach paths, 50 Hz, labels and a time offset of its own), runs
+# ilogmr-experiment --demos on them, and checks that the controller reproduces the task.
+set -euo pipefail
+: "${ILOGMR_BIN:?}" "${ILOGMR_SOURCE:?}" "${ILOGMR_PYTHON:?}"
+"$ILOGMR_SOURCE/tools/lib/multicast-route" || true
+out=$(mktemp -d /tmp/ilogmr-experiment-csv.XXXXXX)
+trap 'rm -rf "$out"' EXIT
+"$ILOGMR_PYTHON" - "$out/mouse.csv" <<'PY'
+import math, random, sys
+# Five "move the hand to the object" demonstrations, object in the upper-left corner square
+# (centre (-0.30, 1.05), half-size 0.06), start in the central square (centre (0, 0.75), half 0.08).
+rnd = random.Random(11)
+rows = ["# recorded with a mouse by someone else", "demo,t,hand_x,hand_y,object_x,object_y"]
+for k in range(5):
+    sx, sy = rnd.uniform(-0.07, 0.07), 0.75 + rnd.uniform(-0.07, 0.07)
+    ox, oy = -0.30 + rnd.uniform(-0.05, 0.05), 1.05 + rnd.uniform(-0.05, 0.05)
+    T = rnd.uniform(1.6, 2.2)                     # [s] movement, then a 0.4 s hold
+    bow = rnd.uniform(-0.04, 0.04)                # a slight curve
+    t0 = 12.5 + 10 * k                            # the recorder's clock, not zero-based
+    n = int((T + 0.4) * 50)
+    for i in range(n + 1):
+        t = i / 50.0
+        s = min(t / T, 1.0)
+        m = 10 * s**3 - 15 * s**4 + 6 * s**5      # minimum jerk
+        px = sx + (ox - sx) * m - bow * math.sin(math.pi * m) * (oy - sy)
+        py = sy + (oy - sy) * m + bow * math.sin(math.pi * m) * (ox - sx)
+        rows.append("mouse-%c,%.4f,%.6f,%.6f,%.6f,%.6f" % ("ABCDE"[k], t0 + t, px, py, ox, oy))
+open(sys.argv[1], "w").write("\n".join(rows) + "\n")
+PY
+"$ILOGMR_BIN/ilogmr-experiment" --demos "$out/mouse.csv" --quick --in-area-runs 4 --out "$out/res" --seed 5 --no-plots
+"$ILOGMR_PYTHON" - "$out/res" <<'PY'
+import csv, json, math, sys
+out = sys.argv[1]
+r = json.load(open(out + "/results.json"))
+assert r["demonstrations"]["count"] == 5, r["demonstrations"]
+assert list(r["demonstrations"]["per_task"].keys()) == ["1"]
+demos = list(csv.DictReader(open(out + "/demonstrations.csv")))
+assert len({d["run"] for d in demos}) == 5
+ia = r["in_area"]["1"]
+assert ia["runs"] == 4, ia
+runs = [x for x in csv.DictReader(open(out + "/runs.csv")) if x["condition"] == "in_area"]
+for x in runs:
+    d0 = math.hypot(float(x["start_x"]) - float(x["object_x"]), float(x["start_y"]) - float(x["object_y"]))
+    # The hand went to the object: at most a third of the initial distance left.
+    assert float(x["final_distance"]) < d0 / 3, (x["run"], x["final_distance"], d0)
+assert ia["success_rate"] >= 0.75, ia
+print("experiment csv test: ok, in-area success %.0f %%, mean final distance %.3f m" % (
+    100 * ia["success_rate"], sum(float(x["final_distance"]) for x in runs) / len(runs)))
+PY
