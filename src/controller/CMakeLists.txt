@@ -1,0 +1,35 @@
+# The controller daemon ilogmr-controller and its library (used in-process by the tests).
+# Needs the core library and the store; until they exist this directory defines nothing.
+
+# Pieces that depend only on the messages: admission, limits, statistics, boxes, config, RT setup,
+# the counting operator new.
+add_library(ilogmr_controller_base STATIC
+  alloc_counter.cpp
+  config.cpp
+  exchange.cpp
+  limits.cpp
+  realtime.cpp
+  state_gate.cpp
+  tick_stats.cpp)
+add_library(ilogmr::controller_base ALIAS ilogmr_controller_base)
+ilogmr_target_defaults(ilogmr_controller_base)
+target_include_directories(ilogmr_controller_base PUBLIC ${PROJECT_SOURCE_DIR}/src)
+target_link_libraries(ilogmr_controller_base PUBLIC ilogmr::protocol CLI11::CLI11 Threads::Threads)
+
+if(TARGET ilogmr::core AND TARGET ilogmr::store)
+  add_library(ilogmr_controller STATIC
+    control_loop.cpp
+    demo_loader.cpp
+    io_thread.cpp
+    learner.cpp)
+  add_library(ilogmr::controller ALIAS ilogmr_controller)
+  ilogmr_target_defaults(ilogmr_controller)
+  target_link_libraries(ilogmr_controller PUBLIC ilogmr::controller_base ilogmr::core ilogmr::store)
+
+  add_executable(ilogmr-controller main.cpp)
+  ilogmr_target_defaults(ilogmr-controller)
+  target_link_libraries(ilogmr-controller PRIVATE ilogmr::controller)
+  install(TARGETS ilogmr-controller RUNTIME DESTINATION bin)
+else()
+  message(STATUS "ilogmr-controller: waiting for ilogmr::core and ilogmr::store")
+endif()

@@ -1,0 +1,343 @@
+// The controller's control loop: start/stop of the threads, the fixed-rate and lockstep loops,
+// and the tick.
+#include "controller/control_loop.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+#include <utility>
+
+#include "controller/alloc_counter.hpp"
+#include "controller/realtime.hpp"
+#include "ilogmr/controller_mode_t.hpp"
+#include "protocol/arm_features.hpp"
+
+namespace ilogmr::controller {
+
+namespace {
+
+constexpr std::size_t kWindowCapacity = 8192;  // ticks kept per status window for the p99
+
+bool all_finite(const double* v, int n) {
+  for (int i = 0; i < n; ++i) {
+    if (!std::isfinite(v[i])) return false;
+  }
+  return true;
+}
+
+ControllerConfig validated(const ControllerConfig& c) {
+  c.validate();
+  return c;
+}
+
+}  // namespace
+
+std::string RunSummary::to_string() const {
+  std::ostringstream os;
+  os << "ticks " << ticks << ", overruns " << overruns << ", predictions " << predictions << " (failed "
+     << prediction_failures << "), stale ticks " << stale_ticks << "\n";
+  os << "tick compute [us]: p50 " << compute.p50_us << ", p99 " << compute.p99_us << ", max " << compute.max_us
+     << " over " << compute.count << " ticks\n";
+  os << "tick_allocations " << tick_allocations << "\n";
+  os << "commands published " << io.commands_published << " (queued " << commands_queued << ", dropped "
+     << commands_dropped << ", publish failures " << io.publish_failures << "), clamped " << clamped << "\n";
+  os << "states admitted " << io.states << "; rejected: decode " << io.rejected[1] << ", nonfinite "
+     << io.rejected[2] << ", size " << io.rejected[3] << ", out_of_order " << io.rejected[4] << ", repeated "
+     << io.rejected[5] << "; source restarts followed " << io.resyncs << "\n";
+  os << "samples: inserted " << learner.inserted << ", duplicates " << learner.duplicates << ", count mismatch "
+     << learner.count_mismatch << ", late " << learner.late << ", refused by model " << learner.model_refused
+     << ", queue full " << learner.queue_full << "; deletions " << learner.deletions << " (unknown "
+     << learner.unknown_deletions << "), rebuilds " << learner.rebuilds << "\n";
+  os << "model: " << store_size << " samples, " << demos << " demonstrations";
+  return os.str();
+}
+
+Controller::Controller(const ControllerConfig& config, std::vector<Demo> demos)
+    : config_(validated(config)),
+      limits_(config_.effective_limits()),
+      ex_(std::make_unique<Exchange>()),
+      learner_(std::make_unique<Learner>(config_.model_options(), std::move(demos),
+                                         static_cast<std::size_t>(config_.max_pending_samples))),
+      watchdog_(config_.watchdog_timeout_us()),
+      window_(kWindowCapacity),
+      histogram_(1.0, 50000.0) {
+  ex_->mode.store(config_.initial_mode);
+  io_ = std::make_unique<IoThread>(config_, *ex_, *learner_);
+  status_period_ns_ = static_cast<std::int64_t>(std::llround(1e9 / config_.status_hz));
+}
+
+Controller::~Controller() { stop(); }
+
+void Controller::start() {
+  if (running_ || stopped_) throw std::logic_error("Controller::start: already started");
+  owned_input_ = std::make_unique<lcm::LCM>(config_.url);
+  if (!owned_input_->good()) throw std::runtime_error("cannot open LCM URL '" + config_.url + "'");
+  lcm::LCM* output = owned_input_.get();
+  if (!config_.output_url.empty()) {
+    owned_output_ = std::make_unique<lcm::LCM>(config_.output_url);
+    if (!owned_output_->good()) throw std::runtime_error("cannot open LCM output URL '" + config_.output_url + "'");
+    output = owned_output_.get();
+  }
+  start_threads(*owned_input_, *output, true);
+}
+
+void Controller::start(lcm::LCM& shared, bool handle_input) {
+  if (running_ || stopped_) throw std::logic_error("Controller::start: already started");
+  if (!shared.good()) throw std::runtime_error("Controller::start: the LCM instance is not good()");
+  lcm::LCM* output = &shared;
+  if (!config_.output_url.empty()) {
+    owned_output_ = std::make_unique<lcm::LCM>(config_.output_url);
+    if (!owned_output_->good()) throw std::runtime_error("cannot open LCM output URL '" + config_.output_url + "'");
+    output = owned_output_.get();
+  }
+  start_threads(shared, *output, handle_input);
+}
+
+void Controller::start_threads(lcm::LCM& input, lcm::LCM& output, bool handle_input) {
+  if (config_.mlockall) {
+    const std::string w = lock_memory();
+    if (!w.empty()) warnings_.push_back(w);
+  }
+  learner_->start();
+  next_status_ns_ = monotonic_ns() + status_period_ns_;
+  control_thread_ = std::thread([this] { control_main(); });
+  if (config_.sched_fifo > 0) {
+    const std::string w = set_fifo_priority(control_thread_.native_handle(), config_.sched_fifo);
+    if (!w.empty()) warnings_.push_back(w);
+  }
+  io_->start(input, output, handle_input);
+  running_ = true;
+}
+
+void Controller::stop() {
+  if (!running_) return;
+  stop_control_.store(true, std::memory_order_release);
+  ex_->control_wakeup.post();
+  control_thread_.join();  // queues the final command and status, sets control_done
+  io_->unsubscribe();      // no callback runs after this
+  io_->join();             // publishes what the control thread queued
+  learner_->stop();
+  owned_output_.reset();
+  owned_input_.reset();
+  running_ = false;
+  stopped_ = true;
+}
+
+RunSummary Controller::summary() const {
+  RunSummary s;
+  s.ticks = ticks_.load(std::memory_order_relaxed);
+  s.overruns = overruns_.load(std::memory_order_relaxed);
+  s.predictions = predictions_.load(std::memory_order_relaxed);
+  s.prediction_failures = prediction_failures_.load(std::memory_order_relaxed);
+  s.commands_queued = commands_queued_.load(std::memory_order_relaxed);
+  s.commands_dropped = commands_dropped_.load(std::memory_order_relaxed);
+  s.clamped = clamped_.load(std::memory_order_relaxed);
+  s.stale_ticks = stale_ticks_.load(std::memory_order_relaxed);
+  s.tick_allocations = alloc::tick_allocations();
+  if (stopped_) s.compute = final_compute_;
+  s.io = io_->counts();
+  s.learner = learner_->counts();
+  s.store_size = learner_->store_size();
+  s.demos = learner_->demos();
+  s.shutdown_command = shutdown_command_.load(std::memory_order_relaxed);
+  return s;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Control thread.
+
+void Controller::control_main() {
+  if (config_.lockstep) {
+    run_lockstep();
+  } else {
+    run_fixed_rate();
+  }
+  finish_control();
+}
+
+void Controller::run_fixed_rate() {
+  const auto period_ns = static_cast<std::int64_t>(std::llround(1e9 / config_.rate_hz));
+  std::int64_t next = monotonic_ns() + period_ns;
+  std::uint64_t last_version = 0;
+  StateSlot slot;
+  while (!stop_control_.load(std::memory_order_acquire)) {
+    sleep_until_ns(next);
+    if (stop_control_.load(std::memory_order_acquire)) break;
+    {
+      alloc::TickScope scope;  // everything from here to the next sleep must not allocate
+      const std::int64_t now_ns = monotonic_ns();
+      std::uint64_t version = 0;
+      const bool fresh = ex_->latest_state.read(slot, &version) && version != last_version;
+      if (fresh) last_version = version;
+      tick(fresh ? &slot : nullptr, now_ns / 1000, ex_->mode.load(std::memory_order_relaxed));
+      next += period_ns;
+      const std::int64_t after = monotonic_ns();
+      if (after > next) {  // the tick ended after the next deadline: skip the missed ones
+        const std::int64_t missed = (after - next) / period_ns + 1;
+        overruns_.fetch_add(missed, std::memory_order_relaxed);
+        next += missed * period_ns;
+      }
+      maybe_snapshot_status(after, false);
+    }
+  }
+}
+
+void Controller::run_lockstep() {
+  const std::int64_t timeout_ns = config_.watchdog_timeout_us() * 1000;
+  std::int64_t next_stale_ns = monotonic_ns() + timeout_ns;
+  StateSlot slot;
+  while (!stop_control_.load(std::memory_order_acquire)) {
+    ex_->control_wakeup.wait_until(std::min(next_stale_ns, next_status_ns_));
+    alloc::TickScope scope;
+    bool ticked = false;
+    while (!stop_control_.load(std::memory_order_relaxed) && ex_->state_queue.pop(slot)) {
+      tick(&slot, monotonic_ns() / 1000, slot.mode);
+      ticked = true;
+    }
+    std::int64_t now_ns = monotonic_ns();
+    if (ticked) {
+      next_stale_ns = watchdog_.last_arrival_us() * 1000 + timeout_ns;
+    } else if (now_ns >= next_stale_ns) {  // no state within the timeout: a watchdog tick
+      tick(nullptr, now_ns / 1000, ex_->mode.load(std::memory_order_relaxed));
+      now_ns = monotonic_ns();
+      next_stale_ns = now_ns + timeout_ns;
+    }
+    if (ex_->input_ended.load(std::memory_order_acquire) && ex_->state_queue.size() == 0) {
+      finished_.store(true, std::memory_order_release);
+    }
+    maybe_snapshot_status(now_ns, false);
+  }
+}
+
+void Controller::tick(const StateSlot* fresh, std::int64_t now_us, std::int32_t mode) {
+  const std::int64_t t0 = monotonic_ns();
+  Model* model = learner_->control_model();
+  if (learner_->swapped()) reset_warm_start_ = true;
+  if (fresh != nullptr) {
+    if (!have_state_ || fresh->state.episode_id != state_.episode_id) reset_warm_start_ = true;
+    state_ = fresh->state;
+    have_state_ = true;
+    // Lockstep: a state is fresh when its tick runs (a replay may queue many at once).
+    watchdog_.feed(config_.lockstep ? now_us : fresh->arrival_us);
+  }
+  const bool stale = watchdog_.stale(now_us);
+  if (stale && !was_stale_) reset_warm_start_ = true;
+  was_stale_ = stale;
+  if (mode != last_mode_) {
+    if (mode == controller_mode_t::REPRODUCE) reset_warm_start_ = true;
+    last_mode_ = mode;
+  }
+  if (stale) stale_ticks_.fetch_add(1, std::memory_order_relaxed);
+
+  if (mode == controller_mode_t::REPRODUCE) {
+    velocity_command_t cmd{};
+    cmd.state_seq = -1;
+    if (stale) {
+      cmd.flags = velocity_command_t::FLAG_STALE;
+      cmd.utime = wall_us();
+    } else {
+      if (reset_warm_start_) {
+        model->reset_warm_start();
+        reset_warm_start_ = false;
+      }
+      const auto x = arm::make_state(state_.hand, state_.start, state_.object);
+      const Status status = model->predict(x.data(), prediction_);
+      predictions_.fetch_add(1, std::memory_order_relaxed);
+      double v[2] = {0.0, 0.0};
+      if (status == Status::kOk && all_finite(prediction_.mean.data(), 2) &&
+          all_finite(prediction_.covariance.data(), 4)) {
+        v[0] = prediction_.mean[0];
+        v[1] = prediction_.mean[1];
+        // output_dim is 2: the first four entries are the row-major 2x2 covariance.
+        for (int i = 0; i < 4; ++i) cmd.covariance[i] = prediction_.covariance[static_cast<std::size_t>(i)];
+        cmd.flags = velocity_command_t::FLAG_VALID;
+        last_num_framings_ = std::min(prediction_.num_framings, 4);
+        for (int f = 0; f < last_num_framings_; ++f) {
+          last_weight_[f] = prediction_.framings[static_cast<std::size_t>(f)].weight;
+          last_error_[f] = prediction_.framings[static_cast<std::size_t>(f)].error;
+        }
+      } else if (status == Status::kEmptyStore) {
+        cmd.flags = velocity_command_t::FLAG_NO_DATA;
+      } else {
+        prediction_failures_.fetch_add(1, std::memory_order_relaxed);  // zero, without FLAG_VALID
+      }
+      const LimitReport limited = apply_limits(limits_, state_.hand, v);
+      if (limited.nonfinite) {
+        cmd.flags &= ~velocity_command_t::FLAG_VALID;
+        for (double& c : cmd.covariance) c = 0.0;
+      }
+      if (limited.clamped()) {
+        cmd.flags |= velocity_command_t::FLAG_CLAMPED;
+        clamped_.fetch_add(1, std::memory_order_relaxed);
+      }
+      cmd.velocity[0] = v[0];
+      cmd.velocity[1] = v[1];
+      cmd.state_seq = state_.seq;
+      // Lockstep: stamped with the answered state's clock, so a replay gives identical bytes.
+      cmd.utime = config_.lockstep ? state_.utime : wall_us();
+    }
+    if (ex_->commands.push(cmd)) {
+      commands_queued_.fetch_add(1, std::memory_order_relaxed);
+    } else {
+      commands_dropped_.fetch_add(1, std::memory_order_relaxed);
+    }
+  }
+  if (config_.debug_allocate_in_tick) alloc::debug_allocate(64);
+
+  const double compute_us = static_cast<double>(monotonic_ns() - t0) * 1e-3;
+  window_.add(compute_us);
+  histogram_.add(compute_us);
+  ticks_.fetch_add(1, std::memory_order_relaxed);
+  // One non-blocking write(2): the I/O thread publishes the command now rather than at its
+  // next poll timeout.
+  if (mode == controller_mode_t::REPRODUCE) ex_->io_wakeup.notify();
+}
+
+void Controller::maybe_snapshot_status(std::int64_t now_ns, bool force) {
+  if (!force && now_ns < next_status_ns_) return;
+  next_status_ns_ += status_period_ns_;
+  if (next_status_ns_ <= now_ns) next_status_ns_ = now_ns + status_period_ns_;
+  const TickSummary w = window_.take();
+  controller_status_t st{};
+  st.mode = ex_->mode.load(std::memory_order_relaxed);
+  st.stale = watchdog_.stale(now_ns / 1000) ? 1 : 0;
+  st.ticks = ticks_.load(std::memory_order_relaxed);
+  st.overruns = overruns_.load(std::memory_order_relaxed);
+  st.tick_compute_us = static_cast<std::int32_t>(std::lround(w.last_us));
+  st.tick_compute_p99_us = static_cast<std::int32_t>(std::lround(w.p99_us));
+  st.tick_compute_max_us = static_cast<std::int32_t>(std::lround(w.max_us));
+  st.tick_allocations = alloc::tick_allocations();
+  st.num_framings = last_num_framings_;
+  for (int f = 0; f < 4; ++f) {
+    st.framing_weight[f] = f < last_num_framings_ ? last_weight_[f] : 0.0;
+    st.framing_error[f] = f < last_num_framings_ ? last_error_[f] : 0.0;
+  }
+  st.clamped = clamped_.load(std::memory_order_relaxed);
+  ex_->status.write(st);  // the I/O thread adds the message counts and the model size
+  ex_->io_wakeup.notify();
+}
+
+void Controller::finish_control() {
+  // The final zero command: the arm must not keep a velocity from a controller that is gone. Not
+  // in teach mode, where a demonstrator drives the arm.
+  const std::int32_t mode = ex_->mode.load(std::memory_order_relaxed);
+  if (mode != controller_mode_t::TEACH) {
+    velocity_command_t cmd{};
+    cmd.state_seq = -1;
+    cmd.flags = velocity_command_t::FLAG_SHUTDOWN;
+    cmd.utime = config_.lockstep && have_state_ ? state_.utime : wall_us();
+    while (!ex_->commands.push(cmd)) {  // make room: the I/O thread is still publishing
+      ex_->io_wakeup.notify();
+      std::this_thread::yield();
+    }
+    commands_queued_.fetch_add(1, std::memory_order_relaxed);
+    shutdown_command_.store(true, std::memory_order_relaxed);
+  }
+  maybe_snapshot_status(monotonic_ns(), true);
+  final_compute_ = histogram_.summary();
+  ex_->control_done.store(true, std::memory_order_release);
+  ex_->io_wakeup.notify();
+}
+
+}  // namespace ilogmr::controller

@@ -1,0 +1,251 @@
+#include "controller/learner.hpp"
+
+#include <stdexcept>
+#include <utility>
+
+namespace ilogmr::controller {
+
+namespace {
+constexpr std::size_t kMaxDeletedRemembered = 4096;
+}
+
+Learner::Learner(const Options& options, std::vector<Demo> demos, std::size_t max_pending)
+    : options_(options), max_pending_(max_pending) {
+  for (auto& d : demos) {
+    DemoEntry& e = demos_map_[d.id];
+    if (!e.samples.empty()) throw std::runtime_error("demonstration " + std::to_string(d.id) + " appears twice");
+    e.count = static_cast<std::int32_t>(d.samples.size());
+    for (std::size_t i = 0; i < d.samples.size(); ++i) {
+      e.samples.emplace(static_cast<std::int32_t>(i), std::make_pair(d.samples[i].state, d.samples[i].velocity));
+    }
+  }
+  demos.clear();
+  auto model = std::make_unique<Model>(options_);  // throws std::invalid_argument
+  for (const auto& [id, e] : demos_map_) {
+    for (const auto& [index, xy] : e.samples) {
+      const Status s = model->insert(xy.first.data(), xy.second.data());
+      if (s != Status::kOk) {
+        throw std::runtime_error("demonstration " + std::to_string(id) + " sample " + std::to_string(index) +
+                                 " refused by the model: " + to_string(s));
+      }
+      inserted_.fetch_add(1, std::memory_order_relaxed);
+    }
+  }
+  writer_ = model.get();
+  control_ = model.get();
+  models_.push_back(std::move(model));
+  update_gauges();
+}
+
+Learner::~Learner() { stop(); }
+
+void Learner::start() {
+  if (thread_.joinable()) return;
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    stop_requested_ = false;
+  }
+  thread_ = std::thread([this] { run(); });
+}
+
+void Learner::stop() {
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    stop_requested_ = true;
+  }
+  cv_.notify_all();
+  if (thread_.joinable()) thread_.join();
+}
+
+bool Learner::submit_sample(const demo_sample_t& sample) {
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    if (queue_.size() >= max_pending_) {
+      queue_full_.fetch_add(1, std::memory_order_relaxed);
+      return false;
+    }
+    Item item;
+    item.sample = sample;
+    item.demo_id = sample.demo_id;
+    queue_.push_back(item);
+    ++submitted_;
+  }
+  cv_.notify_one();
+  return true;
+}
+
+void Learner::submit_delete(std::int64_t demo_id) {
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    Item item;
+    item.is_delete = true;
+    item.demo_id = demo_id;
+    queue_.push_back(item);  // deletions are never refused (they only ever shrink the data)
+    ++submitted_;
+  }
+  cv_.notify_one();
+}
+
+bool Learner::wait_idle(std::chrono::milliseconds timeout) const {
+  std::unique_lock<std::mutex> lock(mu_);
+  return cv_.wait_for(lock, timeout, [this] { return processed_ == submitted_; });
+}
+
+Model* Learner::control_model() {
+  swapped_ = false;
+  if (retired_.load(std::memory_order_acquire) == nullptr) {
+    Model* fresh = pending_.exchange(nullptr, std::memory_order_acq_rel);
+    if (fresh != nullptr) {
+      retired_.store(control_, std::memory_order_release);
+      control_ = fresh;
+      swapped_ = true;
+      swaps_.fetch_add(1, std::memory_order_relaxed);
+    }
+  }
+  return control_;
+}
+
+LearnerCounts Learner::counts() const {
+  LearnerCounts c;
+  c.inserted = inserted_.load(std::memory_order_relaxed);
+  c.duplicates = duplicates_.load(std::memory_order_relaxed);
+  c.count_mismatch = count_mismatch_.load(std::memory_order_relaxed);
+  c.late = late_.load(std::memory_order_relaxed);
+  c.model_refused = model_refused_.load(std::memory_order_relaxed);
+  c.queue_full = queue_full_.load(std::memory_order_relaxed);
+  c.deletions = deletions_.load(std::memory_order_relaxed);
+  c.unknown_deletions = unknown_deletions_.load(std::memory_order_relaxed);
+  c.rebuilds = rebuilds_.load(std::memory_order_relaxed);
+  c.swaps = swaps_.load(std::memory_order_relaxed);
+  return c;
+}
+
+void Learner::run() {
+  std::vector<Item> batch;
+  for (;;) {
+    {
+      std::unique_lock<std::mutex> lock(mu_);
+      // Wake at least every 10 ms to free a retired model.
+      cv_.wait_for(lock, std::chrono::milliseconds(10), [this] { return stop_requested_ || !queue_.empty(); });
+      if (stop_requested_) break;
+      batch.swap(queue_);
+    }
+    free_retired();
+    if (batch.empty()) continue;
+    const auto n = static_cast<std::int64_t>(batch.size());
+    process(batch);
+    batch.clear();
+    {
+      std::lock_guard<std::mutex> lock(mu_);
+      processed_ += n;
+    }
+    cv_.notify_all();
+  }
+  free_retired();
+}
+
+void Learner::process(std::vector<Item>& batch) {
+  bool rebuild = false;  // a deletion in this batch: samples after it go in with the rebuild
+  for (const Item& item : batch) {
+    if (item.is_delete) {
+      if (demos_map_.erase(item.demo_id) > 0) {
+        rebuild = true;
+        deletions_.fetch_add(1, std::memory_order_relaxed);
+      } else {
+        unknown_deletions_.fetch_add(1, std::memory_order_relaxed);
+      }
+      if (deleted_.insert(item.demo_id).second) {
+        deleted_order_.push_back(item.demo_id);
+        if (deleted_order_.size() > kMaxDeletedRemembered) {
+          deleted_.erase(deleted_order_.front());
+          deleted_order_.pop_front();
+        }
+      }
+      continue;
+    }
+    const demo_sample_t& s = item.sample;
+    if (deleted_.count(s.demo_id) > 0) {
+      late_.fetch_add(1, std::memory_order_relaxed);
+      continue;
+    }
+    auto it = demos_map_.find(s.demo_id);
+    if (it != demos_map_.end()) {
+      if (it->second.count != s.count) {
+        count_mismatch_.fetch_add(1, std::memory_order_relaxed);
+        continue;
+      }
+      if (it->second.samples.count(s.index) > 0) {
+        duplicates_.fetch_add(1, std::memory_order_relaxed);
+        continue;
+      }
+    }
+    std::array<double, 8> x{};
+    std::array<double, 2> y{};
+    for (int i = 0; i < 8; ++i) x[static_cast<std::size_t>(i)] = s.state[i];
+    for (int i = 0; i < 2; ++i) y[static_cast<std::size_t>(i)] = s.velocity[i];
+    if (!rebuild) {
+      const Status st = writer_->insert(x.data(), y.data());
+      if (st != Status::kOk) {
+        model_refused_.fetch_add(1, std::memory_order_relaxed);
+        continue;
+      }
+    }
+    inserted_.fetch_add(1, std::memory_order_relaxed);  // with a rebuild: inserted by build_model()
+    DemoEntry& e = it != demos_map_.end() ? it->second : demos_map_[s.demo_id];
+    e.count = s.count;
+    e.samples.emplace(s.index, std::make_pair(x, y));
+  }
+  if (rebuild) {
+    publish(build_model());
+    rebuilds_.fetch_add(1, std::memory_order_relaxed);
+  }
+  update_gauges();
+}
+
+std::unique_ptr<Model> Learner::build_model() {
+  auto model = std::make_unique<Model>(options_);
+  for (auto demo = demos_map_.begin(); demo != demos_map_.end();) {
+    auto& samples = demo->second.samples;
+    for (auto s = samples.begin(); s != samples.end();) {
+      if (model->insert(s->second.first.data(), s->second.second.data()) == Status::kOk) {
+        ++s;
+      } else {
+        model_refused_.fetch_add(1, std::memory_order_relaxed);
+        s = samples.erase(s);  // keep the map equal to what the model holds
+      }
+    }
+    demo = samples.empty() ? demos_map_.erase(demo) : std::next(demo);
+  }
+  return model;
+}
+
+void Learner::publish(std::unique_ptr<Model> fresh) {
+  Model* m = fresh.get();
+  models_.push_back(std::move(fresh));
+  writer_ = m;
+  Model* never_taken = pending_.exchange(m, std::memory_order_acq_rel);
+  if (never_taken != nullptr) free_model(never_taken);  // the control thread never saw it
+}
+
+void Learner::free_retired() {
+  Model* old = retired_.exchange(nullptr, std::memory_order_acq_rel);
+  if (old != nullptr) free_model(old);
+}
+
+void Learner::free_model(Model* m) {
+  for (auto it = models_.begin(); it != models_.end(); ++it) {
+    if (it->get() == m) {
+      models_.erase(it);
+      return;
+    }
+  }
+}
+
+void Learner::update_gauges() {
+  store_size_.store(static_cast<std::int64_t>(writer_->size()), std::memory_order_relaxed);
+  std::int64_t n = 0;
+  for (const auto& d : demos_map_) n += d.second.samples.empty() ? 0 : 1;
+  demos_.store(n, std::memory_order_relaxed);
+}
+
+}  // namespace ilogmr::controller

@@ -1,0 +1,75 @@
+#include "controller/state_gate.hpp"
+
+#include <cmath>
+
+#include "protocol/lcm_codec.hpp"
+
+namespace ilogmr::controller {
+
+namespace {
+
+bool plausible(const double* v, int n) {
+  for (int i = 0; i < n; ++i) {
+    if (!std::isfinite(v[i]) || std::fabs(v[i]) > kMaxAbsValue) return false;
+  }
+  return true;
+}
+
+}  // namespace
+
+const char* to_string(Rejection r) {
+  switch (r) {
+    case Rejection::kNone: return "none";
+    case Rejection::kDecode: return "decode";
+    case Rejection::kNonFinite: return "nonfinite";
+    case Rejection::kSize: return "size";
+    case Rejection::kOutOfOrder: return "out_of_order";
+    case Rejection::kRepeated: return "repeated";
+    case Rejection::kCount_: break;
+  }
+  return "unknown";
+}
+
+Rejection check_state_values(const arm_state_t& s) {
+  if (s.num_joints < 1 || s.num_joints > kMaxJoints) return Rejection::kSize;
+  if (s.seq < 0) return Rejection::kSize;
+  if (!plausible(s.hand, 2) || !plausible(s.hand_velocity, 2) || !plausible(s.start, 2) ||
+      !plausible(s.object, 2)) {
+    return Rejection::kNonFinite;
+  }
+  // Only the joints in use must be valid; unused slots may hold anything finite or not.
+  for (int j = 0; j < s.num_joints; ++j) {
+    if (!std::isfinite(s.joint_angle[j]) || !std::isfinite(s.joint_velocity[j])) return Rejection::kNonFinite;
+  }
+  return Rejection::kNone;
+}
+
+Rejection check_sample_values(const demo_sample_t& s, std::int32_t max_samples_per_demo) {
+  if (s.demo_id < 0 || s.count < 1 || s.count > max_samples_per_demo || s.index < 0 || s.index >= s.count) {
+    return Rejection::kSize;
+  }
+  if (!plausible(s.state, 8) || !plausible(s.velocity, 2)) return Rejection::kNonFinite;
+  return Rejection::kNone;
+}
+
+Rejection StateGate::admit_bytes(const void* data, std::int64_t size, std::int64_t now_us, arm_state_t& out) {
+  if (!decode_exact(data, size, out)) return Rejection::kDecode;
+  return admit(out, now_us);
+}
+
+Rejection StateGate::admit(const arm_state_t& s, std::int64_t now_us) {
+  const Rejection r = check_state_values(s);
+  if (r != Rejection::kNone) return r;
+  if (last_seq_ >= 0) {
+    if (s.seq == last_seq_) return Rejection::kRepeated;
+    if (s.seq < last_seq_) {
+      if (now_us - last_accept_us_ <= resync_timeout_us_) return Rejection::kOutOfOrder;
+      ++resyncs_;  // the source restarted: follow the new stream
+    }
+  }
+  last_seq_ = s.seq;
+  last_accept_us_ = now_us;
+  return Rejection::kNone;
+}
+
+}  // namespace ilogmr::controller
