@@ -2,6 +2,7 @@
 #include <CLI/CLI.hpp>
 
 #include <atomic>
+#include <cmath>
 #include <csignal>
 #include <cstdio>
 #include <cstdlib>
@@ -29,6 +30,12 @@ ilogmr::sim::Vec2 parse_point(const std::string& text, const std::string& name) 
     throw CLI::ValidationError(name, "expected two finite numbers 'x,y' in metres, got '" + text + "'");
   }
   return {x, y};
+}
+
+std::string format_point(const ilogmr::sim::Vec2& p) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%g,%g", p[0], p[1]);
+  return buf;
 }
 
 }  // namespace
@@ -63,9 +70,9 @@ int main(int argc, char** argv) {
       ->capture_default_str()
       ->check(CLI::NonNegativeNumber);
   app.add_option("--object", object_text, "initial object position 'x,y' [m], robot frame")
-      ->default_str(std::to_string(opt.object[0]) + "," + std::to_string(opt.object[1]));
+      ->default_str(format_point(opt.object));
   app.add_option("--start", start_text, "initial hand position 'x,y' [m], robot frame")
-      ->default_str(std::to_string(opt.start[0]) + "," + std::to_string(opt.start[1]));
+      ->default_str(format_point(opt.start));
   app.add_option("--progress-s", opt.progress_period_s, "[s] wall time between progress lines (0: none)")
       ->capture_default_str()
       ->check(CLI::NonNegativeNumber);
@@ -82,7 +89,7 @@ int main(int argc, char** argv) {
   std::signal(SIGTERM, on_signal);
 
   try {
-    if (url != ch::kDefaultUrl) std::printf("ilogmr-sim: LCM URL %s\n", url.c_str());
+    if (url != ch::kDefaultUrl && !opt.quiet) std::printf("ilogmr-sim: LCM URL %s\n", url.c_str());
     lcm::LCM lcm(url);
     if (!lcm.good()) {
       std::fprintf(stderr, "ilogmr-sim: cannot open LCM URL '%s' (for udpm: is there a multicast route? "

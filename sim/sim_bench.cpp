@@ -2,11 +2,14 @@
 //  1. ArmSim::step compute time (DLS + Box2D step) [us];
 //  2. lockstep over memq:// (node and responder on one LCM instance, one thread) [steps/s, us/step];
 //  3. lockstep over a udpm URL (node and responder on two LCM instances and threads), if it opens.
+// With --respond URL it is instead a peer process for ilogmr-sim --lockstep: it answers every state
+// with a command stamped with the state's seq, until --steps states or SIGINT/SIGTERM.
 #include <CLI/CLI.hpp>
 
 #include <algorithm>
 #include <atomic>
 #include <chrono>
+#include <csignal>
 #include <cmath>
 #include <cstdio>
 #include <thread>
@@ -18,6 +21,8 @@
 namespace {
 
 using Clock = std::chrono::steady_clock;
+std::atomic<bool> g_stop{false};
+extern "C" void on_signal(int /*sig*/) { g_stop.store(true); }
 namespace ch = ilogmr::channels;
 namespace sim = ilogmr::sim;
 
@@ -77,11 +82,41 @@ void report_lockstep(const char* what, const sim::SimNodeCounters& c, Responder&
 
 int main(int argc, char** argv) {
   std::int64_t steps = 20000;
-  std::string udpm = ch::kDefaultUrl;
+  // A port of its own, so the benchmark never mixes with a system running on the default URL.
+  std::string udpm = "udpm://239.255.76.67:7691?ttl=0";
+  std::string respond_url;
   CLI::App app{"ilogmr-sim-bench: ArmSim step cost and lockstep throughput of the simulator node"};
-  app.add_option("--steps", steps, "steps per measurement")->capture_default_str()->check(CLI::Range(10, 10000000));
+  app.add_option("--steps", steps, "steps per measurement (--respond: states to answer)")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 10000000));
   app.add_option("--udpm-url", udpm, "URL for the two-instance lockstep run ('' to skip)")->capture_default_str();
+  app.add_option("--respond", respond_url,
+                 "be the peer of an ilogmr-sim --lockstep process on this URL instead of benchmarking");
   CLI11_PARSE(app, argc, argv);
+
+  if (!respond_url.empty()) {
+    std::signal(SIGINT, on_signal);
+    std::signal(SIGTERM, on_signal);
+    lcm::LCM lcm(respond_url);
+    if (!lcm.good()) {
+      std::fprintf(stderr, "ilogmr-sim-bench: cannot open LCM URL '%s'\n", respond_url.c_str());
+      return 2;
+    }
+    Responder r;
+    r.out = &lcm;
+    r.arrivals.reserve(static_cast<size_t>(steps) + 1);
+    lcm.subscribe(ch::kState, &Responder::on_state, &r);
+    const auto t0 = Clock::now();
+    while (!g_stop.load() && r.answered < steps) lcm.handleTimeout(20);
+    const double wall = std::chrono::duration<double>(Clock::now() - t0).count();
+    std::printf("ilogmr-sim-bench: answered %lld states in %.3f s\n", static_cast<long long>(r.answered), wall);
+    std::vector<double> us;
+    for (size_t i = 1; i < r.arrivals.size(); ++i) {
+      us.push_back(std::chrono::duration<double, std::micro>(r.arrivals[i] - r.arrivals[i - 1]).count());
+    }
+    print_stats("  state-to-state period", us);
+    return 0;
+  }
 
   // 1. Step compute time.
   {

@@ -263,11 +263,12 @@ std::string SimNode::summary() const {
   const std::int64_t iterations = c.steps + c.resets;
   char buf[768];
   std::snprintf(buf, sizeof buf,
-                "ilogmr-sim: %lld steps (%lld resets) in %.3f s wall = %.0f steps/s, sim time %.3f s; "
+                "ilogmr-sim: %lld steps (%lld resets, %lld out of reach) in %.3f s wall = %.0f steps/s, sim time %.3f s; "
                 "published %lld (failures %lld); commands applied %lld, held still %lld (timeouts), "
                 "lockstep timeouts %lld, overruns %lld, clamped steps %lld; rejected %lld "
                 "(command decode %lld, command NaN/Inf %lld, stale %lld, reset decode %lld, reset NaN/Inf %lld)",
-                static_cast<long long>(iterations), static_cast<long long>(c.resets), c.wall_s,
+                static_cast<long long>(iterations), static_cast<long long>(c.resets),
+                static_cast<long long>(c.resets_clamped), c.wall_s,
                 c.wall_s > 0 ? static_cast<double>(iterations) / c.wall_s : 0.0,
                 static_cast<double>(sim_ticks_) * dt_, static_cast<long long>(c.published),
                 static_cast<long long>(c.publish_failures), static_cast<long long>(c.commands_applied),

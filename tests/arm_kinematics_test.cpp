@@ -229,6 +229,30 @@ TEST(ArmKinematics, DlsNeverDrivesAJointPastItsLimit) {
   }
 }
 
+TEST(ArmKinematics, DlsKeepsTrackingWithAJointAtItsLimit) {
+  // The wrist at its upper limit: commands that would open it further are met by the other two
+  // joints (re-solved without the wrist), so the hand still moves as commanded.
+  const JointLimits lim;
+  DlsOptions opt;
+  opt.posture_gain = 0.0;  // no pull away from the limit: plain pseudo-inverse
+  const Joints q{1.4, -1.3, lim.upper[2]};
+  const Jacobian j = jacobian(q);
+  int limited = 0;
+  for (int d = 0; d < 16; ++d) {
+    const Vec2 v{0.2 * std::cos(d * kPi / 8), 0.2 * std::sin(d * kPi / 8)};
+    const DlsResult r = resolve_velocity(q, v, 0.01, lim, opt);
+    EXPECT_LE(q[2] + r.qdot[2] * 0.01, lim.upper[2] + 1e-12);
+    if (r.limited_joints > 0) {
+      ++limited;
+      EXPECT_EQ(r.qdot[2], 0.0);
+    }
+    EXPECT_NEAR(j[0][0] * r.qdot[0] + j[0][1] * r.qdot[1] + j[0][2] * r.qdot[2], v[0], 1e-9) << d;
+    EXPECT_NEAR(j[1][0] * r.qdot[0] + j[1][1] * r.qdot[1] + j[1][2] * r.qdot[2], v[1], 1e-9) << d;
+  }
+  EXPECT_GT(limited, 0);
+  EXPECT_LT(limited, 16);
+}
+
 TEST(ArmKinematics, OptionValidationNamesTheField) {
   DlsOptions d;
   d.max_damping = 0.0;
