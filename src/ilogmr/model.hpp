@@ -7,6 +7,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <memory>
+#include <vector>
 
 #include "ilogmr/options.hpp"
 
@@ -24,8 +25,11 @@ const char* to_string(Status s);
 //! Per-framing diagnostics of one prediction.
 struct FramingResult {
   std::array<double, kMaxOutputDim> prediction{};  //!< y_f(x_q), raw output units
-  double error = 0.0;       //!< [rad] E_f, mean training angle error on its own N points
-  double weight = 0.0;      //!< [-] normalised w_f / sum(w)
+  //! [rad] E_f, mean training angle error on its own N points (points whose demonstrated
+  //! output is below 1e-3 of the store's RMS output norm are skipped: no direction).
+  //! -1 when not computed (a single framing, unless Options::compute_single_framing_error).
+  double error = 0.0;
+  double weight = 0.0;      //!< [-] normalised w_f / sum(w) (1 for a lone framing)
   int neighbors = 0;        //!< [-] points in the local set (min(N, size))
   int em_iterations = 0;    //!< [-] EM iterations run
   bool ok = false;          //!< false if this framing was skipped (numerical failure)
@@ -34,7 +38,8 @@ struct FramingResult {
 //! Output of predict(); owned by the caller, written in place, never resized.
 struct Prediction {
   std::array<double, kMaxOutputDim> mean{};  //!< blended E[y|x_q], raw output units
-  //! Blended Cov[y|x_q], raw units squared, row-major output_dim x output_dim.
+  //! Blended Cov[y|x_q], raw units squared, row-major output_dim x output_dim: the
+  //! weight-average sum(w_f Cov_f[y|x_q]) / sum(w_f) of the framings' GMR covariances.
   std::array<double, kMaxOutputDim * kMaxOutputDim> covariance{};
   std::array<FramingResult, kMaxFramings> framings{};
   int num_framings = 0;     //!< [-]
@@ -57,17 +62,35 @@ class Model {
   //! kInvalidInput. Usable by the next predict(). Writer thread; may allocate.
   Status insert(const double* x, const double* y);
 
+  //! Stores `count` samples (xs: count x state_dim, ys: count x output_dim, row-major) and
+  //! rebuilds the neighbour trees once at the end. Invalid samples are skipped; returns the
+  //! first non-ok status (kStoreFull stops). inserted (nullable): samples stored. Writer thread.
+  Status insert_batch(const double* xs, const double* ys, std::size_t count, std::size_t* inserted = nullptr);
+
   //! Algorithm 1 steps i-vii at x_q (state_dim values). Reader thread; never allocates.
   Status predict(const double* x_query, Prediction& out);
 
   //! Predict with a given framing set restricted to one framing index (others ignored).
+  //! Only out.framings[framing] is filled (weight 1). Reader thread; never allocates.
   Status predict_single_framing(const double* x_query, int framing, Prediction& out);
+
+  //! The local set of framing f at x_q: up to min(capacity, N) stored rows nearest in the
+  //! framing's dimensions (standardized units), sorted by (squared distance, row).
+  //! visible (nullable): store size the search saw. Returns the count, or -1 on bad input.
+  //! Reader thread (shares predict()'s workspace); never allocates.
+  int neighbors(const double* x_query, int framing, std::size_t* indices, double* sq_distances, int capacity,
+                std::size_t* visible = nullptr);
+
+  //! Copies stored sample i (i < size()) into x (state_dim) and y (output_dim), either
+  //! nullable. False if i is out of range. Any thread.
+  bool sample(std::size_t i, double* x, double* y) const;
 
   std::size_t size() const;         //!< samples stored (any thread)
   const Options& options() const;   //!< validated options
+  const std::vector<std::vector<int>>& framings() const;  //!< effective framings
   //! Current standardization (Welford) over all stored samples, x then y; writer thread.
   void statistics(double* mean, double* stddev) const;
-  //! Forget the warm-start mixtures (the next predict starts EM from k-means++).
+  //! Forget the warm-start mixtures (the next predict starts EM from k-means++). Reader thread.
   void reset_warm_start();
 
  private:

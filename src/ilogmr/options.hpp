@@ -12,6 +12,7 @@ inline constexpr int kMaxFramings = 4;     //!< framings per model (the arm uses
 inline constexpr int kMaxStateDim = 32;    //!< dimensions of x (SARCOS: 21)
 inline constexpr int kMaxOutputDim = 8;    //!< dimensions of y (SARCOS: 7)
 inline constexpr int kMaxComponents = 8;   //!< Gaussians per local mixture
+inline constexpr int kMaxNeighbors = 65536;  //!< local points per framing (N)
 
 struct Options {
   int state_dim = 8;          //!< [-] dimensions of the state x
@@ -30,6 +31,8 @@ struct Options {
   double framing_error_floor = 0.001;  //!< [rad] w_f = 1 / (floor + E_f), paper Algorithm 1 step vi
   std::size_t capacity = 1u << 20;   //!< [-] maximum samples stored (the store never reallocates)
   int brute_force_tail = 1024;       //!< [-] newest samples searched by brute force before a tree rebuild
+  //! With a single framing E_f does not change the blended output, so it is skipped unless this is set.
+  bool compute_single_framing_error = false;
 
   //! Throws std::invalid_argument naming the field and the broken constraint, e.g.
   //! "Options::num_neighbors must be >= num_components (got 1 < 2)".

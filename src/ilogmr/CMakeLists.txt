@@ -1,0 +1,14 @@
+# ilogmr::core — the ILO-GMR algorithm (paper section II).
+add_library(ilogmr_core STATIC
+  options.cpp
+  standardizer.cpp
+  sample_store.cpp
+  neighbor_index.cpp
+  gmm.cpp
+  gmr.cpp
+  local_model.cpp
+  model.cpp)
+add_library(ilogmr::core ALIAS ilogmr_core)
+target_include_directories(ilogmr_core PUBLIC ${PROJECT_SOURCE_DIR}/src)
+target_link_libraries(ilogmr_core PUBLIC Eigen3::Eigen nanoflann::nanoflann Threads::Threads)
+ilogmr_target_defaults(ilogmr_core)

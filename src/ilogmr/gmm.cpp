@@ -1,0 +1,343 @@
+#include "ilogmr/gmm.hpp"
+
+#include <Eigen/Cholesky>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace ilogmr {
+namespace {
+
+constexpr double kLog2Pi = 1.8378770664093454835606594728112;
+
+void symmetrize_from_lower(MatrixMax& m) {
+  const Eigen::Index d = m.rows();
+  for (Eigen::Index j = 1; j < d; ++j)
+    for (Eigen::Index i = 0; i < j; ++i) m(i, j) = m(j, i);
+}
+
+}  // namespace
+
+void Gmm::resize(int d, int m) {
+  dim = d;
+  components = m;
+  valid = false;
+  for (int k = 0; k < kMaxComponents; ++k) {
+    const auto i = static_cast<std::size_t>(k);
+    mean[i].resize(d);
+    cov[i].resize(d, d);
+    chol[i].resize(d, d);
+    active[i] = false;
+    weight[i] = 0.0;
+    half_log_det[i] = 0.0;
+  }
+}
+
+bool Gmm::factorize(int k, double reg) {
+  const auto i = static_cast<std::size_t>(k);
+  MatrixMax& L = chol[i];
+  double boost = 0.0;
+  const double step = std::max(reg, 1e-10);
+  for (int attempt = 0; attempt < 8; ++attempt) {
+    L = cov[i];
+    if (boost > 0.0) L.diagonal().array() += boost;
+    if (Eigen::internal::llt_inplace<double, Eigen::Lower>::blocked(L) < 0) {
+      double h = 0.0;
+      for (int d = 0; d < dim; ++d) h += std::log(L(d, d));
+      if (std::isfinite(h)) {
+        if (boost > 0.0) cov[i].diagonal().array() += boost;  // keep cov consistent with L
+        L.triangularView<Eigen::StrictlyUpper>().setZero();
+        half_log_det[i] = h;
+        return true;
+      }
+    }
+    boost = boost == 0.0 ? step : boost * 100.0;
+  }
+  return false;
+}
+
+bool Gmm::finite() const {
+  if (dim <= 0 || components <= 0) return false;
+  bool any = false;
+  for (int k = 0; k < components; ++k) {
+    const auto i = static_cast<std::size_t>(k);
+    if (!active[i]) continue;
+    any = true;
+    if (!(weight[i] > 0.0) || !std::isfinite(weight[i])) return false;
+    if (!mean[i].allFinite() || !cov[i].allFinite()) return false;
+  }
+  return any;
+}
+
+EmWorkspace::EmWorkspace(int max_dim_, int max_points_, int max_components_)
+    : max_dim(max_dim_),
+      max_points(max_points_),
+      max_components(max_components_),
+      centered(static_cast<std::size_t>(max_dim_) * static_cast<std::size_t>(max_points_)),
+      logp(static_cast<std::size_t>(max_points_) * static_cast<std::size_t>(max_components_)),
+      resp(static_cast<std::size_t>(max_points_) * static_cast<std::size_t>(max_components_)),
+      lse(static_cast<std::size_t>(max_points_)),
+      scratch(static_cast<std::size_t>(max_points_)),
+      centers(static_cast<std::size_t>(max_dim_) * static_cast<std::size_t>(max_components_)),
+      assign(static_cast<std::size_t>(max_points_)) {}
+
+void kmeans_init(ConstMatrixMap data, int components, const EmOptions& options, Gmm& gmm, EmWorkspace& ws) {
+  const int d = static_cast<int>(data.rows());
+  const int n = static_cast<int>(data.cols());
+  const int m = components;
+  gmm.resize(d, m);
+  MatrixMap centers(ws.centers.data(), d, m);
+  Eigen::Map<Eigen::VectorXd> d2(ws.scratch.data(), n);
+  int* assign = ws.assign.data();
+
+  // k-means++ seeding: first centre uniform, then proportional to the squared distance to
+  // the nearest chosen centre. Re-seeded on every call: deterministic.
+  SplitMix64 rng(options.seed);
+  const int first = static_cast<int>(rng.next() % static_cast<std::uint64_t>(n));
+  centers.col(0) = data.col(first);
+  for (int i = 0; i < n; ++i) d2[i] = (data.col(i) - centers.col(0)).squaredNorm();
+  for (int c = 1; c < m; ++c) {
+    const double total = d2.sum();
+    int pick = 0;
+    if (total > 0.0 && std::isfinite(total)) {
+      const double u = rng.uniform() * total;
+      double acc = 0.0;
+      pick = n - 1;
+      for (int i = 0; i < n; ++i) {
+        acc += d2[i];
+        if (acc > u && d2[i] > 0.0) {
+          pick = i;
+          break;
+        }
+      }
+    }
+    centers.col(c) = data.col(pick);
+    for (int i = 0; i < n; ++i) d2[i] = std::min(d2[i], (data.col(i) - centers.col(c)).squaredNorm());
+  }
+
+  // Lloyd iterations; the last pass only assigns.
+  for (int it = 0; it <= options.kmeans_iterations; ++it) {
+    bool changed = false;
+    for (int i = 0; i < n; ++i) {
+      int best = 0;
+      double bd = std::numeric_limits<double>::infinity();
+      for (int c = 0; c < m; ++c) {
+        const double dd = (data.col(i) - centers.col(c)).squaredNorm();
+        if (dd < bd) {
+          bd = dd;
+          best = c;
+        }
+      }
+      if (it == 0 || assign[i] != best) changed = true;
+      assign[i] = best;
+    }
+    if (it == options.kmeans_iterations || !changed) break;
+    for (int c = 0; c < m; ++c) {
+      int cnt = 0;
+      VectorMax s = VectorMax::Zero(d);
+      for (int i = 0; i < n; ++i)
+        if (assign[i] == c) {
+          s += data.col(i);
+          ++cnt;
+        }
+      if (cnt > 0) centers.col(c) = s / cnt;
+    }
+  }
+
+  // Hard M-step. A cluster with too few points for a covariance gets the diagonal
+  // covariance of the whole set instead.
+  VectorMax gmean = data.rowwise().mean();
+  VectorMax gvar = ((data.colwise() - gmean).array().square().rowwise().sum() / std::max(1, n)).matrix();
+  for (int c = 0; c < m; ++c) {
+    const auto k = static_cast<std::size_t>(c);
+    int cnt = 0;
+    VectorMax s = VectorMax::Zero(d);
+    for (int i = 0; i < n; ++i)
+      if (assign[i] == c) {
+        s += data.col(i);
+        ++cnt;
+      }
+    if (cnt == 0) {
+      gmm.active[k] = false;
+      gmm.weight[k] = 0.0;
+      continue;
+    }
+    gmm.active[k] = true;
+    gmm.weight[k] = static_cast<double>(cnt) / n;
+    gmm.mean[k] = s / cnt;
+    MatrixMax& cv = gmm.cov[k];
+    cv.setZero();
+    if (cnt > d) {
+      for (int i = 0; i < n; ++i)
+        if (assign[i] == c) {
+          const VectorMax t = data.col(i) - gmm.mean[k];
+          cv.selfadjointView<Eigen::Lower>().rankUpdate(t, 1.0 / cnt);
+        }
+      symmetrize_from_lower(cv);
+    } else {
+      cv.diagonal() = gvar;
+    }
+    cv.diagonal().array() += options.regularization;
+  }
+}
+
+double e_step(ConstMatrixMap data, const Gmm& gmm, EmWorkspace& ws) {
+  const Eigen::Index d = data.rows();
+  const Eigen::Index n = data.cols();
+  const int m = gmm.components;
+  MatrixMap centered(ws.centered.data(), d, n);
+  MatrixMap logp(ws.logp.data(), n, m);
+  MatrixMap resp(ws.resp.data(), n, m);
+  Eigen::Map<Eigen::VectorXd> lse(ws.lse.data(), n);
+  Eigen::Map<Eigen::VectorXd> sum(ws.scratch.data(), n);
+  const double c0 = -0.5 * static_cast<double>(d) * kLog2Pi;
+  for (int c = 0; c < m; ++c) {
+    const auto k = static_cast<std::size_t>(c);
+    if (!gmm.active[k]) {
+      logp.col(c).setConstant(-std::numeric_limits<double>::infinity());
+      continue;
+    }
+    centered.noalias() = data.colwise() - gmm.mean[k];
+    gmm.chol[k].triangularView<Eigen::Lower>().solveInPlace(centered);
+    const double base = c0 + std::log(gmm.weight[k]) - gmm.half_log_det[k];
+    logp.col(c).array() = base - 0.5 * centered.colwise().squaredNorm().transpose().array();
+  }
+  // log-sum-exp over components per point.
+  lse = logp.rowwise().maxCoeff();
+  resp.array() = (logp.colwise() - lse).array().exp();
+  sum = resp.rowwise().sum();
+  resp.array().colwise() /= sum.array();
+  lse.array() += sum.array().log();
+  return lse.sum() / static_cast<double>(n);
+}
+
+void m_step(ConstMatrixMap data, double regularization, Gmm& gmm, EmWorkspace& ws) {
+  const Eigen::Index d = data.rows();
+  const Eigen::Index n = data.cols();
+  const int m = gmm.components;
+  MatrixMap centered(ws.centered.data(), d, n);
+  MatrixMap resp(ws.resp.data(), n, m);
+  Eigen::Map<Eigen::RowVectorXd> sr(ws.scratch.data(), n);
+  const double min_mass = 1e-8 * static_cast<double>(n);
+  double total = 0.0;
+  for (int c = 0; c < m; ++c) {
+    const auto k = static_cast<std::size_t>(c);
+    if (!gmm.active[k]) continue;
+    const double nk = resp.col(c).sum();
+    if (!(nk > min_mass)) {
+      gmm.active[k] = false;
+      gmm.weight[k] = 0.0;
+      continue;
+    }
+    gmm.weight[k] = nk;
+    total += nk;
+    gmm.mean[k].noalias() = data * resp.col(c);
+    gmm.mean[k] /= nk;
+    sr = resp.col(c).transpose().array().sqrt();
+    centered.array() = (data.colwise() - gmm.mean[k]).array().rowwise() * sr.array();
+    MatrixMax& cv = gmm.cov[k];
+    cv.setZero();
+    cv.selfadjointView<Eigen::Lower>().rankUpdate(centered, 1.0 / nk);
+    symmetrize_from_lower(cv);
+    cv.diagonal().array() += regularization;
+  }
+  for (int c = 0; c < m; ++c) {
+    const auto k = static_cast<std::size_t>(c);
+    if (gmm.active[k]) gmm.weight[k] /= total;
+  }
+}
+
+namespace {
+
+bool factorize_all(Gmm& gmm, double reg) {
+  bool any = false;
+  for (int c = 0; c < gmm.components; ++c) {
+    const auto k = static_cast<std::size_t>(c);
+    if (!gmm.active[k]) continue;
+    if (!gmm.factorize(c, reg)) {
+      gmm.active[k] = false;
+      gmm.weight[k] = 0.0;
+      continue;
+    }
+    any = true;
+  }
+  if (!any) return false;
+  double total = 0.0;
+  for (int c = 0; c < gmm.components; ++c) total += gmm.active[static_cast<std::size_t>(c)] ? gmm.weight[static_cast<std::size_t>(c)] : 0.0;
+  if (!(total > 0.0)) return false;
+  for (int c = 0; c < gmm.components; ++c) gmm.weight[static_cast<std::size_t>(c)] /= total;
+  return true;
+}
+
+}  // namespace
+
+EmStats fit_gmm(ConstMatrixMap data, int components, const EmOptions& options, bool warm_start, Gmm& gmm,
+                EmWorkspace& ws) {
+  EmStats st;
+  const int d = static_cast<int>(data.rows());
+  const int n = static_cast<int>(data.cols());
+  if (n < 1 || d < 1 || components < 1 || d > ws.max_dim || n > ws.max_points || components > ws.max_components) {
+    gmm.valid = false;
+    return st;
+  }
+  bool warm = warm_start && gmm.valid && gmm.dim == d && gmm.components == components && gmm.finite();
+  if (warm && !factorize_all(gmm, options.regularization)) warm = false;
+  if (!warm) {
+    kmeans_init(data, components, options, gmm, ws);
+    if (!factorize_all(gmm, options.regularization)) {
+      gmm.valid = false;
+      return st;
+    }
+  }
+  st.warm_started = warm;
+  MatrixMap resp(ws.resp.data(), n, components);
+  double prev = -std::numeric_limits<double>::infinity();
+  int it = 0;
+  for (;;) {
+    const double ll = e_step(data, gmm, ws);
+    if (!std::isfinite(ll)) {
+      if (warm) {  // the old mixture does not describe the new set: start afresh
+        warm = false;
+        st.warm_started = false;
+        kmeans_init(data, components, options, gmm, ws);
+        if (!factorize_all(gmm, options.regularization)) break;
+        prev = -std::numeric_limits<double>::infinity();
+        it = 0;
+        continue;
+      }
+      break;
+    }
+    st.mean_log_likelihood = ll;
+    if (warm && it == 0) {
+      bool starved = false;
+      for (int c = 0; c < components; ++c)
+        if (gmm.active[static_cast<std::size_t>(c)] && resp.col(c).sum() < 1.0) starved = true;
+      if (starved) {
+        warm = false;
+        st.warm_started = false;
+        kmeans_init(data, components, options, gmm, ws);
+        if (!factorize_all(gmm, options.regularization)) break;
+        continue;
+      }
+    }
+    if (it > 0 && ll - prev < options.tolerance) {
+      st.ok = true;
+      break;
+    }
+    prev = ll;
+    m_step(data, options.regularization, gmm, ws);
+    ++it;
+    if (!factorize_all(gmm, options.regularization)) break;
+    if (it >= options.max_iterations) {
+      st.ok = true;
+      break;
+    }
+  }
+  st.iterations = it;
+  gmm.valid = st.ok && gmm.finite();
+  st.ok = gmm.valid;
+  return st;
+}
+
+}  // namespace ilogmr

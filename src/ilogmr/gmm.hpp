@@ -1,0 +1,106 @@
+// Full-covariance Gaussian mixture fitted by EM: deterministic k-means++ initialisation,
+// log-space responsibilities, Cholesky factors, covariance regularisation, a tolerance and an
+// iteration cap, and an optional warm start. Works on caller-preallocated buffers only.
+#pragma once
+
+#include <Eigen/Core>
+
+#include <array>
+#include <cstdint>
+#include <vector>
+
+#include "ilogmr/options.hpp"
+#include "ilogmr/standardizer.hpp"
+
+namespace ilogmr {
+
+//! Dynamic-size matrices with a compile-time ceiling: resizing never allocates.
+using MatrixMax = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::ColMajor, kMaxJointDim, kMaxJointDim>;
+using VectorMax = Eigen::Matrix<double, Eigen::Dynamic, 1, Eigen::ColMajor, kMaxJointDim, 1>;
+using MatrixMap = Eigen::Map<Eigen::MatrixXd>;
+using ConstMatrixMap = Eigen::Map<const Eigen::MatrixXd>;
+
+//! A mixture of `components` Gaussians in `dim` dimensions.
+struct Gmm {
+  int dim = 0;         //!< [-]
+  int components = 0;  //!< [-]
+  bool valid = false;  //!< parameters and factors are set and finite
+  std::array<double, kMaxComponents> weight{};  //!< alpha_k (sum 1 over active components)
+  std::array<bool, kMaxComponents> active{};    //!< false: component carries no mass, ignored
+  std::array<VectorMax, kMaxComponents> mean;   //!< mu_k (dim)
+  std::array<MatrixMax, kMaxComponents> cov;    //!< Sigma_k (dim x dim, symmetric)
+  std::array<MatrixMax, kMaxComponents> chol;   //!< lower L_k, Sigma_k = L_k L_k^T
+  std::array<double, kMaxComponents> half_log_det{};  //!< 0.5 log|Sigma_k| = sum log diag L_k
+
+  //! Sizes every member (no allocation: fixed ceilings); marks the mixture invalid.
+  void resize(int d, int m);
+  //! Cholesky of cov[k] into chol[k]. If not positive definite, adds growing multiples of
+  //! max(reg, 1e-10) to the diagonal (at most 8 tries). False if it still fails.
+  bool factorize(int k, double reg);
+  //! All weights, means and covariances finite, weights positive on active components.
+  bool finite() const;
+};
+
+//! EM settings (from Options).
+struct EmOptions {
+  int max_iterations = 50;        //!< [-] M-steps at most
+  double tolerance = 1e-4;        //!< [-] stop when the mean log-likelihood gains less
+  int kmeans_iterations = 5;      //!< [-] Lloyd iterations after k-means++ seeding
+  double regularization = 1e-4;   //!< [-] added to covariance diagonals
+  std::uint64_t seed = 0x1105eedULL;  //!< k-means++ seed (re-seeded on every fit)
+};
+
+//! What a fit did.
+struct EmStats {
+  bool ok = false;                  //!< the mixture is valid
+  int iterations = 0;               //!< [-] M-steps run
+  bool warm_started = false;        //!< started from the given mixture
+  double mean_log_likelihood = 0.0; //!< [-] per point, of the last E-step
+};
+
+//! Buffers for one fit, sized once for dim <= max_dim, n <= max_points, M <= max_components.
+struct EmWorkspace {
+  EmWorkspace(int max_dim, int max_points, int max_components);
+  int max_dim, max_points, max_components;
+  std::vector<double> centered;  //!< max_dim x max_points
+  std::vector<double> logp;      //!< max_points x max_components
+  std::vector<double> resp;      //!< max_points x max_components
+  std::vector<double> lse;       //!< max_points
+  std::vector<double> scratch;   //!< max_points
+  std::vector<double> centers;   //!< max_dim x max_components (k-means)
+  std::vector<int> assign;       //!< max_points (k-means)
+};
+
+//! Fits gmm to the columns of data (dim x n). With warm_start and a valid gmm of the same
+//! shape, EM starts from it (falling back to k-means++ when any component explains less
+//! than one point of the new data); otherwise from k-means++. Never allocates.
+EmStats fit_gmm(ConstMatrixMap data, int components, const EmOptions& options, bool warm_start, Gmm& gmm,
+                EmWorkspace& ws);
+
+//! k-means++ seeding (deterministic for a seed) + Lloyd iterations + one hard M-step.
+void kmeans_init(ConstMatrixMap data, int components, const EmOptions& options, Gmm& gmm, EmWorkspace& ws);
+
+//! E-step on a factorized mixture: responsibilities into ws.resp (n x M), returns the mean
+//! log-likelihood per point.
+double e_step(ConstMatrixMap data, const Gmm& gmm, EmWorkspace& ws);
+
+//! M-step from ws.resp; components whose mass falls below 1e-8 n points are deactivated.
+void m_step(ConstMatrixMap data, double regularization, Gmm& gmm, EmWorkspace& ws);
+
+//! Deterministic 64-bit generator (SplitMix64).
+class SplitMix64 {
+ public:
+  explicit SplitMix64(std::uint64_t seed) : s_(seed) {}
+  std::uint64_t next() {
+    std::uint64_t z = (s_ += 0x9e3779b97f4a7c15ULL);
+    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
+    z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
+    return z ^ (z >> 31);
+  }
+  double uniform() { return static_cast<double>(next() >> 11) * 0x1.0p-53; }  //!< [0, 1)
+
+ private:
+  std::uint64_t s_;
+};
+
+}  // namespace ilogmr

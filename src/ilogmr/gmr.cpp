@@ -1,0 +1,115 @@
+#include "ilogmr/gmr.hpp"
+
+#include <cmath>
+#include <limits>
+
+namespace ilogmr {
+
+bool gmr_predict(const Gmm& gmm, int dx, const double* x, double* mean, double* cov) {
+  const int dy = gmm.dim - dx;
+  if (!gmm.valid || dx < 1 || dy < 1) return false;
+  Eigen::Map<const Eigen::VectorXd> xq(x, dx);
+  std::array<double, kMaxComponents> logh{};
+  std::array<VectorMax, kMaxComponents> mk;
+  double mx = -std::numeric_limits<double>::infinity();
+  for (int c = 0; c < gmm.components; ++c) {
+    const auto k = static_cast<std::size_t>(c);
+    if (!gmm.active[k]) {
+      logh[k] = -std::numeric_limits<double>::infinity();
+      continue;
+    }
+    const MatrixMax& L = gmm.chol[k];
+    VectorMax u = xq - gmm.mean[k].head(dx);
+    L.topLeftCorner(dx, dx).triangularView<Eigen::Lower>().solveInPlace(u);
+    double hld = 0.0;
+    for (int i = 0; i < dx; ++i) hld += std::log(L(i, i));
+    logh[k] = std::log(gmm.weight[k]) - hld - 0.5 * u.squaredNorm();
+    mk[k].noalias() = gmm.mean[k].tail(dy);
+    mk[k].noalias() += L.bottomLeftCorner(dy, dx) * u;
+    if (logh[k] > mx) mx = logh[k];
+  }
+  if (!std::isfinite(mx)) return false;
+  double s = 0.0;
+  for (int c = 0; c < gmm.components; ++c) {
+    const auto k = static_cast<std::size_t>(c);
+    logh[k] = gmm.active[k] ? std::exp(logh[k] - mx) : 0.0;
+    s += logh[k];
+  }
+  Eigen::Map<Eigen::VectorXd> m(mean, dy);
+  m.setZero();
+  for (int c = 0; c < gmm.components; ++c) {
+    const auto k = static_cast<std::size_t>(c);
+    logh[k] /= s;  // now h_k
+    if (logh[k] > 0.0) m += logh[k] * mk[k];
+  }
+  if (cov != nullptr) {
+    Eigen::Map<Eigen::MatrixXd> cv(cov, dy, dy);
+    cv.setZero();
+    for (int c = 0; c < gmm.components; ++c) {
+      const auto k = static_cast<std::size_t>(c);
+      if (!(logh[k] > 0.0)) continue;
+      for (int j = 0; j < dy; ++j)
+        for (int i = j; i < dy; ++i) {
+          double a = 0.0;
+          for (int t = 0; t <= j; ++t) a += gmm.chol[k](dx + i, dx + t) * gmm.chol[k](dx + j, dx + t);
+          cv(i, j) += logh[k] * (a + mk[k][i] * mk[k][j]);
+        }
+    }
+    for (int j = 0; j < dy; ++j)
+      for (int i = j; i < dy; ++i) {
+        cv(i, j) -= m[i] * m[j];
+        cv(j, i) = cv(i, j);
+      }
+  }
+  return m.allFinite();
+}
+
+GmrWorkspace::GmrWorkspace(int max_dim, int max_points_, int max_components_)
+    : max_points(max_points_),
+      max_components(max_components_),
+      u(static_cast<std::size_t>(max_dim) * static_cast<std::size_t>(max_points_)),
+      logh(static_cast<std::size_t>(max_points_) * static_cast<std::size_t>(max_components_)),
+      pk(static_cast<std::size_t>(max_dim) * static_cast<std::size_t>(max_points_) *
+         static_cast<std::size_t>(max_components_)),
+      lse(static_cast<std::size_t>(max_points_)) {}
+
+bool gmr_predict_batch(const Gmm& gmm, int dx, const Eigen::Ref<const Eigen::MatrixXd, 0, Eigen::OuterStride<>>& inputs,
+                       MatrixMap out, GmrWorkspace& ws) {
+  const int dy = gmm.dim - dx;
+  const Eigen::Index n = inputs.cols();
+  const int m = gmm.components;
+  if (!gmm.valid || dx < 1 || dy < 1 || n > ws.max_points || m > ws.max_components) return false;
+  MatrixMap u(ws.u.data(), dx, n);
+  MatrixMap logh(ws.logh.data(), n, m);
+  Eigen::Map<Eigen::VectorXd> lse(ws.lse.data(), n);
+  const auto xin = inputs.topRows(dx);
+  for (int c = 0; c < m; ++c) {
+    const auto k = static_cast<std::size_t>(c);
+    if (!gmm.active[k]) {
+      logh.col(c).setConstant(-std::numeric_limits<double>::infinity());
+      continue;
+    }
+    const MatrixMax& L = gmm.chol[k];
+    u.noalias() = xin.colwise() - gmm.mean[k].head(dx);
+    L.topLeftCorner(dx, dx).triangularView<Eigen::Lower>().solveInPlace(u);
+    double hld = 0.0;
+    for (int i = 0; i < dx; ++i) hld += std::log(L(i, i));
+    logh.col(c).array() = (std::log(gmm.weight[k]) - hld) - 0.5 * u.colwise().squaredNorm().transpose().array();
+    MatrixMap p(ws.pk.data() + static_cast<std::size_t>(c) * static_cast<std::size_t>(dy) * static_cast<std::size_t>(n), dy, n);
+    p.noalias() = L.bottomLeftCorner(dy, dx) * u;
+    p.colwise() += gmm.mean[k].tail(dy);
+  }
+  lse = logh.rowwise().maxCoeff();
+  logh.array() = (logh.colwise() - lse).array().exp();
+  lse = logh.rowwise().sum();
+  logh.array().colwise() /= lse.array();
+  out.setZero();
+  for (int c = 0; c < m; ++c) {
+    if (!gmm.active[static_cast<std::size_t>(c)]) continue;
+    MatrixMap p(ws.pk.data() + static_cast<std::size_t>(c) * static_cast<std::size_t>(dy) * static_cast<std::size_t>(n), dy, n);
+    out.array() += p.array().rowwise() * logh.col(c).transpose().array();
+  }
+  return out.allFinite();
+}
+
+}  // namespace ilogmr

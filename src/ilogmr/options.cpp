@@ -1,0 +1,76 @@
+#include "ilogmr/options.hpp"
+
+#include <cmath>
+#include <limits>
+#include <sstream>
+#include <stdexcept>
+
+namespace ilogmr {
+namespace {
+
+[[noreturn]] void fail(const std::string& field, const std::string& constraint) {
+  throw std::invalid_argument("Options::" + field + " must be " + constraint);
+}
+
+template <typename T>
+std::string got(const T& v) {
+  std::ostringstream s;
+  s << " (got " << v << ")";
+  return s.str();
+}
+
+}  // namespace
+
+std::vector<std::vector<int>> Options::effective_framings() const {
+  if (!framings.empty()) return framings;
+  std::vector<int> all(static_cast<std::size_t>(state_dim > 0 ? state_dim : 0));
+  for (int d = 0; d < state_dim; ++d) all[static_cast<std::size_t>(d)] = d;
+  return {all};
+}
+
+void Options::validate() const {
+  if (state_dim < 1 || state_dim > kMaxStateDim)
+    fail("state_dim", "in [1, " + std::to_string(kMaxStateDim) + "]" + got(state_dim));
+  if (output_dim < 1 || output_dim > kMaxOutputDim)
+    fail("output_dim", "in [1, " + std::to_string(kMaxOutputDim) + "]" + got(output_dim));
+  if (num_components < 1 || num_components > kMaxComponents)
+    fail("num_components", "in [1, " + std::to_string(kMaxComponents) + "]" + got(num_components));
+  if (num_neighbors < num_components) {
+    std::ostringstream s;
+    s << ">= num_components (got " << num_neighbors << " < " << num_components << ")";
+    fail("num_neighbors", s.str());
+  }
+  if (num_neighbors > kMaxNeighbors)
+    fail("num_neighbors", "<= " + std::to_string(kMaxNeighbors) + got(num_neighbors));
+  if (framings.size() > static_cast<std::size_t>(kMaxFramings))
+    fail("framings", "at most " + std::to_string(kMaxFramings) + " framings" + got(framings.size()));
+  for (std::size_t f = 0; f < framings.size(); ++f) {
+    const auto& fr = framings[f];
+    const std::string name = "framings[" + std::to_string(f) + "]";
+    if (fr.empty()) fail(name, "non-empty");
+    std::vector<bool> seen(static_cast<std::size_t>(state_dim), false);
+    for (int d : fr) {
+      if (d < 0 || d >= state_dim) {
+        std::ostringstream s;
+        s << "a list of state indices in [0, state_dim) (got " << d << " with state_dim " << state_dim
+          << ")";
+        fail(name, s.str());
+      }
+      if (seen[static_cast<std::size_t>(d)]) fail(name, "free of repeated indices" + got(d));
+      seen[static_cast<std::size_t>(d)] = true;
+    }
+  }
+  if (em_max_iterations < 1) fail("em_max_iterations", ">= 1" + got(em_max_iterations));
+  if (!(em_tolerance >= 0.0) || !std::isfinite(em_tolerance))
+    fail("em_tolerance", "finite and >= 0" + got(em_tolerance));
+  if (kmeans_iterations < 0) fail("kmeans_iterations", ">= 0" + got(kmeans_iterations));
+  if (!(covariance_regularization >= 0.0) || !std::isfinite(covariance_regularization))
+    fail("covariance_regularization", "finite and >= 0" + got(covariance_regularization));
+  if (!(framing_error_floor > 0.0) || !std::isfinite(framing_error_floor))
+    fail("framing_error_floor", "finite and > 0" + got(framing_error_floor));
+  if (capacity < 1 || capacity > static_cast<std::size_t>(std::numeric_limits<std::uint32_t>::max()))
+    fail("capacity", "in [1, 2^32 - 1]" + got(capacity));
+  if (brute_force_tail < 0) fail("brute_force_tail", ">= 0" + got(brute_force_tail));
+}
+
+}  // namespace ilogmr

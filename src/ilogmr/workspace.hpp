@@ -1,0 +1,43 @@
+// Everything predict() touches, sized once from the Options at construction.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <vector>
+
+#include "ilogmr/gmm.hpp"
+#include "ilogmr/gmr.hpp"
+#include "ilogmr/neighbor_index.hpp"
+#include "ilogmr/options.hpp"
+#include "ilogmr/standardizer.hpp"
+
+namespace ilogmr {
+
+//! Per-framing state kept between predictions (the warm start).
+struct FramingState {
+  Gmm gmm;                       //!< last mixture, standardized with `mean`/`scale` below
+  StatisticsSnapshot fitted_in;  //!< the standardization the mixture is expressed in
+};
+
+//! Reader-side buffers of a Model. Never resized after construction.
+struct Workspace {
+  explicit Workspace(const Options& o, int num_framings);
+  int joint_dim;                          //!< [-] state_dim + output_dim
+  int max_neighbors;                      //!< [-] N
+  std::vector<std::uint32_t> knn_index;   //!< F x N neighbour rows
+  std::vector<double> knn_dist;           //!< F x N squared standardized distances
+  std::array<int, kMaxFramings> knn_count{};
+  std::vector<double> local;              //!< joint_dim x N, standardized local set
+  std::vector<double> predicted;          //!< output_dim x N, raw training predictions
+  std::vector<double> target;             //!< output_dim x N, raw demonstrated outputs
+  EmWorkspace em;
+  GmrWorkspace gmr;
+  SearchScratch search;
+  StatisticsSnapshot stats;               //!< standardization of this prediction
+  std::array<double, kMaxStateDim> query{};    //!< framing dims of x_q, raw
+  std::array<double, kMaxStateDim> weights{};  //!< metric weights of the framing dims
+  std::array<double, kMaxJointDim> zquery{};   //!< standardized x_q
+  std::vector<FramingState> framing;      //!< per framing warm-start state
+};
+
+}  // namespace ilogmr

@@ -1,0 +1,149 @@
+#include "ilogmr/gmr.hpp"
+
+#include <gtest/gtest.h>
+
+#include <Eigen/Dense>
+
+#include <cmath>
+#include <random>
+#include <vector>
+
+#include "ilogmr/gmm.hpp"
+
+namespace {
+
+using ilogmr::ConstMatrixMap;
+using ilogmr::Gmm;
+
+TEST(Gmr, OneComponentEqualsLinearLeastSquares) {
+  const int dx = 3, dy = 2, n = 500, d = dx + dy;
+  std::mt19937_64 rng(9);
+  std::normal_distribution<double> g(0.0, 1.0);
+  Eigen::MatrixXd A(dy, dx);
+  A << 1.0, -2.0, 0.5, 0.3, 0.0, 4.0;
+  Eigen::Vector2d b(0.7, -1.2);
+  Eigen::MatrixXd data(d, n);
+  for (int i = 0; i < n; ++i) {
+    Eigen::VectorXd x(dx);
+    for (int k = 0; k < dx; ++k) x[k] = g(rng) * (k + 1);
+    data.col(i).head(dx) = x;
+    data.col(i).tail(dy) = A * x + b + 0.3 * Eigen::Vector2d(g(rng), g(rng));
+  }
+  ilogmr::EmWorkspace ws(d, n, 1);
+  Gmm gm;
+  ilogmr::EmOptions o;
+  o.regularization = 0.0;
+  ASSERT_TRUE(ilogmr::fit_gmm(ConstMatrixMap(data.data(), d, n), 1, o, false, gm, ws).ok);
+  // OLS with intercept.
+  Eigen::MatrixXd X(n, dx + 1);
+  X.leftCols(dx) = data.topRows(dx).transpose();
+  X.col(dx).setOnes();
+  const Eigen::MatrixXd beta = X.colPivHouseholderQr().solve(data.bottomRows(dy).transpose());
+  for (int t = 0; t < 10; ++t) {
+    Eigen::VectorXd xq(dx);
+    for (int k = 0; k < dx; ++k) xq[k] = 2.0 * g(rng);
+    Eigen::Vector2d m;
+    ASSERT_TRUE(ilogmr::gmr_predict(gm, dx, xq.data(), m.data(), nullptr));
+    Eigen::VectorXd xe(dx + 1);
+    xe << xq, 1.0;
+    const Eigen::VectorXd ols = beta.transpose() * xe;
+    EXPECT_LT((m - ols).cwiseAbs().maxCoeff(), 1e-9) << m.transpose() << " vs " << ols.transpose();
+  }
+}
+
+// A random valid mixture with factors.
+Gmm random_mixture(int d, int m, std::uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  std::normal_distribution<double> g(0.0, 1.0);
+  Gmm gm;
+  gm.resize(d, m);
+  double tot = 0.0;
+  for (int k = 0; k < m; ++k) {
+    const auto u = static_cast<std::size_t>(k);
+    gm.active[u] = true;
+    gm.weight[u] = 0.2 + std::abs(g(rng));
+    tot += gm.weight[u];
+    for (int i = 0; i < d; ++i) gm.mean[u][i] = g(rng);
+    Eigen::MatrixXd B(d, d);
+    for (int i = 0; i < d; ++i)
+      for (int j = 0; j < d; ++j) B(i, j) = g(rng);
+    gm.cov[u] = B * B.transpose() / d + 0.3 * Eigen::MatrixXd::Identity(d, d);
+    EXPECT_TRUE(gm.factorize(k, 0.0));
+  }
+  for (int k = 0; k < m; ++k) gm.weight[static_cast<std::size_t>(k)] /= tot;
+  gm.valid = true;
+  return gm;
+}
+
+TEST(Gmr, MatchesTheExplicitFormulasOfThePaper) {
+  const int dx = 4, dy = 3, d = dx + dy, m = 3;
+  const Gmm gm = random_mixture(d, m, 21);
+  std::mt19937_64 rng(22);
+  std::normal_distribution<double> g(0.0, 1.0);
+  for (int t = 0; t < 20; ++t) {
+    Eigen::VectorXd xq(dx);
+    for (int i = 0; i < dx; ++i) xq[i] = 0.7 * g(rng);
+    // eqs. (2)-(4) with explicit inverses and densities, and the law of total covariance.
+    std::vector<double> h(m);
+    std::vector<Eigen::VectorXd> mk(m);
+    std::vector<Eigen::MatrixXd> ck(m);
+    double hs = 0.0;
+    for (int k = 0; k < m; ++k) {
+      const auto u = static_cast<std::size_t>(k);
+      const Eigen::MatrixXd S = gm.cov[u];
+      const Eigen::MatrixXd Sxx = S.topLeftCorner(dx, dx), Syx = S.bottomLeftCorner(dy, dx),
+                            Syy = S.bottomRightCorner(dy, dy);
+      const Eigen::MatrixXd Sxxi = Sxx.inverse();
+      const Eigen::VectorXd dxq = xq - gm.mean[u].head(dx);
+      h[u] = gm.weight[u] / std::sqrt(Sxx.determinant()) * std::exp(-0.5 * dxq.dot(Sxxi * dxq));
+      hs += h[u];
+      mk[u] = gm.mean[u].tail(dy) + Syx * Sxxi * dxq;
+      ck[u] = Syy - Syx * Sxxi * Syx.transpose();
+    }
+    Eigen::VectorXd mref = Eigen::VectorXd::Zero(dy);
+    Eigen::MatrixXd cref = Eigen::MatrixXd::Zero(dy, dy);
+    for (int k = 0; k < m; ++k) {
+      const auto u = static_cast<std::size_t>(k);
+      h[u] /= hs;
+      mref += h[u] * mk[u];
+      cref += h[u] * (ck[u] + mk[u] * mk[u].transpose());
+    }
+    cref -= mref * mref.transpose();
+    Eigen::VectorXd mean(dy);
+    Eigen::MatrixXd cov(dy, dy);
+    ASSERT_TRUE(ilogmr::gmr_predict(gm, dx, xq.data(), mean.data(), cov.data()));
+    EXPECT_LT((mean - mref).cwiseAbs().maxCoeff(), 1e-10);
+    EXPECT_LT((cov - cref).cwiseAbs().maxCoeff(), 1e-10);
+  }
+}
+
+TEST(Gmr, BatchEqualsPointwise) {
+  const int dx = 5, dy = 2, d = dx + dy, m = 2, n = 64;
+  const Gmm gm = random_mixture(d, m, 5);
+  Eigen::MatrixXd in = Eigen::MatrixXd::Random(d, n);
+  Eigen::MatrixXd out(dy, n);
+  ilogmr::GmrWorkspace ws(d, n, m);
+  ASSERT_TRUE(ilogmr::gmr_predict_batch(gm, dx, in, ilogmr::MatrixMap(out.data(), dy, n), ws));
+  for (int j = 0; j < n; ++j) {
+    Eigen::VectorXd mean(dy);
+    ASSERT_TRUE(ilogmr::gmr_predict(gm, dx, in.col(j).data(), mean.data(), nullptr));
+    EXPECT_LT((mean - out.col(j)).cwiseAbs().maxCoeff(), 1e-12);
+  }
+}
+
+TEST(Gmr, FarQueriesStayFiniteInLogSpace) {
+  const Gmm gm = random_mixture(3, 2, 8);
+  const double xq[2] = {1e4, -1e4};  // every density underflows to 0 in linear space
+  double mean[1], cov[1];
+  ASSERT_TRUE(ilogmr::gmr_predict(gm, 2, xq, mean, cov));
+  EXPECT_TRUE(std::isfinite(mean[0]));
+  EXPECT_TRUE(std::isfinite(cov[0]));
+}
+
+TEST(Gmr, InvalidMixtureIsRefused) {
+  Gmm gm;
+  double x[2] = {0, 0}, m[1];
+  EXPECT_FALSE(ilogmr::gmr_predict(gm, 2, x, m, nullptr));
+}
+
+}  // namespace

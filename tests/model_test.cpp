@@ -1,0 +1,465 @@
+#include "ilogmr/model.hpp"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <random>
+#include <thread>
+#include <vector>
+
+#include "ilogmr/gmm.hpp"
+#include "ilogmr/gmr.hpp"
+#include "ilogmr/standardizer.hpp"
+
+namespace {
+
+using ilogmr::Model;
+using ilogmr::Options;
+using ilogmr::Prediction;
+using ilogmr::Status;
+
+TEST(Model, EmptyStoreReportsAndOutputsZero) {
+  Model m(Options{});
+  Prediction p;
+  p.mean[0] = 7.0;
+  const double x[8] = {};
+  EXPECT_EQ(m.predict(x, p), Status::kEmptyStore);
+  EXPECT_EQ(p.mean[0], 0.0);
+  EXPECT_EQ(p.store_size, 0u);
+  EXPECT_STREQ(ilogmr::to_string(Status::kEmptyStore), "empty store");
+}
+
+TEST(Model, ConstructorValidates) {
+  Options o;
+  o.num_neighbors = 1;
+  EXPECT_THROW(Model{o}, std::invalid_argument);
+}
+
+TEST(Model, NanAndInfAreRejectedAndNeverStored) {
+  Model m(Options{});
+  double x[8] = {0, 1, 2, 3, 4, 5, 6, 7};
+  double y[2] = {1, 2};
+  x[3] = std::nan("");
+  EXPECT_EQ(m.insert(x, y), Status::kInvalidInput);
+  x[3] = 3;
+  y[1] = INFINITY;
+  EXPECT_EQ(m.insert(x, y), Status::kInvalidInput);
+  EXPECT_EQ(m.size(), 0u);
+  y[1] = 2;
+  EXPECT_EQ(m.insert(x, y), Status::kOk);
+  EXPECT_EQ(m.size(), 1u);
+  Prediction p;
+  x[0] = -INFINITY;
+  EXPECT_EQ(m.predict(x, p), Status::kInvalidInput);
+  x[0] = 0;
+  EXPECT_EQ(m.predict(x, p), Status::kOk);
+  EXPECT_EQ(m.insert(nullptr, y), Status::kInvalidInput);
+  // a batch with one bad row stores the others
+  const double xs[16] = {0, 0, 0, 0, 0, 0, 0, NAN, 1, 1, 1, 1, 1, 1, 1, 1};
+  const double ys[4] = {1, 1, 2, 2};
+  std::size_t ins = 0;
+  EXPECT_EQ(m.insert_batch(xs, ys, 2, &ins), Status::kInvalidInput);
+  EXPECT_EQ(ins, 1u);
+  EXPECT_EQ(m.size(), 2u);
+}
+
+TEST(Model, StoreFullIsReported) {
+  Options o;
+  o.state_dim = 1;
+  o.output_dim = 1;
+  o.num_neighbors = 2;
+  o.capacity = 3;
+  Model m(o);
+  const double x = 1, y = 2;
+  for (int i = 0; i < 3; ++i) EXPECT_EQ(m.insert(&x, &y), Status::kOk);
+  EXPECT_EQ(m.insert(&x, &y), Status::kStoreFull);
+  EXPECT_EQ(m.size(), 3u);
+}
+
+TEST(Model, OneSampleFewSamplesDuplicatesAndConstantDimensions) {
+  Options o;
+  o.state_dim = 3;
+  o.output_dim = 2;
+  o.num_components = 3;
+  Model m(o);
+  const double x[3] = {1, 2, 3}, y[2] = {0.5, -0.25};
+  ASSERT_EQ(m.insert(x, y), Status::kOk);
+  Prediction p;
+  ASSERT_EQ(m.predict(x, p), Status::kOk);
+  EXPECT_NEAR(p.mean[0], 0.5, 1e-12);
+  EXPECT_NEAR(p.mean[1], -0.25, 1e-12);
+  EXPECT_EQ(p.framings[0].neighbors, 1);
+  for (int i = 0; i < 99; ++i) ASSERT_EQ(m.insert(x, y), Status::kOk);  // 100 duplicates
+  ASSERT_EQ(m.predict(x, p), Status::kOk);
+  EXPECT_NEAR(p.mean[0], 0.5, 1e-12);
+  EXPECT_NEAR(p.mean[1], -0.25, 1e-12);
+  for (double c : p.covariance) EXPECT_TRUE(std::isfinite(c));
+  // constant dimension 2, a few distinct samples (< N)
+  Model m2(o);
+  std::mt19937_64 rng(3);
+  std::normal_distribution<double> g(0.0, 1.0);
+  for (int i = 0; i < 7; ++i) {
+    const double xi[3] = {g(rng), g(rng), 5.0}, yi[2] = {g(rng), g(rng)};
+    ASSERT_EQ(m2.insert(xi, yi), Status::kOk);
+  }
+  const double q[3] = {0.1, 0.2, 5.0};
+  ASSERT_EQ(m2.predict(q, p), Status::kOk);
+  EXPECT_EQ(p.framings[0].neighbors, 7);
+  EXPECT_TRUE(std::isfinite(p.mean[0]) && std::isfinite(p.mean[1]));
+  const double far[3] = {1e6, -1e6, 1e6};
+  ASSERT_EQ(m2.predict(far, p), Status::kOk);
+  EXPECT_TRUE(std::isfinite(p.mean[0]) && std::isfinite(p.mean[1]));
+}
+
+// y = sin(x0) * x1 + noise: nonlinear, 2-D input, 1-D output.
+void fill_nonlinear(Model& m, int n, std::uint64_t seed, std::vector<double>* xs = nullptr, std::vector<double>* ys = nullptr) {
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> u(-3.0, 3.0);
+  std::normal_distribution<double> g(0.0, 0.05);
+  for (int i = 0; i < n; ++i) {
+    const double x[2] = {u(rng), u(rng)};
+    const double y = std::sin(x[0]) * x[1] + g(rng);
+    ASSERT_EQ(m.insert(x, &y), Status::kOk);
+    if (xs) xs->insert(xs->end(), x, x + 2);
+    if (ys) ys->push_back(y);
+  }
+}
+
+TEST(Model, LocalWithAllSamplesEqualsGlobalGmr) {
+  Options o;
+  o.state_dim = 2;
+  o.output_dim = 1;
+  o.num_neighbors = 400;
+  o.num_components = 3;
+  o.warm_start = false;
+  Model m(o);
+  std::vector<double> xs, ys;
+  fill_nonlinear(m, 300, 1, &xs, &ys);
+  // Global reference: standardize everything, EM over all samples in stored order, GMR.
+  double mean[3], sd[3];
+  m.statistics(mean, sd);
+  const int n = 300, d = 3;
+  std::vector<double> z(static_cast<std::size_t>(d * n));
+  double scale[3];
+  for (int k = 0; k < d; ++k) scale[k] = ilogmr::standardization_scale(mean[k], sd[k] * sd[k]);
+  for (int i = 0; i < n; ++i) {
+    for (int k = 0; k < 2; ++k) z[static_cast<std::size_t>(d * i + k)] = (xs[static_cast<std::size_t>(2 * i + k)] - mean[k]) / scale[k];
+    z[static_cast<std::size_t>(d * i + 2)] = (ys[static_cast<std::size_t>(i)] - mean[2]) / scale[2];
+  }
+  ilogmr::EmWorkspace ws(d, n, 3);
+  ilogmr::Gmm g;
+  ilogmr::EmOptions eo;
+  eo.max_iterations = o.em_max_iterations;
+  eo.tolerance = o.em_tolerance;
+  eo.kmeans_iterations = o.kmeans_iterations;
+  eo.regularization = o.covariance_regularization;
+  eo.seed = o.seed;
+  ASSERT_TRUE(ilogmr::fit_gmm(ilogmr::ConstMatrixMap(z.data(), d, n), 3, eo, false, g, ws).ok);
+  std::mt19937_64 rng(2);
+  std::uniform_real_distribution<double> u(-2.5, 2.5);
+  for (int t = 0; t < 20; ++t) {
+    const double q[2] = {u(rng), u(rng)};
+    const double zq[2] = {(q[0] - mean[0]) / scale[0], (q[1] - mean[1]) / scale[1]};
+    double zm, zc;
+    ASSERT_TRUE(ilogmr::gmr_predict(g, 2, zq, &zm, &zc));
+    Prediction p;
+    ASSERT_EQ(m.predict(q, p), Status::kOk);
+    EXPECT_EQ(p.framings[0].neighbors, 300);
+    EXPECT_NEAR(p.mean[0], mean[2] + scale[2] * zm, 1e-9);
+    EXPECT_NEAR(p.covariance[0], scale[2] * scale[2] * zc, 1e-9);
+    EXPECT_EQ(p.framings[0].weight, 1.0);
+  }
+}
+
+TEST(Model, LocalModelsFitANonlinearFunction) {
+  Options o;
+  o.state_dim = 2;
+  o.output_dim = 1;
+  o.num_neighbors = 60;
+  Model m(o);
+  fill_nonlinear(m, 3000, 5);
+  std::mt19937_64 rng(6);
+  std::uniform_real_distribution<double> u(-2.5, 2.5);
+  double se = 0.0, sv = 0.0;
+  for (int t = 0; t < 200; ++t) {
+    const double q[2] = {u(rng), u(rng)};
+    const double truth = std::sin(q[0]) * q[1];
+    Prediction p;
+    ASSERT_EQ(m.predict(q, p), Status::kOk);
+    se += (p.mean[0] - truth) * (p.mean[0] - truth);
+    sv += truth * truth;
+  }
+  EXPECT_LT(se / sv, 0.01) << "nMSE";
+}
+
+TEST(Model, NewSamplesAreUsedByTheNextQuery) {
+  Options o;
+  o.state_dim = 1;
+  o.output_dim = 1;
+  o.num_neighbors = 5;
+  o.num_components = 1;
+  Model m(o);
+  for (int i = 0; i < 100; ++i) {
+    const double x = i, y = 1.0;
+    m.insert(&x, &y);
+  }
+  const double q = 500.0;
+  Prediction p;
+  ASSERT_EQ(m.predict(&q, p), Status::kOk);
+  EXPECT_NEAR(p.mean[0], 1.0, 1e-6);
+  for (int i = 0; i < 5; ++i) {
+    const double x = 500.0 + 0.01 * i, y = -3.0;
+    m.insert(&x, &y);
+  }
+  ASSERT_EQ(m.predict(&q, p), Status::kOk);
+  EXPECT_NEAR(p.mean[0], -3.0, 1e-6);
+  EXPECT_EQ(p.store_size, 105u);
+}
+
+// The paper's S-shape example: the same shape drawn from different starts. State
+// [hand - start (2), hand (2)]; framing 0 = hand-start (consistent), framing 1 = hand.
+struct SShape {
+  static void point(double s, double* p) {
+    p[0] = 0.3 * std::sin(2.0 * M_PI * s);
+    p[1] = -0.6 * s;
+  }
+  static void velocity(double s, double* v) {
+    v[0] = 0.3 * 2.0 * M_PI * std::cos(2.0 * M_PI * s);
+    v[1] = -0.6;
+  }
+};
+
+TEST(Model, FramingWeightsPickTheConsistentFraming) {
+  // Five S demonstrations from random starts (the paper's task 2), N = 200, M = 2.
+  Options o;
+  o.state_dim = 4;
+  o.output_dim = 2;
+  o.num_neighbors = 200;
+  o.num_components = 2;
+  o.framings = {{0, 1}, {2, 3}};
+  Model m(o);
+  std::mt19937_64 rng(12);
+  std::uniform_real_distribution<double> u(-0.15, 0.15);
+  std::normal_distribution<double> jitter(0.0, 0.0005), vnoise(0.0, 0.005);
+  for (int demo = 0; demo < 5; ++demo) {
+    const double start[2] = {u(rng), u(rng)};
+    for (int i = 0; i < 200; ++i) {
+      const double s = i / 199.0;
+      double p[2], v[2];
+      SShape::point(s, p);
+      SShape::velocity(s, v);
+      const double hand[2] = {start[0] + p[0] + jitter(rng), start[1] + p[1] + jitter(rng)};
+      const double x[4] = {hand[0] - start[0], hand[1] - start[1], hand[0], hand[1]};
+      const double y[2] = {v[0] + vnoise(rng), v[1] + vnoise(rng)};
+      ASSERT_EQ(m.insert(x, y), Status::kOk);
+    }
+  }
+  auto angle = [](const double* a, const double* b) {
+    const double c = (a[0] * b[0] + a[1] * b[1]) / std::hypot(a[0], a[1]) / std::hypot(b[0], b[1]);
+    return std::acos(std::clamp(c, -1.0, 1.0));
+  };
+  const int total = 40;
+  int wins = 0;
+  double w0 = 0.0, blended_err = 0.0, f0_err = 0.0, f1_err = 0.0;
+  std::uniform_real_distribution<double> phase(0.05, 0.95);
+  for (int t = 0; t < total; ++t) {
+    const double start[2] = {u(rng), u(rng)};
+    const double s = phase(rng);
+    double p[2], v[2];
+    SShape::point(s, p);
+    SShape::velocity(s, v);
+    const double x[4] = {p[0], p[1], start[0] + p[0], start[1] + p[1]};
+    Prediction pr;
+    ASSERT_EQ(m.predict(x, pr), Status::kOk);
+    ASSERT_EQ(pr.num_framings, 2);
+    ASSERT_TRUE(pr.framings[0].ok && pr.framings[1].ok);
+    EXPECT_NEAR(pr.framings[0].weight + pr.framings[1].weight, 1.0, 1e-12);
+    EXPECT_GE(pr.framings[0].error, 0.0);
+    // the weights follow the paper's formula from the reported errors
+    const double r = (1.0 / (0.001 + pr.framings[0].error)) / (1.0 / (0.001 + pr.framings[1].error));
+    EXPECT_NEAR(pr.framings[0].weight / pr.framings[1].weight, r, 1e-9 * r);
+    wins += pr.framings[0].weight > pr.framings[1].weight;
+    w0 += pr.framings[0].weight / total;
+    blended_err += angle(pr.mean.data(), v) / total;
+    f0_err += angle(pr.framings[0].prediction.data(), v) / total;
+    f1_err += angle(pr.framings[1].prediction.data(), v) / total;
+  }
+  EXPECT_GE(wins, total * 3 / 4) << "hand-start framing weighted highest";
+  EXPECT_GT(w0, 0.55);
+  EXPECT_LT(f0_err, f1_err) << "the consistent framing predicts better";
+  EXPECT_LT(blended_err, 0.1);
+  std::printf("hand-start framing: wins %d/%d, mean weight %.3f; angle error [rad] blended %.4f, "
+              "hand-start %.4f, hand-robot %.4f\n", wins, total, w0, blended_err, f0_err, f1_err);
+}
+
+void fill_random(Model& m, int n, std::uint64_t seed) {
+  const int sd = m.options().state_dim, od = m.options().output_dim;
+  std::mt19937_64 rng(seed);
+  std::normal_distribution<double> g(0.0, 1.0);
+  std::vector<double> x(static_cast<std::size_t>(sd)), y(static_cast<std::size_t>(od));
+  for (int i = 0; i < n; ++i) {
+    for (auto& v : x) v = g(rng);
+    for (int k = 0; k < od; ++k) y[static_cast<std::size_t>(k)] = std::sin(x[static_cast<std::size_t>(k % sd)]) + 0.1 * g(rng);
+    ASSERT_EQ(m.insert(x.data(), y.data()), Status::kOk);
+  }
+}
+
+TEST(Model, SameInputGivesBitIdenticalOutput) {
+  Options o;
+  o.framings = {{0, 1, 6, 7}, {2, 3, 6, 7}, {4, 5, 6, 7}};
+  o.num_components = 3;
+  o.brute_force_tail = 300;
+  for (bool warm : {true, false}) {
+    o.warm_start = warm;
+    Model a(o), b(o);
+    fill_random(a, 2000, 9);
+    fill_random(b, 2000, 9);
+    std::mt19937_64 rng(10);
+    std::normal_distribution<double> g(0.0, 1.0);
+    for (int t = 0; t < 30; ++t) {
+      double x[8];
+      for (double& v : x) v = g(rng);
+      Prediction pa, pb, pa2;
+      ASSERT_EQ(a.predict(x, pa), Status::kOk);
+      ASSERT_EQ(b.predict(x, pb), Status::kOk);
+      EXPECT_EQ(std::memcmp(pa.mean.data(), pb.mean.data(), sizeof(pa.mean)), 0);
+      EXPECT_EQ(std::memcmp(pa.covariance.data(), pb.covariance.data(), sizeof(pa.covariance)), 0);
+      for (int f = 0; f < 3; ++f) {
+        EXPECT_EQ(pa.framings[static_cast<std::size_t>(f)].weight, pb.framings[static_cast<std::size_t>(f)].weight);
+        EXPECT_EQ(pa.framings[static_cast<std::size_t>(f)].error, pb.framings[static_cast<std::size_t>(f)].error);
+      }
+      if (!warm) {  // without warm start, the same query on the same model repeats exactly
+        ASSERT_EQ(a.predict(x, pa2), Status::kOk);
+        EXPECT_EQ(std::memcmp(pa.mean.data(), pa2.mean.data(), sizeof(pa.mean)), 0);
+      }
+    }
+  }
+}
+
+TEST(Model, TreeRebuildsDoNotChangeResults) {
+  // The same data with a tree rebuilt at different moments gives the same neighbours and output.
+  Options o;
+  o.state_dim = 3;
+  o.output_dim = 1;
+  o.num_neighbors = 40;
+  o.warm_start = false;
+  Options o2 = o;
+  o.brute_force_tail = 0;       // a tree after every sample
+  o2.brute_force_tail = 100000; // brute force only
+  Model a(o), b(o2);
+  fill_random(a, 1500, 4);
+  fill_random(b, 1500, 4);
+  std::mt19937_64 rng(5);
+  std::normal_distribution<double> g(0.0, 1.0);
+  for (int t = 0; t < 20; ++t) {
+    double x[3] = {g(rng), g(rng), g(rng)};
+    Prediction pa, pb;
+    ASSERT_EQ(a.predict(x, pa), Status::kOk);
+    ASSERT_EQ(b.predict(x, pb), Status::kOk);
+    EXPECT_EQ(pa.mean[0], pb.mean[0]);
+  }
+}
+
+TEST(Model, PredictSingleFramingFillsOnlyThatFraming) {
+  Options o;
+  o.framings = {{0, 1, 6, 7}, {2, 3, 6, 7}, {4, 5, 6, 7}};
+  Model m(o);
+  fill_random(m, 500, 3);
+  double x[8] = {};
+  Prediction p, all;
+  ASSERT_EQ(m.predict_single_framing(x, 1, p), Status::kOk);
+  EXPECT_FALSE(p.framings[0].ok);
+  EXPECT_TRUE(p.framings[1].ok);
+  EXPECT_FALSE(p.framings[2].ok);
+  EXPECT_EQ(p.framings[1].weight, 1.0);
+  EXPECT_EQ(p.mean[0], p.framings[1].prediction[0]);
+  m.reset_warm_start();
+  ASSERT_EQ(m.predict(x, all), Status::kOk);
+  EXPECT_EQ(m.predict_single_framing(x, 3, p), Status::kInvalidInput);
+}
+
+// Brute-force kNN in standardized units over the first n stored samples (two-pass statistics).
+std::vector<std::size_t> reference_knn(const Model& m, std::size_t n, const double* q, const std::vector<int>& dims, int k) {
+  const int sd = m.options().state_dim;
+  std::vector<std::vector<double>> xs(n, std::vector<double>(static_cast<std::size_t>(sd)));
+  for (std::size_t i = 0; i < n; ++i) m.sample(i, xs[i].data(), nullptr);
+  std::vector<double> w(dims.size());
+  for (std::size_t j = 0; j < dims.size(); ++j) {
+    double mu = 0.0, v = 0.0;
+    for (std::size_t i = 0; i < n; ++i) mu += xs[i][static_cast<std::size_t>(dims[j])];
+    mu /= static_cast<double>(n);
+    for (std::size_t i = 0; i < n; ++i) v += std::pow(xs[i][static_cast<std::size_t>(dims[j])] - mu, 2);
+    v /= static_cast<double>(n);
+    const double s = ilogmr::standardization_scale(mu, v);
+    w[j] = 1.0 / (s * s);
+  }
+  std::vector<std::pair<double, std::size_t>> all;
+  for (std::size_t i = 0; i < n; ++i) {
+    double d = 0.0;
+    for (std::size_t j = 0; j < dims.size(); ++j) d += w[j] * std::pow(q[dims[j]] - xs[i][static_cast<std::size_t>(dims[j])], 2);
+    all.emplace_back(d, i);
+  }
+  std::sort(all.begin(), all.end());
+  std::vector<std::size_t> out;
+  for (std::size_t i = 0; i < std::min<std::size_t>(n, static_cast<std::size_t>(k)); ++i) out.push_back(all[i].second);
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+TEST(Model, ConcurrentInsertAndPredictMatchBruteForceOnTheVisiblePrefix) {
+  Options o;
+  o.state_dim = 4;
+  o.output_dim = 2;
+  o.num_neighbors = 50;
+  o.num_components = 2;
+  o.framings = {{0, 1}, {2, 3}, {0, 3}};
+  o.brute_force_tail = 200;
+  Model m(o);
+  std::atomic<bool> done{false};
+  const int total = 12000;
+  std::thread writer([&] {
+    std::mt19937_64 rng(77);
+    std::normal_distribution<double> g(0.0, 1.0);
+    for (int i = 0; i < total; ++i) {
+      // the statistics drift as samples arrive: scales and offsets grow with i
+      const double s = 1.0 + i / 3000.0;
+      const double x[4] = {s * g(rng) + i * 1e-4, g(rng), 3.0 * s * g(rng), g(rng) - 1.0};
+      const double y[2] = {std::sin(x[0]), std::cos(x[1])};
+      if (m.insert(x, y) != Status::kOk) std::abort();
+    }
+    done = true;
+  });
+  std::mt19937_64 rng(78);
+  std::normal_distribution<double> g(0.0, 1.0);
+  int checks = 0, predicts = 0;
+  while (!done.load() || checks < 20) {
+    const double q[4] = {g(rng), g(rng), 2.0 * g(rng), g(rng)};
+    const int f = checks % 3;
+    std::size_t idx[50], visible = 0;
+    double d2[50];
+    const int cnt = m.neighbors(q, f, idx, d2, 50, &visible);
+    if (visible == 0) continue;
+    ASSERT_EQ(cnt, static_cast<int>(std::min<std::size_t>(50, visible)));
+    std::vector<std::size_t> got(idx, idx + cnt);
+    std::sort(got.begin(), got.end());
+    ASSERT_EQ(got, reference_knn(m, visible, q, m.framings()[static_cast<std::size_t>(f)], 50)) << "visible " << visible;
+    ++checks;
+    for (int r = 0; r < 5; ++r) {
+      Prediction p;
+      ASSERT_EQ(m.predict(q, p), Status::kOk);
+      ASSERT_TRUE(std::isfinite(p.mean[0]) && std::isfinite(p.mean[1]));
+      ASSERT_GE(p.store_size, visible);
+      ++predicts;
+    }
+  }
+  writer.join();
+  EXPECT_EQ(m.size(), static_cast<std::size_t>(total));
+  EXPECT_GT(checks, 20);
+  EXPECT_GT(predicts, 100);
+}
+
+}  // namespace

@@ -1,0 +1,146 @@
+#include "ilogmr/neighbor_index.hpp"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <atomic>
+#include <numeric>
+#include <random>
+#include <thread>
+#include <utility>
+#include <vector>
+
+#include "ilogmr/sample_store.hpp"
+
+namespace {
+
+using ilogmr::NeighborIndex;
+using ilogmr::SampleStore;
+
+// Reference: all distances, sorted by (distance, index), first k.
+std::vector<std::pair<double, std::uint32_t>> brute_force(const SampleStore& s, std::size_t n, const std::vector<int>& dims,
+                                                          const double* q, const double* w, int k) {
+  std::vector<std::pair<double, std::uint32_t>> all;
+  for (std::size_t i = 0; i < n; ++i)
+    all.emplace_back(ilogmr::weighted_sq_distance(q, s.row(i), dims.data(), w, static_cast<int>(dims.size())),
+                     static_cast<std::uint32_t>(i));
+  std::sort(all.begin(), all.end());
+  all.resize(std::min<std::size_t>(all.size(), static_cast<std::size_t>(k)));
+  return all;
+}
+
+void check_query(const NeighborIndex& index, const SampleStore& store, int f, std::size_t n, int k, std::mt19937_64& rng,
+                 int slot) {
+  const auto& dims = index.framing(f);
+  std::normal_distribution<double> g(0.0, 1.0);
+  std::uniform_real_distribution<double> u(0.1, 10.0);
+  std::vector<double> q(dims.size()), w(dims.size());
+  for (std::size_t j = 0; j < dims.size(); ++j) {
+    q[j] = 3.0 * g(rng);
+    w[j] = u(rng);
+  }
+  std::vector<std::uint32_t> idx(static_cast<std::size_t>(k));
+  std::vector<double> dist(static_cast<std::size_t>(k));
+  ilogmr::SearchScratch scratch;
+  const int got = index.search(slot, f, q.data(), w.data(), n, k, idx.data(), dist.data(), scratch);
+  const auto ref = brute_force(store, n, dims, q.data(), w.data(), k);
+  ASSERT_EQ(static_cast<std::size_t>(got), ref.size());
+  for (int j = 0; j < got; ++j) {
+    ASSERT_EQ(idx[static_cast<std::size_t>(j)], ref[static_cast<std::size_t>(j)].second) << "rank " << j << " n " << n;
+    ASSERT_EQ(dist[static_cast<std::size_t>(j)], ref[static_cast<std::size_t>(j)].first);
+  }
+}
+
+TEST(CanonicalKnnResult, KeepsSmallestPairsInOrder) {
+  std::uint32_t idx[3];
+  double d[3];
+  ilogmr::CanonicalKnnResult r(3, idx, d);
+  const double ds[] = {5, 1, 3, 1, 0.5, 3};
+  const std::uint32_t is[] = {0, 9, 2, 4, 7, 1};
+  for (int i = 0; i < 6; ++i) r.addPoint(ds[i], is[i]);
+  ASSERT_EQ(r.size(), 3);
+  EXPECT_EQ(idx[0], 7u);
+  EXPECT_EQ(idx[1], 4u);  // tie at distance 1: lower index first
+  EXPECT_EQ(idx[2], 9u);
+  EXPECT_GT(r.worstDist(), 1.0);
+}
+
+class KdVsBruteForce : public ::testing::TestWithParam<std::tuple<int, int>> {};
+
+TEST_P(KdVsBruteForce, TreePlusTailEqualsBruteForce) {
+  const int dim = std::get<0>(GetParam());
+  const int k = std::get<1>(GetParam());
+  const int stride = dim + 2;
+  SampleStore store(stride, 20000);
+  std::mt19937_64 rng(static_cast<std::uint64_t>(dim * 1000 + k));
+  std::normal_distribution<double> g(0.0, 1.0);
+  std::vector<double> row(static_cast<std::size_t>(stride));
+  std::vector<int> all(static_cast<std::size_t>(dim));
+  std::iota(all.begin(), all.end(), 0);
+  std::vector<std::vector<int>> framings{all};
+  if (dim > 2) framings.push_back({dim - 1, 0});
+  NeighborIndex index(store, framings, 8);
+  auto add = [&](int count) {
+    for (int i = 0; i < count; ++i) {
+      for (auto& v : row) v = g(rng) * 2.0;
+      if (i % 7 == 0 && store.written() > 0) std::copy(store.row(0), store.row(0) + stride, row.begin());  // duplicates
+      ASSERT_TRUE(store.append_unpublished(row.data()));
+    }
+    store.publish();
+  };
+  add(1);
+  for (int f = 0; f < index.num_framings(); ++f) check_query(index, store, f, store.size(), k, rng, index.acquire());
+  add(3000);
+  index.rebuild(2000);  // tree over a prefix, brute force over [2000, 3001)
+  for (int rep = 0; rep < 30; ++rep)
+    for (int f = 0; f < index.num_framings(); ++f) {
+      const int slot = index.acquire();
+      ASSERT_EQ(index.slot_size(slot), 2000u);
+      check_query(index, store, f, store.size(), k, rng, slot);
+      index.release(slot);
+    }
+  index.rebuild(store.size());
+  for (int rep = 0; rep < 30; ++rep)
+    for (int f = 0; f < index.num_framings(); ++f) {
+      const int slot = index.acquire();
+      check_query(index, store, f, store.size(), k, rng, slot);
+      index.release(slot);
+    }
+}
+
+INSTANTIATE_TEST_SUITE_P(DimsAndK, KdVsBruteForce,
+                         ::testing::Combine(::testing::Values(1, 2, 4, 8, 21), ::testing::Values(1, 10, 200)));
+
+TEST(NeighborIndex, EqualsBruteForceWhileTheWriterAppendsAndRebuilds) {
+  const int dim = 4, stride = 6, k = 50;
+  SampleStore store(stride, 1u << 16);
+  NeighborIndex index(store, {{0, 1}, {2, 3}, {0, 1, 2, 3}}, 10);
+  std::atomic<bool> done{false};
+  std::thread writer([&] {
+    std::mt19937_64 rng(1);
+    std::normal_distribution<double> g(0.0, 1.0);
+    std::vector<double> row(stride);
+    for (int i = 0; i < 30000; ++i) {
+      for (auto& v : row) v = g(rng);
+      store.append_unpublished(row.data());
+      store.publish();
+      if (store.written() - index.indexed() > 256) index.rebuild(store.written());
+    }
+    done = true;
+  });
+  std::mt19937_64 rng(2);
+  int queries = 0;
+  while (!done.load() || queries < 50) {
+    const int slot = index.acquire();
+    const std::size_t n = store.size();  // read after pinning: n >= the trees' prefix
+    ASSERT_GE(n, index.slot_size(slot));
+    check_query(index, store, queries % 3, n, k, rng, slot);
+    index.release(slot);
+    ++queries;
+  }
+  writer.join();
+  EXPECT_GT(queries, 50);
+  (void)dim;
+}
+
+}  // namespace
