@@ -102,7 +102,7 @@ int main(int argc, char** argv) {
   if (!config.quiet) {
     std::fprintf(stderr, "%s: running: mode %s, %s, N=%d M=%d, framings %s; SIGINT/SIGTERM stops\n", kName,
                  ctl::mode_name(config.initial_mode),
-                 config.lockstep ? "lockstep" : (std::to_string(config.rate_hz) + " Hz").c_str(), config.neighbors,
+                 config.lockstep ? "lockstep" : (std::to_string(static_cast<int>(config.rate_hz)) + " Hz").c_str(), config.neighbors,
                  config.components, config.framings == ctl::FramingSet::kPaper ? "paper" : "all");
   }
 

@@ -1,0 +1,18 @@
+# Tests of the controller daemon (src/controller), label: controller.
+ilogmr_add_test(controller_boxes_test SOURCES controller_boxes_test.cpp
+                LIBS ilogmr::controller_base LABELS controller TIMEOUT 60)
+ilogmr_add_test(controller_state_gate_test SOURCES controller_state_gate_test.cpp
+                LIBS ilogmr::controller_base LABELS controller TIMEOUT 60)
+ilogmr_add_test(controller_limits_test SOURCES controller_limits_test.cpp
+                LIBS ilogmr::controller_base LABELS controller TIMEOUT 60)
+ilogmr_add_test(controller_config_test SOURCES controller_config_test.cpp
+                LIBS ilogmr::controller_base LABELS controller TIMEOUT 60)
+ilogmr_add_test(controller_tick_stats_test SOURCES controller_tick_stats_test.cpp
+                LIBS ilogmr::controller_base LABELS controller TIMEOUT 60)
+ilogmr_add_test(controller_alloc_test SOURCES controller_alloc_test.cpp
+                LIBS ilogmr::controller_base LABELS controller TIMEOUT 60)
+
+if(TARGET ilogmr::controller)
+  ilogmr_add_test(controller_learner_test SOURCES controller_learner_test.cpp
+                  LIBS ilogmr::controller LABELS controller TIMEOUT 120)
+endif()
