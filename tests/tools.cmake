@@ -8,3 +8,6 @@ if(TARGET ilogmr::recorder)
   ilogmr_add_test(recorder_test SOURCES recorder_test.cpp LIBS ilogmr::recorder ilogmr::store LABELS tools recorder
                   TIMEOUT 120)
 endif()
+if(TARGET recorder_test AND TARGET ilogmr-recorder)
+  add_dependencies(recorder_test ilogmr-recorder)  # the command-line test runs the program
+endif()

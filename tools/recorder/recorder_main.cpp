@@ -1,0 +1,247 @@
+// ilogmr-recorder: records demonstrations from the LCM state stream into the store, and lists,
+// exports, imports and deletes stored demonstrations.
+#include <lcm/lcm-cpp.hpp>
+
+#include <CLI/CLI.hpp>
+#include <atomic>
+#include <csignal>
+#include <cstdio>
+#include <ctime>
+#include <fstream>
+#include <iostream>
+#include <mutex>
+
+#include "ilogmr/demo_event_t.hpp"
+#include "protocol/channels.hpp"
+#include "recorder/recorder.hpp"
+#include "store/demo_csv.hpp"
+#include "store/demo_store.hpp"
+
+namespace {
+
+std::atomic<bool> g_stop{false};
+void on_signal(int) { g_stop = true; }
+
+std::int64_t wall_utime() {
+  return std::chrono::duration_cast<std::chrono::microseconds>(std::chrono::system_clock::now().time_since_epoch())
+      .count();
+}
+
+std::string utc(std::int64_t utime) {
+  const std::time_t t = static_cast<std::time_t>(utime / 1'000'000);
+  std::tm tm{};
+  gmtime_r(&t, &tm);
+  char buf[32];
+  std::strftime(buf, sizeof buf, "%Y-%m-%d %H:%M:%S", &tm);
+  return buf;
+}
+
+std::mutex g_print_mu;
+void println(const std::string& line) {
+  std::lock_guard<std::mutex> lock(g_print_mu);
+  std::printf("%s\n", line.c_str());
+  std::fflush(stdout);
+}
+
+int cmd_record(const std::string& url, const std::string& path, ilogmr::recorder::RecorderOptions ro, int exit_after) {
+  ilogmr::store::DemoStore store(path);
+  lcm::LCM lcm(url);
+  if (!lcm.good()) {
+    std::fprintf(stderr, "recorder: cannot open LCM on %s (multicast route missing? see tools/lib/multicast-route)\n", url.c_str());
+    return 2;
+  }
+  ro.log = println;
+  std::atomic<int> committed{0};
+  ilogmr::recorder::Recorder rec(lcm, store, ro);
+  rec.set_on_commit([&](const ilogmr::recorder::CommitReport&) { ++committed; });
+  std::signal(SIGINT, on_signal);
+  std::signal(SIGTERM, on_signal);
+  println("recorder: recording into " + path + " (" + std::to_string(store.list().size()) +
+          " demonstration(s) stored) from " + url + "; Ctrl-C to stop");
+  while (!g_stop && (exit_after <= 0 || committed < exit_after)) lcm.handleTimeout(100);
+  if (rec.collecting()) println("recorder: a demonstration in progress was discarded");
+  rec.flush();
+  const auto s = rec.stats();
+  std::fprintf(stderr,
+               "recorder: %lld committed, %lld cancelled, refused %lld too long / %lld too short / %lld scene reset, %lld "
+               "store failures; %lld states; rejected %lld undecodable, %lld non-finite, %lld bad size, %lld out of order\n",
+               static_cast<long long>(s.committed), static_cast<long long>(s.cancelled),
+               static_cast<long long>(s.refused_too_long), static_cast<long long>(s.refused_too_short),
+               static_cast<long long>(s.refused_scene_change), static_cast<long long>(s.store_failures),
+               static_cast<long long>(s.states), static_cast<long long>(s.rejected_decode),
+               static_cast<long long>(s.rejected_nonfinite), static_cast<long long>(s.rejected_size),
+               static_cast<long long>(s.rejected_out_of_order));
+  return 0;
+}
+
+int cmd_list(const std::string& path) {
+  ilogmr::store::DemoStore store(path, /*read_only=*/true);
+  const auto infos = store.list();
+  std::printf("%6s %8s %9s  %-19s  %-7s %s\n", "id", "samples", "duration", "created (UTC)", "status", "source");
+  int bad = 0;
+  for (const auto& d : infos) {
+    std::string status = "ok";
+    double dur = 0.0;
+    try {
+      const auto s = store.load(d.id);
+      dur = static_cast<double>(s.back().utime - s.front().utime) * 1e-6;
+    } catch (const ilogmr::store::StoreError& e) {
+      status = e.what();
+      ++bad;
+    }
+    std::printf("%6lld %8lld %7.2f s  %-19s  %-7s %s\n", static_cast<long long>(d.id),
+                static_cast<long long>(d.num_samples), dur, utc(d.created_utime).c_str(), status == "ok" ? "ok" : "CORRUPT",
+                d.source.c_str());
+    if (status != "ok") std::printf("         %s\n", status.c_str());
+  }
+  std::printf("%zu demonstration(s) in %s%s\n", infos.size(), path.c_str(),
+              bad > 0 ? (", " + std::to_string(bad) + " failing verification").c_str() : "");
+  return bad > 0 ? 1 : 0;
+}
+
+int cmd_export(const std::string& path, const std::string& csv, const std::vector<std::int64_t>& ids) {
+  ilogmr::store::DemoStore store(path, /*read_only=*/true);
+  std::vector<ilogmr::store::CsvDemo> demos;
+  if (ids.empty()) {
+    for (const auto& [info, samples] : store.load_all()) {
+      demos.push_back(ilogmr::store::csv_demo_from_samples(std::to_string(info.id), samples));
+    }
+  } else {
+    for (std::int64_t id : ids) demos.push_back(ilogmr::store::csv_demo_from_samples(std::to_string(id), store.load(id)));
+  }
+  std::size_t rows = 0;
+  for (const auto& d : demos) rows += d.t.size();
+  if (csv == "-") {
+    ilogmr::store::write_demo_csv(std::cout, demos);
+    std::cout.flush();
+  } else {
+    std::ofstream out(csv);
+    if (!out) {
+      std::fprintf(stderr, "recorder: %s: cannot open for writing\n", csv.c_str());
+      return 2;
+    }
+    ilogmr::store::write_demo_csv(out, demos);
+    out.close();
+    if (!out) {
+      std::fprintf(stderr, "recorder: %s: write error\n", csv.c_str());
+      return 2;
+    }
+    std::printf("recorder: exported %zu demonstration(s), %zu rows, to %s\n", demos.size(), rows, csv.c_str());
+  }
+  return 0;
+}
+
+int cmd_import(const std::string& url, const std::string& path, const std::string& csv, bool publish, double rate) {
+  const auto demos = ilogmr::store::read_demo_csv(csv);
+  ilogmr::store::DemoStore store(path);
+  std::unique_ptr<lcm::LCM> lcm;
+  if (publish) {
+    lcm = std::make_unique<lcm::LCM>(url);
+    if (!lcm->good()) {
+      std::fprintf(stderr, "recorder: warning: cannot open LCM on %s; importing without publishing\n", url.c_str());
+      lcm.reset();
+    }
+  }
+  for (const auto& d : demos) {
+    const auto samples = ilogmr::store::demo_samples(d);
+    const std::int64_t id = store.commit(samples, "csv:" + csv + ":" + d.label);
+    if (lcm) ilogmr::recorder::publish_samples(*lcm, id, samples, rate);
+    char line[256];
+    std::snprintf(line, sizeof line, "recorder: demonstration %lld committed: %zu samples from %s demo '%s'%s",
+                  static_cast<long long>(id), samples.size(), csv.c_str(), d.label.c_str(),
+                  lcm ? "; samples published on ILOGMR_SAMPLE" : "");
+    println(line);
+  }
+  return 0;
+}
+
+int cmd_delete(const std::string& url, const std::string& path, const std::vector<std::int64_t>& ids, bool publish) {
+  ilogmr::store::DemoStore store(path);
+  std::unique_ptr<lcm::LCM> lcm;
+  if (publish) {
+    lcm = std::make_unique<lcm::LCM>(url);
+    if (!lcm->good()) lcm.reset();
+  }
+  int missing = 0;
+  for (std::int64_t id : ids) {
+    if (!store.remove(id)) {
+      std::fprintf(stderr, "recorder: no demonstration %lld in %s\n", static_cast<long long>(id), path.c_str());
+      ++missing;
+      continue;
+    }
+    bool announced = false;
+    if (lcm) {
+      ilogmr::demo_event_t e;
+      e.utime = wall_utime();
+      e.type = ilogmr::demo_event_t::DELETED;
+      e.demo_id = id;
+      announced = lcm->publish(ilogmr::channels::kDemoEvent, &e) == 0;
+    }
+    std::printf("recorder: demonstration %lld deleted from %s%s\n", static_cast<long long>(id), path.c_str(),
+                announced ? "; DELETED published on ILOGMR_DEMO_EVENT" : "");
+    if (publish && !announced) {
+      std::fprintf(stderr, "recorder: warning: could not publish DELETED on %s: a running controller still holds it\n",
+                   url.c_str());
+    }
+  }
+  return missing > 0 ? 1 : 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"ilogmr-recorder: records demonstrations (the states between BEGIN and END on ILOGMR_DEMO_EVENT) into\n"
+               "a durable store and publishes their samples on ILOGMR_SAMPLE; lists, exports, imports and deletes them.\n"
+               "Without a subcommand it records."};
+  app.fallthrough();
+  app.require_subcommand(0, 1);
+  std::string url = ilogmr::channels::kDefaultUrl;
+  std::string path = "ilogmr.db";
+  app.add_option("--url", url, "LCM URL")->capture_default_str();
+  app.add_option("--store", path, "Demonstration store (SQLite file)")->capture_default_str();
+
+  ilogmr::recorder::RecorderOptions ro;
+  int exit_after = 0;
+  bool no_publish = false;
+  auto* record = app.add_subcommand("record", "Record demonstrations from LCM (the default)");
+  record->add_option("--max-samples", ro.max_samples, "Refuse demonstrations longer than this [samples]")->capture_default_str()->check(CLI::Range(2, 10'000'000));
+  record->add_option("--source", ro.source, "Source recorded with each demonstration")->capture_default_str();
+  record->add_option("--publish-rate", ro.publish_rate_hz, "Sample messages per second after a commit (0: unpaced)")->capture_default_str()->check(CLI::NonNegativeNumber);
+  record->add_flag("--no-publish", no_publish, "Do not publish committed samples");
+  record->add_option("--exit-after", exit_after, "Exit after committing this many demonstrations (0: run until SIGINT/SIGTERM)")->capture_default_str()->check(CLI::NonNegativeNumber);
+
+  app.add_subcommand("list", "List stored demonstrations and verify each (exit 1 if any fails)");
+
+  std::string csv;
+  std::vector<std::int64_t> ids;
+  auto* exp = app.add_subcommand("export", "Export demonstrations as CSV (demo,t,hand_x,hand_y,object_x,object_y,start_x,start_y,vel_x,vel_y)");
+  exp->add_option("--csv", csv, "Output file ('-' for stdout)")->required();
+  exp->add_option("--id", ids, "Only these demonstrations (repeatable)");
+
+  std::string import_csv;
+  bool import_no_publish = false;
+  double import_rate = 10'000.0;
+  auto* imp = app.add_subcommand("import", "Commit the demonstrations of a CSV file (demo,t,hand_x,hand_y,object_x,object_y) and publish their samples");
+  imp->add_option("--csv", import_csv, "Input file")->required()->check(CLI::ExistingFile);
+  imp->add_flag("--no-publish", import_no_publish, "Do not publish the samples");
+  imp->add_option("--publish-rate", import_rate, "Sample messages per second (0: unpaced)")->capture_default_str()->check(CLI::NonNegativeNumber);
+
+  std::vector<std::int64_t> del_ids;
+  bool del_no_publish = false;
+  auto* del = app.add_subcommand("delete", "Delete demonstrations and publish DELETED so a running controller forgets them");
+  del->add_option("id", del_ids, "Demonstration id(s)")->required();
+  del->add_flag("--no-publish", del_no_publish, "Do not publish DELETED");
+
+  CLI11_PARSE(app, argc, argv);
+  try {
+    if (app.got_subcommand("list")) return cmd_list(path);
+    if (app.got_subcommand("export")) return cmd_export(path, csv, ids);
+    if (app.got_subcommand("import")) return cmd_import(url, path, import_csv, !import_no_publish, import_rate);
+    if (app.got_subcommand("delete")) return cmd_delete(url, path, del_ids, !del_no_publish);
+    ro.publish = !no_publish;
+    return cmd_record(url, path, ro, exit_after);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "recorder: %s\n", e.what());
+    return 2;
+  }
+}

@@ -1,0 +1,104 @@
+// The paper's four tasks as timed reference paths for the scripted demonstrator.
+//
+// A task follows from the object's corner only (scene::Corner). Each generator takes the hand's
+// start, the object and a random generator, and returns the hand path sampled every `dt`, with
+// human-like variability: random duration and speed profile, slightly different shapes, small
+// smooth noise. All positions are in the robot frame [m].
+//   1 upper-left  reach:    a slightly curved move from the start to the object with a bell
+//                           (minimum-jerk) speed profile, ending at rest on the object.
+//   2 upper-right S:        an S of two arcs drawn from the start (down and to the left of it);
+//                           its shape relative to the start does not depend on the start.
+//   3 lower-left  encircle: spirals in to a radius of ~0.1 m around the object, then circles it
+//                           counter-clockwise for 380-430 degrees.
+//   4 lower-right square:   from the start onto a rounded square (superellipse) centred on
+//                           scene::kCenter, side ~0.32-0.38 m, then 1.05-1.3 counter-clockwise cycles.
+// Tasks 3 and 4 are cyclic: they end while the hand still moves along the cycle, so the
+// demonstrated velocity field has no stop on the cycle (a reproduction keeps cycling). Tasks 1 and
+// 2 end with a short hold at rest.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "protocol/scene.hpp"
+
+namespace ilogmr::teacher {
+
+using scene::Corner;
+using scene::Vec2;
+
+//! Deterministic random numbers: the same sequence for a seed on every platform (splitmix64).
+class Rng {
+ public:
+  //! Seeds the generator.
+  explicit Rng(std::uint64_t seed) : state_(seed) {}
+  //! Next 64 random bits.
+  std::uint64_t next();
+  //! Uniform in [0, 1).
+  double uniform();
+  //! Uniform in [lo, hi).
+  double uniform(double lo, double hi) { return lo + (hi - lo) * uniform(); }
+  //! Standard normal (Box-Muller).
+  double normal();
+  //! Uniform integer in [0, n).
+  int below(int n);
+
+ private:
+  std::uint64_t state_;
+};
+
+//! A timed reference path: pos[k] is the hand's desired position at t = k * dt after BEGIN.
+struct RefPath {
+  Corner corner = Corner::kUpperLeft;  //!< the task (for logs and evaluation only)
+  double dt = 0.01;                    //!< [s] sample period
+  std::vector<Vec2> pos;               //!< [m] robot frame; pos[0] is the start
+  std::vector<Vec2> vel;               //!< [m/s] vel[k] = (pos[k+1] - pos[k]) / dt
+  bool cyclic = false;                 //!< ends while moving along a cycle (no final stop)
+  std::size_t cycle_start = 0;         //!< [-] cyclic paths: first sample on the cycle (after the approach)
+
+  //! [s] time of the last sample.
+  double duration() const { return pos.empty() ? 0.0 : dt * static_cast<double>(pos.size() - 1); }
+  //! [m] linear interpolation; clamped to the first/last sample.
+  Vec2 position_at(double t) const;
+  //! [m/s] the velocity that moves position_at(t) along the path (piecewise constant); after the
+  //! end: zero, or the last velocity for a cyclic path.
+  Vec2 velocity_at(double t) const;
+  //! [m/s] largest speed along the path.
+  double max_speed() const;
+};
+
+//! Options of the generators.
+struct TaskOptions {
+  double dt = 0.01;          //!< [s] sample period of the path
+  double max_speed = 0.5;    //!< [m/s] no path is faster (below scene::kMaxHandSpeed)
+  double variability = 1.0;  //!< [-] 0: nominal shape, no noise; 1: human-like variation
+};
+
+//! "reach", "S", "encircle", "square" for corners 1..4.
+const char* task_name(Corner corner);
+//! Corner from its number 1..4; throws std::invalid_argument otherwise.
+Corner corner_from_int(int task);
+
+//! Uniform in the central start square.
+Vec2 random_start(Rng& rng);
+//! Uniform in the corner's square.
+Vec2 random_object(Corner corner, Rng& rng);
+//! Uniform in the ring between the start square and the square of half-size kOutsideHalf.
+Vec2 random_outside_start(Rng& rng);
+
+//! The task's reference path from `start` with the object at `object`.
+RefPath make_task(Corner corner, const Vec2& start, const Vec2& object, Rng& rng, const TaskOptions& options = {});
+RefPath make_reach(const Vec2& start, const Vec2& object, Rng& rng, const TaskOptions& options = {});
+RefPath make_s_shape(const Vec2& start, Rng& rng, const TaskOptions& options = {});
+RefPath make_encircle(const Vec2& start, const Vec2& object, Rng& rng, const TaskOptions& options = {});
+RefPath make_square(const Vec2& start, Rng& rng, const TaskOptions& options = {});
+
+//! A path through recorded positions at times t [s] (strictly increasing, t[0] the start),
+//! resampled every dt by linear interpolation. Throws std::invalid_argument on bad input.
+RefPath track_path(const std::vector<double>& t, const std::vector<Vec2>& pos, double dt);
+
+//! True if every position lies in the workspace box shrunk by margin [m].
+bool inside_workspace(const RefPath& path, double margin = 0.0);
+
+}  // namespace ilogmr::teacher
