@@ -15,4 +15,6 @@ ilogmr_add_test(controller_alloc_test SOURCES controller_alloc_test.cpp
 if(TARGET ilogmr::controller)
   ilogmr_add_test(controller_learner_test SOURCES controller_learner_test.cpp
                   LIBS ilogmr::controller LABELS controller TIMEOUT 120)
+  ilogmr_add_test(controller_loop_test SOURCES controller_loop_test.cpp
+                  LIBS ilogmr::controller LABELS controller TIMEOUT 180)
 endif()

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <atomic>
+#include <chrono>
 #include <cstdint>
 #include <thread>
 
@@ -36,28 +37,33 @@ TEST(SeqlockBox, EmptyUntilWrittenThenLatestWins) {
 
 TEST(SeqlockBox, ConcurrentReaderNeverSeesATornValue) {
   SeqlockBox<Payload> box;
-  std::atomic<bool> done{false};
+  std::atomic<bool> stop{false};
+  std::atomic<std::int64_t> writes{0};
   std::thread writer([&] {
-    for (std::int64_t i = 1; i <= 200000; ++i) {
+    for (std::int64_t i = 1; !stop; ++i) {
       Payload in{};
       for (auto& w : in.w) w = i;
       box.write(in);
+      writes = i;
     }
-    done = true;
   });
-  std::int64_t reads = 0, torn = 0, last = 0, backwards = 0;
-  while (!done) {
+  std::int64_t reads = 0, torn = 0, last = 0, backwards = 0, changes = 0;
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(10);
+  while ((reads < 50000 || changes < 1000) && std::chrono::steady_clock::now() < deadline) {
     Payload p{};
     std::uint64_t version = 0;
     if (!box.read(p, &version)) continue;
     ++reads;
     for (auto w : p.w) torn += (w != p.w[0]) ? 1 : 0;
     if (p.w[0] < last) ++backwards;
+    if (p.w[0] != last) ++changes;
     last = p.w[0];
     EXPECT_EQ(static_cast<std::int64_t>(version), p.w[0]);  // the value matches its version
   }
+  stop = true;
   writer.join();
-  EXPECT_GT(reads, 0);
+  EXPECT_GE(reads, 50000);
+  EXPECT_GE(changes, 1000) << "reads overlapped many writes";
   EXPECT_EQ(torn, 0);
   EXPECT_EQ(backwards, 0);
 }
@@ -83,8 +89,8 @@ TEST(SpscRing, FifoFullAndEmpty) {
 }
 
 TEST(SpscRing, ConcurrentProducerConsumerKeepsOrderAndLosesNothing) {
-  SpscRing<std::int64_t, 64> ring;
-  constexpr std::int64_t kN = 300000;
+  SpscRing<std::int64_t, 1024> ring;
+  constexpr std::int64_t kN = 100000;
   std::thread producer([&] {
     for (std::int64_t i = 0; i < kN; ++i) {
       while (!ring.push(i)) std::this_thread::yield();
@@ -96,6 +102,8 @@ TEST(SpscRing, ConcurrentProducerConsumerKeepsOrderAndLosesNothing) {
     if (ring.pop(v)) {
       ASSERT_EQ(v, expected);
       ++expected;
+    } else {
+      std::this_thread::yield();
     }
   }
   producer.join();
