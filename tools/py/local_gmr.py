@@ -15,14 +15,19 @@ CLI (used by tests/sarcos_test.cpp): predict one test fold of protocol A and wri
 predictions (raw torque units, one row per query, 7 columns) as CSV:
   local_gmr.py --data sarcos_inv_test.csv.gz --fold 3 --max-queries 100 --N 200 --M 1 --out p.csv
 """
-import argparse
-import gzip
-import sys
-import time
+import os
 
-import numpy as np
-from scipy.spatial import cKDTree
-from sklearn.mixture import GaussianMixture
+for _v in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
+    os.environ.setdefault(_v, "1")  # one BLAS thread: fair timing, no oversubscription
+
+import argparse  # noqa: E402
+import gzip  # noqa: E402
+import sys  # noqa: E402
+import time  # noqa: E402
+
+import numpy as np  # noqa: E402
+from scipy.spatial import cKDTree  # noqa: E402
+from sklearn.mixture import GaussianMixture  # noqa: E402
 
 N_INPUTS = 21
 N_OUTPUTS = 7
@@ -104,13 +109,14 @@ class LocalGMR:
     """Local GMR: kNN in standardized x, GMM on the neighbours' joint [x, y], GMR at the query."""
 
     def __init__(self, n_neighbors=200, n_components=2, reg_covar=1e-4, max_iter=50, tol=1e-4,
-                 seed=0):
+                 seed=0, init="kmeans"):
         self.n_neighbors = n_neighbors
         self.n_components = n_components
         self.reg_covar = reg_covar
         self.max_iter = max_iter
         self.tol = tol
         self.seed = seed
+        self.init = init  # sklearn init_params: 'kmeans' (its default) or 'k-means++'
 
     def fit(self, X, Y):
         """Stores the samples (batch form of repeated inserts) and builds the kd-tree."""
@@ -131,7 +137,7 @@ class LocalGMR:
         local = self.Z[np.atleast_1d(idx)]
         gmm = GaussianMixture(n_components=self.n_components, covariance_type="full",
                               reg_covar=self.reg_covar, max_iter=self.max_iter, tol=self.tol,
-                              init_params="kmeans", random_state=self.seed)
+                              init_params=self.init, random_state=self.seed)
         gmm.fit(local)
         y = gmr_conditional(gmm.weights_, gmm.means_, gmm.covariances_, zq, dx)
         return y * self.std[dx:] + self.mean[dx:]
@@ -149,12 +155,13 @@ class LocalGMR:
         return out, times
 
 
-def predict_fold(data, fold, n_folds, n_neighbors, n_components, max_queries=0, progress=None):
+def predict_fold(data, fold, n_folds, n_neighbors, n_components, max_queries=0, progress=None, seed=0,
+                 init="kmeans"):
     """Protocol A on one fold: standardize with the training fold, fit, predict the test rows.
     Returns (predictions in raw units, test rows, seconds per prediction)."""
     train, test = split_fold(data, fold, n_folds, max_queries)
     sc = FoldScaler(train)
-    model = LocalGMR(n_neighbors, n_components).fit(sc.x(train), sc.y(train))
+    model = LocalGMR(n_neighbors, n_components, seed=seed, init=init).fit(sc.x(train), sc.y(train))
     pred_std, times = model.predict(sc.x(test), progress)
     return sc.y_raw(pred_std), test, times
 
@@ -168,10 +175,14 @@ def main():
     ap.add_argument("--max-queries", type=int, default=0, help="first Q rows of the test fold (0 = all)")
     ap.add_argument("--N", type=int, default=200, help="neighbours (default 200)")
     ap.add_argument("--M", type=int, default=2, help="mixture components (default 2)")
+    ap.add_argument("--seed", type=int, default=0, help="sklearn random_state of the EM start (default 0)")
+    ap.add_argument("--init", default="kmeans", choices=["kmeans", "k-means++"],
+                    help="EM start: sklearn k-means (default) or k-means++ seeding (like ilogmr's)")
     ap.add_argument("--out", required=True, help="output CSV of predictions (raw units)")
     a = ap.parse_args()
     data = load_sarcos(a.data)
-    pred, test, times = predict_fold(data, a.fold, a.folds, a.N, a.M, a.max_queries)
+    pred, test, times = predict_fold(data, a.fold, a.folds, a.N, a.M, a.max_queries, seed=a.seed,
+                                     init=a.init)
     np.savetxt(a.out, pred, delimiter=",", fmt="%.17g")
     err = nmse(pred, test[:, N_INPUTS:])
     print(f"local_gmr: fold {a.fold}, {len(test)} queries, N={a.N} M={a.M}, "

@@ -1,0 +1,34 @@
+#!/usr/bin/env bash
+# ilogmr-sarcos end to end (quick, no peers): --help works, bad input is a clear error, and a
+# --quick run writes sarcos.json and sarcos.md with every protocol in them. Exit 77 (skipped)
+# when the SARCOS data folder is absent.
+set -euo pipefail
+bin=${ILOGMR_BIN:?}/ilogmr-sarcos
+data=${ILOGMR_SARCOS_DIR:?}/sarcos_inv_test.csv.gz
+python=${ILOGMR_PYTHON:-python3}
+if [[ ! -f $data ]]; then echo "SKIP: SARCOS data not found at $data"; exit 77; fi
+tmp=$(mktemp -d); trap 'rm -rf "$tmp"' EXIT
+
+"$bin" --help | grep -q -- "--peers"
+printf '1,2,3\n' > "$tmp/bad.csv"
+if "$bin" --data "$tmp/bad.csv" --out "$tmp/bad" --no-plots 2> "$tmp/err"; then
+  echo "FAIL: a 3-column CSV was accepted"; exit 1
+fi
+grep -q "expected 28 columns" "$tmp/err" || { echo "FAIL: unclear error:"; cat "$tmp/err"; exit 1; }
+
+"$bin" --data "$data" --out "$tmp/q" --quick --no-plots > "$tmp/stdout"
+for f in sarcos.json sarcos.md; do [[ -s $tmp/q/$f ]] || { echo "FAIL: $f missing"; exit 1; }; done
+grep -q "Protocol A" "$tmp/q/sarcos.md"
+grep -q "Protocol C: scale (TIMING ONLY)" "$tmp/q/sarcos.md"
+"$python" - "$tmp/q/sarcos.json" <<'PY'
+import json, sys
+d = json.load(open(sys.argv[1]))
+assert d["quick"] and d["rows"] == 4449, d["rows"]
+cv = d["ilogmr_cv"][0]
+assert cv["N"] == 200 and cv["M"] == 2 and cv["queries"] == 200 and cv["failures"] == 0, cv
+# Local GMR on SARCOS is far better than predicting the mean (nMSE 1) on every joint.
+assert all(0 <= v < 0.5 for v in cv["nmse"]), cv["nmse"]
+assert all(0 <= v < 0.5 for v in d["online"]["nmse"]), d["online"]["nmse"]
+assert len(d["grid"]) == 4 and d["scale"]["timing_only"] and d["scale"]["samples"] == 2 * 4449
+print("sarcos_cli_test: ok")
+PY

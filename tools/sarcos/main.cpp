@@ -1,0 +1,304 @@
+// ilogmr-sarcos: the SARCOS inverse-dynamics benchmark of ILO-GMR (protocols A, B, C) and,
+// with --peers, the Python peers on the same folds, merged into one JSON / markdown report.
+#include <CLI/CLI.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "sarcos_bench.hpp"
+#include "sarcos_data.hpp"
+#include "sarcos_report.hpp"
+
+namespace fs = std::filesystem;
+using namespace ilogmr::sarcos;
+
+namespace {
+
+std::string shell_quote(const std::string& s) {
+  std::string o = "'";
+  for (char c : s) o += (c == '\'') ? std::string("'\\''") : std::string(1, c);
+  return o + "'";
+}
+
+std::string default_data_path() {
+  const char* env = std::getenv("ILOGMR_SARCOS_DIR");
+  const std::string dir = env != nullptr && *env != '\0' ? env : ILOGMR_DEFAULT_SARCOS_DIR;
+  return dir + "/sarcos_inv_test.csv.gz";
+}
+
+std::string read_text(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw std::runtime_error("cannot open " + path);
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+GridCell grid_cell(const CvResult& c) {
+  GridCell g;
+  g.num_neighbors = c.config.num_neighbors;
+  g.num_components = c.config.num_components;
+  g.nmse = c.nmse;
+  g.predict_us_p50 = timing_stats(c.predict_us, 0, c.predict_us.size()).p50;
+  return g;
+}
+
+std::vector<Checkpoint> bins(const StreamResult& s, std::size_t width) {
+  std::vector<Checkpoint> out;
+  for (std::size_t b = 0; b < s.samples; b += width) {
+    const std::size_t e = std::min(s.samples, b + width);
+    Checkpoint c;
+    c.stored = (b + e) / 2;
+    c.predict = timing_stats(s.predict_us, b, e);
+    c.insert = timing_stats(s.insert_us, b, e);
+    c.pair = pair_stats(s.predict_us, s.insert_us, b, e);
+    out.push_back(c);
+  }
+  return out;
+}
+
+Agreement compare(const CvResult& c, const PeerRow& py, const std::vector<double>& py_pred, const Dataset& data) {
+  if (py_pred.size() != c.predictions.size()) {
+    throw std::runtime_error("python local GMR returned " + std::to_string(py_pred.size() / kOutputs) +
+                             " predictions, ilogmr " + std::to_string(c.predictions.size() / kOutputs) +
+                             ": the folds differ");
+  }
+  Agreement a;
+  a.num_neighbors = c.config.num_neighbors;
+  a.num_components = c.config.num_components;
+  a.nmse_ilogmr = c.nmse;
+  a.nmse_python = py.nmse;
+  const std::size_t q = c.predictions.size() / kOutputs;
+  for (int j = 0; j < kOutputs; ++j) {
+    double mean = 0, var = 0, d2 = 0;
+    std::size_t k = 0;
+    for (const Range& r : c.test_rows) {
+      for (std::size_t i = r.begin; i < r.end; ++i, ++k) {
+        mean += data.row(i)[kInputs + j];
+        const double d = c.predictions[k * kOutputs + static_cast<std::size_t>(j)] -
+                         py_pred[k * kOutputs + static_cast<std::size_t>(j)];
+        d2 += d * d;
+      }
+    }
+    mean /= static_cast<double>(q);
+    for (const Range& r : c.test_rows) {
+      for (std::size_t i = r.begin; i < r.end; ++i) {
+        const double t = data.row(i)[kInputs + j] - mean;
+        var += t * t;
+      }
+    }
+    a.rms_diff[static_cast<std::size_t>(j)] = std::sqrt(d2 / std::max(var, 1e-300));
+  }
+  a.ms_ilogmr = 1e-3 * timing_stats(c.predict_us, 0, c.predict_us.size()).p50;
+  a.ms_python = py.ms_single;
+  a.speed_ratio = a.ms_python / a.ms_ilogmr;
+  double mi = 0, mp = 0;
+  for (int j = 0; j < kOutputs; ++j) {
+    mi += a.nmse_ilogmr[static_cast<std::size_t>(j)];
+    mp += a.nmse_python[static_cast<std::size_t>(j)];
+  }
+  a.mean_rel_nmse_diff = std::abs(mi - mp) / mp;
+  a.agree = a.mean_rel_nmse_diff <= kAgreeTolerance;
+  return a;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{
+      "SARCOS inverse-dynamics benchmark of ILO-GMR.\n"
+      "  A: 10-fold CV on contiguous folds (nMSE per joint), with an N x M grid tuned on fold 0;\n"
+      "  B: online stream, predict then insert (nMSE after the first 10 %, time vs store size);\n"
+      "  C: timing only, rows replicated 10x with 1 % jitter (time per predict and insert at 4k..44k).\n"
+      "Writes DIR/sarcos.json, DIR/sarcos.md and PNG plots (tools/py/sarcos_plots.py).\n"
+      "--peers also runs tools/py/sarcos_peers.py (linear, k-NN, GPR, nu-SVR, global GMR, Python\n"
+      "local GMR) on the same folds and merges them into the same table."};
+  std::string data_path = default_data_path();
+  std::string out_dir = "out/sarcos";
+  std::string python = ILOGMR_DEFAULT_PYTHON;
+  std::string py_dir = std::string(ILOGMR_SOURCE_DIR) + "/tools/py";
+  std::string protocols = "ABC";
+  bool quick = false, peers = false, no_plots = false, no_grid = false;
+  int n_folds = 10, replicas = 10, jobs = 2;
+  double jitter = 0.01;
+  unsigned long long seed = 1;
+  app.add_option("--data", data_path, "SARCOS CSV, 28 columns, no header (.csv or .csv.gz)")
+      ->capture_default_str();
+  app.add_option("--out", out_dir, "output folder")->capture_default_str();
+  app.add_flag("--quick", quick, "small run for tests: folds 0 and 5, 100 queries each, 2x2 grid, "
+                                 "B on 1500 rows, C with 2 replicas");
+  app.add_flag("--peers", peers, "also run the Python peers on the same folds (about 10 min)");
+  app.add_option("--protocols", protocols, "which protocols to run, any of A, B, C")->capture_default_str();
+  app.add_flag("--no-grid", no_grid, "skip the N x M grid (A runs the paper's N=200, M=2 only)");
+  app.add_flag("--no-plots", no_plots, "do not run tools/py/sarcos_plots.py");
+  app.add_option("--folds", n_folds, "number of contiguous folds")->capture_default_str()->check(CLI::Range(2, 100));
+  app.add_option("--replicas", replicas, "protocol C: copies of the data")->capture_default_str()->check(CLI::Range(1, 100));
+  app.add_option("--jitter", jitter, "protocol C: noise sd as a fraction of each column's std")
+      ->capture_default_str()->check(CLI::Range(0.0, 1.0));
+  app.add_option("--seed", seed, "protocol C: jitter seed")->capture_default_str();
+  app.add_option("--python", python, "Python of the project venv (peers and plots)")->capture_default_str();
+  app.add_option("--py-dir", py_dir, "folder of sarcos_peers.py and sarcos_plots.py")->capture_default_str();
+  app.add_option("--jobs", jobs, "peers: parallel per-joint fits")->capture_default_str()->check(CLI::Range(1, 64));
+  CLI11_PARSE(app, argc, argv);
+
+  std::string command = "ilogmr-sarcos";
+  for (int i = 1; i < argc; ++i) command += std::string(" ") + argv[i];
+
+  try {
+    for (char c : protocols) {
+      if (c != 'A' && c != 'B' && c != 'C') throw std::runtime_error("--protocols: unknown protocol '" + std::string(1, c) + "'");
+    }
+    const bool run_a = protocols.find('A') != std::string::npos;
+    const bool run_b = protocols.find('B') != std::string::npos;
+    const bool run_c = protocols.find('C') != std::string::npos;
+    fs::create_directories(out_dir);
+    const Dataset data = load_csv(data_path);
+    std::fprintf(stderr, "ilogmr-sarcos: %zu rows from %s\n", data.rows(), data_path.c_str());
+
+    Report rep;
+    rep.data_path = data_path;
+    rep.command = command;
+    rep.rows = data.rows();
+    rep.quick = quick;
+    rep.n_folds = n_folds;
+    if (quick) {
+      rep.folds = {0, n_folds / 2};
+      rep.max_queries = 100;
+      replicas = std::min(replicas, 2);
+    } else {
+      for (int k = 0; k < n_folds; ++k) rep.folds.push_back(k);
+    }
+    rep.tuning_fold = rep.folds.front();
+    constexpr int kPaperN = 200, kPaperM = 2;
+    rep.tuned_n = kPaperN;
+    rep.tuned_m = kPaperM;
+
+    if (run_a) {
+      // Grid on the tuning fold.
+      std::vector<int> grid_n = quick ? std::vector<int>{50, 200} : std::vector<int>{50, 100, 200, 400};
+      std::vector<int> grid_m = quick ? std::vector<int>{1, 2} : std::vector<int>{1, 2, 3};
+      if (!no_grid) {
+        double best = INFINITY;
+        for (int n : grid_n) {
+          for (int m : grid_m) {
+            CvConfig cfg{n, m, n_folds, {rep.tuning_fold}, rep.max_queries};
+            const CvResult c = run_cv(data, cfg, "A grid fold " + std::to_string(rep.tuning_fold) + " N=" +
+                                                     std::to_string(n) + " M=" + std::to_string(m));
+            rep.grid.push_back(grid_cell(c));
+            if (c.mean_nmse() < best) {
+              best = c.mean_nmse();
+              rep.tuned_n = n;
+              rep.tuned_m = m;
+            }
+          }
+        }
+      }
+      rep.cv.push_back(run_cv(data, CvConfig{kPaperN, kPaperM, n_folds, rep.folds, rep.max_queries},
+                              "A paper N=200 M=2"));
+      if (rep.tuned_n != kPaperN || rep.tuned_m != kPaperM) {
+        rep.cv.push_back(run_cv(data, CvConfig{rep.tuned_n, rep.tuned_m, n_folds, rep.folds, rep.max_queries},
+                                "A tuned N=" + std::to_string(rep.tuned_n) + " M=" + std::to_string(rep.tuned_m)));
+      }
+    }
+
+    rep.online_n = kPaperN;
+    rep.online_m = kPaperM;
+    if (run_b) {
+      Dataset stream = data;
+      if (quick) stream.values.resize(std::min(stream.values.size(), std::size_t{1500} * kColumns));
+      const StreamResult s = run_stream(stream, kPaperN, kPaperM, "B online");
+      rep.have_online = true;
+      rep.online_rows = s.samples;
+      rep.online_start = s.samples / 10;
+      rep.online_failures = s.failures;
+      rep.online_nmse = nmse(s.predictions.data() + rep.online_start * kOutputs, stream, rep.online_start,
+                             s.samples - rep.online_start);
+      rep.online_bins = bins(s, std::max<std::size_t>(1, (s.samples + 9) / 10));
+    }
+
+    if (run_c) {
+      const Dataset big = replicate_with_jitter(data, replicas, jitter, seed);
+      const StreamResult s = run_stream(big, kPaperN, kPaperM, "C scale (timing only)");
+      rep.have_scale = true;
+      rep.scale_replicas = replicas;
+      rep.scale_jitter = jitter;
+      rep.scale_samples = s.samples;
+      rep.scale_failures = s.failures;
+      std::vector<std::size_t> marks = {4000, 11000, 22000, 44000};
+      marks.erase(std::remove_if(marks.begin(), marks.end(), [&](std::size_t m) { return m >= s.samples; }),
+                  marks.end());
+      if (quick) marks = {4000, std::min<std::size_t>(8000, s.samples - 1)};
+      const std::size_t half = 250;
+      for (std::size_t m : marks) {
+        const std::size_t e = std::min(s.samples, m + half);
+        const std::size_t b = e >= 2 * half ? e - 2 * half : 0;
+        Checkpoint c;
+        c.stored = m;
+        c.predict = timing_stats(s.predict_us, b, e);
+        c.insert = timing_stats(s.insert_us, b, e);
+        c.pair = pair_stats(s.predict_us, s.insert_us, b, e);
+        rep.scale_checkpoints.push_back(c);
+      }
+      rep.scale_bins = bins(s, 1000);
+    }
+
+    if (peers) {
+      const std::string peers_dir = out_dir + "/peers";
+      fs::create_directories(peers_dir);
+      std::string folds_arg;
+      for (std::size_t i = 0; i < rep.folds.size(); ++i) folds_arg += (i ? "," : "") + std::to_string(rep.folds[i]);
+      std::string local = std::to_string(kPaperN) + ":" + std::to_string(kPaperM);
+      if (rep.tuned_n != kPaperN || rep.tuned_m != kPaperM) {
+        local += "," + std::to_string(rep.tuned_n) + ":" + std::to_string(rep.tuned_m);
+      }
+      const std::string cmd = shell_quote(python) + " " + shell_quote(py_dir + "/sarcos_peers.py") + " --data " +
+                              shell_quote(data_path) + " --out " + shell_quote(peers_dir) + " --n-folds " +
+                              std::to_string(n_folds) + " --folds " + folds_arg + " --max-queries " +
+                              std::to_string(rep.max_queries) + " --local " + local + " --jobs " +
+                              std::to_string(jobs) + (quick ? " --quick" : "");
+      std::fprintf(stderr, "ilogmr-sarcos: running peers: %s\n", cmd.c_str());
+      const int rc = std::system(cmd.c_str());
+      if (rc != 0) throw std::runtime_error("peers script failed (exit status " + std::to_string(rc) + ")");
+      rep.have_peers = true;
+      rep.peers = read_peers_tsv(peers_dir + "/peers.tsv");
+      rep.peers_json = read_text(peers_dir + "/peers.json");
+      for (const auto& p : rep.peers) {
+        if (p.method != "local-gmr") continue;
+        int n = 0, m = 0;
+        if (std::sscanf(p.params.c_str(), "N=%d M=%d", &n, &m) != 2) continue;
+        for (const auto& c : rep.cv) {
+          if (c.config.num_neighbors != n || c.config.num_components != m) continue;
+          const auto py_pred = read_prediction_csv(peers_dir + "/local_gmr_N" + std::to_string(n) + "_M" +
+                                                   std::to_string(m) + ".csv");
+          rep.agreement.push_back(compare(c, p, py_pred, data));
+        }
+      }
+    }
+
+    const std::string json_path = out_dir + "/sarcos.json";
+    const std::string md_path = out_dir + "/sarcos.md";
+    write_json(rep, json_path);
+    write_markdown(rep, md_path);
+    std::fprintf(stderr, "ilogmr-sarcos: wrote %s and %s\n", json_path.c_str(), md_path.c_str());
+    if (!no_plots) {
+      const std::string cmd = shell_quote(python) + " " + shell_quote(py_dir + "/sarcos_plots.py") + " --json " +
+                              shell_quote(json_path) + " --out " + shell_quote(out_dir);
+      if (std::system(cmd.c_str()) != 0) {
+        std::fprintf(stderr, "ilogmr-sarcos: warning: plots failed (%s); the JSON and markdown are complete\n",
+                     cmd.c_str());
+      }
+    }
+    std::fputs(read_text(md_path).c_str(), stdout);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "ilogmr-sarcos: error: %s\n", e.what());
+    return 1;
+  }
+  return 0;
+}
