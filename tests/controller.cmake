@@ -17,4 +17,14 @@ if(TARGET ilogmr::controller)
                   LIBS ilogmr::controller LABELS controller TIMEOUT 120)
   ilogmr_add_test(controller_loop_test SOURCES controller_loop_test.cpp
                   LIBS ilogmr::controller LABELS controller TIMEOUT 180)
+  # The daemon as a separate process (signals, store errors, tick budget measured in the daemon).
+  ilogmr_add_test(controller_daemon_test SOURCES controller_daemon_test.cpp
+                  LIBS ilogmr::controller LABELS controller TIMEOUT 300)
+  add_dependencies(controller_daemon_test ilogmr-controller)
+  if(TARGET ilogmr::sim)
+    ilogmr_add_test(controller_sim_test SOURCES controller_sim_test.cpp
+                    LIBS ilogmr::controller ilogmr::sim LABELS controller TIMEOUT 180)
+    ilogmr_add_test(controller_replay_test SOURCES controller_replay_test.cpp
+                    LIBS ilogmr::controller ilogmr::sim LABELS controller TIMEOUT 180)
+  endif()
 endif()

@@ -179,6 +179,7 @@ void Controller::run_fixed_rate() {
         next += missed * period_ns;
       }
       maybe_snapshot_status(after, false);
+      if (ex_->input_ended.load(std::memory_order_acquire)) finished_.store(true, std::memory_order_release);
     }
   }
 }

@@ -72,7 +72,7 @@ class Controller {
   //! and status, then stops the I/O and learner threads. Idempotent.
   void stop();
 
-  //! True once a file:// input has ended and every state was ticked (replays).
+  //! True once a file:// input has ended and (lockstep) every state was ticked (replays).
   bool finished() const { return finished_.load(std::memory_order_acquire); }
   //! True between start() and stop().
   bool running() const { return running_; }

@@ -178,7 +178,7 @@ void IoThread::handle_state(const lcm::ReceiveBuffer* rbuf) {
     waited = true;
     ex_.control_wakeup.post();
     if (handle_input_) publish_commands();
-    std::this_thread::sleep_for(std::chrono::microseconds(100));
+    std::this_thread::sleep_for(std::chrono::microseconds(500));
   }
   ex_.control_wakeup.post();
 }

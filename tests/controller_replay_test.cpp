@@ -1,0 +1,168 @@
+// Replay: a lockstep reproduction (controller + simulator in-process over memq://) is recorded
+// into an LCM log; the log is replayed twice into fresh controllers through file://LOG?speed=0,
+// each publishing into its own file:// log. Both replays must give the same command bytes, and
+// the same commands as the recorded run.
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <cstring>
+#include <mutex>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "controller/control_loop.hpp"
+#include "controller_test_util.hpp"
+#include "sim/sim_node.hpp"
+
+namespace {
+
+using ilogmr::velocity_command_t;
+using ilogmr::controller::Controller;
+using ilogmr::controller::ControllerConfig;
+using ilogmr::controller::Demo;
+using namespace std::chrono_literals;
+
+using Bytes = std::vector<std::uint8_t>;
+
+// Writes every message on an LCM instance into a log file (as lcm-logger does).
+class Recorder {
+ public:
+  Recorder(lcm::LCM& lcm, const std::string& path) : lcm_(lcm), log_(path, "w") {
+    sub_ = lcm.subscribe(".*", &Recorder::on_message, this);
+  }
+  ~Recorder() { lcm_.unsubscribe(sub_); }
+  bool good() const { return log_.good(); }
+  std::int64_t events() {
+    std::lock_guard<std::mutex> lock(mu_);
+    return events_;
+  }
+
+ private:
+  void on_message(const lcm::ReceiveBuffer* rbuf, const std::string& channel) {
+    std::lock_guard<std::mutex> lock(mu_);
+    lcm::LogEvent e;
+    e.eventnum = events_++;
+    e.timestamp = rbuf->recv_utime;
+    e.channel = channel;
+    e.datalen = static_cast<std::int32_t>(rbuf->data_size);
+    e.data = rbuf->data;
+    log_.writeEvent(&e);
+  }
+
+  lcm::LCM& lcm_;
+  lcm::LogFile log_;
+  lcm::Subscription* sub_ = nullptr;
+  std::mutex mu_;
+  std::int64_t events_ = 0;
+};
+
+// The payloads of every event on `channel` in a log.
+std::vector<Bytes> read_channel(const std::string& path, const std::string& channel) {
+  std::vector<Bytes> out;
+  lcm::LogFile log(path, "r");
+  EXPECT_TRUE(log.good()) << path;
+  while (const lcm::LogEvent* e = log.readNextEvent()) {
+    if (e->channel != channel) continue;
+    const auto* p = static_cast<const std::uint8_t*>(e->data);
+    out.emplace_back(p, p + e->datalen);
+  }
+  return out;
+}
+
+velocity_command_t decode(const Bytes& b) {
+  velocity_command_t c{};
+  EXPECT_TRUE(ilogmr::decode_exact(b.data(), static_cast<std::int64_t>(b.size()), c));
+  return c;
+}
+
+std::vector<Demo> demos() {
+  const auto object = ilogmr::scene::corner_center(ilogmr::scene::Corner::kLowerLeft);
+  std::vector<Demo> d;
+  for (int i = 0; i < 10; ++i) {
+    const double a = 0.015 * (i - 5);
+    d.push_back(ctltest::reach_demo(i + 1, {ilogmr::scene::kCenter[0] + a, ilogmr::scene::kCenter[1] - a},
+                                    {object[0] + a, object[1]}, 200));
+  }
+  return d;
+}
+
+ControllerConfig lockstep_config() {
+  ControllerConfig c;
+  c.lockstep = true;
+  c.watchdog_ms = 10000;  // no watchdog tick may interleave on a loaded machine
+  c.initial_mode = ilogmr::controller_mode_t::REPRODUCE;
+  c.neighbors = 100;
+  return c;
+}
+
+std::vector<Bytes> replay(const std::string& input, const std::string& output) {
+  ControllerConfig c = lockstep_config();
+  c.url = "file://" + input + "?speed=0";
+  c.output_url = "file://" + output + "?mode=w";
+  Controller ctl(c, demos());
+  ctl.start();
+  const auto deadline = std::chrono::steady_clock::now() + 60s;
+  while (!ctl.finished() && std::chrono::steady_clock::now() < deadline) std::this_thread::sleep_for(5ms);
+  EXPECT_TRUE(ctl.finished()) << "the replay reached the end of the log";
+  ctl.stop();
+  std::printf("replay: %s\n", ctl.summary().to_string().c_str());
+  return read_channel(output, ilogmr::channels::kCommand);
+}
+
+TEST(ControllerReplay, ReplaysGiveTheRecordedCommandsBitForBit) {
+  ctltest::TempDir dir;
+  const std::string recording = dir.file("reproduction.lcmlog");
+  constexpr int kSteps = 250;
+  {
+    lcm::LCM lcm("memq://");
+    Recorder recorder(lcm, recording);
+    ASSERT_TRUE(recorder.good());
+    ilogmr::sim::SimNodeOptions so;
+    so.lockstep = true;
+    so.lockstep_timeout_ms = 5000;
+    so.max_steps = kSteps;
+    so.object = ilogmr::scene::corner_center(ilogmr::scene::Corner::kLowerLeft);
+    so.start = ilogmr::scene::kCenter;
+    so.quiet = true;
+    ilogmr::sim::SimNode sim(lcm, so);
+    ControllerConfig c = lockstep_config();
+    c.url = "memq://";
+    Controller ctl(c, demos());
+    ctl.start(lcm, false);
+    std::atomic<bool> stop{false};
+    const auto counters = sim.run(stop);
+    ctl.stop();
+    EXPECT_EQ(counters.lockstep_timeouts, 0);
+    ASSERT_GT(recorder.events(), 2 * kSteps);
+  }
+  const auto recorded = read_channel(recording, ilogmr::channels::kCommand);
+  const auto states = read_channel(recording, ilogmr::channels::kState);
+  ASSERT_GE(states.size(), static_cast<std::size_t>(kSteps));
+  ASSERT_GE(recorded.size(), static_cast<std::size_t>(kSteps));
+
+  const auto first = replay(recording, dir.file("replay1.lcmlog"));
+  const auto second = replay(recording, dir.file("replay2.lcmlog"));
+
+  // Two replays: identical bytes, message for message (the final shutdown command included).
+  ASSERT_EQ(first.size(), second.size());
+  for (std::size_t i = 0; i < first.size(); ++i) ASSERT_EQ(first[i], second[i]) << "command " << i;
+  // One answer per logged state, then the final zero.
+  ASSERT_EQ(first.size(), states.size() + 1);
+  EXPECT_EQ(decode(first.back()).flags, velocity_command_t::FLAG_SHUTDOWN);
+
+  // The replay answers each state exactly as the recorded run did.
+  std::size_t compared = 0;
+  for (std::size_t i = 0; i < recorded.size() && i < first.size(); ++i) {
+    const auto r = decode(recorded[i]);
+    if (r.state_seq < 0) continue;
+    ASSERT_EQ(recorded[i], first[static_cast<std::size_t>(r.state_seq)]) << "state " << r.state_seq;
+    EXPECT_TRUE(r.flags & velocity_command_t::FLAG_VALID);
+    ++compared;
+  }
+  EXPECT_GE(compared, static_cast<std::size_t>(kSteps));
+  std::printf("%zu states, %zu recorded commands compared, replays identical (%zu commands)\n", states.size(),
+              compared, first.size());
+}
+
+}  // namespace
