@@ -1,0 +1,26 @@
+# Reliability tests (label: reliability): fuzz corpus replays, fault-injection scripts with
+# separate processes, limits, soak. The long runs (libFuzzer, 1 h soak) are tools/fuzz-run and
+# tools/soak; tools/sanitize runs everything here except the "soak" label under ASan+UBSan.
+
+# Fuzz targets replayed on their seeds plus seeded mutations (any compiler; fast).
+if(TARGET ilogmr-fuzz-seeds)
+  add_test(NAME fuzz_seeds COMMAND ilogmr-fuzz-seeds ${CMAKE_BINARY_DIR}/fuzz-seeds)
+  set_tests_properties(fuzz_seeds PROPERTIES FIXTURES_SETUP fuzz_seeds LABELS "reliability;corpus" TIMEOUT 60)
+  # name -> mutations replayed
+  set(_replays demo_csv 50000 controller_state 50000 controller_sample 50000 controller_limits 100000
+               controller_io 5000 recorder 3000)
+  while(_replays)
+    list(POP_FRONT _replays name count)
+    if(TARGET fuzz_${name}_replay)
+      # Committed text seeds (tools/fuzz/corpus/<name>) or generated binary ones.
+      if(EXISTS ${PROJECT_SOURCE_DIR}/tools/fuzz/corpus/${name})
+        set(dirs ${PROJECT_SOURCE_DIR}/tools/fuzz/corpus/${name})
+      else()
+        set(dirs ${CMAKE_BINARY_DIR}/fuzz-seeds/${name})
+      endif()
+      add_test(NAME fuzz_replay_${name} COMMAND fuzz_${name}_replay --mutate ${count} ${dirs})
+      set_tests_properties(fuzz_replay_${name} PROPERTIES FIXTURES_REQUIRED fuzz_seeds
+                           LABELS "reliability;corpus" TIMEOUT 300)
+    endif()
+  endwhile()
+endif()
