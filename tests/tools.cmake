@@ -11,3 +11,7 @@ endif()
 if(TARGET recorder_test AND TARGET ilogmr-recorder)
   add_dependencies(recorder_test ilogmr-recorder)  # the command-line test runs the program
 endif()
+# The teacher against the real simulator and recorder, as processes over udpm.
+if(TARGET ilogmr-sim AND TARGET ilogmr-teacher AND TARGET ilogmr-recorder)
+  ilogmr_add_script_test(teacher_test teacher_test.sh LABELS tools teacher TIMEOUT 300)
+endif()

@@ -16,6 +16,7 @@ namespace ilogmr::recorder {
 namespace {
 
 constexpr std::size_t kMaxQueuedDemos = 64;
+constexpr int kQueueCapacity = 10'000;  // [messages] per subscription
 
 bool finite_state(const arm_state_t& s) {
   for (int i = 0; i < 2; ++i) {
@@ -45,6 +46,9 @@ Recorder::Recorder(lcm::LCM& lcm, store::DemoStore& store, RecorderOptions optio
       channels::kState,
       +[](const lcm::ReceiveBuffer* rbuf, const std::string&, Recorder* self) { self->on_state(rbuf->data, rbuf->data_size); },
       this));
+  // LCM drops messages beyond a subscription's queue capacity (default 30) when the handling
+  // thread falls behind; every state of a demonstration and every event matters here.
+  for (lcm::Subscription* sub : subs_) sub->setQueueCapacity(kQueueCapacity);
   writer_ = std::thread([this] { writer_loop(); });
 }
 

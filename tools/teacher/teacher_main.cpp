@@ -200,8 +200,10 @@ void write_plan_csv(const std::string& file, const std::vector<Plan>& plans) {
 class Driver {
  public:
   Driver(lcm::LCM& lcm, const Options& o) : lcm_(lcm), o_(o) {
-    lcm_.subscribeFunction(ilogmr::channels::kState, &Driver::on_state_raw, this);
-    lcm_.subscribeFunction(ilogmr::channels::kSample, &Driver::on_sample_raw, this);
+    // LCM drops messages beyond a subscription's queue capacity (default 30): every state must be
+    // answered (lockstep) and a recorder's sample burst must not be lost.
+    lcm_.subscribeFunction(ilogmr::channels::kState, &Driver::on_state_raw, this)->setQueueCapacity(10'000);
+    lcm_.subscribeFunction(ilogmr::channels::kSample, &Driver::on_sample_raw, this)->setQueueCapacity(100'000);
   }
 
   //! Gives every demonstration; returns the process exit code.
@@ -221,7 +223,7 @@ class Driver {
       ++given;
       if (!o_.quiet) {
         char rec[64] = "";
-        if (last_demo_id_ >= 0) std::snprintf(rec, sizeof rec, "; recorded as demonstration %lld", static_cast<long long>(last_demo_id_));
+        if (recorded_) std::snprintf(rec, sizeof rec, "; recorded as demonstration %lld", static_cast<long long>(last_demo_id_));
         std::printf("demo %zu/%zu: %s, start (%.3f, %.3f), object (%.3f, %.3f), %.2f s, %d states, tracking error max %.1f mm%s\n",
                     i + 1, plans.size(), p.label.c_str(), p.start[0], p.start[1], p.object[0], p.object[1],
                     p.path.duration(), states_in_demo_, 1000.0 * max_error_, rec);
@@ -259,7 +261,9 @@ class Driver {
   static void on_sample_raw(const lcm::ReceiveBuffer* rbuf, const std::string&, Driver* self) {
     ilogmr::demo_sample_t m{};
     if (!ilogmr::decode_exact(rbuf->data, rbuf->data_size, m)) return;
-    if (self->phase_ == Phase::kWaitRecorder && m.count > 0 && m.index == m.count - 1) {
+    // Samples are published only after the commit: the first one of a new demonstration id
+    // proves that the recorder has stored it.
+    if (self->phase_ == Phase::kWaitRecorder && m.demo_id != self->last_demo_id_) {
       self->recorded_ = true;
       self->last_demo_id_ = m.demo_id;
     }
@@ -322,7 +326,6 @@ class Driver {
   bool give(const Plan& p, std::string& error) {
     phase_ = Phase::kReset;
     recorded_ = false;
-    last_demo_id_ = -1;
     max_error_ = 0.0;
     states_in_demo_ = 0;
     bool have_t0 = false;
@@ -371,8 +374,14 @@ class Driver {
         switch (phase_) {
           case Phase::kReset:
             command(s, {0.0, 0.0});
-            if (s.episode_id != episode_before && dist({s.start[0], s.start[1]}, p.start) < 1e-6 &&
-                dist({s.object[0], s.object[1]}, p.object) < 1e-6) {
+            if (s.episode_id != episode_before && dist({s.object[0], s.object[1]}, p.object) < 1e-6) {
+              if (dist({s.start[0], s.start[1]}, p.start) > 1e-6) {
+                char buf[160];
+                std::snprintf(buf, sizeof buf, "the simulator moved the start to (%.4f, %.4f) (unreachable?)", s.start[0],
+                              s.start[1]);
+                error = buf;
+                return false;
+              }
               phase_ = Phase::kSettle;
               phase_start = now;
               episode_before = s.episode_id;

@@ -1,0 +1,72 @@
+#!/usr/bin/env bash
+# ilogmr-teacher against the real ilogmr-sim (lockstep) and ilogmr-recorder, as separate processes
+# over udpm on this host: scripted demonstrations of all four tasks, teaching from a CSV this
+# script writes, and the teacher's error when no simulator runs.
+set -euo pipefail
+bin=${ILOGMR_BIN:?ILOGMR_BIN not set}
+src=${ILOGMR_SOURCE:?ILOGMR_SOURCE not set}
+"$src/tools/lib/multicast-route" || true
+tmp=$(mktemp -d /tmp/ilogmr_teacher_test.XXXXXX)
+pids=()
+cleanup() {
+  for p in "${pids[@]}"; do kill "$p" 2>/dev/null || true; done
+  wait 2>/dev/null || true
+  rm -rf "$tmp"
+}
+trap cleanup EXIT
+fail() { echo "FAIL: $*" >&2; for f in "$tmp"/*.log; do echo "--- $f" >&2; tail -20 "$f" >&2; done; exit 1; }
+
+# A private group and port per run, so concurrent runs and other tests do not hear each other.
+port=$((7700 + $$ % 250))
+url="udpm://239.255.76.$((100 + $$ % 100)):$port?ttl=0"
+db="$tmp/demos.db"
+
+"$bin/ilogmr-sim" --url "$url" --lockstep --quiet >"$tmp/sim.log" 2>&1 &
+pids+=($!)
+"$bin/ilogmr-recorder" --url "$url" --store "$db" >"$tmp/recorder.log" 2>&1 &
+pids+=($!)
+sleep 0.5
+
+# 1. Scripted: two demonstrations of each task, shuffled.
+timeout 120 "$bin/ilogmr-teacher" --url "$url" --demos-per-task 2 --seed 5 >"$tmp/teacher.log" 2>&1 ||
+  fail "teacher exited with $?"
+grep -q "teacher: 8 demonstration(s) given" "$tmp/teacher.log" || fail "teacher did not give 8 demonstrations"
+[[ $(grep -c "recorded as demonstration" "$tmp/teacher.log") -eq 8 ]] || fail "not every demonstration was recorded"
+for t in 1 2 3 4; do
+  [[ $(grep -c "task $t (" "$tmp/teacher.log") -eq 2 ]] || fail "task $t not demonstrated twice"
+done
+# Tracking error stays small (the sim follows the teacher's commands).
+awk '/tracking error max/ { for (i = 1; i <= NF; ++i) if ($i == "max") { v = $(i + 1) + 0; if (v > 10) bad = 1 } }
+     END { exit bad }' "$tmp/teacher.log" || fail "tracking error above 10 mm"
+
+# 2. From someone else's CSV: 30 Hz rows, only the required columns, a reach from each start.
+csv="$tmp/theirs.csv"
+{
+  echo "demo,t,hand_x,hand_y,object_x,object_y"
+  awk 'BEGIN { for (d = 0; d < 2; ++d) for (k = 0; k <= 45; ++k) {
+         t = k / 30; x = t / 1.5; s = x * x * x * (10 - 15 * x + 6 * x * x);
+         sx = -0.02 + 0.04 * d; sy = 0.72; ox = -0.32 + 0.05 * d; oy = 1.02;
+         printf "theirs%d,%.5f,%.6f,%.6f,%.3f,%.3f\n", d, t, sx + (ox - sx) * s, sy + (oy - sy) * s, ox, oy } }'
+} >"$csv"
+timeout 60 "$bin/ilogmr-teacher" --url "$url" --csv "$csv" >"$tmp/teacher_csv.log" 2>&1 || fail "CSV teacher exited with $?"
+[[ $(grep -c "recorded as demonstration" "$tmp/teacher_csv.log") -eq 2 ]] || fail "CSV demonstrations not recorded"
+
+# The store holds all ten, verified; the CSV ones end at their objects.
+"$bin/ilogmr-recorder" --store "$db" list >"$tmp/list.log" 2>&1 || fail "list reports a failure"
+grep -q "10 demonstration(s) in" "$tmp/list.log" || fail "expected 10 stored demonstrations"
+"$bin/ilogmr-recorder" --store "$db" export --csv "$tmp/export.csv" --id 9 --id 10 >/dev/null || fail "export"
+awk -F, 'NR > 1 { last[$1] = $0 } END {
+           n = 0; for (d in last) { split(last[d], f, ","); dx = f[3] - f[5]; dy = f[4] - f[6];
+             if (dx * dx + dy * dy > 0.005 * 0.005) exit 1; ++n }
+           exit n != 2 }' "$tmp/export.csv" || fail "CSV demonstrations do not end at their objects"
+
+# 3. Without a simulator the teacher fails clearly.
+kill "${pids[0]}"
+wait "${pids[0]}" 2>/dev/null || true
+set +e
+timeout 30 "$bin/ilogmr-teacher" --url "$url" --count 1 --timeout 1 >"$tmp/nosim.log" 2>&1
+rc=$?
+set -e
+[[ $rc -eq 1 ]] || fail "teacher without a simulator exited with $rc"
+grep -q "no state on ILOGMR_STATE" "$tmp/nosim.log" || fail "no clear error without a simulator"
+echo "teacher_test: ok"
