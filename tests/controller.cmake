@@ -1,6 +1,7 @@
-# Tests of the controller daemon (src/controller), label: controller.
+# Tests of the controller daemon (src/controller), label: controller. Threaded ones also carry
+# "threads" (run under TSan by tools/sanitize); the daemon's tick budget carries "timing".
 ilogmr_add_test(controller_boxes_test SOURCES controller_boxes_test.cpp
-                LIBS ilogmr::controller_base LABELS controller TIMEOUT 60)
+                LIBS ilogmr::controller_base LABELS "controller;threads" TIMEOUT 60)
 ilogmr_add_test(controller_state_gate_test SOURCES controller_state_gate_test.cpp
                 LIBS ilogmr::controller_base LABELS controller TIMEOUT 60)
 ilogmr_add_test(controller_limits_test SOURCES controller_limits_test.cpp
@@ -14,17 +15,20 @@ ilogmr_add_test(controller_alloc_test SOURCES controller_alloc_test.cpp
 
 if(TARGET ilogmr::controller)
   ilogmr_add_test(controller_learner_test SOURCES controller_learner_test.cpp
-                  LIBS ilogmr::controller LABELS controller TIMEOUT 120)
+                  LIBS ilogmr::controller LABELS "controller;threads" TIMEOUT 120)
   ilogmr_add_test(controller_loop_test SOURCES controller_loop_test.cpp
-                  LIBS ilogmr::controller LABELS controller TIMEOUT 180)
-  # The daemon as a separate process (signals, store errors, tick budget measured in the daemon).
+                  LIBS ilogmr::controller LABELS "controller;threads" TIMEOUT 180)
+  # The daemon as a separate process: signals, store errors, allocation guard; and its tick budget.
   ilogmr_add_test(controller_daemon_test SOURCES controller_daemon_test.cpp
                   LIBS ilogmr::controller LABELS controller TIMEOUT 300)
   add_dependencies(controller_daemon_test ilogmr-controller)
+  ilogmr_add_test(controller_timing_test SOURCES controller_timing_test.cpp
+                  LIBS ilogmr::controller LABELS "controller;timing" TIMEOUT 300)
+  add_dependencies(controller_timing_test ilogmr-controller)
   if(TARGET ilogmr::sim)
     ilogmr_add_test(controller_sim_test SOURCES controller_sim_test.cpp
-                    LIBS ilogmr::controller ilogmr::sim LABELS controller TIMEOUT 180)
+                    LIBS ilogmr::controller ilogmr::sim LABELS "controller;threads" TIMEOUT 180)
     ilogmr_add_test(controller_replay_test SOURCES controller_replay_test.cpp
-                    LIBS ilogmr::controller ilogmr::sim LABELS controller TIMEOUT 180)
+                    LIBS ilogmr::controller ilogmr::sim LABELS "controller;threads" TIMEOUT 180)
   endif()
 endif()

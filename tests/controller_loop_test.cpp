@@ -112,6 +112,8 @@ TEST(ControllerLoop, CommandsAnswerStatesTowardsTheDemonstratedGoal) {
   ASSERT_TRUE(out.wait([&] { return out.commands_locked().size() >= 50; }, 10s));
   states.stop();
   ctl.stop();
+  while (lcm.handleTimeout(50) > 0) {
+  }  // the controller handled this memq:// instance; dispatch what it published last
 
   const auto commands = out.commands();
   std::int64_t valid = 0;
@@ -204,6 +206,35 @@ TEST(ControllerLoop, WatchdogZeroesWithinBoundedTimeAndResumes) {
   ASSERT_TRUE(out.wait([&] { return !out.statuses_locked().back().stale; }, 2s));
   again.stop();
   ctl.stop();
+}
+
+TEST(ControllerLoop, ARestartedStateSourceIsFollowedAfterGoingStale) {
+  lcm::LCM lcm("memq://");
+  ctltest::Collector out(lcm);
+  Controller ctl(config(), ctltest::reach_demos(8, 60));
+  ctl.start(lcm, true);
+  StateStream first(lcm, 200.0, kStart, 5000);
+  first.start();
+  ASSERT_TRUE(out.wait([&] { return out.commands_locked().size() > 10; }, 10s));
+  first.stop();
+  ASSERT_TRUE(out.wait(
+      [&] {
+        const auto& c = out.commands_locked();
+        return !c.empty() && (c.back().flags & velocity_command_t::FLAG_STALE);
+      },
+      5s));
+  // The source restarts from seq 0: older than anything seen, followed once stale.
+  StateStream restarted(lcm, 200.0, kStart, 0);
+  restarted.start();
+  ASSERT_TRUE(out.wait(
+      [&] {
+        const auto& c = out.commands_locked();
+        return !c.empty() && (c.back().flags & velocity_command_t::FLAG_VALID) && c.back().state_seq < 5000;
+      },
+      5s));
+  restarted.stop();
+  ctl.stop();
+  EXPECT_EQ(ctl.summary().io.resyncs, 1);
 }
 
 TEST(ControllerLoop, BadMessagesAreCountedPerReasonAndNeverCommanded) {

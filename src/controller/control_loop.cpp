@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <ctime>
 #include <sstream>
 #include <stdexcept>
 #include <utility>
@@ -26,6 +27,12 @@ bool all_finite(const double* v, int n) {
   return true;
 }
 
+std::int64_t thread_cpu_ns() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<std::int64_t>(ts.tv_sec) * 1000000000 + ts.tv_nsec;
+}
+
 ControllerConfig validated(const ControllerConfig& c) {
   c.validate();
   return c;
@@ -39,6 +46,9 @@ std::string RunSummary::to_string() const {
      << prediction_failures << "), stale ticks " << stale_ticks << "\n";
   os << "tick compute [us]: p50 " << compute.p50_us << ", p99 " << compute.p99_us << ", max " << compute.max_us
      << " over " << compute.count << " ticks\n";
+  os << "control thread CPU " << control_cpu_s << " s";
+  if (ticks > 0) os << " (" << control_cpu_s * 1e6 / static_cast<double>(ticks) << " us per tick, all included)";
+  os << "\n";
   os << "tick_allocations " << tick_allocations << "\n";
   os << "commands published " << io.commands_published << " (queued " << commands_queued << ", dropped "
      << commands_dropped << ", publish failures " << io.publish_failures << "), clamped " << clamped << "\n";
@@ -48,7 +58,10 @@ std::string RunSummary::to_string() const {
   os << "samples: inserted " << learner.inserted << ", duplicates " << learner.duplicates << ", count mismatch "
      << learner.count_mismatch << ", late " << learner.late << ", refused by model " << learner.model_refused
      << ", queue full " << learner.queue_full << "; deletions " << learner.deletions << " (unknown "
-     << learner.unknown_deletions << "), rebuilds " << learner.rebuilds << "\n";
+     << learner.unknown_deletions << "), rebuilds " << learner.rebuilds << ", learner errors " << learner.errors
+     << "\n";
+  os << "I/O: callback errors " << io.callback_errors << ", LCM errors " << io.lcm_errors << ", lockstep waits "
+     << io.backpressure_waits << ", states dropped at stop " << io.states_dropped << "\n";
   os << "model: " << store_size << " samples, " << demos << " demonstrations";
   return os.str();
 }
@@ -135,7 +148,10 @@ RunSummary Controller::summary() const {
   s.clamped = clamped_.load(std::memory_order_relaxed);
   s.stale_ticks = stale_ticks_.load(std::memory_order_relaxed);
   s.tick_allocations = alloc::tick_allocations();
-  if (stopped_) s.compute = final_compute_;
+  if (stopped_) {
+    s.compute = final_compute_;
+    s.control_cpu_s = control_cpu_s_;
+  }
   s.io = io_->counts();
   s.learner = learner_->counts();
   s.store_size = learner_->store_size();
@@ -148,11 +164,13 @@ RunSummary Controller::summary() const {
 // Control thread.
 
 void Controller::control_main() {
+  const std::int64_t cpu0 = thread_cpu_ns();
   if (config_.lockstep) {
     run_lockstep();
   } else {
     run_fixed_rate();
   }
+  control_cpu_s_ = static_cast<double>(thread_cpu_ns() - cpu0) * 1e-9;
   finish_control();
 }
 

@@ -42,6 +42,7 @@ struct RunSummary {
   std::int64_t stale_ticks = 0;         //!< [-] ticks with no fresh state (zero sent in reproduce)
   std::int64_t tick_allocations = 0;    //!< [-] heap allocations inside ticks (must be 0)
   TickSummary compute;                  //!< [us] whole-run tick compute time (complete after stop())
+  double control_cpu_s = 0.0;           //!< [s] CPU time of the control thread (complete after stop())
   IoCounts io;                          //!< I/O side
   LearnerCounts learner;                //!< learner side
   std::int64_t store_size = 0;          //!< [-] samples in the newest model
@@ -124,6 +125,7 @@ class Controller {
   double last_weight_[4] = {};
   double last_error_[4] = {};
   TickSummary final_compute_{};
+  double control_cpu_s_ = 0.0;
   std::atomic<bool> shutdown_command_{false};
 
   std::atomic<std::int64_t> ticks_{0}, overruns_{0}, predictions_{0}, prediction_failures_{0}, commands_queued_{0},

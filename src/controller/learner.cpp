@@ -74,16 +74,23 @@ bool Learner::submit_sample(const demo_sample_t& sample) {
   return true;
 }
 
-void Learner::submit_delete(std::int64_t demo_id) {
+bool Learner::submit_delete(std::int64_t demo_id) {
   {
     std::lock_guard<std::mutex> lock(mu_);
+    // Deletions get room beyond the samples' bound (they only ever shrink the data), but a flood
+    // of them cannot grow the queue without bound either.
+    if (queue_.size() >= 2 * max_pending_) {
+      queue_full_.fetch_add(1, std::memory_order_relaxed);
+      return false;
+    }
     Item item;
     item.is_delete = true;
     item.demo_id = demo_id;
-    queue_.push_back(item);  // deletions are never refused (they only ever shrink the data)
+    queue_.push_back(item);
     ++submitted_;
   }
   cv_.notify_one();
+  return true;
 }
 
 bool Learner::wait_idle(std::chrono::milliseconds timeout) const {
@@ -117,6 +124,7 @@ LearnerCounts Learner::counts() const {
   c.unknown_deletions = unknown_deletions_.load(std::memory_order_relaxed);
   c.rebuilds = rebuilds_.load(std::memory_order_relaxed);
   c.swaps = swaps_.load(std::memory_order_relaxed);
+  c.errors = errors_.load(std::memory_order_relaxed);
   return c;
 }
 
@@ -133,7 +141,11 @@ void Learner::run() {
     free_retired();
     if (batch.empty()) continue;
     const auto n = static_cast<std::int64_t>(batch.size());
-    process(batch);
+    try {
+      process(batch);
+    } catch (const std::exception&) {  // e.g. out of memory building a model: keep the current one
+      errors_.fetch_add(1, std::memory_order_relaxed);
+    }
     batch.clear();
     {
       std::lock_guard<std::mutex> lock(mu_);

@@ -42,6 +42,7 @@ struct LearnerCounts {
   std::int64_t unknown_deletions = 0;//!< [-] deletions of a demonstration not held
   std::int64_t rebuilds = 0;         //!< [-] fresh models built after deletions
   std::int64_t swaps = 0;            //!< [-] fresh models taken over by the control thread
+  std::int64_t errors = 0;           //!< [-] batches abandoned on an exception (e.g. out of memory)
   //! Samples refused for any reason (the status's rejected_samples).
   std::int64_t refused() const { return duplicates + count_mismatch + late + model_refused + queue_full; }
 };
@@ -64,8 +65,9 @@ class Learner {
   //! Queues a value-checked sample for insertion; false (counted) when max_pending are queued.
   //! Any thread except the control thread (takes a mutex).
   bool submit_sample(const demo_sample_t& sample);
-  //! Queues the deletion of a demonstration. Any thread except the control thread.
-  void submit_delete(std::int64_t demo_id);
+  //! Queues the deletion of a demonstration; false (counted as queue_full) when 2 x max_pending
+  //! items are queued. Any thread except the control thread.
+  bool submit_delete(std::int64_t demo_id);
   //! Blocks until every item submitted so far is processed (or the timeout expires); true if
   //! idle. A fresh model is then pending or taken over. Tests and tools only.
   bool wait_idle(std::chrono::milliseconds timeout) const;
@@ -131,7 +133,7 @@ class Learner {
   std::atomic<std::int64_t> store_size_{0};
   std::atomic<std::int64_t> demos_{0};
   std::atomic<std::int64_t> inserted_{0}, duplicates_{0}, count_mismatch_{0}, late_{0}, model_refused_{0},
-      queue_full_{0}, deletions_{0}, unknown_deletions_{0}, rebuilds_{0}, swaps_{0};
+      queue_full_{0}, deletions_{0}, unknown_deletions_{0}, rebuilds_{0}, swaps_{0}, errors_{0};
 };
 
 }  // namespace ilogmr::controller
