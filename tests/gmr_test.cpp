@@ -131,6 +131,25 @@ TEST(Gmr, BatchEqualsPointwise) {
   }
 }
 
+TEST(Gmr, FittedPointsReuseTheEStepAndEqualTheBatch) {
+  const int dx = 6, dy = 2, d = dx + dy, m = 3, n = 150;
+  std::mt19937_64 rng(31);
+  std::normal_distribution<double> g(0.0, 1.0);
+  Eigen::MatrixXd data(d, n);
+  for (int j = 0; j < n; ++j)
+    for (int i = 0; i < d; ++i) data(i, j) = g(rng) + (j % 3) * (i == 0 ? 3.0 : 0.0);
+  ilogmr::EmWorkspace ews(d, n, m);
+  ilogmr::GmrWorkspace gws(d, n, m);
+  Gmm gm;
+  ilogmr::EmOptions o;
+  ASSERT_TRUE(ilogmr::fit_gmm(ConstMatrixMap(data.data(), d, n), m, o, false, gm, ews).ok);
+  if (!ews.whitened_current) ilogmr::whiten(ConstMatrixMap(data.data(), d, n), gm, ews);
+  Eigen::MatrixXd a(dy, n), b(dy, n);
+  ASSERT_TRUE(ilogmr::gmr_predict_fitted(gm, dx, n, ews, ilogmr::MatrixMap(a.data(), dy, n), gws));
+  ASSERT_TRUE(ilogmr::gmr_predict_batch(gm, dx, data, ilogmr::MatrixMap(b.data(), dy, n), gws));
+  EXPECT_LT((a - b).cwiseAbs().maxCoeff(), 1e-10);
+}
+
 TEST(Gmr, FarQueriesStayFiniteInLogSpace) {
   const Gmm gm = random_mixture(3, 2, 8);
   const double xq[2] = {1e4, -1e4};  // every density underflows to 0 in linear space

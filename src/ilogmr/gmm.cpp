@@ -3,6 +3,7 @@
 #include <Eigen/Cholesky>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 
@@ -28,6 +29,7 @@ void Gmm::resize(int d, int m) {
     mean[i].resize(d);
     cov[i].resize(d, d);
     chol[i].resize(d, d);
+    chol_inv[i].resize(d, d);
     active[i] = false;
     weight[i] = 0.0;
     half_log_det[i] = 0.0;
@@ -49,7 +51,10 @@ bool Gmm::factorize(int k, double reg) {
         if (boost > 0.0) cov[i].diagonal().array() += boost;  // keep cov consistent with L
         L.triangularView<Eigen::StrictlyUpper>().setZero();
         half_log_det[i] = h;
-        return true;
+        MatrixMax& P = chol_inv[i];
+        P.setIdentity(dim, dim);
+        L.triangularView<Eigen::Lower>().solveInPlace(P);
+        return P.allFinite();
       }
     }
     boost = boost == 0.0 ? step : boost * 100.0;
@@ -75,6 +80,10 @@ EmWorkspace::EmWorkspace(int max_dim_, int max_points_, int max_components_)
       max_points(max_points_),
       max_components(max_components_),
       centered(static_cast<std::size_t>(max_dim_) * static_cast<std::size_t>(max_points_)),
+      whitened(static_cast<std::size_t>(max_components_) * static_cast<std::size_t>(max_dim_) *
+               static_cast<std::size_t>(max_points_)),
+      stacked(static_cast<std::size_t>(max_components_) * static_cast<std::size_t>(max_dim_) *
+              static_cast<std::size_t>(max_dim_)),
       logp(static_cast<std::size_t>(max_points_) * static_cast<std::size_t>(max_components_)),
       resp(static_cast<std::size_t>(max_points_) * static_cast<std::size_t>(max_components_)),
       lse(static_cast<std::size_t>(max_points_)),
@@ -116,98 +125,125 @@ void kmeans_init(ConstMatrixMap data, int components, const EmOptions& options, 
     for (int i = 0; i < n; ++i) d2[i] = std::min(d2[i], (data.col(i) - centers.col(c)).squaredNorm());
   }
 
-  // Lloyd iterations; the last pass only assigns.
+  // Lloyd iterations; the last pass only assigns. Distances per centre as whole-row
+  // operations (vectorised); ties go to the lower centre.
+  MatrixMap dist(ws.logp.data(), n, m);
   for (int it = 0; it <= options.kmeans_iterations; ++it) {
+    for (int c = 0; c < m; ++c)
+      dist.col(c).noalias() = (data.colwise() - centers.col(c)).colwise().squaredNorm().transpose();
     bool changed = false;
     for (int i = 0; i < n; ++i) {
       int best = 0;
-      double bd = std::numeric_limits<double>::infinity();
-      for (int c = 0; c < m; ++c) {
-        const double dd = (data.col(i) - centers.col(c)).squaredNorm();
-        if (dd < bd) {
-          bd = dd;
+      double bd = dist(i, 0);
+      for (int c = 1; c < m; ++c)
+        if (dist(i, c) < bd) {
+          bd = dist(i, c);
           best = c;
         }
-      }
       if (it == 0 || assign[i] != best) changed = true;
       assign[i] = best;
     }
     if (it == options.kmeans_iterations || !changed) break;
-    for (int c = 0; c < m; ++c) {
-      int cnt = 0;
-      VectorMax s = VectorMax::Zero(d);
-      for (int i = 0; i < n; ++i)
-        if (assign[i] == c) {
-          s += data.col(i);
-          ++cnt;
-        }
-      if (cnt > 0) centers.col(c) = s / cnt;
+    MatrixMap sums(ws.stacked.data(), d, m);  // free until the EM proper starts
+    sums.setZero();
+    std::array<int, kMaxComponents> cnt{};
+    for (int i = 0; i < n; ++i) {
+      sums.col(assign[i]) += data.col(i);
+      ++cnt[static_cast<std::size_t>(assign[i])];
     }
+    for (int c = 0; c < m; ++c)  // an empty cluster keeps its centre
+      if (cnt[static_cast<std::size_t>(c)] > 0) centers.col(c) = sums.col(c) / cnt[static_cast<std::size_t>(c)];
   }
 
-  // Hard M-step. A cluster with too few points for a covariance gets the diagonal
-  // covariance of the whole set instead.
-  VectorMax gmean = data.rowwise().mean();
-  VectorMax gvar = ((data.colwise() - gmean).array().square().rowwise().sum() / std::max(1, n)).matrix();
+  // Hard M-step (one-hot responsibilities). A cluster with too few points for a
+  // covariance gets the diagonal covariance of the whole set instead.
+  std::array<int, kMaxComponents> cnt{};
+  MatrixMap resp(ws.resp.data(), n, m);
+  resp.setZero();
+  for (int i = 0; i < n; ++i) {
+    resp(i, assign[i]) = 1.0;
+    ++cnt[static_cast<std::size_t>(assign[i])];
+  }
+  for (int c = 0; c < m; ++c) gmm.active[static_cast<std::size_t>(c)] = cnt[static_cast<std::size_t>(c)] > 0;
+  m_step(data, options.regularization, gmm, ws);
+  bool small = false;
+  for (int c = 0; c < m; ++c) small |= cnt[static_cast<std::size_t>(c)] > 0 && cnt[static_cast<std::size_t>(c)] <= d;
+  if (small) {
+    const VectorMax gmean = data.rowwise().mean();
+    VectorMax gvar(d);
+    for (int r = 0; r < d; ++r) gvar[r] = (data.row(r).array() - gmean[r]).square().sum() / n;
+    for (int c = 0; c < m; ++c) {
+      const auto k = static_cast<std::size_t>(c);
+      if (cnt[k] == 0 || cnt[k] > d) continue;
+      gmm.cov[k].setZero();
+      gmm.cov[k].diagonal() = gvar;
+      gmm.cov[k].diagonal().array() += options.regularization;
+    }
+  }
+}
+
+void whiten(ConstMatrixMap data, const Gmm& gmm, EmWorkspace& ws) {
+  const Eigen::Index d = data.rows();
+  const Eigen::Index n = data.cols();
+  const int m = gmm.components;
+  // One product for all components: [L_1^-1; ...; L_M^-1] z, then subtract L_k^-1 mu_k.
+  MatrixMap P(ws.stacked.data(), m * d, d);
+  MatrixMap U(ws.whitened.data(), m * d, n);
   for (int c = 0; c < m; ++c) {
     const auto k = static_cast<std::size_t>(c);
-    int cnt = 0;
-    VectorMax s = VectorMax::Zero(d);
-    for (int i = 0; i < n; ++i)
-      if (assign[i] == c) {
-        s += data.col(i);
-        ++cnt;
-      }
-    if (cnt == 0) {
-      gmm.active[k] = false;
-      gmm.weight[k] = 0.0;
-      continue;
-    }
-    gmm.active[k] = true;
-    gmm.weight[k] = static_cast<double>(cnt) / n;
-    gmm.mean[k] = s / cnt;
-    MatrixMax& cv = gmm.cov[k];
-    cv.setZero();
-    if (cnt > d) {
-      for (int i = 0; i < n; ++i)
-        if (assign[i] == c) {
-          const VectorMax t = data.col(i) - gmm.mean[k];
-          cv.selfadjointView<Eigen::Lower>().rankUpdate(t, 1.0 / cnt);
-        }
-      symmetrize_from_lower(cv);
-    } else {
-      cv.diagonal() = gvar;
-    }
-    cv.diagonal().array() += options.regularization;
+    if (gmm.active[k])
+      P.middleRows(c * d, d) = gmm.chol_inv[k];
+    else
+      P.middleRows(c * d, d).setZero();
   }
+  U.noalias() = P * data;
+  for (int c = 0; c < m; ++c) {
+    const auto k = static_cast<std::size_t>(c);
+    if (!gmm.active[k]) continue;
+    VectorMax off(d);
+    off.noalias() = gmm.chol_inv[k].triangularView<Eigen::Lower>() * gmm.mean[k];
+    U.middleRows(c * d, d).colwise() -= off;
+  }
+  ws.whitened_current = true;
 }
 
 double e_step(ConstMatrixMap data, const Gmm& gmm, EmWorkspace& ws) {
   const Eigen::Index d = data.rows();
   const Eigen::Index n = data.cols();
   const int m = gmm.components;
-  MatrixMap centered(ws.centered.data(), d, n);
+  whiten(data, gmm, ws);
+  MatrixMap U(ws.whitened.data(), m * d, n);
   MatrixMap logp(ws.logp.data(), n, m);
   MatrixMap resp(ws.resp.data(), n, m);
   Eigen::Map<Eigen::VectorXd> lse(ws.lse.data(), n);
   Eigen::Map<Eigen::VectorXd> sum(ws.scratch.data(), n);
   const double c0 = -0.5 * static_cast<double>(d) * kLog2Pi;
+  bool first = true;
   for (int c = 0; c < m; ++c) {
     const auto k = static_cast<std::size_t>(c);
-    if (!gmm.active[k]) {
-      logp.col(c).setConstant(-std::numeric_limits<double>::infinity());
+    if (!gmm.active[k]) continue;
+    const double base = c0 + std::log(gmm.weight[k]) - gmm.half_log_det[k];
+    logp.col(c).noalias() = U.middleRows(c * d, d).colwise().squaredNorm().transpose();
+    logp.col(c).array() = base - 0.5 * logp.col(c).array();
+    if (first)
+      lse = logp.col(c);
+    else
+      lse = lse.cwiseMax(logp.col(c));
+    first = false;
+  }
+  // log-sum-exp over components per point (arguments clamped at -700: exp underflows to
+  // ~1e-304 instead of taking libm's slow underflow path; such terms are negligible).
+  sum.setZero();
+  for (int c = 0; c < m; ++c) {
+    if (!gmm.active[static_cast<std::size_t>(c)]) {
+      resp.col(c).setZero();
       continue;
     }
-    centered.noalias() = data.colwise() - gmm.mean[k];
-    gmm.chol[k].triangularView<Eigen::Lower>().solveInPlace(centered);
-    const double base = c0 + std::log(gmm.weight[k]) - gmm.half_log_det[k];
-    logp.col(c).array() = base - 0.5 * centered.colwise().squaredNorm().transpose().array();
+    resp.col(c).array() = (logp.col(c) - lse).array().max(-700.0).exp();
+    sum += resp.col(c);
   }
-  // log-sum-exp over components per point.
-  lse = logp.rowwise().maxCoeff();
-  resp.array() = (logp.colwise() - lse).array().exp();
-  sum = resp.rowwise().sum();
-  resp.array().colwise() /= sum.array();
+  for (int c = 0; c < m; ++c)
+    if (gmm.active[static_cast<std::size_t>(c)]) resp.col(c).array() /= sum.array();
   lse.array() += sum.array().log();
   return lse.sum() / static_cast<double>(n);
 }
@@ -221,6 +257,7 @@ void m_step(ConstMatrixMap data, double regularization, Gmm& gmm, EmWorkspace& w
   Eigen::Map<Eigen::RowVectorXd> sr(ws.scratch.data(), n);
   const double min_mass = 1e-8 * static_cast<double>(n);
   double total = 0.0;
+  ws.whitened_current = false;
   for (int c = 0; c < m; ++c) {
     const auto k = static_cast<std::size_t>(c);
     if (!gmm.active[k]) continue;

@@ -30,12 +30,14 @@ struct Gmm {
   std::array<VectorMax, kMaxComponents> mean;   //!< mu_k (dim)
   std::array<MatrixMax, kMaxComponents> cov;    //!< Sigma_k (dim x dim, symmetric)
   std::array<MatrixMax, kMaxComponents> chol;   //!< lower L_k, Sigma_k = L_k L_k^T
+  std::array<MatrixMax, kMaxComponents> chol_inv;  //!< lower L_k^-1 (whitens: u = L^-1 (z - mu))
   std::array<double, kMaxComponents> half_log_det{};  //!< 0.5 log|Sigma_k| = sum log diag L_k
 
   //! Sizes every member (no allocation: fixed ceilings); marks the mixture invalid.
   void resize(int d, int m);
-  //! Cholesky of cov[k] into chol[k]. If not positive definite, adds growing multiples of
-  //! max(reg, 1e-10) to the diagonal (at most 8 tries). False if it still fails.
+  //! Cholesky of cov[k] into chol[k] and its inverse into chol_inv[k]. If not positive
+  //! definite, adds growing multiples of max(reg, 1e-10) to the diagonal (at most 8 tries).
+  //! False if it still fails.
   bool factorize(int k, double reg);
   //! All weights, means and covariances finite, weights positive on active components.
   bool finite() const;
@@ -63,6 +65,9 @@ struct EmWorkspace {
   EmWorkspace(int max_dim, int max_points, int max_components);
   int max_dim, max_points, max_components;
   std::vector<double> centered;  //!< max_dim x max_points
+  std::vector<double> whitened;  //!< (max_components x max_dim) x max_points: u_kn = L_k^-1 (z_n - mu_k)
+  std::vector<double> stacked;   //!< (max_components x max_dim) x max_dim: the L_k^-1 stacked
+  bool whitened_current = false; //!< `whitened` belongs to the mixture's current parameters
   std::vector<double> logp;      //!< max_points x max_components
   std::vector<double> resp;      //!< max_points x max_components
   std::vector<double> lse;       //!< max_points
@@ -80,8 +85,11 @@ EmStats fit_gmm(ConstMatrixMap data, int components, const EmOptions& options, b
 //! k-means++ seeding (deterministic for a seed) + Lloyd iterations + one hard M-step.
 void kmeans_init(ConstMatrixMap data, int components, const EmOptions& options, Gmm& gmm, EmWorkspace& ws);
 
+//! Whitened points of every active component into ws.whitened (rows k*dim .. k*dim+dim-1).
+void whiten(ConstMatrixMap data, const Gmm& gmm, EmWorkspace& ws);
+
 //! E-step on a factorized mixture: responsibilities into ws.resp (n x M), returns the mean
-//! log-likelihood per point.
+//! log-likelihood per point. Leaves the whitened points in ws (ws.whitened_current).
 double e_step(ConstMatrixMap data, const Gmm& gmm, EmWorkspace& ws);
 
 //! M-step from ws.resp; components whose mass falls below 1e-8 n points are deactivated.

@@ -71,7 +71,7 @@ GmrWorkspace::GmrWorkspace(int max_dim, int max_points_, int max_components_)
       logh(static_cast<std::size_t>(max_points_) * static_cast<std::size_t>(max_components_)),
       pk(static_cast<std::size_t>(max_dim) * static_cast<std::size_t>(max_points_) *
          static_cast<std::size_t>(max_components_)),
-      lse(static_cast<std::size_t>(max_points_)) {}
+      lse(2 * static_cast<std::size_t>(max_points_)) {}
 
 bool gmr_predict_batch(const Gmm& gmm, int dx, const Eigen::Ref<const Eigen::MatrixXd, 0, Eigen::OuterStride<>>& inputs,
                        MatrixMap out, GmrWorkspace& ws) {
@@ -107,6 +107,51 @@ bool gmr_predict_batch(const Gmm& gmm, int dx, const Eigen::Ref<const Eigen::Mat
   for (int c = 0; c < m; ++c) {
     if (!gmm.active[static_cast<std::size_t>(c)]) continue;
     MatrixMap p(ws.pk.data() + static_cast<std::size_t>(c) * static_cast<std::size_t>(dy) * static_cast<std::size_t>(n), dy, n);
+    out.array() += p.array().rowwise() * logh.col(c).transpose().array();
+  }
+  return out.allFinite();
+}
+
+bool gmr_predict_fitted(const Gmm& gmm, int dx, int n, const EmWorkspace& ews, MatrixMap out, GmrWorkspace& ws) {
+  const int d = gmm.dim;
+  const int dy = d - dx;
+  const int m = gmm.components;
+  if (!gmm.valid || !ews.whitened_current || dx < 1 || dy < 1 || n > ws.max_points || m > ws.max_components) return false;
+  Eigen::Map<const Eigen::MatrixXd> U(ews.whitened.data(), m * d, n);
+  MatrixMap logh(ws.logh.data(), n, m);
+  Eigen::Map<Eigen::VectorXd> lse(ws.lse.data(), n);
+  bool first = true;
+  for (int c = 0; c < m; ++c) {
+    const auto k = static_cast<std::size_t>(c);
+    if (!gmm.active[k]) continue;
+    const MatrixMax& L = gmm.chol[k];
+    double hld = 0.0;
+    for (int i = 0; i < dx; ++i) hld += std::log(L(i, i));
+    const auto ux = U.block(static_cast<Eigen::Index>(c) * d, 0, dx, n);
+    logh.col(c).noalias() = ux.colwise().squaredNorm().transpose();
+    logh.col(c).array() = (std::log(gmm.weight[k]) - hld) - 0.5 * logh.col(c).array();
+    if (first)
+      lse = logh.col(c);
+    else
+      lse = lse.cwiseMax(logh.col(c));
+    first = false;
+  }
+  if (first) return false;
+  Eigen::Map<Eigen::VectorXd> sum(ws.lse.data() + n, n);  // lse holds 2 x max_points
+  sum.setZero();
+  for (int c = 0; c < m; ++c) {
+    if (!gmm.active[static_cast<std::size_t>(c)]) continue;
+    logh.col(c).array() = (logh.col(c) - lse).array().max(-700.0).exp();
+    sum += logh.col(c);
+  }
+  out.setZero();
+  for (int c = 0; c < m; ++c) {
+    const auto k = static_cast<std::size_t>(c);
+    if (!gmm.active[k]) continue;
+    MatrixMap p(ws.pk.data(), dy, n);
+    p.noalias() = gmm.chol[k].bottomLeftCorner(dy, dx) * U.block(static_cast<Eigen::Index>(c) * d, 0, dx, n);
+    p.colwise() += gmm.mean[k].tail(dy);
+    logh.col(c).array() /= sum.array();
     out.array() += p.array().rowwise() * logh.col(c).transpose().array();
   }
   return out.allFinite();

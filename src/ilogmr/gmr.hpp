@@ -31,4 +31,9 @@ struct GmrWorkspace {
 bool gmr_predict_batch(const Gmm& gmm, int dx, const Eigen::Ref<const Eigen::MatrixXd, 0, Eigen::OuterStride<>>& inputs,
                        MatrixMap out, GmrWorkspace& ws);
 
+//! E[y|x] at the n points an EM fit was run on, into out (dy x n), reusing its whitened
+//! points (ews.whitened must be current for gmm: call whiten() otherwise). Since L_k^-1 is
+//! lower triangular, the first dx whitened coordinates are L_xx^-1 (x - mu_x).
+bool gmr_predict_fitted(const Gmm& gmm, int dx, int n, const EmWorkspace& ews, MatrixMap out, GmrWorkspace& ws);
+
 }  // namespace ilogmr

@@ -108,7 +108,10 @@ struct Model::Impl {
 
   void maybe_rebuild() {
     const std::size_t n = store.written();
-    if (n - index.indexed() > static_cast<std::size_t>(opt.brute_force_tail)) index.rebuild(n);
+    if (n - index.indexed() <= static_cast<std::size_t>(opt.brute_force_tail)) return;
+    std::array<double, kMaxStateDim> scale{};
+    for (int d = 0; d < sd; ++d) scale[static_cast<std::size_t>(d)] = welford.scale(d);
+    index.rebuild(n, scale.data());
   }
 
   Status predict(const double* xq, int only, Prediction& out);
@@ -217,7 +220,8 @@ Status Model::Impl::predict(const double* xq, int only, Prediction& out) {
     if (want_error) {
       MatrixMap pred(ws.predicted.data(), od, cnt);
       MatrixMap targ(ws.target.data(), od, cnt);
-      if (!gmr_predict_batch(st.gmm, sd, ConstMatrixMap(ws.local.data(), jd, cnt), pred, ws.gmr)) continue;
+      if (!ws.em.whitened_current) whiten(ConstMatrixMap(ws.local.data(), jd, cnt), st.gmm, ws.em);
+      if (!gmr_predict_fitted(st.gmm, sd, cnt, ws.em, pred, ws.gmr)) continue;
       for (int j = 0; j < cnt; ++j) {
         const double* row = store.row(idx[j]);
         for (int i = 0; i < od; ++i) {

@@ -1,13 +1,20 @@
 // k-nearest-neighbour search per framing in standardized units, over raw coordinates.
 //
-// Each framing has a nanoflann kd-tree over the raw coordinates of its dimensions for the
-// prefix [0, K) of the store, plus a brute-force scan of the tail [K, n). Distances are a
-// per-dimension weighted L2 (weight 1/scale_d^2, given per query), so standardization can
-// move without rebuilding any tree: nanoflann's pruning accumulates the metric one
-// dimension at a time (accum_dist), which stays an exact lower bound for any weights.
+// Each framing has a nanoflann kd-tree over the prefix [0, K) of the store plus a
+// brute-force scan of the tail [K, n). The metric is a per-dimension weighted L2, weight
+// 1/scale_d^2 given per query, so standardization can move without rebuilding any tree:
+// a kd-tree's pruning bound accumulates one dimension at a time, which stays an exact lower
+// bound for any positive weights.
 //
-// Results are canonical: the k smallest (distance, index) pairs, so the kd-tree, the tail
-// and brute force agree exactly, whatever the tree's shape or when it was rebuilt.
+// Layout (for speed): nanoflann builds the tree over the framing's coordinates divided by
+// the scales current at build time (so splits follow the metric), then the tree's split
+// values and bounding box are replaced by exact raw-coordinate bounds recomputed from the
+// points of each subtree, and the raw coordinates are copied in tree order so every leaf is
+// contiguous. The search (a nanoflann-style descent over nanoflann's nodes) reads that copy.
+//
+// Results are canonical: the k smallest (distance, row) pairs, with distances computed by
+// the one function weighted_sq_distance() on raw coordinates. The kd-tree, the tail and a
+// brute-force scan therefore agree exactly, whatever the tree's shape or build time.
 //
 // Concurrency: one writer (rebuild) and one reader (acquire/search/release). Trees live in
 // two slots; the reader marks the slot it uses, the writer rebuilds only the other slot and
@@ -29,28 +36,84 @@
 
 namespace ilogmr {
 
-//! sum_d w[d] * (q[d] - row[dims[d]])^2 : the single definition every search path uses.
-inline double weighted_sq_distance(const double* q, const double* row, const int* dims, const double* w,
-                                   int k) {
-  double s = 0.0;
-  for (int d = 0; d < k; ++d) {
-    const double t = q[d] - row[dims[d]];
-    s += w[d] * t * t;
+//! sum_d w[d] (q[d] - p(d))^2 in a fixed summation order (four interleaved partial sums),
+//! shared by every search path so that their distances are bit-identical.
+template <class Coord>
+inline double weighted_sq_distance_impl(const double* q, const double* w, int k, Coord p) {
+  double s0 = 0.0, s1 = 0.0, s2 = 0.0, s3 = 0.0;
+  int d = 0;
+  for (; d + 4 <= k; d += 4) {
+    const double t0 = q[d] - p(d), t1 = q[d + 1] - p(d + 1), t2 = q[d + 2] - p(d + 2), t3 = q[d + 3] - p(d + 3);
+    s0 += w[d] * t0 * t0;
+    s1 += w[d + 1] * t1 * t1;
+    s2 += w[d + 2] * t2 * t2;
+    s3 += w[d + 3] * t3 * t3;
   }
-  return s;
+  if (d < k) {
+    const double t = q[d] - p(d);
+    s0 += w[d] * t * t;
+  }
+  if (d + 1 < k) {
+    const double t = q[d + 1] - p(d + 1);
+    s1 += w[d + 1] * t * t;
+  }
+  if (d + 2 < k) {
+    const double t = q[d + 2] - p(d + 2);
+    s2 += w[d + 2] * t * t;
+  }
+  return (s0 + s1) + (s2 + s3);
+}
+
+//! weighted_sq_distance_impl() that may stop early: returns the exact distance when it is
+//! below `bound`, otherwise some value >= bound (partial sums of non-negative terms only
+//! grow, and IEEE addition is monotone, so the full sum would be >= the partial one).
+template <class Coord>
+inline double weighted_sq_distance_bounded_impl(const double* q, const double* w, int k, Coord p, double bound) {
+  double s0 = 0.0, s1 = 0.0, s2 = 0.0, s3 = 0.0;
+  int d = 0;
+  for (; d + 4 <= k; d += 4) {
+    const double t0 = q[d] - p(d), t1 = q[d + 1] - p(d + 1), t2 = q[d + 2] - p(d + 2), t3 = q[d + 3] - p(d + 3);
+    s0 += w[d] * t0 * t0;
+    s1 += w[d + 1] * t1 * t1;
+    s2 += w[d + 2] * t2 * t2;
+    s3 += w[d + 3] * t3 * t3;
+    const double partial = (s0 + s1) + (s2 + s3);
+    if (partial >= bound) return partial;
+  }
+  if (d < k) {
+    const double t = q[d] - p(d);
+    s0 += w[d] * t * t;
+  }
+  if (d + 1 < k) {
+    const double t = q[d + 1] - p(d + 1);
+    s1 += w[d + 1] * t * t;
+  }
+  if (d + 2 < k) {
+    const double t = q[d + 2] - p(d + 2);
+    s2 += w[d + 2] * t * t;
+  }
+  return (s0 + s1) + (s2 + s3);
+}
+
+//! The reference metric on a stored row: framing dims of row against q (k values each).
+inline double weighted_sq_distance(const double* q, const double* row, const int* dims, const double* w, int k) {
+  return weighted_sq_distance_impl(q, w, k, [row, dims](int d) { return row[dims[d]]; });
+}
+
+//! The same metric on a contiguous point (k values).
+inline double weighted_sq_distance_packed(const double* q, const double* p, const double* w, int k) {
+  return weighted_sq_distance_impl(q, w, k, [p](int d) { return p[d]; });
 }
 
 //! The k smallest (distance, index) pairs seen, sorted, in caller-owned arrays (never allocates).
 class CanonicalKnnResult {
  public:
-  using DistanceType = double;
-  using IndexType = std::uint32_t;
   CanonicalKnnResult(int capacity, std::uint32_t* indices, double* dists)
       : cap_(capacity), idx_(indices), dist_(dists) {}
-  int size() const { return count_; }                 //!< [-] pairs held
-  bool full() const { return count_ == cap_; }        //!< capacity reached
-  //! A bound slightly above the k-th distance: nanoflann only offers points strictly below
-  //! it, and ties (and rounding of its incremental cell bounds) must still reach addPoint.
+  int size() const { return count_; }           //!< [-] pairs held
+  bool full() const { return count_ == cap_; }  //!< capacity reached
+  //! A bound slightly above the k-th distance: candidates are offered when strictly below
+  //! it, so ties (and rounding in the incremental cell bounds) still reach addPoint.
   double worstDist() const { return bound_; }
   //! Offers a pair; keeps it if it beats the current k-th in (distance, index) order.
   bool addPoint(double dist, std::uint32_t index);
@@ -63,47 +126,47 @@ class CanonicalKnnResult {
   double bound_ = std::numeric_limits<double>::max();
 };
 
-//! nanoflann dataset adaptor: one framing's dimensions of the rows [0, count).
-struct FramingDataset {
-  const SampleStore* store = nullptr;  //!< rows
-  const int* dims = nullptr;           //!< framing's state indices
-  int k = 0;                           //!< [-] framing dimension
-  std::size_t count = 0;               //!< [-] rows indexed (set by the writer before a build)
-  const double* weights = nullptr;     //!< reader-owned per-query metric weights (k values)
+//! nanoflann dataset adaptor: contiguous points of k coordinates (the build input).
+struct PackedDataset {
+  const double* pts = nullptr;  //!< count x k
+  int k = 0;                    //!< [-]
+  std::size_t count = 0;        //!< [-]
   std::size_t kdtree_get_point_count() const { return count; }
-  double kdtree_get_pt(std::size_t i, std::size_t d) const { return store->row(i)[dims[d]]; }
+  double kdtree_get_pt(std::size_t i, std::size_t d) const { return pts[i * static_cast<std::size_t>(k) + d]; }
   template <class BBox>
   bool kdtree_get_bbox(BBox&) const { return false; }
 };
 
-//! nanoflann distance functor: weighted squared L2 with per-dimension accumulation.
-struct WeightedL2 {
+//! nanoflann distance functor for the build (the search uses weighted_sq_distance()).
+struct PackedL2 {
   using ElementType = double;
   using DistanceType = double;
-  const FramingDataset& data;
-  explicit WeightedL2(const FramingDataset& d) : data(d) {}
-  double evalMetric(const double* a, std::uint32_t b, std::size_t) const {
-    return weighted_sq_distance(a, data.store->row(b), data.dims, data.weights, data.k);
+  const PackedDataset& data;
+  explicit PackedL2(const PackedDataset& d) : data(d) {}
+  double evalMetric(const double* a, std::uint32_t b, std::size_t k) const {
+    const double* p = data.pts + static_cast<std::size_t>(b) * k;
+    double s = 0.0;
+    for (std::size_t d = 0; d < k; ++d) s += (a[d] - p[d]) * (a[d] - p[d]);
+    return s;
   }
   template <typename U, typename V>
-  double accum_dist(const U a, const V b, const std::size_t idx) const {
+  double accum_dist(const U a, const V b, const std::size_t) const {
     const double t = static_cast<double>(a) - static_cast<double>(b);
-    return data.weights[idx] * t * t;
+    return t * t;
   }
 };
 
-using KdTree = nanoflann::KDTreeSingleIndexAdaptor<WeightedL2, FramingDataset, -1, std::uint32_t>;
+using KdTree = nanoflann::KDTreeSingleIndexAdaptor<PackedL2, PackedDataset, -1, std::uint32_t>;
 
 //! Reader-owned scratch for one search (sized once).
 struct SearchScratch {
-  std::vector<double> cell_dists = std::vector<double>(kMaxStateDim, 0.0);  //!< nanoflann's per-dim bounds
+  std::array<double, kMaxStateDim> cell{};  //!< per-dimension contributions of the cell bound
 };
 
 class NeighborIndex {
  public:
   //! framings: state indices per framing (validated by Options). leaf_size: kd-tree leaf.
-  NeighborIndex(const SampleStore& store, const std::vector<std::vector<int>>& framings,
-                int leaf_size = 16);
+  NeighborIndex(const SampleStore& store, const std::vector<std::vector<int>>& framings, int leaf_size = 32);
   ~NeighborIndex();
   NeighborIndex(const NeighborIndex&) = delete;
   NeighborIndex& operator=(const NeighborIndex&) = delete;
@@ -114,8 +177,10 @@ class NeighborIndex {
   //! Writer: rows covered by the newest published trees.
   std::size_t indexed() const { return writer_indexed_; }
   //! Writer: builds trees over rows [0, count) (count <= published store size) into the slot
-  //! the reader is not using and publishes them. Allocates; may wait for one search.
-  void rebuild(std::size_t count);
+  //! the reader is not using and publishes them. state_scale (nullable, one per state
+  //! dimension, > 0) shapes the splits only; results never depend on it. Allocates; may
+  //! wait for one search.
+  void rebuild(std::size_t count, const double* state_scale = nullptr);
 
   //! Reader: pins the current trees (slot >= 0) or reports none (-1). Never blocks.
   int acquire() const;
@@ -127,18 +192,29 @@ class NeighborIndex {
   //! Reader: the k nearest rows among [0, n) in framing f (n >= slot_size(slot)).
   //! q: the query in the framing's dimensions (raw units); w: weights per framing dimension.
   //! Writes sorted (distance, index) into dists/indices; returns how many (min(k, n)).
-  int search(int slot, int f, const double* q, const double* w, std::size_t n, int k,
-             std::uint32_t* indices, double* dists, SearchScratch& scratch) const;
+  int search(int slot, int f, const double* q, const double* w, std::size_t n, int k, std::uint32_t* indices,
+             double* dists, SearchScratch& scratch) const;
 
  private:
+  struct Tree {
+    PackedDataset scaled;                 // build input (original order)
+    std::vector<double> scaled_pts;
+    std::unique_ptr<KdTree> kd;
+    std::vector<double> ordered;          // raw coordinates in tree order (count x k)
+    std::array<double, kMaxStateDim> lo{}, hi{};  // raw bounding box
+  };
   struct Slot {
     std::size_t count = 0;
-    std::vector<FramingDataset> data;
-    std::vector<std::unique_ptr<KdTree>> trees;
+    std::vector<Tree> trees;
   };
+  using Node = KdTree::Node;
+  void fix_bounds(const Tree& t, Node* node, int k, double* lo, double* hi) const;
+  void descend(const Tree& t, const Node* node, const double* q, const double* w, int k, double mind,
+               CanonicalKnnResult& result, SearchScratch& scratch) const;
+
   const SampleStore& store_;
   std::vector<std::vector<int>> framings_;
-  mutable std::vector<std::array<double, kMaxStateDim>> weights_;  // reader-written metric weights
+  int leaf_size_;
   std::array<Slot, 2> slots_;
   std::atomic<int> current_{-1};
   mutable std::array<std::atomic<int>, 2> in_use_{};

@@ -1,0 +1,5 @@
+# ilogmr-bench: predict() latency for the paper's arm configuration and a SARCOS-sized set.
+add_executable(ilogmr_bench main.cpp alloc_count.cpp)
+set_target_properties(ilogmr_bench PROPERTIES OUTPUT_NAME ilogmr-bench)
+target_link_libraries(ilogmr_bench PRIVATE ilogmr::core CLI11::CLI11)
+ilogmr_target_defaults(ilogmr_bench)

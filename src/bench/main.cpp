@@ -1,0 +1,229 @@
+// ilogmr-bench: latency of Model::predict on the paper's two configurations.
+// Prints exactly one line per case:
+//   case=<name> p50_us=<x> p99_us=<x> max_us=<x> allocs_per_call=<n>
+// Details (set-up, accuracy) go to stderr.
+#include <CLI/CLI.hpp>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <ctime>
+#include <cstdio>
+#include <numeric>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "alloc_count.hpp"
+#include "ilogmr/model.hpp"
+#include "protocol/arm_features.hpp"
+#include "synthetic.hpp"
+
+namespace {
+
+using ilogmr::Model;
+using ilogmr::Options;
+using ilogmr::Prediction;
+using ilogmr::Status;
+namespace bench = ilogmr::bench;
+
+double g_tol = -1.0;
+int g_iters = -1;
+void apply_overrides(Options& o) {
+  if (g_tol >= 0.0) o.em_tolerance = g_tol;
+  if (g_iters > 0) o.em_max_iterations = g_iters;
+}
+
+struct Timing {
+  std::vector<double> us;
+  std::size_t allocs = 0;
+  std::size_t failures = 0;
+  std::vector<int> iterations;
+  int iterations_p99() {
+    std::sort(iterations.begin(), iterations.end());
+    return iterations.empty() ? 0 : iterations[static_cast<std::size_t>(0.99 * static_cast<double>(iterations.size()))];
+  }
+};
+
+void report(const char* name, Timing& t) {
+  std::sort(t.us.begin(), t.us.end());
+  const std::size_t n = t.us.size();
+  const double p50 = t.us[n / 2];
+  const double p99 = t.us[std::min(n - 1, static_cast<std::size_t>(0.99 * static_cast<double>(n)))];
+  const double mx = t.us.back();
+  std::printf("case=%s p50_us=%.1f p99_us=%.1f max_us=%.1f allocs_per_call=%g\n", name, p50, p99, mx,
+              static_cast<double>(t.allocs) / static_cast<double>(n));
+  std::fflush(stdout);
+}
+
+bool g_cpu_clock = false;
+double now_us() {
+  if (g_cpu_clock) {
+    timespec t{};
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+    return static_cast<double>(t.tv_sec) * 1e6 + static_cast<double>(t.tv_nsec) * 1e-3;
+  }
+  return std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+
+void load(Model& m, const bench::Dataset& d) {
+  std::size_t ins = 0;
+  if (m.insert_batch(d.x.data(), d.y.data(), d.size(), &ins) != Status::kOk || ins != d.size()) {
+    std::fprintf(stderr, "ilogmr-bench: loading failed (%zu of %zu stored)\n", ins, d.size());
+    std::exit(1);
+  }
+}
+
+// arm: closed-loop reproductions (x_{t+1} from the predicted velocity), so consecutive queries
+// lie along a trajectory as in the controller.
+void run_arm(int calls, int warmup, bool warm_start) {
+  const int steps = 300;
+  const bench::Dataset data = bench::arm_dataset(steps, 1);
+  Options o;
+  o.state_dim = ilogmr::arm::kStateDim;
+  o.output_dim = ilogmr::arm::kOutputDim;
+  o.framings = ilogmr::arm::paper_framings();
+  o.num_neighbors = 200;
+  o.num_components = 3;
+  o.warm_start = warm_start;
+  apply_overrides(o);
+  Model m(o);
+  load(m, data);
+  std::fprintf(stderr, "arm: %zu samples, 3 framings x 4 dims, N=200, M=3, EM cap %d tol %g, warm start %s\n",
+               m.size(), o.em_max_iterations, o.em_tolerance, warm_start ? "on" : "off");
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> u(-0.2, 0.2);
+  const double corner[4][2] = {{-0.6, 0.6}, {0.6, 0.6}, {-0.6, -0.6}, {0.6, -0.6}};
+  Timing t;
+  t.us.reserve(static_cast<std::size_t>(calls));
+  t.iterations.reserve(3 * static_cast<std::size_t>(calls));
+  Prediction p;
+  double hand[2] = {0, 0}, start[2] = {0, 0}, object[2] = {0, 0};
+  int step = steps, rollout = 0;
+  long iters = 0;
+  for (int c = -warmup; c < calls; ++c) {
+    if (step >= steps) {  // a new scene
+      const int task = rollout++ % 4;
+      start[0] = u(rng);
+      start[1] = u(rng);
+      object[0] = corner[task][0] + 0.5 * u(rng);
+      object[1] = corner[task][1] + 0.5 * u(rng);
+      hand[0] = start[0];
+      hand[1] = start[1];
+      step = 0;
+    }
+    const auto x = ilogmr::arm::make_state(hand, start, object);
+    if (c == 0) bench::alloc_count_enable(true);
+    const double t0 = now_us();
+    const Status s = m.predict(x.data(), p);
+    const double t1 = now_us();
+    if (c >= 0) {
+      t.us.push_back(t1 - t0);
+      if (s != Status::kOk) ++t.failures;
+      for (int f = 0; f < 3; ++f) {
+        iters += p.framings[static_cast<std::size_t>(f)].em_iterations;
+        t.iterations.push_back(p.framings[static_cast<std::size_t>(f)].em_iterations);
+      }
+    }
+    const double vx = s == Status::kOk ? p.mean[0] : 0.0, vy = s == Status::kOk ? p.mean[1] : 0.0;
+    hand[0] += vx / steps;
+    hand[1] += vy / steps;
+    ++step;
+  }
+  bench::alloc_count_enable(false);
+  t.allocs = bench::alloc_count();
+  std::fprintf(stderr, "arm: %d calls, %zu failures, EM iterations per framing: mean %.2f, p99 %d\n", calls, t.failures,
+               static_cast<double>(iters) / (3.0 * calls), t.iterations_p99());
+  report("arm", t);
+}
+
+// sarcos44k: 44,000 training samples, held-out trajectories queried in shuffled order.
+void run_sarcos(int calls, int warmup, bool warm_start) {
+  const bench::Dataset train = bench::sarcos_like(44000, 1);
+  const bench::Dataset test = bench::sarcos_like(4449, 2);
+  Options o;
+  o.state_dim = 21;
+  o.output_dim = 7;
+  o.num_neighbors = 200;
+  o.num_components = 2;
+  o.warm_start = warm_start;
+  apply_overrides(o);
+  Model m(o);
+  const double tl = now_us();
+  load(m, train);
+  std::fprintf(stderr, "sarcos44k: %zu samples loaded in %.0f ms, 1 framing x 21 dims, N=200, M=2, EM cap %d tol %g, warm start %s\n",
+               m.size(), (now_us() - tl) / 1000.0, o.em_max_iterations, o.em_tolerance, warm_start ? "on" : "off");
+  std::vector<std::size_t> order(test.size());
+  std::iota(order.begin(), order.end(), 0);
+  std::mt19937_64 rng(3);
+  std::shuffle(order.begin(), order.end(), rng);
+  // target variance per joint for the nMSE
+  std::vector<double> mean(7, 0.0), var(7, 0.0), se(7, 0.0);
+  for (std::size_t i = 0; i < test.size(); ++i)
+    for (int j = 0; j < 7; ++j) mean[static_cast<std::size_t>(j)] += test.y[i * 7 + static_cast<std::size_t>(j)] / static_cast<double>(test.size());
+  for (std::size_t i = 0; i < test.size(); ++i)
+    for (int j = 0; j < 7; ++j) var[static_cast<std::size_t>(j)] += std::pow(test.y[i * 7 + static_cast<std::size_t>(j)] - mean[static_cast<std::size_t>(j)], 2) / static_cast<double>(test.size());
+  Timing t;
+  t.us.reserve(static_cast<std::size_t>(calls));
+  t.iterations.reserve(static_cast<std::size_t>(calls));
+  Prediction p;
+  std::size_t scored = 0;
+  long iters = 0;
+  for (int c = -warmup; c < calls; ++c) {
+    const std::size_t q = order[static_cast<std::size_t>(c + warmup) % order.size()];
+    if (c == 0) bench::alloc_count_enable(true);
+    const double t0 = now_us();
+    const Status s = m.predict(&test.x[q * 21], p);
+    const double t1 = now_us();
+    if (c >= 0) {
+      t.us.push_back(t1 - t0);
+      if (s != Status::kOk) ++t.failures;
+      iters += p.framings[0].em_iterations;
+      t.iterations.push_back(p.framings[0].em_iterations);
+    }
+    if (static_cast<std::size_t>(c + warmup) < order.size()) {
+      for (int j = 0; j < 7; ++j) se[static_cast<std::size_t>(j)] += std::pow(p.mean[static_cast<std::size_t>(j)] - test.y[q * 7 + static_cast<std::size_t>(j)], 2);
+      ++scored;
+    }
+  }
+  bench::alloc_count_enable(false);
+  t.allocs = bench::alloc_count();
+  double nmse = 0.0;
+  for (int j = 0; j < 7; ++j) nmse += se[static_cast<std::size_t>(j)] / static_cast<double>(scored) / var[static_cast<std::size_t>(j)] / 7.0;
+  std::fprintf(stderr, "sarcos44k: %d calls, %zu failures, EM iterations: mean %.2f, p99 %d; nMSE (mean of 7 joints, %zu test points) %.4f\n",
+               calls, t.failures, static_cast<double>(iters) / calls, t.iterations_p99(), scored, nmse);
+  report("sarcos44k", t);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"ilogmr-bench: latency of Model::predict (p50/p99/max over many calls after warm-up, and heap "
+               "allocations per call) for the paper's arm configuration and a SARCOS-sized regression. "
+               "Prints one line per case: case=<name> p50_us=<x> p99_us=<x> max_us=<x> allocs_per_call=<n>"};
+  int calls = 10000;
+  int warmup = 500;
+  bool quick = false;
+  bool no_warm = false;
+  std::vector<std::string> cases{"arm", "sarcos44k"};
+  app.add_option("--calls", calls, "timed predict() calls per case")->check(CLI::Range(1, 100000000));
+  app.add_option("--warmup", warmup, "untimed calls before timing")->check(CLI::Range(0, 100000000));
+  app.add_flag("--quick", quick, "1,000 timed calls per case (a smoke run; figures are noisier)");
+  app.add_flag("--no-warm-start", no_warm, "start every EM from k-means++");
+  app.add_flag("--cpu-time", g_cpu_clock,
+               "time with the thread's CPU clock instead of the wall clock (excludes waiting for a core on a "
+               "loaded machine; the default wall clock is what a control loop sees)");
+  app.add_option("--em-tolerance", g_tol, "override Options::em_tolerance");
+  app.add_option("--em-max-iterations", g_iters, "override Options::em_max_iterations");
+  app.add_option("--case", cases, "cases to run (arm, sarcos44k)")->check(CLI::IsMember({"arm", "sarcos44k"}));
+  CLI11_PARSE(app, argc, argv);
+  if (quick) {
+    calls = 1000;
+    warmup = 100;
+  }
+  for (const auto& c : cases) {
+    if (c == "arm") run_arm(calls, warmup, !no_warm);
+    if (c == "sarcos44k") run_sarcos(calls, warmup, !no_warm);
+  }
+  return 0;
+}
