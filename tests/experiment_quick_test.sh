@@ -13,30 +13,68 @@ for f in results.json results.md demonstrations.csv reproductions.csv runs.csv w
   [[ -s "$out/$f" ]] || { echo "missing or empty: $f"; exit 1; }
 done
 "$ILOGMR_PYTHON" - "$out" <<'PY'
-import csv, json, sys
+# Checks of the plumbing and of task-relevant behaviour. The paper's targets are not asserted here:
+# they are the experiment's result (results.md), not a property of the code.
+import csv, json, math, sys
+from collections import defaultdict
+import numpy as np
 out = sys.argv[1]
 r = json.load(open(out + "/results.json"))
 header = "run,condition,corner,step,t,hand_x,hand_y,start_x,start_y,object_x,object_y"
 for name in ("demonstrations.csv", "reproductions.csv"):
     assert open(f"{out}/{name}").readline().strip() == header, name
-demos = list(csv.DictReader(open(out + "/demonstrations.csv")))
-assert len({d["run"] for d in demos}) == 20, "expected 4 x 5 demonstrations"
-assert {d["corner"] for d in demos} == {"1", "2", "3", "4"}
+
+def trajectories(name):
+    tr = defaultdict(lambda: {"hand": [], "start": None, "object": None, "corner": 0, "condition": ""})
+    for row in csv.DictReader(open(f"{out}/{name}")):
+        t = tr[int(row["run"])]
+        t["hand"].append((float(row["hand_x"]), float(row["hand_y"])))
+        t["start"] = np.array((float(row["start_x"]), float(row["start_y"])))
+        t["object"] = np.array((float(row["object_x"]), float(row["object_y"])))
+        t["corner"], t["condition"] = int(row["corner"]), row["condition"]
+    for t in tr.values():
+        t["hand"] = np.array(t["hand"])
+    return tr
+
+demos, repro = trajectories("demonstrations.csv"), trajectories("reproductions.csv")
+assert len(demos) == 20 and sorted({d["corner"] for d in demos.values()}) == [1, 2, 3, 4]
 assert r["demonstrations"]["count"] == 20
+per_task = r["demonstrations"]["per_task"]
 for task in "1234":
     ia = r["in_area"][task]
-    assert ia["runs"] == 3, ia
-    assert len(ia["mean_framing_weights"]) == 3, ia
+    assert ia["runs"] == 3 and len(ia["mean_framing_weights"]) == 3, ia
+    assert abs(sum(ia["mean_framing_weights"]) - 1) < 1e-3, ia
     assert r["outside"][task]["runs"] == 2
     assert len(r["degradation"][task]["levels"]) == 2          # only this task, all four
-    # Working reproductions: far closer to the task's demonstrations than a hand that does not move.
-    assert ia["mean_error"] < 0.35, (task, ia["mean_error"])
 runs = list(csv.DictReader(open(out + "/runs.csv")))
-assert all(int(x["commands_valid"]) > 0.9 * int(x["steps"]) for x in runs), "controller did not command the runs"
-for x in runs:  # the hand really moved under the controller
-    assert float(x["error"]) >= 0.0
+assert len(runs) == len(repro) == 3 * 4 + 2 * 4 + 2 * 4 + 2 * 2 + 2 * 2
+for x in runs:
+    t = repro[int(x["run"])]
+    steps = per_task[x["corner"]]["reproduction_steps"]
+    assert int(x["steps"]) == steps == len(t["hand"]), x          # the fixed duration, every state kept
+    assert int(x["commands_valid"]) >= 0.9 * steps, x              # the controller drove the run
+    assert np.linalg.norm(t["hand"][0] - t["start"]) < 0.01, x     # the scene reset applied
+    assert np.sum(np.linalg.norm(np.diff(t["hand"], axis=0), axis=1)) > 0.05, x  # the hand moved
+
+# Task-relevant: in-area reproductions are closer to the demonstrations (the experiment's error)
+# than a hand that stays at its start would be.
+frame = {1: "object", 2: "start", 3: "object", 4: "robot"}
+def rel(t, f):
+    return t["hand"] - (t[f] if f != "robot" else 0)
+def frozen_error(t):
+    task = t["corner"]
+    f = frame[task]
+    p = rel({"hand": t["start"][None, :], "start": t["start"], "object": t["object"]}, f)[0]
+    best = min(np.mean(np.linalg.norm(rel(d, f) - p, axis=1)) for d in demos.values() if d["corner"] == task)
+    return best / per_task[str(task)]["size_m"]
+ia_runs = [x for x in runs if x["condition"] == "in_area"]
+errors = [float(x["error"]) for x in ia_runs]
+frozen = [frozen_error(repro[int(x["run"])]) for x in ia_runs]
+assert np.median(errors) < 0.5 * np.median(frozen), (np.median(errors), np.median(frozen))
+assert sum(int(x["success"]) for x in ia_runs) >= 3, "fewer than 3 of 12 in-area reproductions succeeded"
 assert r["framings_vs_none"]["framings"]["runs"] == 2 and r["framings_vs_none"]["no_framings"]["runs"] == 2
-assert r["fig12"]["alike"]["reproduction"]["runs"] == 2
+assert r["fig12"]["alike"]["reproduction"]["runs"] == 2 and r["fig12"]["distinct"]["reproduction"]["runs"] == 2
 assert r["timing"]["bus_round_trip_us"]["samples"] > 1000
-print("experiment quick test: ok;", open(out + "/results.md").read().splitlines()[2])
+print("experiment quick test: ok; in-area median error %.3f vs %.3f for a hand that stays at its start" % (
+    np.median(errors), np.median(frozen)))
 PY

@@ -19,6 +19,9 @@ if(TARGET ilogmr::store)
   ilogmr_target_defaults(ilogmr-experiment)
   target_link_libraries(ilogmr-experiment PRIVATE ilogmr::runner ilogmr::store ilogmr::protocol ilogmr::lcmtypes
                                                   CLI11::CLI11 Threads::Threads)
+  # Debian's LCM 1.3.1 decodes doubles through an int64_t* (lcm_coretypes.h): without this, GCC -O2
+  # may read a decoded double before it is written.
+  target_compile_options(ilogmr-experiment PRIVATE -fno-strict-aliasing)
   target_compile_definitions(ilogmr-experiment PRIVATE ILOGMR_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                                                        ILOGMR_DEFAULT_PYTHON="${ILOGMR_PYTHON}")
 else()

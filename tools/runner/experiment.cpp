@@ -94,10 +94,11 @@ class Progress {
     total_ = total;
     runs_t0_ = Clock::now();
   }
-  void phase(const std::string& text) {
+  //! A new phase (always printed) or, with force false, an update of the current one.
+  void phase(const std::string& text, bool force = true) {
     std::lock_guard<std::mutex> l(mu_);
     phase_ = text;
-    print_locked(true);
+    print_locked(force);
   }
   void run_done(const std::string& condition) {
     std::lock_guard<std::mutex> l(mu_);
@@ -286,6 +287,10 @@ class Experiment {
   void run_job(const JobSpec& job, Pipeline* pipeline);
   void evaluate();
   void write_outputs();
+  std::string demos_source() const {
+    if (!cfg_.store_in.empty()) return "store " + cfg_.store_in;
+    return cfg_.demos_csv.empty() ? std::string("the scripted teacher") : "CSV " + cfg_.demos_csv;
+  }
   bool plots();
 
   std::vector<const RunResult*> select(const std::string& condition, int task, int level = -1) const {
@@ -352,43 +357,53 @@ void Experiment::prepare_dirs() {
 
 void Experiment::teach() {
   progress_.phase("teaching");
-  std::size_t expected = 0;
-  if (!cfg_.demos_csv.empty()) {
-    expected = store::read_demo_csv(cfg_.demos_csv).size();  // validates the file up front
-    if (expected == 0) throw std::runtime_error(cfg_.demos_csv + ": no demonstrations");
-  } else {
-    expected = static_cast<std::size_t>(4 * cfg_.demos_per_task);
-  }
   remove_store_files(all_store_);
-  { store::DemoStore create(all_store_); }
   PipelineOptions po;
   po.name = "main";
   po.url = unique_udpm_url();
   po.store = all_store_;
   po.log_dir = logs_;
-  main_ = std::make_unique<Pipeline>(programs_, po);
-  main_->set_mode(ilogmr::controller_mode_t::TEACH);
-  main_->start_recorder(all_store_);
   const auto t = Clock::now();
-  main_->run_teacher("1,2,3,4", cfg_.demos_per_task, cfg_.seed, cfg_.demos_csv, 600s, [&](int n) {
-    progress_.phase("teaching: demonstration " + std::to_string(n) + "/" + std::to_string(expected) + " recorded");
-  });
-  // Every demonstration committed by the recorder and learnt by the live controller.
-  const auto deadline = Clock::now() + 30s;
-  for (;;) {
-    std::size_t n = 0;
-    try {
-      n = store::DemoStore(all_store_, true).list().size();
-    } catch (const store::StoreError&) {
+  if (!cfg_.store_in.empty()) {  // no teaching: the controller loads a copy of the given store
+    const std::vector<Demo> given = load_demos(cfg_.store_in);
+    std::vector<const Demo*> all;
+    for (const Demo& d : given) all.push_back(&d);
+    build_store(all_store_, all);
+    main_ = std::make_unique<Pipeline>(programs_, po);
+    main_->wait_controller_demos(static_cast<std::int64_t>(given.size()), 30s);
+  } else {
+    std::size_t expected = 0;
+    if (!cfg_.demos_csv.empty()) {
+      expected = store::read_demo_csv(cfg_.demos_csv).size();  // validates the file up front
+      if (expected == 0) throw std::runtime_error(cfg_.demos_csv + ": no demonstrations");
+    } else {
+      expected = static_cast<std::size_t>(4 * cfg_.demos_per_task);
     }
-    if (n >= expected) break;
-    if (Clock::now() > deadline)
-      throw std::runtime_error("the store holds " + std::to_string(n) + " demonstrations after teaching, expected " +
-                               std::to_string(expected) + " (see " + logs_ + "/main-recorder.log)");
-    std::this_thread::sleep_for(50ms);
+    { store::DemoStore create(all_store_); }
+    main_ = std::make_unique<Pipeline>(programs_, po);
+    main_->set_mode(ilogmr::controller_mode_t::TEACH);
+    main_->start_recorder(all_store_);
+    main_->run_teacher("1,2,3,4", cfg_.demos_per_task, cfg_.seed, cfg_.demos_csv, 600s, [&](int n) {
+      progress_.phase("teaching: demonstration " + std::to_string(n) + "/" + std::to_string(expected) + " recorded",
+                      n == static_cast<int>(expected));
+    });
+    // Every demonstration committed by the recorder and learnt by the live controller.
+    const auto deadline = Clock::now() + 30s;
+    for (;;) {
+      std::size_t n = 0;
+      try {
+        n = store::DemoStore(all_store_, true).list().size();
+      } catch (const store::StoreError&) {
+      }
+      if (n >= expected) break;
+      if (Clock::now() > deadline)
+        throw std::runtime_error("the store holds " + std::to_string(n) + " demonstrations after teaching, expected " +
+                                 std::to_string(expected) + " (see " + logs_ + "/main-recorder.log)");
+      std::this_thread::sleep_for(50ms);
+    }
+    main_->wait_controller_demos(static_cast<std::int64_t>(expected), 30s);
+    main_->stop_recorder();
   }
-  main_->wait_controller_demos(static_cast<std::int64_t>(expected), 30s);
-  main_->stop_recorder();
   teach_s_ = std::chrono::duration<double>(Clock::now() - t).count();
 
   demos_ = load_demos(all_store_);
@@ -582,10 +597,15 @@ void Experiment::write_outputs() {
   Json conf = Json::object()
                   .set("seed", static_cast<std::int64_t>(cfg_.seed))
                   .set("quick", cfg_.quick)
-                  .set("demonstrations_from", cfg_.demos_csv.empty() ? std::string("scripted teacher") : cfg_.demos_csv)
+                  .set("demonstrations_from", demos_source())
                   .set("pipelines", cfg_.jobs)
                   .set("sim_rate_hz", cfg_.rate_hz)
                   .set("duration_factor", cfg_.duration_factor)
+                  .set("controller_args", [&] {
+                    Json a = Json::array();
+                    for (const std::string& x : cfg_.controller_args) a.push(x);
+                    return a;
+                  }())
                   .set("conditions", kConditionsDoc);
   Json crit = Json::object()
                   .set("error", "DTW mean point distance to the nearest demonstration of the task, in the task's frame, / "
@@ -771,16 +791,16 @@ void Experiment::write_outputs() {
   std::fclose(f);
   f = open("runs.csv");
   std::fprintf(f, "run,condition,corner,level,job,steps,start_x,start_y,object_x,object_y,error,success,final_distance,"
-                  "swept_deg,radius_ratio,nearest_demo,num_framings,w1,w2,w3,w4,commands_valid,wall_s\n");
+                  "swept_deg,radius_ratio,nearest_demo,num_framings,w1,w2,w3,w4,commands_valid,tick_us_p50,round_trip_us_p50,wall_s\n");
   for (const RunResult& r : results_) {
     if (!r.done) continue;
     const Agg a = aggregate({&r});
-    std::fprintf(f, "%d,%s,%d,%d,%s,%zu,%.6f,%.6f,%.6f,%.6f,%.6f,%d,%.6f,%.2f,%.4f,%d,%d,%.4f,%.4f,%.4f,%.4f,%d,%.3f\n",
+    std::fprintf(f, "%d,%s,%d,%d,%s,%zu,%.6f,%.6f,%.6f,%.6f,%.6f,%d,%.6f,%.2f,%.4f,%d,%d,%.4f,%.4f,%.4f,%.4f,%d,%.0f,%.0f,%.3f\n",
                  r.spec.run, r.spec.condition.c_str(), r.spec.task, r.spec.level, r.spec.job.c_str(), r.data.traj.hand.size(),
                  r.data.traj.start[0], r.data.traj.start[1], r.data.traj.object[0], r.data.traj.object[1], r.eval.error,
                  r.eval.success ? 1 : 0, r.eval.final_distance, r.eval.swept_deg, r.eval.radius_ratio, r.eval.nearest_demo,
                  r.data.num_framings, a.mean_weight[0], a.mean_weight[1], a.mean_weight[2], a.mean_weight[3],
-                 r.data.commands_valid, r.data.wall_s);
+                 r.data.commands_valid, quantile(r.data.tick_us, 0.5), quantile(r.data.latency_us, 0.5), r.data.wall_s);
   }
   std::fclose(f);
   f = open("weights.csv");
@@ -801,7 +821,7 @@ void Experiment::write_outputs() {
   std::ostringstream md;
   md << "# ilogmr experiment results\n\n";
   md << "Seed " << cfg_.seed << (cfg_.quick ? " (--quick)" : "") << ", demonstrations from "
-     << (cfg_.demos_csv.empty() ? "the scripted teacher" : cfg_.demos_csv) << " (" << demos_.size() << "), "
+     << demos_source() << " (" << demos_.size() << "), "
      << cfg_.jobs << " pipelines, wall time " << fmt("%.0f", wall) << " s (teaching " << fmt("%.0f", teach_s_)
      << " s, reproductions " << fmt("%.0f", reproduce_s_) << " s).\n\n";
   md << "Error: DTW distance to the nearest demonstration in the task's frame, normalised by the demonstrations' size "
@@ -910,7 +930,8 @@ bool Experiment::plots() {
 int Experiment::run() {
   programs_.bin_dir = cfg_.bin_dir;
   programs_.rate_hz = cfg_.rate_hz;
-  programs_.check();
+  programs_.controller_extra = cfg_.controller_args;
+  programs_.check(cfg_.store_in.empty());
   prepare_dirs();
   teach();
   if (tasks_.empty()) throw std::runtime_error("no demonstrations were recorded");

@@ -5,6 +5,7 @@
 
 #include <cstdint>
 #include <string>
+#include <vector>
 
 #include "metrics.hpp"
 
@@ -14,6 +15,7 @@ struct Config {
   std::string out_dir = "out";       //!< outputs
   std::uint64_t seed = 1;            //!< teacher and scene seed
   std::string demos_csv;             //!< teach from this CSV instead of the scripted teacher
+  std::string store_in;              //!< reproduce from this store's demonstrations (no teaching)
   bool quick = false;                //!< few runs per condition (a smoke test)
   int jobs = 2;                      //!< [-] pipelines (sim + controller) run concurrently
   std::string bin_dir;               //!< folder of the four programs
@@ -27,6 +29,7 @@ struct Config {
   int fig12_runs = 10;               //!< [-] fig. 12, per pair
   double duration_factor = 1.25;     //!< [-] reproduction duration / the task's mean demonstration duration
   double rate_hz = 100.0;            //!< [Hz] sim step rate
+  std::vector<std::string> controller_args;  //!< extra arguments for every ilogmr-controller
   metrics::Criteria criteria;        //!< success thresholds
   //! Applies --quick (fewer runs); call once after parsing.
   void apply_quick();

@@ -50,6 +50,10 @@ int main(int argc, char** argv) {
                  "teach from this CSV (columns demo,t,hand_x,hand_y,object_x,object_y, robot frame, m and s) "
                  "instead of the scripted teacher")
       ->check(CLI::ExistingFile);
+  app.add_option("--store", cfg.store_in,
+                 "skip teaching: reproduce from the demonstrations of this store (e.g. out/work/all.db of an earlier run)")
+      ->check(CLI::ExistingFile)
+      ->excludes("--demos");
   app.add_flag("--quick", cfg.quick, "few reproductions per condition (a smoke test, about a minute)");
   app.add_option("--jobs", cfg.jobs, "sim+controller pipelines run at once")->capture_default_str()->check(CLI::Range(1, 16));
   app.add_option("--bin-dir", cfg.bin_dir, "folder of ilogmr-sim, -controller, -recorder, -teacher")->capture_default_str();
@@ -70,9 +74,20 @@ int main(int argc, char** argv) {
   app.add_option("--duration-factor", cfg.duration_factor,
                  "reproduction duration / the task's mean demonstration duration")
       ->capture_default_str()->check(CLI::Range(0.2, 10.0));
+  app.add_option("--controller-arg", cfg.controller_args,
+                 "extra argument for every ilogmr-controller, repeatable (e.g. --controller-arg=--neighbors=100)")
+      ->allow_extra_args(false);
   app.add_option("--rate-hz", cfg.rate_hz, "[Hz] sim step rate")->capture_default_str()->check(CLI::Range(10.0, 1000.0));
   CLI11_PARSE(app, argc, argv);
-  cfg.apply_quick();
+  {  // --quick sets the run counts the user did not give explicitly
+    const ilogmr::runner::Config given = cfg;
+    cfg.apply_quick();
+    if (app.count("--in-area-runs")) cfg.in_area_runs = given.in_area_runs;
+    if (app.count("--outside-runs")) cfg.outside_runs = given.outside_runs;
+    if (app.count("--degradation-runs")) cfg.degradation_runs = given.degradation_runs;
+    if (app.count("--framing-runs")) cfg.framing_runs = given.framing_runs;
+    if (app.count("--fig12-runs")) cfg.fig12_runs = given.fig12_runs;
+  }
   if (no_plots) cfg.python.clear();
   ilogmr::runner::install_signal_handlers();
   return ilogmr::runner::run_experiment(cfg);

@@ -35,16 +35,18 @@ std::vector<std::string> Programs::sim(const std::string& url) const {
 
 std::vector<std::string> Programs::controller(const std::string& url, const std::string& store,
                                               const std::string& framings) const {
-  std::vector<std::string> a{path("ilogmr-controller"), "--url", url, "--lockstep", "--store", store};
+  // Status at 50 Hz (wall clock): framing weights every ~20 ms of the lockstep run.
+  std::vector<std::string> a{path("ilogmr-controller"), "--url", url, "--lockstep", "--store", store, "--status-rate", "50"};
   if (!framings.empty()) {
     a.push_back("--framings");
     a.push_back(framings);
   }
+  a.insert(a.end(), controller_extra.begin(), controller_extra.end());
   return a;
 }
 
 std::vector<std::string> Programs::recorder(const std::string& url, const std::string& store) const {
-  return {path("ilogmr-recorder"), "record", "--url", url, "--store", store};
+  return {path("ilogmr-recorder"), "--url", url, "--store", store, "record"};
 }
 
 std::vector<std::string> Programs::teacher(const std::string& url, const std::string& tasks, int demos_per_task,
@@ -58,9 +60,10 @@ std::vector<std::string> Programs::teacher(const std::string& url, const std::st
   return a;
 }
 
-void Programs::check() const {
+void Programs::check(bool teaching) const {
   std::string missing;
   for (const char* p : {"ilogmr-sim", "ilogmr-controller", "ilogmr-recorder", "ilogmr-teacher"}) {
+    if (!teaching && (std::string(p) == "ilogmr-recorder" || std::string(p) == "ilogmr-teacher")) continue;
     if (access(path(p).c_str(), X_OK) != 0) missing += std::string(missing.empty() ? "" : ", ") + path(p);
   }
   if (!missing.empty())
@@ -154,8 +157,8 @@ void Pipeline::start_recorder(const std::string& store) {
 void Pipeline::stop_recorder() {
   if (recorder_) {
     const int rc = recorder_->stop(10s);
-    if (rc != 0 && rc != 128 + 15)
-      fail("recorder exited with status " + std::to_string(rc) + " on stop");
+    if (rc != 0 && rc != 128 + 15) fail("recorder exited with status " + std::to_string(rc) + " on stop");
+    recorder_.reset();
   }
 }
 

@@ -22,6 +22,7 @@ namespace ilogmr::runner {
 struct Programs {
   std::string bin_dir;  //!< folder holding ilogmr-sim, ilogmr-controller, ilogmr-recorder, ilogmr-teacher
   double rate_hz = 100.0;  //!< [Hz] sim step rate (dt = 1 / rate_hz)
+  std::vector<std::string> controller_extra;  //!< appended to every controller command line
   std::string path(const std::string& program) const { return bin_dir + "/" + program; }
   std::vector<std::string> sim(const std::string& url) const;
   //! framings: "" for the paper's three, "all" for one over all 8 dimensions.
@@ -30,8 +31,9 @@ struct Programs {
   //! csv empty: the scripted teacher (tasks "1,2,3,4"); else teach the CSV's demonstrations.
   std::vector<std::string> teacher(const std::string& url, const std::string& tasks, int demos_per_task,
                                    std::uint64_t seed, const std::string& csv) const;
-  //! Checks that every program exists and is executable; throws naming the missing ones.
-  void check() const;
+  //! Checks that the programs exist and are executable (the recorder and the teacher only if
+  //! `teaching`); throws naming the missing ones.
+  void check(bool teaching) const;
 };
 
 //! A reproduction's scene [m, robot frame].
