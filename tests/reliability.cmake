@@ -24,3 +24,8 @@ if(TARGET ilogmr-fuzz-seeds)
     endif()
   endwhile()
 endif()
+
+# Fault injection with separate processes over udpm (each script on its own port).
+if(TARGET ilogmr-controller AND TARGET ilogmr-recorder AND TARGET ilogmr-teacher)
+  ilogmr_add_script_test(fault_store_corrupt fault_store_corrupt.sh LABELS reliability TIMEOUT 300)
+endif()

@@ -75,7 +75,7 @@ if(TARGET ilogmr::controller_base)
 endif()
 if(TARGET ilogmr::controller)
   ilogmr_add_fuzzer(controller_io SOURCES fuzz_controller_io.cpp LIBS ilogmr::controller
-                    INSTRUMENT ilogmr_controller ilogmr_controller_base ilogmr_core ilogmr_store)
+                    INSTRUMENT ilogmr_controller ilogmr_controller_base)  # not the core: EM is slow under coverage
 endif()
 if(TARGET ilogmr::recorder)
   ilogmr_add_fuzzer(recorder SOURCES fuzz_recorder.cpp LIBS ilogmr::recorder ilogmr::store
