@@ -25,6 +25,9 @@ if(TARGET ilogmr::controller)
   ilogmr_add_test(controller_timing_test SOURCES controller_timing_test.cpp
                   LIBS ilogmr::controller LABELS "controller;timing" TIMEOUT 300)
   add_dependencies(controller_timing_test ilogmr-controller)
+  if(TARGET ilogmr-sim)
+    add_dependencies(controller_timing_test ilogmr-sim)
+  endif()
   if(TARGET ilogmr::sim)
     ilogmr_add_test(controller_sim_test SOURCES controller_sim_test.cpp
                     LIBS ilogmr::controller ilogmr::sim LABELS "controller;threads" TIMEOUT 180)

@@ -43,16 +43,19 @@ inline std::string read_file(const std::string& path) {
 // A child process with stdout and stderr in files.
 class Process {
  public:
-  Process(const std::vector<std::string>& args, const std::string& log) : log_(log) {
+  //! Runs ilogmr-controller with args.
+  Process(const std::vector<std::string>& args, const std::string& log) : Process(kBinary, args, log) {}
+  //! Runs program with args.
+  Process(const std::string& program, const std::vector<std::string>& args, const std::string& log) : log_(log) {
     std::vector<char*> argv;
-    argv.push_back(const_cast<char*>(kBinary.c_str()));
+    argv.push_back(const_cast<char*>(program.c_str()));
     for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
     argv.push_back(nullptr);
     posix_spawn_file_actions_t fa;
     posix_spawn_file_actions_init(&fa);
     posix_spawn_file_actions_addopen(&fa, 1, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
     posix_spawn_file_actions_adddup2(&fa, 1, 2);
-    const int rc = posix_spawn(&pid_, kBinary.c_str(), &fa, nullptr, argv.data(), environ);
+    const int rc = posix_spawn(&pid_, program.c_str(), &fa, nullptr, argv.data(), environ);
     posix_spawn_file_actions_destroy(&fa);
     if (rc != 0) pid_ = -1;
   }

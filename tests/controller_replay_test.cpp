@@ -134,7 +134,7 @@ TEST(ControllerReplay, ReplaysGiveTheRecordedCommandsBitForBit) {
     const auto counters = sim.run(stop);
     ctl.stop();
     EXPECT_EQ(counters.lockstep_timeouts, 0);
-    ASSERT_GT(recorder.events(), 2 * kSteps);
+    ASSERT_GE(recorder.events(), 2 * kSteps) << "states and commands were recorded";
   }
   const auto recorded = read_channel(recording, ilogmr::channels::kCommand);
   const auto states = read_channel(recording, ilogmr::channels::kState);

@@ -3,10 +3,15 @@
 // a state log as fast as it goes, and fixed rate against a real-time state stream. Prints the
 // real p50/p99/max; asserts only a generous p99 bound (5 ms; the target is 1 ms) and zero
 // allocations.
+#include <signal.h>
+#include <unistd.h>
+
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
+#include <thread>
 #include <cstdio>
 #include <string>
 
@@ -108,6 +113,43 @@ TEST(ControllerTiming, FixedRateAgainstARealTimeStateStream) {
       ASSERT_LE(std::hypot(c.velocity[0], c.velocity[1]), ilogmr::scene::kMaxHandSpeed + 1e-12);
     }
     EXPECT_GT(valid, static_cast<std::size_t>(f.ticks) * 9 / 10) << "the stream keeps the state fresh";
+    ok = f.ticks >= 2000 && f.p99 <= kP99BoundUs;
+  }
+  EXPECT_TRUE(ok) << ">= 2000 ticks with p99 <= " << kP99BoundUs << " us in none of " << kAttempts << " runs";
+}
+
+TEST(ControllerTiming, DaemonAgainstTheSimulatorOverUdpm) {
+  const std::string sim = std::string(ILOGMR_BIN_DIR) + "/ilogmr-sim";
+  if (access(sim.c_str(), X_OK) != 0) GTEST_SKIP() << "no " << sim;
+  if (std::system("ip route get 239.255.76.67 >/dev/null 2>&1") != 0) {
+    GTEST_SKIP() << "no multicast route (e.g. 'ip route add 224.0.0.0/4 dev lo')";
+  }
+  const std::string url = "udpm://239.255.76.67:7683?ttl=0";  // a port of its own
+  ctltest::TempDir dir;
+  const std::string store = dir.file("demos.db");
+  write_store(store, 20, 300);
+  constexpr int kSteps = 2200;
+  bool ok = false;
+  for (int attempt = 1; attempt <= kAttempts && !ok; ++attempt) {
+    Process ctl({"--url", url, "--lockstep", "--mode", "reproduce", "--store", store}, dir.file("ctl.txt"));
+    ASSERT_TRUE(ctl.wait_output("running", 30s)) << ctl.output();
+    std::this_thread::sleep_for(200ms);  // subscribed before the first state
+    Process arm(sim, {"--url", url, "--lockstep", "--max-steps", std::to_string(kSteps), "--quiet"},
+                dir.file("sim.txt"));
+    const auto sim_rc = arm.wait(120s);
+    ASSERT_TRUE(sim_rc.has_value());
+    EXPECT_EQ(*sim_rc, 0) << arm.output();
+    ctl.signal(SIGTERM);
+    const auto rc = ctl.wait(30s);
+    ASSERT_TRUE(rc.has_value());
+    ASSERT_EQ(*rc, 0) << ctl.output();
+    const Figures f = parse_figures(ctl.output());
+    std::printf("daemon against ilogmr-sim --lockstep over udpm, N=200 M=2, 3 framings, 6000 samples (run %d): "
+                "%ld ticks, tick compute p50 %.0f us, p99 %.0f us, max %.0f us; tick_allocations %ld\n%s",
+                attempt, f.ticks, f.p50, f.p99, f.max, f.allocations, arm.output().c_str());
+    EXPECT_EQ(f.allocations, 0);
+    EXPECT_GE(f.ticks, kSteps - 10) << "one tick per state (a datagram may be lost on a busy host)";
+    EXPECT_NE(arm.output().find("commands applied"), std::string::npos);
     ok = f.ticks >= 2000 && f.p99 <= kP99BoundUs;
   }
   EXPECT_TRUE(ok) << ">= 2000 ticks with p99 <= " << kP99BoundUs << " us in none of " << kAttempts << " runs";
