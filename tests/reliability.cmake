@@ -28,4 +28,6 @@ endif()
 # Fault injection with separate processes over udpm (each script on its own port).
 if(TARGET ilogmr-controller AND TARGET ilogmr-recorder AND TARGET ilogmr-teacher)
   ilogmr_add_script_test(fault_store_corrupt fault_store_corrupt.sh LABELS reliability TIMEOUT 300)
+  ilogmr_add_script_test(fault_recorder_kill fault_recorder_kill.sh LABELS reliability TIMEOUT 300)
+  ilogmr_add_script_test(fault_controller_restart fault_controller_restart.sh LABELS reliability TIMEOUT 300)
 endif()

@@ -8,6 +8,7 @@ Subcommands (each takes --url; generated types come from PYTHONPATH, build/gen/p
   mode     publish a controller_mode_t
   wait     wait for a message on a channel whose fields satisfy a Python expression; print it
   events   publish demo_event_t / arm_state_t sequences (a demonstration far longer than allowed)
+  logcat   decode an lcm-logger file into JSON lines
 Every subcommand exits non-zero with a message on a bad argument or a timeout.
 """
 import argparse
@@ -304,6 +305,22 @@ def cmd_events(a):
     time.sleep(0.05)
 
 
+def cmd_logcat(a):
+    log = lcm.EventLog(a.log, "r")
+    out = open(a.out, "w") if a.out != "-" else sys.stdout
+    want = set(a.channels.split(",")) if a.channels else None
+    for ev in log:
+        if want is not None and ev.channel not in want:
+            continue
+        rec = {"t": ev.timestamp, "channel": ev.channel, "bytes": len(ev.data)}
+        msg = decode(ev.channel, ev.data)
+        if msg is None:
+            rec["undecodable"] = True
+        else:
+            rec.update(to_dict(msg))
+        out.write(json.dumps(rec) + "\n")
+
+
 def main():
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     sub = p.add_subparsers(dest="cmd", required=True)
@@ -357,6 +374,12 @@ def main():
     s.add_argument("--first-seq", type=int, default=1)
     s.add_argument("--rate", type=float, default=0.0, help="states per second (0: as fast as possible)")
     s.set_defaults(func=cmd_events)
+
+    s = sub.add_parser("logcat", help="decode an lcm-logger file into JSON lines")
+    s.add_argument("log")
+    s.add_argument("--channels", default="")
+    s.add_argument("--out", default="-")
+    s.set_defaults(func=cmd_logcat)
 
     a = p.parse_args()
     a.func(a)
