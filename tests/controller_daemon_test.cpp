@@ -1,5 +1,7 @@
 // The ilogmr-controller binary as a separate process: --help, bad flags, signal shutdown with the
 // final zero command, teach mode, missing and corrupt stores, the allocation guard.
+#include <unistd.h>
+
 #include <gtest/gtest.h>
 
 #include <chrono>
@@ -98,6 +100,24 @@ TEST(ControllerDaemon, TeachModeStopsWithoutACommand) {
   EXPECT_TRUE(read_log<velocity_command_t>(out, ilogmr::channels::kCommand).empty())
       << "teach mode never commands, not even at shutdown";
   EXPECT_FALSE(read_log<ilogmr::controller_status_t>(out, ilogmr::channels::kStatus).empty());
+}
+
+TEST(ControllerDaemon, RealTimeSetupWarnsAndContinuesWhenNotPermitted) {
+  if (geteuid() != 0 || access("/usr/bin/setpriv", X_OK) != 0) GTEST_SKIP() << "needs root and setpriv";
+  ctltest::TempDir dir;
+  // As an unprivileged user: SCHED_FIFO is refused, mlockall is not attempted under a small limit.
+  Process p("/usr/bin/setpriv",
+            {"--reuid=65534", "--regid=65534", "--clear-groups", ctltest::kBinary, "--url", "memq://", "--no-store",
+             "--mode", "reproduce", "--mlockall", "--sched-fifo", "10"},
+            dir.file("log.txt"));
+  ASSERT_TRUE(p.wait_output("running", 10s)) << p.output();
+  std::this_thread::sleep_for(200ms);
+  p.signal(SIGTERM);
+  EXPECT_EQ(p.wait(10s), 0) << p.output();
+  const std::string out = p.output();
+  EXPECT_NE(out.find("warning: SCHED_FIFO failed"), std::string::npos) << out;
+  EXPECT_NE(out.find("warning: mlockall"), std::string::npos) << out;
+  EXPECT_NE(out.find("final zero command"), std::string::npos) << out;
 }
 
 TEST(ControllerDaemon, MissingStoreStartsEmptyWithANote) {

@@ -95,8 +95,8 @@ ParseResult parse_command_line(int argc, const char* const* argv, ControllerConf
   CLI::App app{
       "ilogmr-controller: the ILO-GMR control daemon. Loads the stored demonstrations, subscribes to\n"
       "the arm state, and (in reproduce mode) publishes a hand-velocity command every tick; learns\n"
-      "demonstration samples as they arrive. Runs until SIGINT/SIGTERM, then publishes a zero\n"
-      "command (except in teach mode) and exits 0.\n"
+      "demonstration samples as they arrive. Runs until SIGINT/SIGTERM (or the end of a file:// log),\n"
+      "then publishes a zero command (except in teach mode) and exits 0.\n"
       "A configuration file holds `key = value` lines named like the long flags (e.g. rate = 200,\n"
       "workspace = [-0.75, 0.15, 0.75, 1.3]); flags given on the command line override it.",
       "ilogmr-controller"};

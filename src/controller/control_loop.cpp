@@ -110,14 +110,15 @@ void Controller::start(lcm::LCM& shared, bool handle_input) {
 void Controller::start_threads(lcm::LCM& input, lcm::LCM& output, bool handle_input) {
   if (config_.mlockall) {
     const std::string w = lock_memory();
-    if (!w.empty()) warnings_.push_back(w);
+    (w.empty() ? notes_ : warnings_).push_back(w.empty() ? "memory locked (mlockall)" : w);
   }
   learner_->start();
   next_status_ns_ = monotonic_ns() + status_period_ns_;
   control_thread_ = std::thread([this] { control_main(); });
   if (config_.sched_fifo > 0) {
     const std::string w = set_fifo_priority(control_thread_.native_handle(), config_.sched_fifo);
-    if (!w.empty()) warnings_.push_back(w);
+    (w.empty() ? notes_ : warnings_)
+        .push_back(w.empty() ? "control thread runs SCHED_FIFO priority " + std::to_string(config_.sched_fifo) : w);
   }
   io_->start(input, output, handle_input);
   running_ = true;

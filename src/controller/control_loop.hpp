@@ -79,8 +79,10 @@ class Controller {
   bool running() const { return running_; }
   //! Counters so far; compute is filled in by stop().
   RunSummary summary() const;
-  //! Warnings of the real-time setup (mlockall, SCHED_FIFO) made by start().
+  //! Warnings of the real-time setup (mlockall, SCHED_FIFO) made by start(): what failed.
   const std::vector<std::string>& warnings() const { return warnings_; }
+  //! What the real-time setup achieved ("memory locked", ...), made by start().
+  const std::vector<std::string>& notes() const { return notes_; }
   //! The validated configuration.
   const ControllerConfig& config() const { return config_; }
   //! The learner (tests: wait_idle()).
@@ -108,6 +110,7 @@ class Controller {
   std::atomic<bool> stop_control_{false};
   std::atomic<bool> finished_{false};
   std::vector<std::string> warnings_;
+  std::vector<std::string> notes_;
 
   // Control-thread state (sized at construction).
   Prediction prediction_{};

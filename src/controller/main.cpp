@@ -100,6 +100,9 @@ int main(int argc, char** argv) {
   }
   for (const auto& w : controller->warnings()) std::cerr << kName << ": warning: " << w << " (continuing)\n";
   if (!config.quiet) {
+    for (const auto& n : controller->notes()) std::cerr << kName << ": " << n << "\n";
+  }
+  if (!config.quiet) {
     std::fprintf(stderr, "%s: running: mode %s, %s, N=%d M=%d, framings %s; SIGINT/SIGTERM stops\n", kName,
                  ctl::mode_name(config.initial_mode),
                  config.lockstep ? "lockstep" : (std::to_string(static_cast<int>(config.rate_hz)) + " Hz").c_str(), config.neighbors,

@@ -2,6 +2,8 @@
 
 #include <sched.h>
 #include <sys/mman.h>
+#include <sys/resource.h>
+#include <unistd.h>
 
 #include <cerrno>
 #include <cstring>
@@ -9,6 +11,14 @@
 namespace ilogmr::controller {
 
 std::string lock_memory() {
+  // With MCL_FUTURE every later allocation must fit under RLIMIT_MEMLOCK, or it fails: a model
+  // rebuild would then run out of memory. Without the privilege to exceed the limit, do not lock.
+  rlimit limit{};
+  if (geteuid() != 0 && getrlimit(RLIMIT_MEMLOCK, &limit) == 0 && limit.rlim_cur != RLIM_INFINITY) {
+    return "mlockall not attempted: RLIMIT_MEMLOCK is " + std::to_string(limit.rlim_cur) +
+           " bytes and later allocations (model rebuilds) would fail beyond it; raise it (ulimit -l unlimited) "
+           "or run with CAP_IPC_LOCK";
+  }
   if (mlockall(MCL_CURRENT | MCL_FUTURE) == 0) return {};
   const int err = errno;
   return std::string("mlockall failed: ") + std::strerror(err) +
