@@ -250,4 +250,7 @@ TEST(Summary, Statistics) {
   EXPECT_DOUBLE_EQ(s.max, 10.0);
   EXPECT_NEAR(s.p90, 4 + 0.6 * 6, 1e-12);
   EXPECT_EQ(m::summarize({}).count, 0u);
+  EXPECT_DOUBLE_EQ(m::quantile({3, 1, 2}, 0.5), 2.0);
+  EXPECT_DOUBLE_EQ(m::quantile({0, 10}, 0.99), 9.9);
+  EXPECT_EQ(m::quantile({}, 0.5), 0.0);
 }

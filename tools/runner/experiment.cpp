@@ -207,15 +207,6 @@ double mean_of(const std::vector<double>& v) {
   return v.empty() ? 0.0 : std::accumulate(v.begin(), v.end(), 0.0) / static_cast<double>(v.size());
 }
 
-double quantile(std::vector<double> v, double q) {
-  if (v.empty()) return 0.0;
-  std::sort(v.begin(), v.end());
-  const double pos = q * static_cast<double>(v.size() - 1);
-  const auto lo = static_cast<std::size_t>(std::floor(pos));
-  const std::size_t hi = std::min(lo + 1, v.size() - 1);
-  return v[lo] + (v[hi] - v[lo]) * (pos - static_cast<double>(lo));
-}
-
 std::string tasks_label(const std::vector<int>& tasks) {
   std::string s;
   for (int t : tasks) s += (s.empty() ? "" : ",") + std::to_string(t);
@@ -757,14 +748,14 @@ void Experiment::write_outputs() {
                             "-> command received, measured by the experiment on every step.")
                .set("controller_tick_us", Json::object()
                                               .set("samples", tick.size())
-                                              .set("p50", quantile(tick, 0.5))
-                                              .set("p99", quantile(p99, 0.5))
+                                              .set("p50", mt::quantile(tick, 0.5))
+                                              .set("p99", mt::quantile(p99, 0.5))
                                               .set("p99_worst_window", p99.empty() ? 0.0 : *std::max_element(p99.begin(), p99.end()))
                                               .set("max", mx.empty() ? 0.0 : *std::max_element(mx.begin(), mx.end())))
                .set("bus_round_trip_us", Json::object()
                                              .set("samples", lat.size())
-                                             .set("p50", quantile(lat, 0.5))
-                                             .set("p99", quantile(lat, 0.99))
+                                             .set("p50", mt::quantile(lat, 0.5))
+                                             .set("p99", mt::quantile(lat, 0.99))
                                              .set("max", lat.empty() ? 0.0 : *std::max_element(lat.begin(), lat.end())))
                .set("reproduction_steps", static_cast<std::int64_t>(steps))
                .set("commands", static_cast<std::int64_t>(commands))
@@ -800,7 +791,7 @@ void Experiment::write_outputs() {
                  r.data.traj.start[0], r.data.traj.start[1], r.data.traj.object[0], r.data.traj.object[1], r.eval.error,
                  r.eval.success ? 1 : 0, r.eval.final_distance, r.eval.swept_deg, r.eval.radius_ratio, r.eval.nearest_demo,
                  r.data.num_framings, a.mean_weight[0], a.mean_weight[1], a.mean_weight[2], a.mean_weight[3],
-                 r.data.commands_valid, quantile(r.data.tick_us, 0.5), quantile(r.data.latency_us, 0.5), r.data.wall_s);
+                 r.data.commands_valid, mt::quantile(r.data.tick_us, 0.5), mt::quantile(r.data.latency_us, 0.5), r.data.wall_s);
   }
   std::fclose(f);
   f = open("weights.csv");

@@ -204,6 +204,11 @@ double pair_distance(const Trajectory& a, const Trajectory& b, Frame f, double s
   return dtw_mean_distance(decimate(to_frame(a, f), dtw_points), decimate(to_frame(b, f), dtw_points)) / size;
 }
 
+double quantile(std::vector<double> values, double q) {
+  std::sort(values.begin(), values.end());
+  return quantile_sorted(values, q);
+}
+
 Summary summarize(std::vector<double> values) {
   Summary s;
   s.count = values.size();

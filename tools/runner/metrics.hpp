@@ -120,5 +120,7 @@ struct Summary {
   double max = 0.0;
 };
 Summary summarize(std::vector<double> values);
+//! Linear-interpolated quantile q in [0, 1] of values (0 for an empty list).
+double quantile(std::vector<double> values, double q);
 
 }  // namespace ilogmr::metrics
