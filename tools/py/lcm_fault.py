@@ -97,7 +97,7 @@ def cmd_listen(a):
     def handler(channel, data):
         msg = decode(channel, data)
         counts[channel] = counts.get(channel, 0) + 1
-        rec = {"t": round(time.monotonic() - t0, 6), "channel": channel, "bytes": len(data)}
+        rec = {"t": round(time.monotonic() - t0, 6), "wall": time.time(), "channel": channel, "bytes": len(data)}
         if msg is None:
             rec["undecodable"] = True
         else:
@@ -128,11 +128,8 @@ def cmd_relay(a):
         if rng.random() < a.loss:
             stats["dropped"] += 1
             return
-        if held:
-            dst.publish(*held.pop())
-            stats["out"] += 1
-        if rng.random() < a.reorder:
-            held.append((channel, data))
+        if not held and rng.random() < a.reorder:
+            held.append((channel, data))  # goes out after the next message
             stats["reordered"] += 1
             return
         dst.publish(channel, data)
@@ -141,6 +138,9 @@ def cmd_relay(a):
             dst.publish(channel, data)
             stats["out"] += 1
             stats["duplicated"] += 1
+        while held:
+            dst.publish(*held.pop())
+            stats["out"] += 1
 
     def back(channel, data):
         stats["back"] += 1
