@@ -32,4 +32,6 @@ if(TARGET ilogmr-controller AND TARGET ilogmr-recorder AND TARGET ilogmr-teacher
   ilogmr_add_script_test(fault_controller_restart fault_controller_restart.sh LABELS reliability TIMEOUT 300)
   ilogmr_add_script_test(fault_sim_restart fault_sim_restart.sh LABELS reliability TIMEOUT 300)
   ilogmr_add_script_test(fault_message_faults fault_message_faults.sh LABELS reliability TIMEOUT 300)
+  ilogmr_add_script_test(fault_disk_full fault_disk_full.sh LABELS reliability TIMEOUT 300)
+  ilogmr_add_script_test(fault_limits fault_limits.sh LABELS reliability TIMEOUT 300)
 endif()
