@@ -21,4 +21,7 @@ add_library(ilogmr::lcmtypes ALIAS ilogmr_lcmtypes)
 add_dependencies(ilogmr_lcmtypes ilogmr_lcmtypes_gen)
 target_include_directories(ilogmr_lcmtypes SYSTEM INTERFACE ${gen_cpp})
 target_link_libraries(ilogmr_lcmtypes INTERFACE PkgConfig::LCM)
+# lcm-gen 1.3.1 decodes doubles by type-punning through integer pointers; with strict aliasing
+# GCC -O2 may reorder those loads and return stale values (seen: arm_state_t.hand[1] == 0.0).
+target_compile_options(ilogmr_lcmtypes INTERFACE -fno-strict-aliasing)
 set(ILOGMR_LCM_PYTHONPATH ${gen_py} PARENT_SCOPE)
