@@ -10,6 +10,7 @@
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "sarcos_bench.hpp"
@@ -31,6 +32,15 @@ std::string default_data_path() {
   const char* env = std::getenv("ILOGMR_SARCOS_DIR");
   const std::string dir = env != nullptr && *env != '\0' ? env : ILOGMR_DEFAULT_SARCOS_DIR;
   return dir + "/sarcos_inv_test.csv.gz";
+}
+
+std::string load_average() {
+  std::ifstream in("/proc/loadavg");
+  double a = 0, b = 0, c = 0;
+  if (!(in >> a >> b >> c)) return "n/a";
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.2f %.2f %.2f", a, b, c);
+  return buf;
 }
 
 std::string read_text(const std::string& path) {
@@ -163,9 +173,11 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "ilogmr-sarcos: %zu rows from %s\n", data.rows(), data_path.c_str());
 
     Report rep;
-    rep.data_path = data_path;
+    rep.data_path = fs::weakly_canonical(data_path).string();
     rep.command = command;
     rep.rows = data.rows();
+    rep.cores = std::thread::hardware_concurrency();
+    rep.load_start = load_average();
     rep.quick = quick;
     rep.n_folds = n_folds;
     if (quick) {
@@ -282,6 +294,7 @@ int main(int argc, char** argv) {
       }
     }
 
+    rep.load_end = load_average();
     const std::string json_path = out_dir + "/sarcos.json";
     const std::string md_path = out_dir + "/sarcos.md";
     write_json(rep, json_path);

@@ -160,7 +160,8 @@ void write_json(const Report& r, const std::string& path) {
   o << "{\n \"data\": " << quote(r.data_path) << ",\n \"rows\": " << r.rows << ",\n \"command\": "
     << quote(r.command) << ",\n \"quick\": " << (r.quick ? "true" : "false") << ",\n \"n_folds\": " << r.n_folds
     << ",\n \"folds\": " << arr(r.folds) << ",\n \"max_queries\": " << r.max_queries
-    << ",\n \"standardization\": "
+    << ",\n \"cores\": " << r.cores << ",\n \"loadavg_start\": " << quote(r.load_start)
+    << ",\n \"loadavg_end\": " << quote(r.load_end) << ",\n \"standardization\": "
     << quote("protocol A: inputs and outputs standardized with the training fold's mean and population std "
              "before insertion, predictions un-standardized; protocols B and C: raw values, the model "
              "standardizes incrementally (Welford)")
@@ -235,7 +236,9 @@ void write_markdown(const Report& r, const std::string& path) {
   o << "Command: `" << r.command << "`  \n"
     << "Data: `" << r.data_path << "`, " << r.rows
     << " rows (the GPML SARCOS *test* file only; the 44,484-row training file is not available), "
-       "21 inputs, 7 torques.\n\n";
+       "21 inputs, 7 torques.  \n"
+    << "Machine: " << r.cores << " hardware threads, load average (1/5/15 min) " << r.load_start << " at start, "
+    << r.load_end << " at end; timings on a shared machine are noisy (p99 especially).\n\n";
 
   o << "## Protocol A: accuracy, nMSE per joint (" << folds_desc << ")\n\n"
     << "nMSE = MSE / variance of the test fold's targets, averaged over folds. Inputs and outputs are "

@@ -51,6 +51,8 @@ struct Checkpoint {
 
 struct Report {
   std::string data_path, command;
+  unsigned cores = 0;                       //!< [-] hardware threads
+  std::string load_start, load_end;         //!< /proc/loadavg (1, 5, 15 min) at start and end
   std::size_t rows = 0;
   bool quick = false;
   int n_folds = 10;
