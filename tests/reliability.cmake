@@ -34,4 +34,5 @@ if(TARGET ilogmr-controller AND TARGET ilogmr-recorder AND TARGET ilogmr-teacher
   ilogmr_add_script_test(fault_message_faults fault_message_faults.sh LABELS reliability TIMEOUT 300)
   ilogmr_add_script_test(fault_disk_full fault_disk_full.sh LABELS reliability TIMEOUT 300)
   ilogmr_add_script_test(fault_limits fault_limits.sh LABELS reliability TIMEOUT 300)
+  ilogmr_add_script_test(fault_security fault_security.sh LABELS reliability TIMEOUT 300)
 endif()
