@@ -154,6 +154,7 @@ TEST(Model, LocalWithAllSamplesEqualsGlobalGmr) {
   ilogmr::Gmm g;
   ilogmr::EmOptions eo;
   eo.max_iterations = o.em_max_iterations;
+  eo.max_iterations_warm = o.em_max_iterations_warm;
   eo.tolerance = o.em_tolerance;
   eo.kmeans_iterations = o.kmeans_iterations;
   eo.regularization = o.covariance_regularization;

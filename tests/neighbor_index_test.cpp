@@ -59,10 +59,33 @@ TEST(CanonicalKnnResult, KeepsSmallestPairsInOrder) {
   const std::uint32_t is[] = {0, 9, 2, 4, 7, 1};
   for (int i = 0; i < 6; ++i) r.addPoint(ds[i], is[i]);
   ASSERT_EQ(r.size(), 3);
+  EXPECT_GT(r.worstDist(), 1.0);
+  r.finish();
   EXPECT_EQ(idx[0], 7u);
   EXPECT_EQ(idx[1], 4u);  // tie at distance 1: lower index first
   EXPECT_EQ(idx[2], 9u);
-  EXPECT_GT(r.worstDist(), 1.0);
+}
+
+TEST(CanonicalKnnResult, MatchesASortOfRandomPairsWithTies) {
+  std::mt19937_64 rng(3);
+  std::uniform_int_distribution<int> dd(0, 30);  // many ties
+  for (int cap : {1, 5, 64}) {
+    std::vector<std::uint32_t> idx(static_cast<std::size_t>(cap));
+    std::vector<double> d(static_cast<std::size_t>(cap));
+    ilogmr::CanonicalKnnResult r(cap, idx.data(), d.data());
+    std::vector<std::pair<double, std::uint32_t>> all;
+    for (std::uint32_t i = 0; i < 500; ++i) {
+      const double v = dd(rng);
+      all.emplace_back(v, i);
+      if (v < r.worstDist()) r.addPoint(v, i);
+    }
+    r.finish();
+    std::sort(all.begin(), all.end());
+    for (int j = 0; j < cap; ++j) {
+      EXPECT_EQ(idx[static_cast<std::size_t>(j)], all[static_cast<std::size_t>(j)].second);
+      EXPECT_EQ(d[static_cast<std::size_t>(j)], all[static_cast<std::size_t>(j)].first);
+    }
+  }
 }
 
 class KdVsBruteForce : public ::testing::TestWithParam<std::tuple<int, int>> {};
@@ -85,6 +108,7 @@ TEST_P(KdVsBruteForce, TreePlusTailEqualsBruteForce) {
       for (auto& v : row) v = g(rng) * 2.0;
       if (i % 7 == 0 && store.written() > 0) std::copy(store.row(0), store.row(0) + stride, row.begin());  // duplicates
       ASSERT_TRUE(store.append_unpublished(row.data()));
+      index.append(row.data());
     }
     store.publish();
   };
@@ -123,6 +147,7 @@ TEST(NeighborIndex, EqualsBruteForceWhileTheWriterAppendsAndRebuilds) {
     for (int i = 0; i < 30000; ++i) {
       for (auto& v : row) v = g(rng);
       store.append_unpublished(row.data());
+      index.append(row.data());
       store.publish();
       if (store.written() - index.indexed() > 256) index.rebuild(store.written());
     }

@@ -68,6 +68,9 @@ TEST(Options, ErrorsNameFieldAndConstraint) {
   o.em_max_iterations = 0;
   EXPECT_NE(error_of(o).find("Options::em_max_iterations must be >= 1"), std::string::npos);
   o = {};
+  o.em_max_iterations_warm = 0;
+  EXPECT_NE(error_of(o).find("Options::em_max_iterations_warm must be >= 1"), std::string::npos);
+  o = {};
   o.em_tolerance = -1;
   EXPECT_NE(error_of(o).find("Options::em_tolerance"), std::string::npos);
   o = {};

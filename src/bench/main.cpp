@@ -29,9 +29,11 @@ namespace bench = ilogmr::bench;
 
 double g_tol = -1.0;
 int g_iters = -1;
+int g_iters_warm = -1;
 void apply_overrides(Options& o) {
   if (g_tol >= 0.0) o.em_tolerance = g_tol;
   if (g_iters > 0) o.em_max_iterations = g_iters;
+  if (g_iters_warm > 0) o.em_max_iterations_warm = g_iters_warm;
 }
 
 struct Timing {
@@ -89,8 +91,21 @@ void run_arm(int calls, int warmup, bool warm_start) {
   apply_overrides(o);
   Model m(o);
   load(m, data);
-  std::fprintf(stderr, "arm: %zu samples, 3 framings x 4 dims, N=200, M=3, EM cap %d tol %g, warm start %s\n",
-               m.size(), o.em_max_iterations, o.em_tolerance, warm_start ? "on" : "off");
+  std::fprintf(stderr, "arm: %zu samples, 3 framings x 4 dims, N=200, M=3, EM cap %d (warm %d) tol %g, warm start %s\n",
+               m.size(), o.em_max_iterations, o.em_max_iterations_warm, o.em_tolerance, warm_start ? "on" : "off");
+  {  // open-loop accuracy on 4 held-out demonstrations (one per task), in trajectory order
+    const bench::Dataset held = bench::arm_heldout(steps, 99);
+    Prediction p;
+    double err = 0.0;
+    for (std::size_t i = 0; i < held.size(); ++i) {
+      m.predict(&held.x[i * 8], p);
+      const double* v = &held.y[i * 2];
+      const double c = (p.mean[0] * v[0] + p.mean[1] * v[1]) / (std::hypot(p.mean[0], p.mean[1]) * std::hypot(v[0], v[1]) + 1e-300);
+      err += std::acos(std::max(-1.0, std::min(1.0, c)));
+    }
+    m.reset_warm_start();
+    std::fprintf(stderr, "arm: held-out open-loop mean angle error %.4f rad over %zu states\n", err / static_cast<double>(held.size()), held.size());
+  }
   std::mt19937_64 rng(7);
   std::uniform_real_distribution<double> u(-0.2, 0.2);
   const double corner[4][2] = {{-0.6, 0.6}, {0.6, 0.6}, {-0.6, -0.6}, {0.6, -0.6}};
@@ -151,8 +166,8 @@ void run_sarcos(int calls, int warmup, bool warm_start) {
   Model m(o);
   const double tl = now_us();
   load(m, train);
-  std::fprintf(stderr, "sarcos44k: %zu samples loaded in %.0f ms, 1 framing x 21 dims, N=200, M=2, EM cap %d tol %g, warm start %s\n",
-               m.size(), (now_us() - tl) / 1000.0, o.em_max_iterations, o.em_tolerance, warm_start ? "on" : "off");
+  std::fprintf(stderr, "sarcos44k: %zu samples loaded in %.0f ms, 1 framing x 21 dims, N=200, M=2, EM cap %d (warm %d) tol %g, warm start %s\n",
+               m.size(), (now_us() - tl) / 1000.0, o.em_max_iterations, o.em_max_iterations_warm, o.em_tolerance, warm_start ? "on" : "off");
   std::vector<std::size_t> order(test.size());
   std::iota(order.begin(), order.end(), 0);
   std::mt19937_64 rng(3);
@@ -215,6 +230,7 @@ int main(int argc, char** argv) {
                "loaded machine; the default wall clock is what a control loop sees)");
   app.add_option("--em-tolerance", g_tol, "override Options::em_tolerance");
   app.add_option("--em-max-iterations", g_iters, "override Options::em_max_iterations");
+  app.add_option("--em-max-iterations-warm", g_iters_warm, "override Options::em_max_iterations_warm");
   app.add_option("--case", cases, "cases to run (arm, sarcos44k)")->check(CLI::IsMember({"arm", "sarcos44k"}));
   CLI11_PARSE(app, argc, argv);
   if (quick) {

@@ -82,26 +82,51 @@ inline Dataset arm_dataset(int steps, std::uint64_t seed) {
   return d;
 }
 
-//! A 7-joint inverse-dynamics-like map: tau = M(q) qdd + c(q, qd) + g(q), sampled along
-//! smooth random trajectories (sums of sinusoids) at 100 Hz, like SARCOS (21 inputs, 7 outputs).
+//! One held-out demonstration per task (different random scenes).
+inline Dataset arm_heldout(int steps, std::uint64_t seed) {
+  Dataset d;
+  d.state_dim = arm::kStateDim;
+  d.output_dim = arm::kOutputDim;
+  std::mt19937_64 rng(seed);
+  for (int task = 0; task < 4; ++task) arm_demo(d, task, steps, rng);
+  return d;
+}
+
+//! A 7-joint inverse-dynamics-like map: tau = M(q) qdd + c(q, qd) + g(q), sampled at 100 Hz
+//! along smooth trajectories (sums of sinusoids), like SARCOS (21 inputs, 7 outputs). The
+//! trajectories are variations (+-5 % amplitude, +-2 % frequency, small phase shifts) of 8
+//! fixed rhythmic base movements (harmonics of one frequency per movement), so sets drawn
+//! with different seeds lie near each other, as the GPML SARCOS test rows lie near the
+//! training rows.
 inline Dataset sarcos_like(std::size_t samples, std::uint64_t seed) {
-  constexpr int J = 7;
+  constexpr int J = 7, H = 3, kBases = 8;
   Dataset d;
   d.state_dim = 3 * J;
   d.output_dim = J;
-  std::mt19937_64 rng(seed);
+  double BA[kBases][J][H], BW[kBases][J][H], BP[kBases][J][H];
+  std::mt19937_64 base_rng(0x5a3c05);  // the base movements are the same for every seed
   std::uniform_real_distribution<double> amp(0.1, 0.8), freq(0.2, 1.5), ph(0.0, 6.283185307179586);
-  const std::size_t per_traj = 1000;
-  while (d.size() < samples) {
-    double A[J][3], W[J][3], P[J][3];
+  for (int b = 0; b < kBases; ++b) {
+    const double omega = 2.0 * freq(base_rng);
     for (int j = 0; j < J; ++j)
-      for (int h = 0; h < 3; ++h) A[j][h] = amp(rng) / (h + 1), W[j][h] = freq(rng) * (h + 1), P[j][h] = ph(rng);
+      for (int h = 0; h < H; ++h) BA[b][j][h] = amp(base_rng) / (h + 1), BW[b][j][h] = omega * (h + 1), BP[b][j][h] = ph(base_rng);
+  }
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> var(0.95, 1.05), fvar(0.98, 1.02), shift(-0.1, 0.1), t0d(0.0, 100.0);
+  const std::size_t per_traj = 1000;
+  int traj = 0;
+  while (d.size() < samples) {
+    const int b = traj++ % kBases;
+    double A[J][H], W[J][H], P[J][H];
+    for (int j = 0; j < J; ++j)
+      for (int h = 0; h < H; ++h) A[j][h] = BA[b][j][h] * var(rng), W[j][h] = BW[b][j][h] * fvar(rng), P[j][h] = BP[b][j][h] + shift(rng);
+    const double start = t0d(rng);
     for (std::size_t s = 0; s < per_traj && d.size() < samples; ++s) {
-      const double t = 0.01 * static_cast<double>(s);
+      const double t = start + 0.01 * static_cast<double>(s);
       double q[J], qd[J], qdd[J];
       for (int j = 0; j < J; ++j) {
         q[j] = qd[j] = qdd[j] = 0.0;
-        for (int h = 0; h < 3; ++h) {
+        for (int h = 0; h < H; ++h) {
           const double a = W[j][h] * t + P[j][h];
           q[j] += A[j][h] * std::sin(a);
           qd[j] += A[j][h] * W[j][h] * std::cos(a);

@@ -12,3 +12,6 @@ add_library(ilogmr::core ALIAS ilogmr_core)
 target_include_directories(ilogmr_core PUBLIC ${PROJECT_SOURCE_DIR}/src)
 target_link_libraries(ilogmr_core PUBLIC Eigen3::Eigen nanoflann::nanoflann Threads::Threads)
 ilogmr_target_defaults(ilogmr_core)
+# Every search path must compute bit-identical distances (the kNN results are canonical):
+# no contraction of a*b+c into FMAs that one path would get and another not.
+target_compile_options(ilogmr_core PUBLIC $<$<CXX_COMPILER_ID:GNU,Clang>:-ffp-contract=off>)

@@ -366,7 +366,7 @@ EmStats fit_gmm(ConstMatrixMap data, int components, const EmOptions& options, b
     m_step(data, options.regularization, gmm, ws);
     ++it;
     if (!factorize_all(gmm, options.regularization)) break;
-    if (it >= options.max_iterations) {
+    if (it >= (st.warm_started ? options.max_iterations_warm : options.max_iterations)) {
       st.ok = true;
       break;
     }

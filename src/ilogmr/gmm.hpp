@@ -45,8 +45,9 @@ struct Gmm {
 
 //! EM settings (from Options).
 struct EmOptions {
-  int max_iterations = 50;        //!< [-] M-steps at most
-  double tolerance = 1e-4;        //!< [-] stop when the mean log-likelihood gains less
+  int max_iterations = 20;        //!< [-] M-steps at most from k-means++
+  int max_iterations_warm = 2;    //!< [-] M-steps at most from a warm start
+  double tolerance = 1e-3;        //!< [-] stop when the mean log-likelihood gains less
   int kmeans_iterations = 5;      //!< [-] Lloyd iterations after k-means++ seeding
   double regularization = 1e-4;   //!< [-] added to covariance diagonals
   std::uint64_t seed = 0x1105eedULL;  //!< k-means++ seed (re-seeded on every fit)

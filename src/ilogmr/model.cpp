@@ -88,6 +88,7 @@ struct Model::Impl {
         index(store, framings),
         ws(opt, static_cast<int>(framings.size())) {
     em.max_iterations = opt.em_max_iterations;
+    em.max_iterations_warm = opt.em_max_iterations_warm;
     em.tolerance = opt.em_tolerance;
     em.kmeans_iterations = opt.kmeans_iterations;
     em.regularization = opt.covariance_regularization;
@@ -100,6 +101,7 @@ struct Model::Impl {
     std::copy(x, x + sd, row.begin());
     std::copy(y, y + od, row.begin() + sd);
     if (!store.append_unpublished(row.data())) return Status::kStoreFull;
+    index.append(row.data());
     welford.add(row.data());
     published.publish(welford);  // the reader's visible prefix is the statistics' count
     store.publish();
@@ -163,7 +165,7 @@ Status Model::Impl::predict(const double* xq, int only, Prediction& out) {
     const std::size_t off = static_cast<std::size_t>(f) * static_cast<std::size_t>(N);
     ws.knn_count[static_cast<std::size_t>(f)] =
         index.search(slot, f, ws.query.data(), ws.weights.data(), n, k, ws.knn_index.data() + off,
-                     ws.knn_dist.data() + off, ws.search);
+                     ws.knn_dist.data() + off, ws.search, /*sorted=*/false);
   }
   index.release(slot);
 

@@ -1,37 +1,89 @@
 #include "ilogmr/neighbor_index.hpp"
 
 #include <algorithm>
+#include <utility>
 #include <thread>
 
 namespace ilogmr {
 
+void CanonicalKnnResult::swap_at(int a, int b) {
+  const auto ua = static_cast<std::size_t>(a), ub = static_cast<std::size_t>(b);
+  std::swap(dist_[ua], dist_[ub]);
+  std::swap(idx_[ua], idx_[ub]);
+}
+
+void CanonicalKnnResult::sift_down(int i, int n) {
+  // Moves a hole down instead of swapping: the pair at i sinks to its place.
+  const double d = dist_[static_cast<std::size_t>(i)];
+  const std::uint32_t x = idx_[static_cast<std::size_t>(i)];
+  for (;;) {
+    const int l = 2 * i + 1;
+    if (l >= n) break;
+    int c = l;
+    const int r = l + 1;
+    if (r < n && less(l, r)) c = r;
+    const auto uc = static_cast<std::size_t>(c);
+    if (!(d < dist_[uc] || (d == dist_[uc] && x < idx_[uc]))) break;
+    dist_[static_cast<std::size_t>(i)] = dist_[uc];
+    idx_[static_cast<std::size_t>(i)] = idx_[uc];
+    i = c;
+  }
+  dist_[static_cast<std::size_t>(i)] = d;
+  idx_[static_cast<std::size_t>(i)] = x;
+}
+
 bool CanonicalKnnResult::addPoint(double dist, std::uint32_t index) {
-  int i = count_;
-  if (count_ == cap_) {
-    if (cap_ == 0) return true;
-    const double wd = dist_[cap_ - 1];
-    if (!(dist < wd || (dist == wd && index < idx_[cap_ - 1]))) return true;
-    i = cap_ - 1;  // drop the current worst
-  } else {
-    ++count_;
-  }
-  for (; i > 0; --i) {
-    const double pd = dist_[i - 1];
-    if (pd > dist || (pd == dist && idx_[i - 1] > index)) {
-      dist_[i] = pd;
-      idx_[i] = idx_[i - 1];
-    } else {
-      break;
+  if (cap_ <= 0) return true;
+  if (count_ < cap_) {
+    int i = count_++;
+    dist_[static_cast<std::size_t>(i)] = dist;
+    idx_[static_cast<std::size_t>(i)] = index;
+    while (i > 0) {  // sift up
+      const int p = (i - 1) / 2;
+      if (!less(p, i)) break;
+      swap_at(p, i);
+      i = p;
     }
+  } else {
+    const double wd = dist_[0];
+    if (!(dist < wd || (dist == wd && index < idx_[0]))) return true;
+    dist_[0] = dist;
+    idx_[0] = index;
+    sift_down(0, count_);
   }
-  dist_[i] = dist;
-  idx_[i] = index;
-  if (count_ == cap_) bound_ = dist_[cap_ - 1] * (1.0 + 1e-12) + std::numeric_limits<double>::min();
+  if (count_ == cap_) bound_ = dist_[0] * (1.0 + 1e-12) + std::numeric_limits<double>::min();
   return true;
+}
+
+void CanonicalKnnResult::finish() {
+  // heapify (the pairs may be a partial heap if never full: build it anyway), then heap-sort
+  for (int i = count_ / 2 - 1; i >= 0; --i) sift_down(i, count_);
+  for (int n = count_ - 1; n > 0; --n) {
+    swap_at(0, n);
+    sift_down(0, n);
+  }
+}
+
+PackedRows::PackedRows(std::vector<int> dims, std::size_t capacity)
+    : dims_(std::move(dims)), k_(static_cast<int>(dims_.size())), chunks_((capacity + kChunkRows - 1) / kChunkRows) {}
+
+void PackedRows::append(const double* row) {
+  const std::size_t c = written_ >> kChunkShift;
+  if (c >= chunks_.size()) return;  // beyond capacity: the store refuses the row too
+  const std::size_t per_chunk = kChunkRows * static_cast<std::size_t>(k_);
+  if (!chunks_[c]) {
+    chunks_[c].reset(new double[per_chunk]);
+    std::fill(chunks_[c].get(), chunks_[c].get() + per_chunk, 0.0);
+  }
+  double* b = chunks_[c].get() + ((written_ & (kChunkRows - 1)) / kLanes) * static_cast<std::size_t>(k_) * kLanes;
+  const std::size_t lane = written_ % kLanes;
+  for (int d = 0; d < k_; ++d) b[static_cast<std::size_t>(d) * kLanes + lane] = row[dims_[static_cast<std::size_t>(d)]];
+  ++written_;
 }
 
 NeighborIndex::NeighborIndex(const SampleStore& store, const std::vector<std::vector<int>>& framings, int leaf_size)
     : store_(store), framings_(framings), leaf_size_(leaf_size) {
+  for (const auto& f : framings_) packed_.emplace_back(f, store.capacity());
   for (auto& slot : slots_) {
     slot.trees.resize(framings_.size());
     for (std::size_t f = 0; f < framings_.size(); ++f) {
@@ -47,6 +99,65 @@ NeighborIndex::NeighborIndex(const SampleStore& store, const std::vector<std::ve
 }
 
 NeighborIndex::~NeighborIndex() = default;
+
+void NeighborIndex::append(const double* row) {
+  for (auto& p : packed_) p.append(row);
+}
+
+void NeighborIndex::scan(const PackedRows& rows, std::size_t begin, std::size_t end, const double* q, const double* w,
+                         CanonicalKnnResult& result) const {
+  // Four rows at a time, with the four partial sums of weighted_sq_distance_impl() per row,
+  // so every distance is bit-identical to the scalar reference; a block stops early when
+  // all four partial distances reach the bound.
+  using A4 = Eigen::Array4d;
+  const int k = rows.k();
+  double bound = result.worstDist();
+  std::size_t i = begin - begin % PackedRows::kLanes;
+  for (; i < end; i += PackedRows::kLanes) {
+    const double* b = rows.block(i / PackedRows::kLanes);
+    A4 s0 = A4::Zero(), s1 = A4::Zero(), s2 = A4::Zero(), s3 = A4::Zero();
+    A4 part;
+    int d = 0;
+    bool rejected = false;
+    for (; d + 4 <= k; d += 4) {
+      const A4 t0 = q[d] - Eigen::Map<const A4>(b + 4 * d);
+      const A4 t1 = q[d + 1] - Eigen::Map<const A4>(b + 4 * (d + 1));
+      const A4 t2 = q[d + 2] - Eigen::Map<const A4>(b + 4 * (d + 2));
+      const A4 t3 = q[d + 3] - Eigen::Map<const A4>(b + 4 * (d + 3));
+      s0 += w[d] * t0 * t0;
+      s1 += w[d + 1] * t1 * t1;
+      s2 += w[d + 2] * t2 * t2;
+      s3 += w[d + 3] * t3 * t3;
+      part = (s0 + s1) + (s2 + s3);
+      if ((part >= bound).all()) {
+        rejected = true;
+        break;
+      }
+    }
+    if (rejected) continue;
+    if (d < k) {
+      const A4 t = q[d] - Eigen::Map<const A4>(b + 4 * d);
+      s0 += w[d] * t * t;
+    }
+    if (d + 1 < k) {
+      const A4 t = q[d + 1] - Eigen::Map<const A4>(b + 4 * (d + 1));
+      s1 += w[d + 1] * t * t;
+    }
+    if (d + 2 < k) {
+      const A4 t = q[d + 2] - Eigen::Map<const A4>(b + 4 * (d + 2));
+      s2 += w[d + 2] * t * t;
+    }
+    part = (s0 + s1) + (s2 + s3);
+    for (int j = 0; j < PackedRows::kLanes; ++j) {
+      const std::size_t r = i + static_cast<std::size_t>(j);
+      if (r < begin || r >= end) continue;
+      if (part[j] < bound) {
+        result.addPoint(part[j], static_cast<std::uint32_t>(r));
+        bound = result.worstDist();
+      }
+    }
+  }
+}
 
 void NeighborIndex::fix_bounds(const Tree& t, Node* node, int k, double* lo, double* hi) const {
   if (node->child1 == nullptr && node->child2 == nullptr) {
@@ -128,8 +239,8 @@ std::size_t NeighborIndex::slot_size(int slot) const {
   return slot < 0 ? 0 : slots_[static_cast<std::size_t>(slot)].count;
 }
 
-void NeighborIndex::descend(const Tree& t, const Node* node, const double* q, const double* w, int k, double mind,
-                            CanonicalKnnResult& result, SearchScratch& scratch) const {
+std::size_t NeighborIndex::descend(const Tree& t, const Node* node, const double* q, const double* w, int k,
+                                   double mind, CanonicalKnnResult& result, SearchScratch& scratch) const {
   if (node->child1 == nullptr && node->child2 == nullptr) {
     const std::size_t l = node->node_type.lr.left, r = node->node_type.lr.right;
     const auto ku = static_cast<std::size_t>(k);
@@ -144,7 +255,7 @@ void NeighborIndex::descend(const Tree& t, const Node* node, const double* q, co
         bound = result.worstDist();
       }
     }
-    return;
+    return r - l;
   }
   const auto cut = static_cast<std::size_t>(node->node_type.sub.divfeat);
   const double val = q[cut];
@@ -162,25 +273,26 @@ void NeighborIndex::descend(const Tree& t, const Node* node, const double* q, co
     other = node->child1;
     gap = std::max(0.0, val - lo);
   }
-  descend(t, best, q, w, k, mind, result, scratch);
+  std::size_t visited = descend(t, best, q, w, k, mind, result, scratch);
   const double old = scratch.cell[cut];
   const double c = std::max(old, w[cut] * gap * gap);
   const double m2 = mind + (c - old);
   if (m2 <= result.worstDist()) {
     scratch.cell[cut] = c;
-    descend(t, other, q, w, k, m2, result, scratch);
+    visited += descend(t, other, q, w, k, m2, result, scratch);
     scratch.cell[cut] = old;
   }
+  return visited;
 }
 
 int NeighborIndex::search(int slot, int f, const double* q, const double* w, std::size_t n, int k,
-                          std::uint32_t* indices, double* dists, SearchScratch& scratch) const {
+                          std::uint32_t* indices, double* dists, SearchScratch& scratch, bool sorted) const {
   const auto fi = static_cast<std::size_t>(f);
-  const std::vector<int>& dims = framings_[fi];
-  const int kd = static_cast<int>(dims.size());
+  const int kd = static_cast<int>(framings_[fi].size());
   CanonicalKnnResult result(k, indices, dists);
   std::size_t tree_n = 0;
-  if (slot >= 0) {
+  int& countdown = scan_countdown_[fi];
+  if (slot >= 0 && countdown == 0) {
     const Slot& s = slots_[static_cast<std::size_t>(slot)];
     const Tree& t = s.trees[fi];
     if (s.count > 0 && s.count <= n && t.kd->root_node != nullptr) {
@@ -192,19 +304,14 @@ int NeighborIndex::search(int slot, int f, const double* q, const double* w, std
         scratch.cell[u] = w[d] * gap * gap;
         mind += scratch.cell[u];
       }
-      descend(t, t.kd->root_node, q, w, kd, mind, result, scratch);
+      const std::size_t visited = descend(t, t.kd->root_node, q, w, kd, mind, result, scratch);
+      if (2 * visited > tree_n) countdown = kScanPeriod;
     }
+  } else if (countdown > 0) {
+    --countdown;
   }
-  const int* dp = dims.data();
-  double bound = result.worstDist();
-  for (std::size_t i = tree_n; i < n; ++i) {
-    const double* row = store_.row(i);
-    const double d = weighted_sq_distance_bounded_impl(q, w, kd, [row, dp](int j) { return row[dp[j]]; }, bound);
-    if (d < bound) {
-      result.addPoint(d, static_cast<std::uint32_t>(i));
-      bound = result.worstDist();
-    }
-  }
+  if (tree_n < n) scan(packed_[fi], tree_n, n, q, w, result);
+  if (sorted) result.finish();
   return result.size();
 }
 

@@ -21,6 +21,7 @@
 // waits for a reader still marking it (at most one search); the reader never waits.
 #pragma once
 
+#include <Eigen/Core>
 #include <nanoflann.hpp>
 
 #include <array>
@@ -105,7 +106,8 @@ inline double weighted_sq_distance_packed(const double* q, const double* p, cons
   return weighted_sq_distance_impl(q, w, k, [p](int d) { return p[d]; });
 }
 
-//! The k smallest (distance, index) pairs seen, sorted, in caller-owned arrays (never allocates).
+//! The k smallest (distance, index) pairs seen, in caller-owned arrays (never allocates):
+//! a max-heap on (distance, index) while searching, sorted ascending by finish().
 class CanonicalKnnResult {
  public:
   CanonicalKnnResult(int capacity, std::uint32_t* indices, double* dists)
@@ -117,8 +119,16 @@ class CanonicalKnnResult {
   double worstDist() const { return bound_; }
   //! Offers a pair; keeps it if it beats the current k-th in (distance, index) order.
   bool addPoint(double dist, std::uint32_t index);
+  //! Sorts the held pairs ascending by (distance, index); call once, after the search.
+  void finish();
 
  private:
+  bool less(int a, int b) const {
+    const auto ua = static_cast<std::size_t>(a), ub = static_cast<std::size_t>(b);
+    return dist_[ua] < dist_[ub] || (dist_[ua] == dist_[ub] && idx_[ua] < idx_[ub]);
+  }
+  void swap_at(int a, int b);
+  void sift_down(int i, int n);
   int cap_;
   int count_ = 0;
   std::uint32_t* idx_;
@@ -158,6 +168,33 @@ struct PackedL2 {
 
 using KdTree = nanoflann::KDTreeSingleIndexAdaptor<PackedL2, PackedDataset, -1, std::uint32_t>;
 
+//! One framing's coordinates of every stored row, in blocks of 4 rows x k dimensions
+//! (dimension-major inside a block), appended by the writer with the rows. A scan reads
+//! them sequentially, 4 rows per vector operation.
+class PackedRows {
+ public:
+  static constexpr int kLanes = 4;
+  static constexpr int kChunkShift = 12;  //!< 4096 rows per chunk
+  static constexpr std::size_t kChunkRows = std::size_t{1} << kChunkShift;
+  PackedRows(std::vector<int> dims, std::size_t capacity);
+  const std::vector<int>& dims() const { return dims_; }
+  //! Writer: row i (the next one) of the store, full stride; before it is published.
+  void append(const double* row);
+  //! Block b's values (k x 4, dimension-major) for rows 4b..4b+3 (rows below a published size).
+  const double* block(std::size_t b) const {
+    const std::size_t first = b * kLanes;
+    return chunks_[first >> kChunkShift].get() +
+           ((first & (kChunkRows - 1)) / kLanes) * static_cast<std::size_t>(k_) * kLanes;
+  }
+  int k() const { return k_; }  //!< [-] dimensions
+
+ private:
+  std::vector<int> dims_;
+  int k_;
+  std::vector<std::unique_ptr<double[]>> chunks_;
+  std::size_t written_ = 0;
+};
+
 //! Reader-owned scratch for one search (sized once).
 struct SearchScratch {
   std::array<double, kMaxStateDim> cell{};  //!< per-dimension contributions of the cell bound
@@ -167,6 +204,9 @@ class NeighborIndex {
  public:
   //! framings: state indices per framing (validated by Options). leaf_size: kd-tree leaf.
   NeighborIndex(const SampleStore& store, const std::vector<std::vector<int>>& framings, int leaf_size = 32);
+  //! Searches that take the tree: each one that visits more than half of the tree's points
+  //! switches the framing to a sequential scan for the next kScanPeriod searches.
+  static constexpr int kScanPeriod = 256;
   ~NeighborIndex();
   NeighborIndex(const NeighborIndex&) = delete;
   NeighborIndex& operator=(const NeighborIndex&) = delete;
@@ -191,9 +231,13 @@ class NeighborIndex {
 
   //! Reader: the k nearest rows among [0, n) in framing f (n >= slot_size(slot)).
   //! q: the query in the framing's dimensions (raw units); w: weights per framing dimension.
-  //! Writes sorted (distance, index) into dists/indices; returns how many (min(k, n)).
+  //! Writes the (distance, index) pairs into dists/indices, sorted ascending if `sorted`
+  //! (else in heap order: the same set); returns how many (min(k, n)).
   int search(int slot, int f, const double* q, const double* w, std::size_t n, int k, std::uint32_t* indices,
-             double* dists, SearchScratch& scratch) const;
+             double* dists, SearchScratch& scratch, bool sorted = true) const;
+
+  //! Writer: adds the framing coordinates of the next stored row (call before publishing it).
+  void append(const double* row);
 
  private:
   struct Tree {
@@ -209,12 +253,18 @@ class NeighborIndex {
   };
   using Node = KdTree::Node;
   void fix_bounds(const Tree& t, Node* node, int k, double* lo, double* hi) const;
-  void descend(const Tree& t, const Node* node, const double* q, const double* w, int k, double mind,
-               CanonicalKnnResult& result, SearchScratch& scratch) const;
+  std::size_t descend(const Tree& t, const Node* node, const double* q, const double* w, int k, double mind,
+                      CanonicalKnnResult& result, SearchScratch& scratch) const;
+  void scan(const PackedRows& rows, std::size_t begin, std::size_t end, const double* q, const double* w,
+            CanonicalKnnResult& result) const;
 
   const SampleStore& store_;
   std::vector<std::vector<int>> framings_;
   int leaf_size_;
+  std::vector<PackedRows> packed_;  // per framing, every row
+  // Reader-side choice per framing: while > 0, scan instead of descending the tree (the
+  // tree visited most of its points last time, as in high dimensions with large k).
+  mutable std::array<int, kMaxFramings> scan_countdown_{};
   std::array<Slot, 2> slots_;
   std::atomic<int> current_{-1};
   mutable std::array<std::atomic<int>, 2> in_use_{};

@@ -61,6 +61,7 @@ void Options::validate() const {
     }
   }
   if (em_max_iterations < 1) fail("em_max_iterations", ">= 1" + got(em_max_iterations));
+  if (em_max_iterations_warm < 1) fail("em_max_iterations_warm", ">= 1" + got(em_max_iterations_warm));
   if (!(em_tolerance >= 0.0) || !std::isfinite(em_tolerance))
     fail("em_tolerance", "finite and >= 0" + got(em_tolerance));
   if (kmeans_iterations < 0) fail("kmeans_iterations", ">= 0" + got(kmeans_iterations));

@@ -22,8 +22,13 @@ struct Options {
   //! Framings: each a list of state-dimension indices used for the neighbour search.
   //! Empty means one framing over all state dimensions.
   std::vector<std::vector<int>> framings;
-  int em_max_iterations = 50;        //!< [-] EM iteration cap
-  double em_tolerance = 1e-4;        //!< [-] stop when the mean log-likelihood gains less
+  //! [-] EM iteration cap when EM starts from k-means++.
+  int em_max_iterations = 20;
+  //! [-] EM iteration cap when EM starts from the previous call's mixture (warm_start): EM
+  //! then continues across consecutive calls, so its iterations accumulate over ticks.
+  int em_max_iterations_warm = 2;
+  //! [-] stop when the mean log-likelihood per point gains less (scikit-learn's default).
+  double em_tolerance = 1e-3;
   int kmeans_iterations = 5;         //!< [-] Lloyd iterations after k-means++ seeding
   double covariance_regularization = 1e-4;  //!< [-] added to covariance diagonals, standardized units
   bool warm_start = true;            //!< start EM from the previous call's mixture when it is valid
