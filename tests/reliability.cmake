@@ -36,3 +36,8 @@ if(TARGET ilogmr-controller AND TARGET ilogmr-recorder AND TARGET ilogmr-teacher
   ilogmr_add_script_test(fault_limits fault_limits.sh LABELS reliability TIMEOUT 300)
   ilogmr_add_script_test(fault_security fault_security.sh LABELS reliability TIMEOUT 300)
 endif()
+
+# Soak: controller + sim at 100 Hz in real time, 60 s (tools/soak --seconds 3600 is the 1 h run).
+if(TARGET ilogmr-controller AND TARGET ilogmr-sim AND TARGET ilogmr-recorder AND TARGET ilogmr-teacher)
+  ilogmr_add_script_test(soak_60s ../tools/soak LABELS "reliability;soak" TIMEOUT 300)
+endif()
