@@ -35,3 +35,15 @@ if(TARGET ilogmr::controller)
                     LIBS ilogmr::controller ilogmr::sim LABELS "controller;threads" TIMEOUT 180)
   endif()
 endif()
+
+# Under TSan (ILOGMR_SANITIZE=thread), LCM's GLib-futex hand-over between threads is invisible to
+# the sanitizer; suppress reports inside LCM/GLib only (tests/controller_tsan.supp).
+if(ILOGMR_SANITIZE MATCHES "thread")
+  foreach(t controller_boxes_test controller_learner_test controller_loop_test controller_sim_test
+            controller_replay_test controller_daemon_test)
+    if(TEST ${t})
+      set_property(TEST ${t} APPEND PROPERTY ENVIRONMENT
+        "TSAN_OPTIONS=halt_on_error=1:second_deadlock_stack=1:suppressions=${CMAKE_CURRENT_SOURCE_DIR}/controller_tsan.supp")
+    endif()
+  endforeach()
+endif()

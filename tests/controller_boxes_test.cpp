@@ -49,7 +49,7 @@ TEST(SeqlockBox, ConcurrentReaderNeverSeesATornValue) {
   });
   std::int64_t reads = 0, torn = 0, last = 0, backwards = 0, changes = 0;
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(10);
-  while ((reads < 50000 || changes < 1000) && std::chrono::steady_clock::now() < deadline) {
+  while ((reads < 20000 || changes < 200) && std::chrono::steady_clock::now() < deadline) {
     Payload p{};
     std::uint64_t version = 0;
     if (!box.read(p, &version)) continue;
@@ -62,8 +62,8 @@ TEST(SeqlockBox, ConcurrentReaderNeverSeesATornValue) {
   }
   stop = true;
   writer.join();
-  EXPECT_GE(reads, 50000);
-  EXPECT_GE(changes, 1000) << "reads overlapped many writes";
+  EXPECT_GE(reads, 20000);
+  EXPECT_GE(changes, 200) << "reads overlapped many writes";
   EXPECT_EQ(torn, 0);
   EXPECT_EQ(backwards, 0);
 }

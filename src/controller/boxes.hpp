@@ -29,8 +29,9 @@ class SeqlockBox {
     std::memcpy(buf.data(), &v, sizeof(T));
     const std::uint64_t s = seq_.load(std::memory_order_relaxed);
     seq_.store(s + 1, std::memory_order_relaxed);
-    std::atomic_thread_fence(std::memory_order_release);
-    for (std::size_t i = 0; i < kWords; ++i) words_[i].store(buf[i], std::memory_order_relaxed);
+    // Release on every word: a reader that sees any new word also sees the odd sequence number.
+    // (No standalone fences, which ThreadSanitizer cannot model; on x86 these are plain stores.)
+    for (std::size_t i = 0; i < kWords; ++i) words_[i].store(buf[i], std::memory_order_release);
     seq_.store(s + 2, std::memory_order_release);
   }
 
@@ -43,9 +44,8 @@ class SeqlockBox {
       if (s1 == 0) return false;
       if ((s1 & 1U) != 0U) continue;
       std::array<std::uint64_t, kWords> buf;
-      for (std::size_t i = 0; i < kWords; ++i) buf[i] = words_[i].load(std::memory_order_relaxed);
-      std::atomic_thread_fence(std::memory_order_acquire);
-      if (seq_.load(std::memory_order_relaxed) != s1) continue;
+      for (std::size_t i = 0; i < kWords; ++i) buf[i] = words_[i].load(std::memory_order_acquire);
+      if (seq_.load(std::memory_order_relaxed) != s1) continue;  // a write overlapped: retry
       std::memcpy(static_cast<void*>(&out), buf.data(), sizeof(T));
       if (version != nullptr) *version = s1 / 2;
       return true;

@@ -46,6 +46,10 @@ int main(int argc, char** argv) {
               << ")\n";
   }
   if (!config.output_url.empty()) std::cerr << kName << ": publishing on LCM URL " << config.output_url << "\n";
+  if (config.output_url.empty() && config.url.rfind("file://", 0) == 0) {
+    std::cerr << kName << ": warning: a file:// input cannot be published on; commands go nowhere without "
+              << "--output-url (e.g. file://out.lcmlog?mode=w)\n";
+  }
   if (!config.config_file.empty() && !config.quiet) {
     std::cerr << kName << ": configuration from " << config.config_file << "\n";
   }
