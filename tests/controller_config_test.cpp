@@ -136,6 +136,17 @@ TEST(ControllerConfig, HelpExitsZeroWithText) {
   }
 }
 
+TEST(ControllerConfig, TheShippedExampleParses) {
+  ControllerConfig c;
+  const auto r = parse({"--config", std::string(ILOGMR_SOURCE_DIR) + "/src/controller/controller.example.toml"}, c);
+  ASSERT_TRUE(r.run) << r.message;
+  EXPECT_EQ(c.initial_mode, ilogmr::controller_mode_t::REPRODUCE);
+  EXPECT_EQ(c.url, ilogmr::channels::kDefaultUrl);
+  EXPECT_EQ(c.neighbors, 200);
+  EXPECT_EQ(c.limits.workspace_max[1], 1.30);
+  EXPECT_FALSE(c.lockstep);
+}
+
 TEST(ControllerConfig, WatchdogFlagOverridesThreePeriods) {
   ControllerConfig c;
   ASSERT_TRUE(parse({"--lockstep", "--watchdog-ms", "500"}, c).run);
