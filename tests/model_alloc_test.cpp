@@ -115,6 +115,44 @@ TEST(ModelAlloc, PredictNeverAllocatesWithThreeFramings) {
   EXPECT_EQ(p.num_framings, 3);
 }
 
+TEST(ModelAlloc, PredictNeverAllocatesInHighDimensions) {
+  // One 21-D framing (SARCOS-sized): the kNN takes the packed scan, EM runs in 28-D.
+  Options o;
+  o.state_dim = 21;
+  o.output_dim = 7;
+  o.num_neighbors = 200;
+  o.num_components = 2;
+  o.brute_force_tail = 700;
+  Model m(o);
+  std::mt19937_64 rng(5);
+  std::normal_distribution<double> g(0.0, 1.0);
+  std::vector<double> x(21), y(7);
+  for (int i = 0; i < 5000; ++i) {
+    for (auto& v : x) v = g(rng);
+    for (int j = 0; j < 7; ++j) y[static_cast<std::size_t>(j)] = x[static_cast<std::size_t>(j)] * x[static_cast<std::size_t>(j + 7)] + x[static_cast<std::size_t>(j + 14)];
+    ASSERT_EQ(m.insert(x.data(), y.data()), Status::kOk);
+  }
+  Prediction p;
+  for (int i = 0; i < 5; ++i) {
+    for (auto& v : x) v = g(rng);
+    ASSERT_EQ(m.predict(x.data(), p), Status::kOk);
+  }
+  std::size_t allocs = 0;
+  int ok = 0;
+  {
+    AllocGuard guard;
+    Eigen::internal::set_is_malloc_allowed(false);
+    for (int i = 0; i < 60; ++i) {
+      for (auto& v : x) v = g(rng);
+      ok += m.predict(x.data(), p) == Status::kOk;
+    }
+    Eigen::internal::set_is_malloc_allowed(true);
+    allocs = guard.count();
+  }
+  EXPECT_EQ(ok, 60);
+  EXPECT_EQ(allocs, 0u);
+}
+
 TEST(ModelAlloc, InsertMayAllocateAndTheCounterSeesIt) {
   // The writer side is allowed to allocate (chunks, tree rebuilds): the counter must see it,
   // which shows that allocations inside the library are visible to the guard.

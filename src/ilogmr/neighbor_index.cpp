@@ -1,6 +1,7 @@
 #include "ilogmr/neighbor_index.hpp"
 
 #include <algorithm>
+#include <array>
 #include <utility>
 #include <thread>
 
@@ -113,8 +114,19 @@ void NeighborIndex::scan(const PackedRows& rows, std::size_t begin, std::size_t 
   const int k = rows.k();
   double bound = result.worstDist();
   std::size_t i = begin - begin % PackedRows::kLanes;
+  // The writer may be filling the lanes of the last block beyond `end`: that block is read
+  // lane by lane (published rows only) into a local copy, unpublished lanes set to zero.
+  std::array<double, kMaxStateDim * PackedRows::kLanes> tail_block{};
   for (; i < end; i += PackedRows::kLanes) {
     const double* b = rows.block(i / PackedRows::kLanes);
+    if (i + PackedRows::kLanes > end) {
+      const std::size_t valid = end - i;
+      for (int d = 0; d < k; ++d)
+        for (std::size_t j = 0; j < PackedRows::kLanes; ++j)
+          tail_block[static_cast<std::size_t>(d) * PackedRows::kLanes + j] =
+              j < valid ? b[static_cast<std::size_t>(d) * PackedRows::kLanes + j] : 0.0;
+      b = tail_block.data();
+    }
     A4 s0 = A4::Zero(), s1 = A4::Zero(), s2 = A4::Zero(), s3 = A4::Zero();
     A4 part;
     int d = 0;
