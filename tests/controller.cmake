@@ -25,6 +25,7 @@ if(TARGET ilogmr::controller)
   ilogmr_add_test(controller_timing_test SOURCES controller_timing_test.cpp
                   LIBS ilogmr::controller LABELS "controller;timing" TIMEOUT 300)
   add_dependencies(controller_timing_test ilogmr-controller)
+  set_tests_properties(controller_timing_test PROPERTIES RUN_SERIAL TRUE)  # not beside other tests
   if(TARGET ilogmr-sim)
     add_dependencies(controller_timing_test ilogmr-sim)
   endif()
