@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <limits>
 #include <atomic>
 #include <numeric>
 #include <random>
@@ -42,7 +43,19 @@ void check_query(const NeighborIndex& index, const SampleStore& store, int f, st
   std::vector<std::uint32_t> idx(static_cast<std::size_t>(k));
   std::vector<double> dist(static_cast<std::size_t>(k));
   ilogmr::SearchScratch scratch;
-  const int got = index.search(slot, f, q.data(), w.data(), n, k, idx.data(), dist.data(), scratch);
+  // Every other query seeds the bound with the largest distance of k distinct random rows,
+  // as predict() does with the previous neighbours: the result must not change.
+  double seed = std::numeric_limits<double>::max();
+  if (n >= static_cast<std::size_t>(k) && rng() % 2 == 0) {
+    std::vector<std::uint32_t> rows(n);
+    std::iota(rows.begin(), rows.end(), 0u);
+    std::shuffle(rows.begin(), rows.end(), rng);
+    seed = 0.0;
+    for (int j = 0; j < k; ++j)
+      seed = std::max(seed, ilogmr::weighted_sq_distance(q.data(), store.row(rows[static_cast<std::size_t>(j)]), dims.data(),
+                                                         w.data(), static_cast<int>(dims.size())));
+  }
+  const int got = index.search(slot, f, q.data(), w.data(), n, k, idx.data(), dist.data(), scratch, true, seed);
   const auto ref = brute_force(store, n, dims, q.data(), w.data(), k);
   ASSERT_EQ(static_cast<std::size_t>(got), ref.size());
   for (int j = 0; j < got; ++j) {

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <numeric>
 #include <stdexcept>
 
@@ -163,9 +164,20 @@ Status Model::Impl::predict(const double* xq, int only, Prediction& out) {
       ws.weights[j] = 1.0 / (ws.stats.scale[dj] * ws.stats.scale[dj]);
     }
     const std::size_t off = static_cast<std::size_t>(f) * static_cast<std::size_t>(N);
-    ws.knn_count[static_cast<std::size_t>(f)] =
-        index.search(slot, f, ws.query.data(), ws.weights.data(), n, k, ws.knn_index.data() + off,
-                     ws.knn_dist.data() + off, ws.search, /*sorted=*/false);
+    // The previous call's k neighbours of this framing (distinct stored rows) bound the new
+    // k-th distance: the search then offers far fewer candidates (exact either way).
+    const auto fu = static_cast<std::size_t>(f);
+    double seed = std::numeric_limits<double>::max();
+    if (ws.knn_valid[fu] == k) {
+      seed = 0.0;
+      const int kd = static_cast<int>(dims.size());
+      for (int j = 0; j < k; ++j)
+        seed = std::max(seed, weighted_sq_distance(ws.query.data(), store.row(ws.knn_index[off + static_cast<std::size_t>(j)]),
+                                                   dims.data(), ws.weights.data(), kd));
+    }
+    ws.knn_count[fu] = index.search(slot, f, ws.query.data(), ws.weights.data(), n, k, ws.knn_index.data() + off,
+                                    ws.knn_dist.data() + off, ws.search, /*sorted=*/false, seed);
+    ws.knn_valid[fu] = ws.knn_count[fu];
   }
   index.release(slot);
 
@@ -327,6 +339,7 @@ int Model::neighbors(const double* x_query, int framing, std::size_t* indices, d
   const int cnt = n == 0 ? 0 : m.index.search(slot, framing, m.ws.query.data(), m.ws.weights.data(), n, k,
                                                m.ws.knn_index.data(), m.ws.knn_dist.data(), m.ws.search);
   m.index.release(slot);
+  m.ws.knn_valid[0] = 0;  // framing 0's seed rows were overwritten
   for (int j = 0; j < cnt; ++j) {
     if (indices != nullptr) indices[j] = m.ws.knn_index[static_cast<std::size_t>(j)];
     if (sq_distances != nullptr) sq_distances[j] = m.ws.knn_dist[static_cast<std::size_t>(j)];

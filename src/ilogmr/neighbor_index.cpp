@@ -52,7 +52,7 @@ bool CanonicalKnnResult::addPoint(double dist, std::uint32_t index) {
     idx_[0] = index;
     sift_down(0, count_);
   }
-  if (count_ == cap_) bound_ = dist_[0] * (1.0 + 1e-12) + std::numeric_limits<double>::min();
+  if (count_ == cap_) bound_ = std::min(bound_, inclusive(dist_[0]));
   return true;
 }
 
@@ -298,10 +298,11 @@ std::size_t NeighborIndex::descend(const Tree& t, const Node* node, const double
 }
 
 int NeighborIndex::search(int slot, int f, const double* q, const double* w, std::size_t n, int k,
-                          std::uint32_t* indices, double* dists, SearchScratch& scratch, bool sorted) const {
+                          std::uint32_t* indices, double* dists, SearchScratch& scratch, bool sorted,
+                          double initial_bound) const {
   const auto fi = static_cast<std::size_t>(f);
   const int kd = static_cast<int>(framings_[fi].size());
-  CanonicalKnnResult result(k, indices, dists);
+  CanonicalKnnResult result(k, indices, dists, initial_bound);
   std::size_t tree_n = 0;
   int& countdown = scan_countdown_[fi];
   if (slot >= 0 && countdown == 0) {

@@ -110,8 +110,16 @@ inline double weighted_sq_distance_packed(const double* q, const double* p, cons
 //! a max-heap on (distance, index) while searching, sorted ascending by finish().
 class CanonicalKnnResult {
  public:
-  CanonicalKnnResult(int capacity, std::uint32_t* indices, double* dists)
-      : cap_(capacity), idx_(indices), dist_(dists) {}
+  //! initial_bound: only pairs with distance <= initial_bound are kept; exact when at least
+  //! `capacity` rows lie within it (e.g. the maximum distance of any `capacity` distinct rows).
+  CanonicalKnnResult(int capacity, std::uint32_t* indices, double* dists,
+                     double initial_bound = std::numeric_limits<double>::max())
+      : cap_(capacity), idx_(indices), dist_(dists), bound_(inclusive(initial_bound)) {}
+  //! The exclusive bound that still admits distances equal to b (and rounding around it).
+  static double inclusive(double b) {
+    return b >= std::numeric_limits<double>::max() / 2 ? std::numeric_limits<double>::max()
+                                                       : b * (1.0 + 1e-12) + std::numeric_limits<double>::min();
+  }
   int size() const { return count_; }           //!< [-] pairs held
   bool full() const { return count_ == cap_; }  //!< capacity reached
   //! A bound slightly above the k-th distance: candidates are offered when strictly below
@@ -133,7 +141,7 @@ class CanonicalKnnResult {
   int count_ = 0;
   std::uint32_t* idx_;
   double* dist_;
-  double bound_ = std::numeric_limits<double>::max();
+  double bound_;
 };
 
 //! nanoflann dataset adaptor: contiguous points of k coordinates (the build input).
@@ -233,8 +241,11 @@ class NeighborIndex {
   //! q: the query in the framing's dimensions (raw units); w: weights per framing dimension.
   //! Writes the (distance, index) pairs into dists/indices, sorted ascending if `sorted`
   //! (else in heap order: the same set); returns how many (min(k, n)).
+  //! initial_bound: an upper bound on the k-th distance (see CanonicalKnnResult), e.g. the
+  //! largest distance from q to the previous query's k neighbours; it only speeds the search.
   int search(int slot, int f, const double* q, const double* w, std::size_t n, int k, std::uint32_t* indices,
-             double* dists, SearchScratch& scratch, bool sorted = true) const;
+             double* dists, SearchScratch& scratch, bool sorted = true,
+             double initial_bound = std::numeric_limits<double>::max()) const;
 
   //! Writer: adds the framing coordinates of the next stored row (call before publishing it).
   void append(const double* row);
