@@ -47,10 +47,20 @@ struct Prediction {
   double compute_us = 0.0;  //!< [us] wall time of the call
 };
 
-//! Thread-safety: one writer thread may call insert() while one reader thread calls
-//! predict(); neither blocks the other (the store is append-only with a published size,
-//! kd-trees are rebuilt on the writer's thread and swapped in). Everything else:
-//! one thread at a time. predict() never allocates.
+//! Thread-safety: one writer thread may call insert()/insert_batch() while one reader
+//! thread calls predict()/predict_single_framing()/neighbors(); the reader never waits for
+//! the writer. The store is append-only in fixed chunks; the statistics and the visible
+//! size are published together through a sequence lock; a prediction sees exactly the
+//! samples its statistics cover. Each framing's kd-tree covers a prefix of the store and
+//! the newest samples (at most Options::brute_force_tail) are scanned; when the tail grows
+//! past that, insert() rebuilds the trees on the writer's thread (about 20 ms per framing
+//! at 44k samples of 21 dims) into a second slot and swaps it in; before reusing a slot it
+//! waits for a reader still searching it (at most one search). size() and sample() may be
+//! called from any thread. Everything else: one thread at a time. predict() never allocates.
+//!
+//! Results are deterministic: the local sets are the canonical N smallest (distance, row)
+//! pairs, whatever the tree shapes, and EM re-seeds k-means++ on every cold start. With
+//! warm_start the output also depends on the previous queries (through the mixtures).
 class Model {
  public:
   explicit Model(const Options& options);  //!< validates; throws std::invalid_argument

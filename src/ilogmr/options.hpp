@@ -31,7 +31,10 @@ struct Options {
   double em_tolerance = 1e-3;
   int kmeans_iterations = 5;         //!< [-] Lloyd iterations after k-means++ seeding
   double covariance_regularization = 1e-4;  //!< [-] added to covariance diagonals, standardized units
-  bool warm_start = true;            //!< start EM from the previous call's mixture when it is valid
+  //! Start EM from this framing's previous mixture (re-expressed in the current
+  //! standardization) when it is finite and each component explains at least one point of
+  //! the new local set; otherwise from k-means++.
+  bool warm_start = true;
   std::uint64_t seed = 0x1105eedULL; //!< k-means++ seed; every predict re-seeds, so it is deterministic
   double framing_error_floor = 0.001;  //!< [rad] w_f = 1 / (floor + E_f), paper Algorithm 1 step vi
   std::size_t capacity = 1u << 20;   //!< [-] maximum samples stored (the store never reallocates)
