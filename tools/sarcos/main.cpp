@@ -69,6 +69,7 @@ std::vector<Checkpoint> bins(const StreamResult& s, std::size_t width) {
     c.predict = timing_stats(s.predict_us, b, e);
     c.insert = timing_stats(s.insert_us, b, e);
     c.pair = pair_stats(s.predict_us, s.insert_us, b, e);
+    c.pair_cpu = timing_stats(s.pair_cpu_us, b, e);
     out.push_back(c);
   }
   return out;
@@ -256,6 +257,7 @@ int main(int argc, char** argv) {
         c.predict = timing_stats(s.predict_us, b, e);
         c.insert = timing_stats(s.insert_us, b, e);
         c.pair = pair_stats(s.predict_us, s.insert_us, b, e);
+        c.pair_cpu = timing_stats(s.pair_cpu_us, b, e);
         rep.scale_checkpoints.push_back(c);
       }
       rep.scale_bins = bins(s, 1000);

@@ -1,5 +1,6 @@
 #include "sarcos_bench.hpp"
 
+#include <time.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -29,6 +30,13 @@ Options model_options(int num_neighbors, int num_components, std::size_t capacit
   o.framings.clear();  // one framing over all 21 inputs
   o.capacity = capacity;
   return o;
+}
+
+// Thread CPU time [us]: unaffected by time spent descheduled on a loaded machine.
+double thread_cpu_us() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return 1e6 * static_cast<double>(ts.tv_sec) + 1e-3 * static_cast<double>(ts.tv_nsec);
 }
 
 float elapsed_us(std::chrono::steady_clock::time_point t0, std::chrono::steady_clock::time_point t1) {
@@ -138,15 +146,18 @@ StreamResult run_stream(const Dataset& data, int num_neighbors, int num_componen
   res.predictions.assign(data.rows() * kOutputs, 0.0);
   res.predict_us.resize(data.rows());
   res.insert_us.resize(data.rows());
+  res.pair_cpu_us.resize(data.rows());
   Progress progress(label, data.rows());
   Prediction pred;
   for (std::size_t i = 0; i < data.rows(); ++i) {
     const double* r = data.row(i);
+    const double c0 = thread_cpu_us();
     const auto t0 = std::chrono::steady_clock::now();
     const Status s = model.predict(r, pred);
     const auto t1 = std::chrono::steady_clock::now();
     const Status si = model.insert(r, r + kInputs);
     const auto t2 = std::chrono::steady_clock::now();
+    res.pair_cpu_us[i] = static_cast<float>(thread_cpu_us() - c0);
     if (si != Status::kOk) throw std::runtime_error(std::string("insert failed: ") + to_string(si));
     res.predict_us[i] = elapsed_us(t0, t1);
     res.insert_us[i] = elapsed_us(t1, t2);

@@ -62,6 +62,7 @@ struct StreamResult {
   std::vector<double> predictions;   //!< raw torques of each row's prediction before its insert
   std::vector<float> predict_us;     //!< [us] predict() of row i, with i rows stored
   std::vector<float> insert_us;      //!< [us] insert() of row i
+  std::vector<float> pair_cpu_us;    //!< [us] thread CPU time of predict() + insert() of row i
   std::size_t failures = 0;          //!< [-] predict() calls that returned a non-ok status
 };
 

@@ -94,7 +94,8 @@ std::string checkpoints_json(const std::vector<Checkpoint>& cs) {
   for (std::size_t i = 0; i < cs.size(); ++i) {
     if (i) o += ",\n    ";
     o += "{\"stored\": " + std::to_string(cs[i].stored) + ", \"predict\": " + timing_json(cs[i].predict) +
-         ", \"insert\": " + timing_json(cs[i].insert) + ", \"predict_insert\": " + timing_json(cs[i].pair) + "}";
+         ", \"insert\": " + timing_json(cs[i].insert) + ", \"predict_insert\": " + timing_json(cs[i].pair) +
+         ", \"predict_insert_cpu\": " + timing_json(cs[i].pair_cpu) + "}";
   }
   return o + "]";
 }
@@ -333,12 +334,12 @@ void write_markdown(const Report& r, const std::string& path) {
       << " samples), streamed predict-then-insert. Replicas are not new data: no accuracy is claimed. "
          "Windows of calls around each store size [us]:\n\n"
          "| stored | window | predict p50 | predict p99 | insert p50 | insert p99 | insert max "
-         "| predict+insert p50 | predict+insert p99 |\n|---|---|---|---|---|---|---|---|---|\n";
+         "| predict+insert p50 | predict+insert p99 | predict+insert CPU p50 |\n|---|---|---|---|---|---|---|---|---|---|\n";
     for (const auto& c : r.scale_checkpoints) {
       o << "| " << c.stored << " | " << c.predict.begin << "-" << c.predict.end << " | " << fixed(c.predict.p50, 1)
         << " | " << fixed(c.predict.p99, 1) << " | " << fixed(c.insert.p50, 1) << " | " << fixed(c.insert.p99, 1)
         << " | " << fixed(c.insert.max, 1) << " | " << fixed(c.pair.p50, 1) << " | " << fixed(c.pair.p99, 1)
-        << " |\n";
+        << " | " << fixed(c.pair_cpu.p50, 1) << " |\n";
     }
     o << "\n";
   }
@@ -370,7 +371,12 @@ void write_markdown(const Report& r, const std::string& path) {
     const double ratio = last.pair.p50 / first.pair.p50;
     o << "| predict+insert p50 at " << last.stored << " / at " << first.stored << " <= 2 (C) | " << fixed(ratio, 2)
       << " | " << (ratio <= 2.0 ? "yes" : "**no**") << " |\n";
+    o << "| same, thread CPU time (insensitive to other load) | " << fixed(last.pair_cpu.p50 / 1e3, 3) << " ms; ratio "
+      << fixed(last.pair_cpu.p50 / first.pair_cpu.p50, 2) << " | "
+      << (last.pair_cpu.p50 <= 1000.0 && last.pair_cpu.p50 / first.pair_cpu.p50 <= 2.0 ? "yes" : "**no**")
+      << " (both) |\n";
   }
+  o << "\nTargets are judged on wall time, as measured on this shared machine.\n";
   o << "\nCaveats: only the GPML test file exists here, so every method is trained and scored on disjoint "
        "contiguous blocks of those 4449 rows (not the paper's 44,484/4449 split); contiguous folds of a "
        "time-ordered trajectory make some folds extrapolate, and joints with small variance in a fold get "

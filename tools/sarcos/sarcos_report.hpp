@@ -46,7 +46,8 @@ inline constexpr double kAgreeTolerance = 0.10;  //!< [-] relative, on the 7-joi
 //! Store-size window with timing percentiles.
 struct Checkpoint {
   std::size_t stored = 0;  //!< [-] nominal store size
-  TimingStats predict, insert, pair;
+  TimingStats predict, insert, pair;  //!< wall time
+  TimingStats pair_cpu;               //!< thread CPU time of predict + insert
 };
 
 struct Report {
