@@ -186,17 +186,26 @@ void whiten(ConstMatrixMap data, const Gmm& gmm, EmWorkspace& ws) {
   const Eigen::Index d = data.rows();
   const Eigen::Index n = data.cols();
   const int m = gmm.components;
-  // One product for all components: [L_1^-1; ...; L_M^-1] z, then subtract L_k^-1 mu_k.
-  MatrixMap P(ws.stacked.data(), m * d, d);
+  // u = L_k^-1 z - L_k^-1 mu_k. Small dimensions: one product for all components,
+  // [L_1^-1; ...; L_M^-1] z (measured faster); from 16 dimensions on, one triangular product
+  // per component (half the work, measured faster there).
   MatrixMap U(ws.whitened.data(), m * d, n);
-  for (int c = 0; c < m; ++c) {
-    const auto k = static_cast<std::size_t>(c);
-    if (gmm.active[k])
-      P.middleRows(c * d, d) = gmm.chol_inv[k];
-    else
-      P.middleRows(c * d, d).setZero();
+  if (d >= 16) {
+    for (int c = 0; c < m; ++c) {
+      const auto k = static_cast<std::size_t>(c);
+      if (gmm.active[k]) U.middleRows(c * d, d).noalias() = gmm.chol_inv[k].triangularView<Eigen::Lower>() * data;
+    }
+  } else {
+    MatrixMap P(ws.stacked.data(), m * d, d);
+    for (int c = 0; c < m; ++c) {
+      const auto k = static_cast<std::size_t>(c);
+      if (gmm.active[k])
+        P.middleRows(c * d, d) = gmm.chol_inv[k];
+      else
+        P.middleRows(c * d, d).setZero();
+    }
+    U.noalias() = P * data;
   }
-  U.noalias() = P * data;
   for (int c = 0; c < m; ++c) {
     const auto k = static_cast<std::size_t>(c);
     if (!gmm.active[k]) continue;
