@@ -41,6 +41,7 @@ struct Timing {
   std::size_t allocs = 0;
   std::size_t failures = 0;
   std::vector<int> iterations;
+  std::vector<double> cold_us;  // calls in which some framing started EM from k-means++
   int iterations_p99() {
     std::sort(iterations.begin(), iterations.end());
     return iterations.empty() ? 0 : iterations[static_cast<std::size_t>(0.99 * static_cast<double>(iterations.size()))];
@@ -112,6 +113,7 @@ void run_arm(int calls, int warmup, bool warm_start) {
   Timing t;
   t.us.reserve(static_cast<std::size_t>(calls));
   t.iterations.reserve(3 * static_cast<std::size_t>(calls));
+  t.cold_us.reserve(static_cast<std::size_t>(calls));
   Prediction p;
   double hand[2] = {0, 0}, start[2] = {0, 0}, object[2] = {0, 0};
   int step = steps, rollout = 0;
@@ -135,6 +137,8 @@ void run_arm(int calls, int warmup, bool warm_start) {
     if (c >= 0) {
       t.us.push_back(t1 - t0);
       if (s != Status::kOk) ++t.failures;
+      if (!p.framings[0].warm_started || !p.framings[1].warm_started || !p.framings[2].warm_started)
+        t.cold_us.push_back(t1 - t0);
       for (int f = 0; f < 3; ++f) {
         iters += p.framings[static_cast<std::size_t>(f)].em_iterations;
         t.iterations.push_back(p.framings[static_cast<std::size_t>(f)].em_iterations);
@@ -147,8 +151,11 @@ void run_arm(int calls, int warmup, bool warm_start) {
   }
   bench::alloc_count_enable(false);
   t.allocs = bench::alloc_count();
-  std::fprintf(stderr, "arm: %d calls, %zu failures, EM iterations per framing: mean %.2f, p99 %d\n", calls, t.failures,
-               static_cast<double>(iters) / (3.0 * calls), t.iterations_p99());
+  double cold_mean = 0.0;
+  for (double v : t.cold_us) cold_mean += v / static_cast<double>(std::max<std::size_t>(1, t.cold_us.size()));
+  std::fprintf(stderr, "arm: %d calls, %zu failures, EM iterations per framing: mean %.2f, p99 %d; "
+               "%zu calls with a k-means++ start (mean %.0f us)\n", calls, t.failures,
+               static_cast<double>(iters) / (3.0 * calls), t.iterations_p99(), t.cold_us.size(), cold_mean);
   report("arm", t);
 }
 

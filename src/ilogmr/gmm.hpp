@@ -45,7 +45,7 @@ struct Gmm {
 
 //! EM settings (from Options).
 struct EmOptions {
-  int max_iterations = 20;        //!< [-] M-steps at most from k-means++
+  int max_iterations = 10;        //!< [-] M-steps at most from k-means++
   int max_iterations_warm = 2;    //!< [-] M-steps at most from a warm start
   double tolerance = 1e-3;        //!< [-] stop when the mean log-likelihood gains less
   int kmeans_iterations = 5;      //!< [-] Lloyd iterations after k-means++ seeding

@@ -221,6 +221,7 @@ Status Model::Impl::predict(const double* xq, int only, Prediction& out) {
                                st.gmm, ws.em);
     st.fitted_in = ws.stats;
     fr.em_iterations = es.iterations;
+    fr.warm_started = es.warm_started;
     if (!es.ok) continue;
     // iv-v) GMR at x_q, then back to raw units.
     std::array<double, kMaxOutputDim> ym{};

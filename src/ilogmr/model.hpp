@@ -32,6 +32,7 @@ struct FramingResult {
   double weight = 0.0;      //!< [-] normalised w_f / sum(w) (1 for a lone framing)
   int neighbors = 0;        //!< [-] points in the local set (min(N, size))
   int em_iterations = 0;    //!< [-] EM iterations run
+  bool warm_started = false;  //!< EM started from the previous call's mixture (else k-means++)
   bool ok = false;          //!< false if this framing was skipped (numerical failure)
 };
 

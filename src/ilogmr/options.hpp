@@ -22,8 +22,9 @@ struct Options {
   //! Framings: each a list of state-dimension indices used for the neighbour search.
   //! Empty means one framing over all state dimensions.
   std::vector<std::vector<int>> framings;
-  //! [-] EM iteration cap when EM starts from k-means++.
-  int em_max_iterations = 20;
+  //! [-] EM iteration cap when EM starts from k-means++ (k-means has done most of the work;
+  //! on both ilogmr-bench cases 10 gives the same accuracy as 20 or 50, with a shorter tail).
+  int em_max_iterations = 10;
   //! [-] EM iteration cap when EM starts from the previous call's mixture (warm_start): EM
   //! then continues across consecutive calls, so its iterations accumulate over ticks.
   int em_max_iterations_warm = 2;
