@@ -48,3 +48,13 @@ if(ILOGMR_SANITIZE MATCHES "thread")
     endif()
   endforeach()
 endif()
+
+# GCC's -fsanitize=vptr misfires in LCM's C++ callback trampoline (see src/controller/CMakeLists.txt).
+if(ILOGMR_SANITIZE MATCHES "undefined")
+  foreach(t controller_loop_test controller_sim_test controller_replay_test controller_daemon_test
+            controller_timing_test)
+    if(TARGET ${t})
+      target_compile_options(${t} PRIVATE -fno-sanitize=vptr)
+    endif()
+  endforeach()
+endif()

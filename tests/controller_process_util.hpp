@@ -13,7 +13,6 @@
 #include <chrono>
 #include <cstdio>
 #include <optional>
-#include <regex>
 #include <string>
 #include <thread>
 #include <vector>
@@ -149,16 +148,13 @@ struct Figures {
 
 inline Figures parse_figures(const std::string& out) {
   Figures f;
-  std::smatch m;
-  const std::regex compute(R"(tick compute \[us\]: p50 ([0-9.e+]+), p99 ([0-9.e+]+), max ([0-9.e+]+) over ([0-9]+) ticks)");
-  if (std::regex_search(out, m, compute)) {
-    f.p50 = std::stod(m[1]);
-    f.p99 = std::stod(m[2]);
-    f.max = std::stod(m[3]);
-    f.ticks = std::stol(m[4]);
+  const auto at = out.find("tick compute [us]: p50 ");
+  if (at != std::string::npos) {
+    std::sscanf(out.c_str() + at, "tick compute [us]: p50 %lf, p99 %lf, max %lf over %ld ticks", &f.p50, &f.p99,
+                &f.max, &f.ticks);
   }
-  const std::regex alloc(R"(tick_allocations ([0-9]+))");
-  if (std::regex_search(out, m, alloc)) f.allocations = std::stol(m[1]);
+  const auto a = out.find("tick_allocations ");
+  if (a != std::string::npos) std::sscanf(out.c_str() + a, "tick_allocations %ld", &f.allocations);
   return f;
 }
 

@@ -30,6 +30,14 @@ if(TARGET ilogmr::core AND TARGET ilogmr::store)
   ilogmr_target_defaults(ilogmr-controller)
   target_link_libraries(ilogmr-controller PRIVATE ilogmr::controller)
   install(TARGETS ilogmr-controller RUNTIME DESTINATION bin)
+
+  # GCC 12's -fsanitize=vptr misfires in LCM's C++ callback trampoline (lcm-cpp-impl.hpp,
+  # LCMMHUntypedSubscription::cb_func): the handler gets a wrong pointer and the process aborts,
+  # even in a ten-line program. Keep the rest of UBSan.
+  if(ILOGMR_SANITIZE MATCHES "undefined")
+    target_compile_options(ilogmr_controller PRIVATE -fno-sanitize=vptr)
+    target_compile_options(ilogmr-controller PRIVATE -fno-sanitize=vptr)
+  endif()
 else()
   message(STATUS "ilogmr-controller: waiting for ilogmr::core and ilogmr::store")
 endif()
