@@ -23,7 +23,7 @@ constexpr double kNegligible = 1e-300;
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   double in[8] = {0.0, 0.75, 0.1, 0.1, 0.6, 0.01, 0.75, 0.575};
-  std::memcpy(in, data, std::min(size, sizeof in));
+  if (size > 0) std::memcpy(in, data, std::min(size, sizeof in));
   Limits lim;
   // Limits come from a validated configuration: positive, finite, box of positive size.
   if (std::isfinite(in[4]) && in[4] >= 1e-6 && in[4] < 1e3) lim.max_speed = in[4];

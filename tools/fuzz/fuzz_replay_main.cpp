@@ -57,7 +57,7 @@ void run(const Bytes& b) {
   if (!b.empty()) std::memcpy(copy.get(), b.data(), b.size());
   g_current = copy.get();
   g_current_size = b.size();
-  LLVMFuzzerTestOneInput(b.empty() ? nullptr : copy.get(), b.size());
+  LLVMFuzzerTestOneInput(copy.get(), b.size());  // never null, as under libFuzzer
 }
 
 Bytes mutate(const std::vector<Bytes>& seeds, std::mt19937_64& rng) {
