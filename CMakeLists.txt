@@ -46,6 +46,11 @@ endfunction()
 if(ILOGMR_SANITIZE)
   add_compile_options(-fsanitize=${ILOGMR_SANITIZE} -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=${ILOGMR_SANITIZE})
+  if(ILOGMR_SANITIZE MATCHES "undefined")
+    # GCC 12's vptr check aborts inside LCM's C++ callback wrapper (lcm-cpp-impl.hpp), which
+    # casts the handler object through void*; the rest of UBSan stays on.
+    add_compile_options(-fno-sanitize=vptr)
+  endif()
 endif()
 
 set(ILOGMR_PYTHON ${CMAKE_SOURCE_DIR}/.venv/bin/python CACHE FILEPATH "Python of the project venv")

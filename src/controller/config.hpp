@@ -22,7 +22,7 @@ enum class FramingSet : int {
 struct ControllerConfig {
   std::string url = channels::kDefaultUrl;  //!< LCM URL subscribed to (and published on, unless output_url)
   std::string output_url;                   //!< LCM URL the command and status go to (empty: url)
-  std::string store_path = "demos.db";      //!< demonstration store loaded at start (read-only)
+  std::string store_path = "ilogmr.db";      //!< demonstration store loaded at start (read-only)
   bool no_store = false;                    //!< start empty without opening any store
   double rate_hz = 100.0;                   //!< [Hz] control rate (1..1000); also sets the limits' lookahead
   bool lockstep = false;                    //!< tick once per new state instead of on the clock

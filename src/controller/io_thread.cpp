@@ -39,6 +39,13 @@ void IoThread::start(lcm::LCM& input, lcm::LCM& output, bool handle_input) {
   subs_[1] = input.subscribe(channels::kMode, &IoThread::on_mode, this);
   subs_[2] = input.subscribe(channels::kDemoEvent, &IoThread::on_event, this);
   subs_[3] = input.subscribe(channels::kSample, &IoThread::on_sample, this);
+  // LCM drops messages beyond a subscription's queue (default 30) when handle() falls behind:
+  // a recorder publishes a whole demonstration's samples in one burst, and a lockstep or
+  // file:// replay can deliver states faster than one tick each. None of these may be lost.
+  subs_[0]->setQueueCapacity(10'000);
+  subs_[1]->setQueueCapacity(1'000);
+  subs_[2]->setQueueCapacity(1'000);
+  subs_[3]->setQueueCapacity(200'000);
   thread_ = std::thread([this] { run(); });
 }
 
