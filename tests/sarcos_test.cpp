@@ -68,6 +68,15 @@ std::vector<double> python_local_gmr(int fold, std::size_t queries, int n, int m
   return read_prediction_csv(out.string());
 }
 
+CvConfig slice_config(int n, int m, int fold, std::size_t queries) {
+  CvConfig c;  // EM settings: ModelSettings defaults, the same as local_gmr.py's
+  c.num_neighbors = n;
+  c.num_components = m;
+  c.folds = {fold};
+  c.max_queries = queries;
+  return c;
+}
+
 double target_std(const Dataset& d, Range r, int j) {
   double mean = 0, var = 0;
   for (std::size_t i = r.begin; i < r.end; ++i) mean += d.row(i)[kInputs + j];
@@ -150,7 +159,7 @@ TEST(SarcosVsPython, OneComponentMatchesToRounding) {
   constexpr int kFold = 3, kN = 200;
   constexpr std::size_t kQueries = 60;
   const auto py = python_local_gmr(kFold, kQueries, kN, 1);
-  const CvResult c = run_cv(sarcos(), CvConfig{kN, 1, 10, {kFold}, kQueries}, "test M=1");
+  const CvResult c = run_cv(sarcos(), slice_config(kN, 1, kFold, kQueries), "test M=1");
   ASSERT_EQ(py.size(), c.predictions.size());
   ASSERT_EQ(c.failures, 0u);
   const Range r = c.test_rows[0];
@@ -175,7 +184,7 @@ Aggregate two_component_slice(bool warm_start, const std::string& init) {
   constexpr std::size_t kQueries = 150;
   Aggregate a;
   const auto py = python_local_gmr(kFold, kQueries, kN, 2, init);
-  CvConfig cfg{kN, 2, 10, {kFold}, kQueries};
+  CvConfig cfg = slice_config(kN, 2, kFold, kQueries);
   cfg.warm_start = warm_start;
   const CvResult c = run_cv(sarcos(), cfg, "test M=2");
   EXPECT_EQ(py.size(), c.predictions.size());

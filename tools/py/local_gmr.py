@@ -5,8 +5,8 @@ the query, a scikit-learn GaussianMixture with M full-covariance components fitt
 joint [x, y] of those neighbours, then the GMR conditional E[y | x = x_q].
 
 Every dimension is standardized with the statistics of the stored samples (population std),
-like ilogmr::Model does internally; EM settings mirror ilogmr::Options (reg_covar = 1e-4 in
-standardized units, max 50 iterations, tolerance 1e-4 on the mean log-likelihood).
+like ilogmr::Model does internally; EM settings are those ilogmr-sarcos gives ilogmr::Model (defaults: reg_covar
+= 1e-4 in standardized units, max 50 iterations, tolerance 1e-3 on the mean log-likelihood).
 
 Also holds the SARCOS helpers shared by tools/py/sarcos_peers.py: loading the CSV, contiguous
 folds, fold standardization and nMSE, identical to tools/sarcos/ (C++).
@@ -108,7 +108,7 @@ def gmr_conditional(weights, means, covs, xq, dx):
 class LocalGMR:
     """Local GMR: kNN in standardized x, GMM on the neighbours' joint [x, y], GMR at the query."""
 
-    def __init__(self, n_neighbors=200, n_components=2, reg_covar=1e-4, max_iter=50, tol=1e-4,
+    def __init__(self, n_neighbors=200, n_components=2, reg_covar=1e-4, max_iter=50, tol=1e-3,
                  seed=0, init="kmeans"):
         self.n_neighbors = n_neighbors
         self.n_components = n_components
@@ -156,12 +156,12 @@ class LocalGMR:
 
 
 def predict_fold(data, fold, n_folds, n_neighbors, n_components, max_queries=0, progress=None, seed=0,
-                 init="kmeans"):
+                 init="kmeans", reg_covar=1e-4, tol=1e-3):
     """Protocol A on one fold: standardize with the training fold, fit, predict the test rows.
     Returns (predictions in raw units, test rows, seconds per prediction)."""
     train, test = split_fold(data, fold, n_folds, max_queries)
     sc = FoldScaler(train)
-    model = LocalGMR(n_neighbors, n_components, seed=seed, init=init).fit(sc.x(train), sc.y(train))
+    model = LocalGMR(n_neighbors, n_components, reg_covar=reg_covar, tol=tol, seed=seed, init=init).fit(sc.x(train), sc.y(train))
     pred_std, times = model.predict(sc.x(test), progress)
     return sc.y_raw(pred_std), test, times
 
@@ -176,13 +176,16 @@ def main():
     ap.add_argument("--N", type=int, default=200, help="neighbours (default 200)")
     ap.add_argument("--M", type=int, default=2, help="mixture components (default 2)")
     ap.add_argument("--seed", type=int, default=0, help="sklearn random_state of the EM start (default 0)")
+    ap.add_argument("--reg-covar", type=float, default=1e-4,
+                    help="added to covariance diagonals, standardized units (default 1e-4)")
+    ap.add_argument("--tol", type=float, default=1e-3, help="EM tolerance (default 1e-3)")
     ap.add_argument("--init", default="kmeans", choices=["kmeans", "k-means++"],
                     help="EM start: sklearn k-means (default) or k-means++ seeding (like ilogmr's)")
     ap.add_argument("--out", required=True, help="output CSV of predictions (raw units)")
     a = ap.parse_args()
     data = load_sarcos(a.data)
     pred, test, times = predict_fold(data, a.fold, a.folds, a.N, a.M, a.max_queries, seed=a.seed,
-                                     init=a.init)
+                                     init=a.init, reg_covar=a.reg_covar, tol=a.tol)
     np.savetxt(a.out, pred, delimiter=",", fmt="%.17g")
     err = nmse(pred, test[:, N_INPUTS:])
     print(f"local_gmr: fold {a.fold}, {len(test)} queries, N={a.N} M={a.M}, "

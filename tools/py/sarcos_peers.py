@@ -209,12 +209,12 @@ def tune(name, grid, make_for, fold):
     return best
 
 
-def run_local(data, folds, N, M, out_dir):
+def run_local(data, folds, N, M, out_dir, reg_covar, tol):
     per_fold, times, preds = [], [], []
     total = sum(len(f.Xte) for f in folds)
     done = 0
     for f in folds:
-        model = LocalGMR(N, M).fit(f.Xtr, f.Ytr)
+        model = LocalGMR(N, M, reg_covar=reg_covar, tol=tol).fit(f.Xtr, f.Ytr)
 
         def prog(i, n):
             if i == n or i % 50 == 0:
@@ -231,7 +231,7 @@ def run_local(data, folds, N, M, out_dir):
     path = os.path.join(out_dir, f"local_gmr_N{N}_M{M}.csv")
     np.savetxt(path, np.vstack(preds), delimiter=",", fmt="%.17g")
     res = {"method": "local-gmr", "params": f"N={N} M={M}",
-           "note": "sklearn GaussianMixture + scipy cKDTree, one query at a time",
+           "note": f"sklearn GaussianMixture + scipy cKDTree, one query at a time; reg_covar={reg_covar:g}, tol={tol:g}",
            "N": N, "M": M, "nmse": np.mean(per_fold, axis=0).tolist(), "nmse_per_fold": per_fold,
            "ms_single": 1e3 * float(np.median(t)), "ms_batch": 1e3 * float(t.mean()),
            "ms_p99": 1e3 * float(np.percentile(t, 99)), "fit_s": 0.0, "queries": int(len(t)),
@@ -251,6 +251,9 @@ def main():
                     "the first is the tuning fold")
     ap.add_argument("--max-queries", type=int, default=0, help="first Q test rows per fold (0 = all)")
     ap.add_argument("--local", default="200:2", help="local GMR configs N:M, comma-separated")
+    ap.add_argument("--reg-covar", type=float, default=1e-4,
+                    help="local GMR: added to covariance diagonals, standardized units (default 1e-4)")
+    ap.add_argument("--tol", type=float, default=1e-3, help="local GMR: EM tolerance (default 1e-3)")
     ap.add_argument("--methods", default="linear,knn,gpr,nu-svr,gmr,local-gmr",
                     help="methods to run, comma-separated")
     ap.add_argument("--gpr-opt-rows", type=int, default=500,
@@ -305,7 +308,7 @@ def main():
     if "local-gmr" in methods:
         for cfg in a.local.split(","):
             N, M = (int(v) for v in cfg.split(":"))
-            results.append(run_local(data, folds, N, M, a.out))
+            results.append(run_local(data, folds, N, M, a.out, a.reg_covar, a.tol))
 
     doc = {"rows": len(data), "n_folds": a.n_folds, "folds": fold_ids,
            "fold_ranges": [list(f.range) for f in folds], "max_queries": a.max_queries,

@@ -34,6 +34,12 @@ std::string default_data_path() {
   return dir + "/sarcos_inv_test.csv.gz";
 }
 
+std::string num_arg(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.17g", v);
+  return buf;
+}
+
 std::string load_average() {
   std::ifstream in("/proc/loadavg");
   double a = 0, b = 0, c = 0;
@@ -136,9 +142,11 @@ int main(int argc, char** argv) {
   std::string python = ILOGMR_DEFAULT_PYTHON;
   std::string py_dir = std::string(ILOGMR_SOURCE_DIR) + "/tools/py";
   std::string protocols = "ABC";
+  std::string peers_from;
   bool quick = false, peers = false, no_plots = false, no_grid = false;
   int n_folds = 10, replicas = 10, jobs = 2;
   double jitter = 0.01;
+  ModelSettings model;
   unsigned long long seed = 1;
   app.add_option("--data", data_path, "SARCOS CSV, 28 columns, no header (.csv or .csv.gz)")
       ->capture_default_str();
@@ -146,12 +154,21 @@ int main(int argc, char** argv) {
   app.add_flag("--quick", quick, "small run for tests: folds 0 and 5, 100 queries each, 2x2 grid, "
                                  "B on 1500 rows, C with 2 replicas");
   app.add_flag("--peers", peers, "also run the Python peers on the same folds (about 10 min)");
+  app.add_option("--peers-from", peers_from,
+                 "merge the peers of an earlier --peers run (its DIR/peers folder) instead of running them; "
+                 "the folds and --quick must match")
+      ->check(CLI::ExistingDirectory);
   app.add_option("--protocols", protocols, "which protocols to run, any of A, B, C")->capture_default_str();
   app.add_flag("--no-grid", no_grid, "skip the N x M grid (A runs the paper's N=200, M=2 only)");
   app.add_flag("--no-plots", no_plots, "do not run tools/py/sarcos_plots.py");
   app.add_option("--folds", n_folds, "number of contiguous folds")->capture_default_str()->check(CLI::Range(2, 100));
   app.add_option("--replicas", replicas, "protocol C: copies of the data")->capture_default_str()->check(CLI::Range(1, 100));
   app.add_option("--jitter", jitter, "protocol C: noise sd as a fraction of each column's std")
+      ->capture_default_str()->check(CLI::Range(0.0, 1.0));
+  app.add_option("--reg", model.covariance_regularization,
+                 "covariance regularization, standardized units (ilogmr and the Python local GMR)")
+      ->capture_default_str()->check(CLI::Range(0.0, 10.0));
+  app.add_option("--em-tol", model.em_tolerance, "EM tolerance on the mean log-likelihood (both)")
       ->capture_default_str()->check(CLI::Range(0.0, 1.0));
   app.add_option("--seed", seed, "protocol C: jitter seed")->capture_default_str();
   app.add_option("--python", python, "Python of the project venv (peers and plots)")->capture_default_str();
@@ -180,6 +197,7 @@ int main(int argc, char** argv) {
     rep.cores = std::thread::hardware_concurrency();
     rep.load_start = load_average();
     rep.quick = quick;
+    rep.model = model;
     rep.n_folds = n_folds;
     if (quick) {
       rep.folds = {0, n_folds / 2};
@@ -201,7 +219,7 @@ int main(int argc, char** argv) {
         double best = INFINITY;
         for (int n : grid_n) {
           for (int m : grid_m) {
-            CvConfig cfg{n, m, n_folds, {rep.tuning_fold}, rep.max_queries};
+            CvConfig cfg{n, m, n_folds, {rep.tuning_fold}, rep.max_queries, true, model};
             const CvResult c = run_cv(data, cfg, "A grid fold " + std::to_string(rep.tuning_fold) + " N=" +
                                                      std::to_string(n) + " M=" + std::to_string(m));
             rep.grid.push_back(grid_cell(c));
@@ -213,10 +231,10 @@ int main(int argc, char** argv) {
           }
         }
       }
-      rep.cv.push_back(run_cv(data, CvConfig{kPaperN, kPaperM, n_folds, rep.folds, rep.max_queries},
+      rep.cv.push_back(run_cv(data, CvConfig{kPaperN, kPaperM, n_folds, rep.folds, rep.max_queries, true, model},
                               "A paper N=200 M=2"));
       if (rep.tuned_n != kPaperN || rep.tuned_m != kPaperM) {
-        rep.cv.push_back(run_cv(data, CvConfig{rep.tuned_n, rep.tuned_m, n_folds, rep.folds, rep.max_queries},
+        rep.cv.push_back(run_cv(data, CvConfig{rep.tuned_n, rep.tuned_m, n_folds, rep.folds, rep.max_queries, true, model},
                                 "A tuned N=" + std::to_string(rep.tuned_n) + " M=" + std::to_string(rep.tuned_m)));
       }
     }
@@ -226,7 +244,7 @@ int main(int argc, char** argv) {
     if (run_b) {
       Dataset stream = data;
       if (quick) stream.values.resize(std::min(stream.values.size(), std::size_t{1500} * kColumns));
-      const StreamResult s = run_stream(stream, kPaperN, kPaperM, "B online");
+      const StreamResult s = run_stream(stream, kPaperN, kPaperM, "B online", model);
       rep.have_online = true;
       rep.online_rows = s.samples;
       rep.online_start = s.samples / 10;
@@ -238,7 +256,7 @@ int main(int argc, char** argv) {
 
     if (run_c) {
       const Dataset big = replicate_with_jitter(data, replicas, jitter, seed);
-      const StreamResult s = run_stream(big, kPaperN, kPaperM, "C scale (timing only)");
+      const StreamResult s = run_stream(big, kPaperN, kPaperM, "C scale (timing only)", model);
       rep.have_scale = true;
       rep.scale_replicas = replicas;
       rep.scale_jitter = jitter;
@@ -263,8 +281,9 @@ int main(int argc, char** argv) {
       rep.scale_bins = bins(s, 1000);
     }
 
-    if (peers) {
-      const std::string peers_dir = out_dir + "/peers";
+    if (peers && !peers_from.empty()) throw std::runtime_error("--peers and --peers-from exclude each other");
+    if (peers || !peers_from.empty()) {
+      const std::string peers_dir = peers_from.empty() ? out_dir + "/peers" : peers_from;
       fs::create_directories(peers_dir);
       std::string folds_arg;
       for (std::size_t i = 0; i < rep.folds.size(); ++i) folds_arg += (i ? "," : "") + std::to_string(rep.folds[i]);
@@ -275,11 +294,16 @@ int main(int argc, char** argv) {
       const std::string cmd = shell_quote(python) + " " + shell_quote(py_dir + "/sarcos_peers.py") + " --data " +
                               shell_quote(data_path) + " --out " + shell_quote(peers_dir) + " --n-folds " +
                               std::to_string(n_folds) + " --folds " + folds_arg + " --max-queries " +
-                              std::to_string(rep.max_queries) + " --local " + local + " --jobs " +
+                              std::to_string(rep.max_queries) + " --local " + local + " --reg-covar " + num_arg(model.covariance_regularization) + " --tol " +
+                              num_arg(model.em_tolerance) + " --jobs " +
                               std::to_string(jobs) + (quick ? " --quick" : "");
-      std::fprintf(stderr, "ilogmr-sarcos: running peers: %s\n", cmd.c_str());
-      const int rc = std::system(cmd.c_str());
-      if (rc != 0) throw std::runtime_error("peers script failed (exit status " + std::to_string(rc) + ")");
+      if (peers_from.empty()) {
+        std::fprintf(stderr, "ilogmr-sarcos: running peers: %s\n", cmd.c_str());
+        const int rc = std::system(cmd.c_str());
+        if (rc != 0) throw std::runtime_error("peers script failed (exit status " + std::to_string(rc) + ")");
+      } else {
+        std::fprintf(stderr, "ilogmr-sarcos: merging the peers of %s\n", peers_dir.c_str());
+      }
       rep.have_peers = true;
       rep.peers = read_peers_tsv(peers_dir + "/peers.tsv");
       rep.peers_json = read_text(peers_dir + "/peers.json");

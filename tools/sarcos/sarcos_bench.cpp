@@ -21,7 +21,7 @@ double now_s() {
   return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
 }
 
-Options model_options(int num_neighbors, int num_components, std::size_t capacity) {
+Options model_options(int num_neighbors, int num_components, std::size_t capacity, const ModelSettings& m) {
   Options o;
   o.state_dim = kInputs;
   o.output_dim = kOutputs;
@@ -29,6 +29,9 @@ Options model_options(int num_neighbors, int num_components, std::size_t capacit
   o.num_components = num_components;
   o.framings.clear();  // one framing over all 21 inputs
   o.capacity = capacity;
+  o.covariance_regularization = m.covariance_regularization;
+  o.em_tolerance = m.em_tolerance;
+  o.em_max_iterations = m.em_max_iterations;
   return o;
 }
 
@@ -97,7 +100,7 @@ CvResult run_cv(const Dataset& data, const CvConfig& config, const std::string& 
     const Range fold = fold_range(n, res.folds[f], config.n_folds);
     const Range test = res.test_rows[f];
     const FoldScaler scaler = FoldScaler::fit(data, fold);
-    Options opt = model_options(config.num_neighbors, config.num_components, n - fold.size() + 16);
+    Options opt = model_options(config.num_neighbors, config.num_components, n - fold.size() + 16, config.model);
     opt.warm_start = config.warm_start;
     Model model(opt);
     for (std::size_t i = 0; i < n; ++i) {
@@ -137,12 +140,12 @@ CvResult run_cv(const Dataset& data, const CvConfig& config, const std::string& 
 }
 
 StreamResult run_stream(const Dataset& data, int num_neighbors, int num_components,
-                        const std::string& label) {
+                        const std::string& label, const ModelSettings& settings) {
   StreamResult res;
   res.num_neighbors = num_neighbors;
   res.num_components = num_components;
   res.samples = data.rows();
-  Model model(model_options(num_neighbors, num_components, data.rows() + 16));
+  Model model(model_options(num_neighbors, num_components, data.rows() + 16, settings));
   res.predictions.assign(data.rows() * kOutputs, 0.0);
   res.predict_us.resize(data.rows());
   res.insert_us.resize(data.rows());

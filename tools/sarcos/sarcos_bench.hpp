@@ -27,6 +27,14 @@ class Progress {
   bool tty_;
 };
 
+//! ilogmr::Options the benchmark sets explicitly (the library defaults are tuned for the arm
+//! experiment); tools/py/local_gmr.py gets the same values.
+struct ModelSettings {
+  double covariance_regularization = 1e-4;  //!< [-] standardized units (sklearn reg_covar)
+  double em_tolerance = 1e-3;               //!< [-] mean log-likelihood gain (sklearn tol)
+  int em_max_iterations = 50;               //!< [-] (sklearn max_iter)
+};
+
 //! Protocol A settings: one model per fold, inputs and outputs standardized with the training
 //! fold's statistics before insertion (the model's own standardization is then ~identity).
 struct CvConfig {
@@ -36,6 +44,7 @@ struct CvConfig {
   std::vector<int> folds;      //!< folds to run (empty: all)
   std::size_t max_queries = 0; //!< [-] first Q test rows per fold (0: all)
   bool warm_start = true;      //!< Options::warm_start (EM starts from the previous query's mixture)
+  ModelSettings model;         //!< EM settings
 };
 
 //! Protocol A result.
@@ -67,7 +76,7 @@ struct StreamResult {
 };
 
 StreamResult run_stream(const Dataset& data, int num_neighbors, int num_components,
-                        const std::string& label);
+                        const std::string& label, const ModelSettings& model = {});
 
 //! Protocol C data: `replicas` copies of every row in order, each value plus Gaussian noise of
 //! sd = jitter * (that column's population std). Timing only: the copies are not new data.

@@ -161,6 +161,8 @@ void write_json(const Report& r, const std::string& path) {
   o << "{\n \"data\": " << quote(r.data_path) << ",\n \"rows\": " << r.rows << ",\n \"command\": "
     << quote(r.command) << ",\n \"quick\": " << (r.quick ? "true" : "false") << ",\n \"n_folds\": " << r.n_folds
     << ",\n \"folds\": " << arr(r.folds) << ",\n \"max_queries\": " << r.max_queries
+    << ",\n \"covariance_regularization\": " << num(r.model.covariance_regularization)
+    << ",\n \"em_tolerance\": " << num(r.model.em_tolerance) << ",\n \"em_max_iterations\": " << r.model.em_max_iterations
     << ",\n \"cores\": " << r.cores << ",\n \"loadavg_start\": " << quote(r.load_start)
     << ",\n \"loadavg_end\": " << quote(r.load_end) << ",\n \"standardization\": "
     << quote("protocol A: inputs and outputs standardized with the training fold's mean and population std "
