@@ -43,7 +43,7 @@ TEST(Gmr, OneComponentEqualsLinearLeastSquares) {
     Eigen::VectorXd xq(dx);
     for (int k = 0; k < dx; ++k) xq[k] = 2.0 * g(rng);
     Eigen::Vector2d m;
-    ASSERT_TRUE(ilogmr::gmr_predict(gm, dx, xq.data(), m.data(), nullptr));
+    ASSERT_TRUE(ilogmr::gmr_predict(gm, dx, dy, xq.data(), m.data(), nullptr));
     Eigen::VectorXd xe(dx + 1);
     xe << xq, 1.0;
     const Eigen::VectorXd ols = beta.transpose() * xe;
@@ -111,7 +111,7 @@ TEST(Gmr, MatchesTheExplicitFormulasOfThePaper) {
     cref -= mref * mref.transpose();
     Eigen::VectorXd mean(dy);
     Eigen::MatrixXd cov(dy, dy);
-    ASSERT_TRUE(ilogmr::gmr_predict(gm, dx, xq.data(), mean.data(), cov.data()));
+    ASSERT_TRUE(ilogmr::gmr_predict(gm, dx, dy, xq.data(), mean.data(), cov.data()));
     EXPECT_LT((mean - mref).cwiseAbs().maxCoeff(), 1e-10);
     EXPECT_LT((cov - cref).cwiseAbs().maxCoeff(), 1e-10);
   }
@@ -123,10 +123,10 @@ TEST(Gmr, BatchEqualsPointwise) {
   Eigen::MatrixXd in = Eigen::MatrixXd::Random(d, n);
   Eigen::MatrixXd out(dy, n);
   ilogmr::GmrWorkspace ws(d, n, m);
-  ASSERT_TRUE(ilogmr::gmr_predict_batch(gm, dx, in, ilogmr::MatrixMap(out.data(), dy, n), ws));
+  ASSERT_TRUE(ilogmr::gmr_predict_batch(gm, dx, dy, in, ilogmr::MatrixMap(out.data(), dy, n), ws));
   for (int j = 0; j < n; ++j) {
     Eigen::VectorXd mean(dy);
-    ASSERT_TRUE(ilogmr::gmr_predict(gm, dx, in.col(j).data(), mean.data(), nullptr));
+    ASSERT_TRUE(ilogmr::gmr_predict(gm, dx, dy, in.col(j).data(), mean.data(), nullptr));
     EXPECT_LT((mean - out.col(j)).cwiseAbs().maxCoeff(), 1e-12);
   }
 }
@@ -145,16 +145,73 @@ TEST(Gmr, FittedPointsReuseTheEStepAndEqualTheBatch) {
   ASSERT_TRUE(ilogmr::fit_gmm(ConstMatrixMap(data.data(), d, n), m, o, false, gm, ews).ok);
   if (!ews.whitened_current) ilogmr::whiten(ConstMatrixMap(data.data(), d, n), gm, ews);
   Eigen::MatrixXd a(dy, n), b(dy, n);
-  ASSERT_TRUE(ilogmr::gmr_predict_fitted(gm, dx, n, ews, ilogmr::MatrixMap(a.data(), dy, n), gws));
-  ASSERT_TRUE(ilogmr::gmr_predict_batch(gm, dx, data, ilogmr::MatrixMap(b.data(), dy, n), gws));
+  ASSERT_TRUE(ilogmr::gmr_predict_fitted(gm, dx, dy, n, ews, ilogmr::MatrixMap(a.data(), dy, n), gws));
+  ASSERT_TRUE(ilogmr::gmr_predict_batch(gm, dx, dy, data, ilogmr::MatrixMap(b.data(), dy, n), gws));
   EXPECT_LT((a - b).cwiseAbs().maxCoeff(), 1e-10);
+}
+
+// The marginal of mixture component k over dims `keep` (a Gaussian's marginal: the blocks).
+Gmm marginal(const Gmm& gm, const std::vector<int>& keep) {
+  Gmm mg;
+  const int d = static_cast<int>(keep.size());
+  mg.resize(d, gm.components);
+  for (int k = 0; k < gm.components; ++k) {
+    const auto u = static_cast<std::size_t>(k);
+    mg.active[u] = gm.active[u];
+    mg.weight[u] = gm.weight[u];
+    for (int i = 0; i < d; ++i) {
+      mg.mean[u][i] = gm.mean[u][keep[static_cast<std::size_t>(i)]];
+      for (int j = 0; j < d; ++j) mg.cov[u](i, j) = gm.cov[u](keep[static_cast<std::size_t>(i)], keep[static_cast<std::size_t>(j)]);
+    }
+    EXPECT_TRUE(mg.factorize(k, 0.0));
+  }
+  mg.valid = true;
+  return mg;
+}
+
+TEST(Gmr, MiddleDimensionsAreMarginalisedOut) {
+  // [x (3), b (4), y (2)]: conditioning on x only equals the GMR of the marginal over [x, y],
+  // in the mean and the covariance, pointwise, in batch and on fitted points.
+  const int dx = 3, db = 4, dy = 2, d = dx + db + dy, m = 3, n = 80;
+  const Gmm gm = random_mixture(d, m, 31);
+  const Gmm mg = marginal(gm, {0, 1, 2, 7, 8});
+  std::mt19937_64 rng(32);
+  std::normal_distribution<double> g(0.0, 1.0);
+  Eigen::MatrixXd in(d, n);
+  for (int j = 0; j < n; ++j)
+    for (int i = 0; i < d; ++i) in(i, j) = 0.8 * g(rng);
+  for (int j = 0; j < n; ++j) {
+    Eigen::VectorXd a(dy), b(dy);
+    Eigen::MatrixXd ca(dy, dy), cb(dy, dy);
+    ASSERT_TRUE(ilogmr::gmr_predict(gm, dx, dy, in.col(j).data(), a.data(), ca.data()));
+    ASSERT_TRUE(ilogmr::gmr_predict(mg, dx, dy, in.col(j).data(), b.data(), cb.data()));
+    EXPECT_LT((a - b).cwiseAbs().maxCoeff(), 1e-10);
+    EXPECT_LT((ca - cb).cwiseAbs().maxCoeff(), 1e-10);
+  }
+  ilogmr::GmrWorkspace ws(d, n, m);
+  Eigen::MatrixXd out(dy, n);
+  ASSERT_TRUE(ilogmr::gmr_predict_batch(gm, dx, dy, in, ilogmr::MatrixMap(out.data(), dy, n), ws));
+  for (int j = 0; j < n; ++j) {
+    Eigen::VectorXd b(dy);
+    ASSERT_TRUE(ilogmr::gmr_predict(mg, dx, dy, in.col(j).data(), b.data(), nullptr));
+    EXPECT_LT((out.col(j) - b).cwiseAbs().maxCoeff(), 1e-10);
+  }
+  ilogmr::EmWorkspace ews(d, n, m);
+  ilogmr::whiten(ConstMatrixMap(in.data(), d, n), gm, ews);
+  Eigen::MatrixXd fit(dy, n);
+  ASSERT_TRUE(ilogmr::gmr_predict_fitted(gm, dx, dy, n, ews, ilogmr::MatrixMap(fit.data(), dy, n), ws));
+  EXPECT_LT((fit - out).cwiseAbs().maxCoeff(), 1e-10);
+  // sizes that do not fit are refused
+  double mean[2];
+  EXPECT_FALSE(ilogmr::gmr_predict(gm, 8, 2, in.col(0).data(), mean, nullptr));
+  EXPECT_FALSE(ilogmr::gmr_predict(gm, 3, 0, in.col(0).data(), mean, nullptr));
 }
 
 TEST(Gmr, FarQueriesStayFiniteInLogSpace) {
   const Gmm gm = random_mixture(3, 2, 8);
   const double xq[2] = {1e4, -1e4};  // every density underflows to 0 in linear space
   double mean[1], cov[1];
-  ASSERT_TRUE(ilogmr::gmr_predict(gm, 2, xq, mean, cov));
+  ASSERT_TRUE(ilogmr::gmr_predict(gm, 2, 1, xq, mean, cov));
   EXPECT_TRUE(std::isfinite(mean[0]));
   EXPECT_TRUE(std::isfinite(cov[0]));
 }
@@ -162,7 +219,7 @@ TEST(Gmr, FarQueriesStayFiniteInLogSpace) {
 TEST(Gmr, InvalidMixtureIsRefused) {
   Gmm gm;
   double x[2] = {0, 0}, m[1];
-  EXPECT_FALSE(ilogmr::gmr_predict(gm, 2, x, m, nullptr));
+  EXPECT_FALSE(ilogmr::gmr_predict(gm, 2, 1, x, m, nullptr));
 }
 
 }  // namespace

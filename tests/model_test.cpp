@@ -7,12 +7,14 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <Eigen/Core>
 #include <random>
 #include <thread>
 #include <vector>
 
 #include "ilogmr/gmm.hpp"
 #include "ilogmr/gmr.hpp"
+#include "ilogmr/local_model.hpp"
 #include "ilogmr/standardizer.hpp"
 
 namespace {
@@ -166,7 +168,7 @@ TEST(Model, LocalWithAllSamplesEqualsGlobalGmr) {
     const double q[2] = {u(rng), u(rng)};
     const double zq[2] = {(q[0] - mean[0]) / scale[0], (q[1] - mean[1]) / scale[1]};
     double zm, zc;
-    ASSERT_TRUE(ilogmr::gmr_predict(g, 2, zq, &zm, &zc));
+    ASSERT_TRUE(ilogmr::gmr_predict(g, 2, 1, zq, &zm, &zc));
     Prediction p;
     ASSERT_EQ(m.predict(q, p), Status::kOk);
     EXPECT_EQ(p.framings[0].neighbors, 300);
@@ -175,6 +177,101 @@ TEST(Model, LocalWithAllSamplesEqualsGlobalGmr) {
     EXPECT_EQ(p.framings[0].weight, 1.0);
   }
 }
+
+// Each framing's prediction and E_f with kFramingDims equal the GMR of the mixture's
+// marginal over [framing dims, y], the mixture fitted on all dimensions of the local set in the
+// row order [framing dims, other state dims, y]; with kAllDims, the plain GMR on all dims.
+void check_conditioning(ilogmr::Conditioning conditioning) {
+  Options o;
+  o.state_dim = 3;
+  o.output_dim = 2;
+  o.num_neighbors = 400;
+  o.num_components = 2;
+  o.framings = {{2, 0}, {1}};
+  o.warm_start = false;
+  o.conditioning = conditioning;
+  Model m(o);
+  const int n = 300, sd = 3, od = 2, jd = 5;
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> u(-2.0, 2.0);
+  std::normal_distribution<double> g(0.0, 0.05);
+  std::vector<double> rows;
+  for (int i = 0; i < n; ++i) {
+    const double x[3] = {u(rng), u(rng), u(rng)};
+    const double y[2] = {std::sin(x[0]) * x[1] + 2.0 + g(rng), std::cos(x[2]) - x[0] + g(rng)};
+    ASSERT_EQ(m.insert(x, y), Status::kOk);
+    rows.insert(rows.end(), x, x + 3);
+    rows.insert(rows.end(), y, y + 2);
+  }
+  double mean[5], sdev[5], scale[5];
+  m.statistics(mean, sdev);
+  for (int k = 0; k < jd; ++k) scale[k] = ilogmr::standardization_scale(mean[k], sdev[k] * sdev[k]);
+  double rms2 = 0.0;
+  for (int i = sd; i < jd; ++i) rms2 += scale[i] * scale[i] + mean[i] * mean[i];
+  ilogmr::EmOptions eo;
+  eo.max_iterations = o.em_max_iterations;
+  eo.tolerance = o.em_tolerance;
+  eo.kmeans_iterations = o.kmeans_iterations;
+  eo.regularization = o.covariance_regularization;
+  eo.seed = o.seed;
+  const double q[3] = {0.4, -1.1, 0.9};
+  Prediction p;
+  ASSERT_EQ(m.predict(q, p), Status::kOk);
+  for (int f = 0; f < 2; ++f) {
+    const bool fd = conditioning == ilogmr::Conditioning::kFramingDims;
+    const std::vector<int> perm = fd ? (f == 0 ? std::vector<int>{2, 0, 1, 3, 4} : std::vector<int>{1, 0, 2, 3, 4})
+                                     : std::vector<int>{0, 1, 2, 3, 4};
+    const int dx = fd ? (f == 0 ? 2 : 1) : 3;
+    Eigen::MatrixXd z(jd, n);
+    for (int j = 0; j < n; ++j)
+      for (int r = 0; r < jd; ++r) z(r, j) = (rows[static_cast<std::size_t>(jd * j + perm[r])] - mean[perm[r]]) / scale[perm[r]];
+    ilogmr::EmWorkspace ws(jd, n, 2);
+    ilogmr::Gmm full;
+    ASSERT_TRUE(ilogmr::fit_gmm(ilogmr::ConstMatrixMap(z.data(), jd, n), 2, eo, false, full, ws).ok);
+    // The marginal over [x_f, y]: blocks of the means and covariances, factorized afresh.
+    std::vector<int> keep;
+    for (int r = 0; r < dx; ++r) keep.push_back(r);
+    keep.push_back(3);
+    keep.push_back(4);
+    ilogmr::Gmm mg;
+    const int dm = static_cast<int>(keep.size());
+    mg.resize(dm, 2);
+    for (int k = 0; k < 2; ++k) {
+      const auto c = static_cast<std::size_t>(k);
+      mg.active[c] = full.active[c];
+      mg.weight[c] = full.weight[c];
+      if (!mg.active[c]) continue;
+      for (int i = 0; i < dm; ++i) {
+        mg.mean[c][i] = full.mean[c][keep[static_cast<std::size_t>(i)]];
+        for (int j = 0; j < dm; ++j) mg.cov[c](i, j) = full.cov[c](keep[static_cast<std::size_t>(i)], keep[static_cast<std::size_t>(j)]);
+      }
+      ASSERT_TRUE(mg.factorize(k, 0.0));
+    }
+    mg.valid = true;
+    double zq[3];
+    for (int r = 0; r < dx; ++r) zq[r] = (q[perm[r]] - mean[perm[r]]) / scale[perm[r]];
+    double zm[2];
+    ASSERT_TRUE(ilogmr::gmr_predict(mg, dx, od, zq, zm, nullptr));
+    const auto& fr = p.framings[static_cast<std::size_t>(f)];
+    EXPECT_EQ(fr.neighbors, n);
+    for (int i = 0; i < od; ++i) EXPECT_NEAR(fr.prediction[static_cast<std::size_t>(i)], mean[sd + i] + scale[sd + i] * zm[i], 1e-8);
+    // E_f: the same marginal GMR at the local points against their outputs.
+    Eigen::MatrixXd pred(od, n), targ(od, n);
+    ilogmr::GmrWorkspace gws(jd, n, 2);
+    ASSERT_TRUE(ilogmr::gmr_predict_batch(mg, dx, od, z, ilogmr::MatrixMap(pred.data(), od, n), gws));
+    for (int j = 0; j < n; ++j)
+      for (int i = 0; i < od; ++i) {
+        pred(i, j) = mean[sd + i] + scale[sd + i] * pred(i, j);
+        targ(i, j) = rows[static_cast<std::size_t>(jd * j + sd + i)];
+      }
+    const double e = ilogmr::mean_angle_error(ilogmr::ConstMatrixMap(pred.data(), od, n),
+                                              ilogmr::ConstMatrixMap(targ.data(), od, n), 1e-3 * std::sqrt(rms2), nullptr);
+    EXPECT_NEAR(fr.error, e, 1e-9);
+  }
+}
+
+TEST(Model, FramingDimsConditioningIsTheMarginalGmr) { check_conditioning(ilogmr::Conditioning::kFramingDims); }
+TEST(Model, AllDimsConditioningIsThePlainGmr) { check_conditioning(ilogmr::Conditioning::kAllDims); }
 
 TEST(Model, LocalModelsFitANonlinearFunction) {
   Options o;
@@ -234,14 +331,23 @@ struct SShape {
   }
 };
 
-TEST(Model, FramingWeightsPickTheConsistentFraming) {
-  // Five S demonstrations from random starts (the paper's task 2), N = 200, M = 2.
+struct SShapeScore {
+  int wins = 0;
+  double w0 = 0.0, blended_err = 0.0, f0_err = 0.0, f1_err = 0.0;
+};
+
+// Five S demonstrations from random starts (the paper's task 2), N = 200, M = 2; 40 queries
+// on the S from new starts. The ridge is small here (the S's local slopes matter).
+SShapeScore score_s_shape(ilogmr::Conditioning conditioning) {
+  SShapeScore sc;
   Options o;
   o.state_dim = 4;
   o.output_dim = 2;
   o.num_neighbors = 200;
   o.num_components = 2;
   o.framings = {{0, 1}, {2, 3}};
+  o.covariance_regularization = 1e-3;
+  o.conditioning = conditioning;
   Model m(o);
   std::mt19937_64 rng(12);
   std::uniform_real_distribution<double> u(-0.15, 0.15);
@@ -256,7 +362,7 @@ TEST(Model, FramingWeightsPickTheConsistentFraming) {
       const double hand[2] = {start[0] + p[0] + jitter(rng), start[1] + p[1] + jitter(rng)};
       const double x[4] = {hand[0] - start[0], hand[1] - start[1], hand[0], hand[1]};
       const double y[2] = {v[0] + vnoise(rng), v[1] + vnoise(rng)};
-      ASSERT_EQ(m.insert(x, y), Status::kOk);
+      EXPECT_EQ(m.insert(x, y), Status::kOk);
     }
   }
   auto angle = [](const double* a, const double* b) {
@@ -264,8 +370,6 @@ TEST(Model, FramingWeightsPickTheConsistentFraming) {
     return std::acos(std::clamp(c, -1.0, 1.0));
   };
   const int total = 40;
-  int wins = 0;
-  double w0 = 0.0, blended_err = 0.0, f0_err = 0.0, f1_err = 0.0;
   std::uniform_real_distribution<double> phase(0.05, 0.95);
   for (int t = 0; t < total; ++t) {
     const double start[2] = {u(rng), u(rng)};
@@ -275,26 +379,41 @@ TEST(Model, FramingWeightsPickTheConsistentFraming) {
     SShape::velocity(s, v);
     const double x[4] = {p[0], p[1], start[0] + p[0], start[1] + p[1]};
     Prediction pr;
-    ASSERT_EQ(m.predict(x, pr), Status::kOk);
-    ASSERT_EQ(pr.num_framings, 2);
-    ASSERT_TRUE(pr.framings[0].ok && pr.framings[1].ok);
+    EXPECT_EQ(m.predict(x, pr), Status::kOk);
+    EXPECT_EQ(pr.num_framings, 2);
+    EXPECT_TRUE(pr.framings[0].ok && pr.framings[1].ok);
     EXPECT_NEAR(pr.framings[0].weight + pr.framings[1].weight, 1.0, 1e-12);
     EXPECT_GE(pr.framings[0].error, 0.0);
     // the weights follow the paper's formula from the reported errors
     const double r = (1.0 / (0.001 + pr.framings[0].error)) / (1.0 / (0.001 + pr.framings[1].error));
     EXPECT_NEAR(pr.framings[0].weight / pr.framings[1].weight, r, 1e-9 * r);
-    wins += pr.framings[0].weight > pr.framings[1].weight;
-    w0 += pr.framings[0].weight / total;
-    blended_err += angle(pr.mean.data(), v) / total;
-    f0_err += angle(pr.framings[0].prediction.data(), v) / total;
-    f1_err += angle(pr.framings[1].prediction.data(), v) / total;
+    sc.wins += pr.framings[0].weight > pr.framings[1].weight;
+    sc.w0 += pr.framings[0].weight / total;
+    sc.blended_err += angle(pr.mean.data(), v) / total;
+    sc.f0_err += angle(pr.framings[0].prediction.data(), v) / total;
+    sc.f1_err += angle(pr.framings[1].prediction.data(), v) / total;
   }
-  EXPECT_GE(wins, total * 3 / 4) << "hand-start framing weighted highest";
-  EXPECT_GT(w0, 0.55);
-  EXPECT_LT(f0_err, f1_err) << "the consistent framing predicts better";
-  EXPECT_LT(blended_err, 0.1);
-  std::printf("hand-start framing: wins %d/%d, mean weight %.3f; angle error [rad] blended %.4f, "
-              "hand-start %.4f, hand-robot %.4f\n", wins, total, w0, blended_err, f0_err, f1_err);
+  std::printf("conditioning %s: hand-start framing wins %d/%d, mean weight %.3f; angle error [rad] blended %.4f, "
+              "hand-start %.4f, hand-robot %.4f\n",
+              conditioning == ilogmr::Conditioning::kFramingDims ? "framing" : "all", sc.wins, total, sc.w0,
+              sc.blended_err, sc.f0_err, sc.f1_err);
+  return sc;
+}
+
+TEST(Model, FramingWeightsPickTheConsistentFraming) {
+  // Default conditioning: each framing's GMR (and its E_f) conditions on its own dimensions,
+  // so the hand-robot framing, in which the demonstrations disagree, gets a large E_f.
+  const SShapeScore fd = score_s_shape(ilogmr::Conditioning::kFramingDims);
+  EXPECT_EQ(fd.wins, 40) << "hand-start framing weighted highest at every query";
+  EXPECT_GT(fd.w0, 0.85);
+  EXPECT_LT(fd.f0_err, fd.f1_err) << "the consistent framing predicts better";
+  EXPECT_GT(fd.f1_err, 0.3) << "conditioned on the hand alone, the S from other starts disagrees";
+  EXPECT_LT(fd.blended_err, 0.06);
+  // Conditioning on all dimensions (paper-literal): each framing regresses its own
+  // neighbourhood well, so the weights hardly discriminate (the reason for the default).
+  const SShapeScore ad = score_s_shape(ilogmr::Conditioning::kAllDims);
+  EXPECT_LT(ad.w0, 0.7);
+  EXPECT_GT(fd.w0, ad.w0 + 0.2);
 }
 
 void fill_random(Model& m, int n, std::uint64_t seed) {

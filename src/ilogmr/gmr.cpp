@@ -5,9 +5,9 @@
 
 namespace ilogmr {
 
-bool gmr_predict(const Gmm& gmm, int dx, const double* x, double* mean, double* cov) {
-  const int dy = gmm.dim - dx;
-  if (!gmm.valid || dx < 1 || dy < 1) return false;
+bool gmr_predict(const Gmm& gmm, int dx, int dy, const double* x, double* mean, double* cov) {
+  const int y0 = gmm.dim - dy;  // first output dimension
+  if (!gmm.valid || dx < 1 || dy < 1 || dx > y0) return false;
   Eigen::Map<const Eigen::VectorXd> xq(x, dx);
   std::array<double, kMaxComponents> logh{};
   std::array<VectorMax, kMaxComponents> mk;
@@ -25,7 +25,7 @@ bool gmr_predict(const Gmm& gmm, int dx, const double* x, double* mean, double* 
     for (int i = 0; i < dx; ++i) hld += std::log(L(i, i));
     logh[k] = std::log(gmm.weight[k]) - hld - 0.5 * u.squaredNorm();
     mk[k].noalias() = gmm.mean[k].tail(dy);
-    mk[k].noalias() += L.bottomLeftCorner(dy, dx) * u;
+    mk[k].noalias() += L.block(y0, 0, dy, dx) * u;
     if (logh[k] > mx) mx = logh[k];
   }
   if (!std::isfinite(mx)) return false;
@@ -51,7 +51,7 @@ bool gmr_predict(const Gmm& gmm, int dx, const double* x, double* mean, double* 
       for (int j = 0; j < dy; ++j)
         for (int i = j; i < dy; ++i) {
           double a = 0.0;
-          for (int t = 0; t <= j; ++t) a += gmm.chol[k](dx + i, dx + t) * gmm.chol[k](dx + j, dx + t);
+          for (int t = dx; t <= y0 + j; ++t) a += gmm.chol[k](y0 + i, t) * gmm.chol[k](y0 + j, t);
           cv(i, j) += logh[k] * (a + mk[k][i] * mk[k][j]);
         }
     }
@@ -73,12 +73,14 @@ GmrWorkspace::GmrWorkspace(int max_dim, int max_points_, int max_components_)
          static_cast<std::size_t>(max_components_)),
       lse(2 * static_cast<std::size_t>(max_points_)) {}
 
-bool gmr_predict_batch(const Gmm& gmm, int dx, const Eigen::Ref<const Eigen::MatrixXd, 0, Eigen::OuterStride<>>& inputs,
-                       MatrixMap out, GmrWorkspace& ws) {
-  const int dy = gmm.dim - dx;
+bool gmr_predict_batch(const Gmm& gmm, int dx, int dy,
+                       const Eigen::Ref<const Eigen::MatrixXd, 0, Eigen::OuterStride<>>& inputs, MatrixMap out,
+                       GmrWorkspace& ws) {
+  const int y0 = gmm.dim - dy;
   const Eigen::Index n = inputs.cols();
   const int m = gmm.components;
-  if (!gmm.valid || dx < 1 || dy < 1 || n > ws.max_points || m > ws.max_components) return false;
+  if (!gmm.valid || dx < 1 || dy < 1 || dx > y0 || inputs.rows() < dx || n > ws.max_points || m > ws.max_components)
+    return false;
   MatrixMap u(ws.u.data(), dx, n);
   MatrixMap logh(ws.logh.data(), n, m);
   Eigen::Map<Eigen::VectorXd> lse(ws.lse.data(), n);
@@ -96,7 +98,7 @@ bool gmr_predict_batch(const Gmm& gmm, int dx, const Eigen::Ref<const Eigen::Mat
     for (int i = 0; i < dx; ++i) hld += std::log(L(i, i));
     logh.col(c).array() = (std::log(gmm.weight[k]) - hld) - 0.5 * u.colwise().squaredNorm().transpose().array();
     MatrixMap p(ws.pk.data() + static_cast<std::size_t>(c) * static_cast<std::size_t>(dy) * static_cast<std::size_t>(n), dy, n);
-    p.noalias() = L.bottomLeftCorner(dy, dx) * u;
+    p.noalias() = L.block(y0, 0, dy, dx) * u;
     p.colwise() += gmm.mean[k].tail(dy);
   }
   lse = logh.rowwise().maxCoeff();
@@ -112,11 +114,14 @@ bool gmr_predict_batch(const Gmm& gmm, int dx, const Eigen::Ref<const Eigen::Mat
   return out.allFinite();
 }
 
-bool gmr_predict_fitted(const Gmm& gmm, int dx, int n, const EmWorkspace& ews, MatrixMap out, GmrWorkspace& ws) {
+bool gmr_predict_fitted(const Gmm& gmm, int dx, int dy, int n, const EmWorkspace& ews, MatrixMap out,
+                        GmrWorkspace& ws) {
   const int d = gmm.dim;
-  const int dy = d - dx;
+  const int y0 = d - dy;
   const int m = gmm.components;
-  if (!gmm.valid || !ews.whitened_current || dx < 1 || dy < 1 || n > ws.max_points || m > ws.max_components) return false;
+  if (!gmm.valid || !ews.whitened_current || dx < 1 || dy < 1 || dx > y0 || n > ws.max_points ||
+      m > ws.max_components)
+    return false;
   Eigen::Map<const Eigen::MatrixXd> U(ews.whitened.data(), m * d, n);
   MatrixMap logh(ws.logh.data(), n, m);
   Eigen::Map<Eigen::VectorXd> lse(ws.lse.data(), n);
@@ -149,7 +154,7 @@ bool gmr_predict_fitted(const Gmm& gmm, int dx, int n, const EmWorkspace& ews, M
     const auto k = static_cast<std::size_t>(c);
     if (!gmm.active[k]) continue;
     MatrixMap p(ws.pk.data(), dy, n);
-    p.noalias() = gmm.chol[k].bottomLeftCorner(dy, dx) * U.block(static_cast<Eigen::Index>(c) * d, 0, dx, n);
+    p.noalias() = gmm.chol[k].block(y0, 0, dy, dx) * U.block(static_cast<Eigen::Index>(c) * d, 0, dx, n);
     p.colwise() += gmm.mean[k].tail(dy);
     logh.col(c).array() /= sum.array();
     out.array() += p.array().rowwise() * logh.col(c).transpose().array();

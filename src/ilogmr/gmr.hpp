@@ -1,10 +1,14 @@
-// Gaussian Mixture Regression (paper eqs. 2-4) on a factorized Gmm whose first dx
-// dimensions are the input x and the remaining dy the output y.
+// Gaussian Mixture Regression (paper eqs. 2-4) on a factorized Gmm whose dimensions are
+// ordered [x (dx), b (dim - dx - dy), y (dy)]: the regression conditions on x, marginalises
+// b out and predicts y (the last dy dimensions). b is empty for the plain GMR.
 //
-// With Sigma_k = L_k L_k^T partitioned [x; y], L_xx = chol(Sigma_xx), and
-//   u_k = L_xx^-1 (x - mu_x):   E_k[y|x] = mu_y + L_yx u_k,   Cov_k[y|x] = L_yy L_yy^T,
+// With Sigma_k = L_k L_k^T partitioned [x; b; y] (lower L), Sigma_xx = L_xx L_xx^T and
+// Sigma_yx = L_yx L_xx^T, so with u_k = L_xx^-1 (x - mu_x):
+//   E_k[y|x] = mu_y + L_yx u_k,   Cov_k[y|x] = Sigma_yy - L_yx L_yx^T = L_yb L_yb^T + L_yy L_yy^T,
 //   log h_k(x) = log alpha_k - sum log diag L_xx - |u_k|^2 / 2   (normalised by log-sum-exp),
 //   E[y|x] = sum h_k E_k,   Cov[y|x] = sum h_k (Cov_k + E_k E_k^T) - E E^T.
+// This is exactly the GMR of the mixture's marginal over [x, y] (a Gaussian's marginal keeps
+// the blocks of mu and Sigma), without refactorizing.
 #pragma once
 
 #include <vector>
@@ -13,9 +17,10 @@
 
 namespace ilogmr {
 
-//! GMR at one input x (dx values). mean: dy values; cov (nullable): dy x dy, column-major
-//! (symmetric). Returns false if the mixture has no active component. Never allocates.
-bool gmr_predict(const Gmm& gmm, int dx, const double* x, double* mean, double* cov);
+//! GMR at one input x (dx values) predicting the last dy dimensions (dx + dy <= dim).
+//! mean: dy values; cov (nullable): dy x dy, column-major (symmetric). Returns false if the
+//! mixture has no active component or the sizes are wrong. Never allocates.
+bool gmr_predict(const Gmm& gmm, int dx, int dy, const double* x, double* mean, double* cov);
 
 //! Buffers for gmr_predict_batch, sized once.
 struct GmrWorkspace {
@@ -27,13 +32,15 @@ struct GmrWorkspace {
   std::vector<double> lse;    //!< max_points
 };
 
-//! E[y|x] at each column of inputs (the first dx rows of a dim x n matrix) into out (dy x n).
-bool gmr_predict_batch(const Gmm& gmm, int dx, const Eigen::Ref<const Eigen::MatrixXd, 0, Eigen::OuterStride<>>& inputs,
+//! E[y|x] at each column of inputs (the first dx rows of a matrix) into out (dy x n), y the
+//! last dy dimensions of the mixture.
+bool gmr_predict_batch(const Gmm& gmm, int dx, int dy, const Eigen::Ref<const Eigen::MatrixXd, 0, Eigen::OuterStride<>>& inputs,
                        MatrixMap out, GmrWorkspace& ws);
 
 //! E[y|x] at the n points an EM fit was run on, into out (dy x n), reusing its whitened
 //! points (ews.whitened must be current for gmm: call whiten() otherwise). Since L_k^-1 is
-//! lower triangular, the first dx whitened coordinates are L_xx^-1 (x - mu_x).
-bool gmr_predict_fitted(const Gmm& gmm, int dx, int n, const EmWorkspace& ews, MatrixMap out, GmrWorkspace& ws);
+//! lower triangular, the first dx whitened coordinates are L_xx^-1 (x - mu_x). y: the last dy
+//! dimensions of the mixture.
+bool gmr_predict_fitted(const Gmm& gmm, int dx, int dy, int n, const EmWorkspace& ews, MatrixMap out, GmrWorkspace& ws);
 
 }  // namespace ilogmr

@@ -55,15 +55,17 @@ bool all_finite(const double* v, int n) {
   return true;
 }
 
-// Re-expresses a standardized mixture fitted under `from` in the standardization `to`.
-void restandardize(Gmm& g, const StatisticsSnapshot& from, const StatisticsSnapshot& to) {
+// Re-expresses a standardized mixture fitted under `from` in the standardization `to`. The
+// mixture's dimension i is the joint (x, y) dimension perm[i] (the framing's row order).
+void restandardize(Gmm& g, const StatisticsSnapshot& from, const StatisticsSnapshot& to, const int* perm) {
   if (from.count == to.count) return;  // statistics only move when samples arrive
   const int d = g.dim;
   std::array<double, kMaxJointDim> r{}, o{};
   for (int i = 0; i < d; ++i) {
     const auto u = static_cast<std::size_t>(i);
-    r[u] = from.scale[u] / to.scale[u];
-    o[u] = (from.mean[u] - to.mean[u]) / to.scale[u];
+    const auto p = static_cast<std::size_t>(perm[i]);
+    r[u] = from.scale[p] / to.scale[p];
+    o[u] = (from.mean[p] - to.mean[p]) / to.scale[p];
   }
   for (int c = 0; c < g.components; ++c) {
     const auto k = static_cast<std::size_t>(c);
@@ -94,6 +96,31 @@ struct Model::Impl {
     em.kmeans_iterations = opt.kmeans_iterations;
     em.regularization = opt.covariance_regularization;
     em.seed = opt.seed;
+    // Row order of each framing's local matrix and the number of dimensions its GMR
+    // conditions on. kFramingDims: [framing dims, other state dims, y], conditioning on the
+    // first |F| rows; the mixture is still fitted on all rows (the paper: "the GMR is presented
+    // the full dataset in all the dimensions"), the regression uses its marginal over [x_F, y].
+    // kAllDims: the identity order, conditioning on all state dimensions.
+    perm.resize(framings.size());
+    dx.resize(framings.size());
+    for (std::size_t f = 0; f < framings.size(); ++f) {
+      auto& p = perm[f];
+      int r = 0;
+      if (opt.conditioning == Conditioning::kFramingDims) {
+        std::array<bool, kMaxStateDim> used{};
+        for (int d : framings[f]) {
+          p[static_cast<std::size_t>(r++)] = d;
+          used[static_cast<std::size_t>(d)] = true;
+        }
+        dx[f] = r;
+        for (int d = 0; d < sd; ++d)
+          if (!used[static_cast<std::size_t>(d)]) p[static_cast<std::size_t>(r++)] = d;
+      } else {
+        for (int d = 0; d < sd; ++d) p[static_cast<std::size_t>(r++)] = d;
+        dx[f] = sd;
+      }
+      for (int i = 0; i < od; ++i) p[static_cast<std::size_t>(r++)] = sd + i;
+    }
   }
 
   Status insert_one(const double* x, const double* y) {
@@ -122,6 +149,8 @@ struct Model::Impl {
   Options opt;
   std::vector<std::vector<int>> framings;
   int sd, od, jd;
+  std::vector<std::array<int, kMaxJointDim>> perm;  // per framing: local row r holds joint dim perm[r]
+  std::vector<int> dx;                              // per framing: dimensions its GMR conditions on
   EmOptions em;
   SampleStore store;
   Standardizer welford;
@@ -206,27 +235,33 @@ Status Model::Impl::predict(const double* xq, int only, Prediction& out) {
     std::uint32_t* idx = ws.knn_index.data() + fu * static_cast<std::size_t>(N);
     // Canonical order (by row) so that EM does not depend on distance ties or tree shape.
     std::sort(idx, idx + cnt);
+    const int* pf = perm[fu].data();
+    const int dxf = dx[fu];
     MatrixMap local(ws.local.data(), jd, cnt);
     for (int j = 0; j < cnt; ++j) {
       const double* row = store.row(idx[j]);
-      for (int d = 0; d < jd; ++d) {
-        const auto u = static_cast<std::size_t>(d);
-        local(d, j) = (row[d] - ws.stats.mean[u]) / ws.stats.scale[u];
+      for (int r = 0; r < jd; ++r) {
+        const auto u = static_cast<std::size_t>(pf[r]);
+        local(r, j) = (row[pf[r]] - ws.stats.mean[u]) / ws.stats.scale[u];
       }
     }
-    // ii-iii) EM, warm-started from this framing's previous mixture when allowed.
+    // ii-iii) EM on all dimensions, warm-started from this framing's previous mixture (kept in
+    // this framing's row order) when allowed.
     FramingState& st = ws.framing[fu];
-    if (opt.warm_start && st.gmm.valid) restandardize(st.gmm, st.fitted_in, ws.stats);
+    if (opt.warm_start && st.gmm.valid) restandardize(st.gmm, st.fitted_in, ws.stats, pf);
     const EmStats es = fit_gmm(ConstMatrixMap(ws.local.data(), jd, cnt), opt.num_components, em, opt.warm_start,
                                st.gmm, ws.em);
     st.fitted_in = ws.stats;
     fr.em_iterations = es.iterations;
     fr.warm_started = es.warm_started;
     if (!es.ok) continue;
-    // iv-v) GMR at x_q, then back to raw units.
+    // iv-v) GMR at x_q conditioned on the first dxf rows (Options::conditioning: the framing's
+    // own dimensions, or all state dimensions), then back to raw units.
+    std::array<double, kMaxStateDim> zq{};
+    for (int r = 0; r < dxf; ++r) zq[static_cast<std::size_t>(r)] = ws.zquery[static_cast<std::size_t>(pf[r])];
     std::array<double, kMaxOutputDim> ym{};
     std::array<double, kMaxOutputDim * kMaxOutputDim> yc{};
-    if (!gmr_predict(st.gmm, sd, ws.zquery.data(), ym.data(), yc.data())) continue;
+    if (!gmr_predict(st.gmm, dxf, od, zq.data(), ym.data(), yc.data())) continue;
     for (int i = 0; i < od; ++i) {
       const auto u = static_cast<std::size_t>(sd + i);
       fr.prediction[static_cast<std::size_t>(i)] = ws.stats.mean[u] + ws.stats.scale[u] * ym[static_cast<std::size_t>(i)];
@@ -236,7 +271,9 @@ Status Model::Impl::predict(const double* xq, int only, Prediction& out) {
       MatrixMap pred(ws.predicted.data(), od, cnt);
       MatrixMap targ(ws.target.data(), od, cnt);
       if (!ws.em.whitened_current) whiten(ConstMatrixMap(ws.local.data(), jd, cnt), st.gmm, ws.em);
-      if (!gmr_predict_fitted(st.gmm, sd, cnt, ws.em, pred, ws.gmr)) continue;
+      // The same conditioning as the prediction: E_f measures how well y follows from this
+      // framing's own dimensions on its local set.
+      if (!gmr_predict_fitted(st.gmm, dxf, od, cnt, ws.em, pred, ws.gmr)) continue;
       for (int j = 0; j < cnt; ++j) {
         const double* row = store.row(idx[j]);
         for (int i = 0; i < od; ++i) {

@@ -14,6 +14,22 @@ inline constexpr int kMaxOutputDim = 8;    //!< dimensions of y (SARCOS: 7)
 inline constexpr int kMaxComponents = 8;   //!< Gaussians per local mixture
 inline constexpr int kMaxNeighbors = 65536;  //!< local points per framing (N)
 
+//! Which state dimensions each framing's GMR conditions on (its prediction y_f and its
+//! training angle error E_f). The local GMM is always fitted on all dimensions (x and y) of
+//! the framing's N local points; this only selects the input block of the regression.
+//!
+//! The paper is ambiguous here ("The GMR is presented the full dataset in all the
+//! dimensions, the framing only affects which points is used as input"). Conditioning on all
+//! state dimensions (kAllDims, the literal reading) makes every framing regress its own local
+//! points well, so E_f is small for every framing and w_f = 1 / (0.001 + E_f) does not pick
+//! the framing in which the task is consistent (measured: weights ~1/3 each on the arm). With
+//! kFramingDims, E[y | x_f] uses the marginal of the same mixture over [x_f, y]: a framing in
+//! which the demonstrations disagree has a large E_f and loses its weight.
+enum class Conditioning : int {
+  kFramingDims = 0,  //!< E[y | x_f], x_f the framing's own dimensions (default)
+  kAllDims = 1,      //!< E[y | x], all state dimensions (paper-literal)
+};
+
 struct Options {
   int state_dim = 8;          //!< [-] dimensions of the state x
   int output_dim = 2;         //!< [-] dimensions of the output y (a velocity for motor tasks)
@@ -31,7 +47,15 @@ struct Options {
   //! [-] stop when the mean log-likelihood per point gains less (scikit-learn's default).
   double em_tolerance = 1e-3;
   int kmeans_iterations = 5;         //!< [-] Lloyd iterations after k-means++ seeding
-  double covariance_regularization = 1e-4;  //!< [-] added to covariance diagonals, standardized units
+  //! [-] added to covariance diagonals, standardized units (a ridge on the local regression).
+  //! Within a neighbourhood some dimensions are nearly constant (on the arm: the object's
+  //! position, one per demonstration), and a tiny value (1e-4) lets Sigma_xx^-1 amplify a new
+  //! object position so that the hand flies off; a large one (0.05) flattens the local slopes
+  //! (the hand no longer homes on the object). 1e-2 was chosen by measurement on the arm's four
+  //! tasks (ilogmr-example-rollout, src/examples/02_rollout.cpp) between 1e-4 and 0.05.
+  double covariance_regularization = 1e-2;
+  //! Input block of each framing's GMR (see Conditioning).
+  Conditioning conditioning = Conditioning::kFramingDims;
   //! Start EM from this framing's previous mixture (re-expressed in the current
   //! standardization) when it is finite and each component explains at least one point of
   //! the new local set; otherwise from k-means++.
