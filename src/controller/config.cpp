@@ -51,6 +51,9 @@ void ControllerConfig::validate() const {
   if (capacity < neighbors || capacity > (std::int64_t{1} << 26)) {
     fail("capacity must be in [neighbors, 2^26] (got " + std::to_string(capacity) + ")");
   }
+  if (!(covariance_regularization >= 0.0) || !std::isfinite(covariance_regularization)) {
+    fail("covariance_regularization must be finite and >= 0 (got " + num(covariance_regularization) + ")");
+  }
   if (!(limits.max_speed > 0.0) || !std::isfinite(limits.max_speed)) {
     fail("limits.max_speed must be > 0 and finite (got " + num(limits.max_speed) + ")");
   }
@@ -80,6 +83,8 @@ Options ControllerConfig::model_options() const {
   o.num_components = components;
   o.framings = framings == FramingSet::kPaper ? arm::paper_framings() : arm::all_dims_framing();
   o.capacity = static_cast<std::size_t>(capacity);
+  o.covariance_regularization = covariance_regularization;
+  o.conditioning = conditioning;
   return o;
 }
 
@@ -105,6 +110,7 @@ ParseResult parse_command_line(int argc, const char* const* argv, ControllerConf
 
   std::string mode = mode_name(c.initial_mode);
   std::string framings = c.framings == FramingSet::kPaper ? "paper" : "all";
+  std::string conditioning = c.conditioning == Conditioning::kFramingDims ? "framing" : "all";
   std::vector<double> workspace{c.limits.workspace_min[0], c.limits.workspace_min[1], c.limits.workspace_max[0],
                                 c.limits.workspace_max[1]};
 
@@ -130,6 +136,13 @@ ParseResult parse_command_line(int argc, const char* const* argv, ControllerConf
       ->capture_default_str();
   app.add_option("--neighbors", c.neighbors, "N, local points per framing")->capture_default_str();
   app.add_option("--components", c.components, "M, Gaussians per local mixture")->capture_default_str();
+  app.add_option("--covariance-regularization", c.covariance_regularization,
+                 "Added to the local covariances' diagonals [standardized units]")
+      ->capture_default_str();
+  app.add_option("--conditioning", conditioning,
+                 "framing: each framing's GMR conditions on its own dimensions; all: on all 8 (paper-literal)")
+      ->check(CLI::IsMember({"framing", "all"}))
+      ->capture_default_str();
   app.add_option("--capacity", c.capacity, "Most samples the model holds (preallocated)")->capture_default_str();
   app.add_option("--max-speed", c.limits.max_speed, "Hand speed limit [m/s]")->capture_default_str();
   app.add_option("--workspace", workspace, "Workspace box the hand is kept in: xmin ymin xmax ymax [m]")
@@ -163,6 +176,7 @@ ParseResult parse_command_line(int argc, const char* const* argv, ControllerConf
   if (mode == "teach") c.initial_mode = controller_mode_t::TEACH;
   if (mode == "reproduce") c.initial_mode = controller_mode_t::REPRODUCE;
   c.framings = framings == "all" ? FramingSet::kAll : FramingSet::kPaper;
+  c.conditioning = conditioning == "all" ? Conditioning::kAllDims : Conditioning::kFramingDims;
   c.limits.workspace_min = {workspace[0], workspace[1]};
   c.limits.workspace_max = {workspace[2], workspace[3]};
   try {

@@ -31,6 +31,9 @@ struct ControllerConfig {
   FramingSet framings = FramingSet::kPaper; //!< framing set of the model
   int neighbors = 200;                      //!< [-] N, local points per framing
   int components = 2;                       //!< [-] M, Gaussians per local mixture
+  //! [-] Options::covariance_regularization (standardized units; ridge of the local regressions)
+  double covariance_regularization = Options{}.covariance_regularization;
+  Conditioning conditioning = Options{}.conditioning;  //!< what each framing's GMR conditions on
   std::int64_t capacity = 1 << 18;          //!< [-] most samples the model holds (preallocated)
   Limits limits;                            //!< speed and workspace limits
   double status_hz = 10.0;                  //!< [Hz] status message rate
