@@ -12,7 +12,10 @@ n_demos=$(sql_count "$db")
 n_samples=$(sqlite3 "$db" 'SELECT sum(num_samples) FROM demos')
 [[ $n_demos -eq 8 ]] || fail "store holds $n_demos demonstrations, expected 8"
 STEPS=${FAULT_RESTART_STEPS:-250}
-ctl_args=(--url "$URL" --store "$db" --lockstep --mode reproduce)
+# The watchdog is widened: in lockstep a wall-clock gap of more than 3 periods (a busy machine, a
+# sanitizer build) makes a stale tick, which restarts EM cold and changes later commands; that
+# would make this comparison depend on timing rather than on what was reloaded.
+ctl_args=(--url "$URL" --store "$db" --lockstep --mode reproduce --watchdog-ms 2000)
 
 start_controller() {  # <tag>
   start_bg "$1" "$BIN/ilogmr-controller" "${ctl_args[@]}"

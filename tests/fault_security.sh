@@ -56,7 +56,11 @@ states=$(sed -n 's/.*; \([0-9]*\) states;.*/\1/p' "$T/rec.log")
 grep -q "longer than 200 samples" "$T/rec.log" || fail "the recorder did not refuse the long demonstration"
 [[ ${states:-0} -gt 50000 ]] || fail "only ${states:-0} of 100000 states reached the recorder"
 [[ $(sql_count "$T/cap.db") -eq 0 ]] || fail "a refused demonstration was stored"
-[[ $((r1 - r0)) -lt 3072 ]] || fail "the recorder's RSS grew by $((r1 - r0)) kB over a refused demonstration"
+# Under sanitizers (tools/sanitize sets ILOGMR_SANITIZED) the allocator's quarantine makes RSS
+# meaningless; the refusals are still checked.
+if [[ -z ${ILOGMR_SANITIZED:-} ]]; then
+  [[ $((r1 - r0)) -lt 3072 ]] || fail "the recorder's RSS grew by $((r1 - r0)) kB over a refused demonstration"
+fi
 echo "  3a. recorder --max-samples 200: $states states of one demonstration received, refused; RSS $r0 -> $r1 kB"
 
 # 3b. Controller: floods of samples and deletions.
@@ -103,7 +107,9 @@ assert s["rejected_size"] > 3000, s      # 33334 sent with count 2e9 (UDP may dr
 assert s["rejected_samples"] > 3000, s   # 98000 sent beyond the capacity
 print("  3b. controller --capacity 2000: store_size {store_size}, rejected_size {rejected_size}, rejected_samples {rejected_samples}".format(**s))
 ' "$status"
-[[ $((r1 - r0)) -lt 8192 ]] || fail "the controller's RSS grew by $((r1 - r0)) kB under the flood"
+if [[ -z ${ILOGMR_SANITIZED:-} ]]; then
+  [[ $((r1 - r0)) -lt 8192 ]] || fail "the controller's RSS grew by $((r1 - r0)) kB under the flood"
+fi
 echo "      controller RSS $r0 -> $r1 kB over 100000 samples and 50000 deletions"
 
 # 4. Nothing written outside the store path.
