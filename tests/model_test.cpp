@@ -181,13 +181,15 @@ TEST(Model, LocalWithAllSamplesEqualsGlobalGmr) {
 // Each framing's prediction and E_f with kFramingDims equal the GMR of the mixture's
 // marginal over [framing dims, y], the mixture fitted on all dimensions of the local set in the
 // row order [framing dims, other state dims, y]; with kAllDims, the plain GMR on all dims.
-void check_conditioning(ilogmr::Conditioning conditioning) {
+// perms[f]: the expected row order of framing f's local matrix; dxs[f]: its conditioned dims.
+void check_conditioning(ilogmr::Conditioning conditioning, const std::vector<std::vector<int>>& framings,
+                        const std::vector<std::vector<int>>& perms, const std::vector<int>& dxs) {
   Options o;
   o.state_dim = 3;
   o.output_dim = 2;
   o.num_neighbors = 400;
   o.num_components = 2;
-  o.framings = {{2, 0}, {1}};
+  o.framings = framings;
   o.warm_start = false;
   o.conditioning = conditioning;
   Model m(o);
@@ -218,10 +220,8 @@ void check_conditioning(ilogmr::Conditioning conditioning) {
   Prediction p;
   ASSERT_EQ(m.predict(q, p), Status::kOk);
   for (int f = 0; f < 2; ++f) {
-    const bool fd = conditioning == ilogmr::Conditioning::kFramingDims;
-    const std::vector<int> perm = fd ? (f == 0 ? std::vector<int>{2, 0, 1, 3, 4} : std::vector<int>{1, 0, 2, 3, 4})
-                                     : std::vector<int>{0, 1, 2, 3, 4};
-    const int dx = fd ? (f == 0 ? 2 : 1) : 3;
+    const std::vector<int>& perm = perms[static_cast<std::size_t>(f)];
+    const int dx = dxs[static_cast<std::size_t>(f)];
     Eigen::MatrixXd z(jd, n);
     for (int j = 0; j < n; ++j)
       for (int r = 0; r < jd; ++r) z(r, j) = (rows[static_cast<std::size_t>(jd * j + perm[r])] - mean[perm[r]]) / scale[perm[r]];
@@ -270,8 +270,20 @@ void check_conditioning(ilogmr::Conditioning conditioning) {
   }
 }
 
-TEST(Model, FramingDimsConditioningIsTheMarginalGmr) { check_conditioning(ilogmr::Conditioning::kFramingDims); }
-TEST(Model, AllDimsConditioningIsThePlainGmr) { check_conditioning(ilogmr::Conditioning::kAllDims); }
+TEST(Model, FramingDimsConditioningIsTheMarginalGmr) {
+  check_conditioning(ilogmr::Conditioning::kFramingDims, {{2, 0}, {1}}, {{2, 0, 1, 3, 4}, {1, 0, 2, 3, 4}}, {2, 1});
+  check_conditioning(ilogmr::Conditioning::kFramingDims, {{0, 2}, {1, 2}}, {{0, 2, 1, 3, 4}, {1, 2, 0, 3, 4}}, {2, 2});
+}
+TEST(Model, AllDimsConditioningIsThePlainGmr) {
+  check_conditioning(ilogmr::Conditioning::kAllDims, {{2, 0}, {1}}, {{0, 1, 2, 3, 4}, {0, 1, 2, 3, 4}}, {3, 3});
+}
+TEST(Model, FramingOwnDimsConditioningLeavesOutTheSharedDims) {
+  // dim 2 is in every framing: it selects neighbours but is not an input of either GMR
+  check_conditioning(ilogmr::Conditioning::kFramingOwnDims, {{0, 2}, {1, 2}}, {{0, 1, 2, 3, 4}, {1, 0, 2, 3, 4}},
+                     {1, 1});
+  // nothing shared: the same as kFramingDims
+  check_conditioning(ilogmr::Conditioning::kFramingOwnDims, {{2, 0}, {1}}, {{2, 0, 1, 3, 4}, {1, 0, 2, 3, 4}}, {2, 1});
+}
 
 TEST(Model, LocalModelsFitANonlinearFunction) {
   Options o;

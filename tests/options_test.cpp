@@ -78,7 +78,7 @@ TEST(Options, ErrorsNameFieldAndConstraint) {
   EXPECT_NE(error_of(o).find("Options::covariance_regularization"), std::string::npos);
   o = {};
   o.conditioning = static_cast<ilogmr::Conditioning>(7);
-  EXPECT_NE(error_of(o).find("Options::conditioning must be kFramingDims or kAllDims (got 7)"), std::string::npos);
+  EXPECT_NE(error_of(o).find("Options::conditioning must be kFramingDims, kAllDims or kFramingOwnDims (got 7)"), std::string::npos);
   o = {};
   o.framing_error_floor = 0;
   EXPECT_NE(error_of(o).find("Options::framing_error_floor must be finite and > 0"), std::string::npos);

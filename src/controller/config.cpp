@@ -110,7 +110,9 @@ ParseResult parse_command_line(int argc, const char* const* argv, ControllerConf
 
   std::string mode = mode_name(c.initial_mode);
   std::string framings = c.framings == FramingSet::kPaper ? "paper" : "all";
-  std::string conditioning = c.conditioning == Conditioning::kFramingDims ? "framing" : "all";
+  std::string conditioning = c.conditioning == Conditioning::kFramingDims ? "framing"
+                             : c.conditioning == Conditioning::kAllDims   ? "all"
+                                                                          : "own";
   std::vector<double> workspace{c.limits.workspace_min[0], c.limits.workspace_min[1], c.limits.workspace_max[0],
                                 c.limits.workspace_max[1]};
 
@@ -140,8 +142,9 @@ ParseResult parse_command_line(int argc, const char* const* argv, ControllerConf
                  "Added to the local covariances' diagonals [standardized units]")
       ->capture_default_str();
   app.add_option("--conditioning", conditioning,
-                 "framing: each framing's GMR conditions on its own dimensions; all: on all 8 (paper-literal)")
-      ->check(CLI::IsMember({"framing", "all"}))
+                 "framing: each framing's GMR conditions on its own dimensions; all: on all 8 (paper-literal); "
+                 "own: on its dimensions not shared by every framing (not the object's)")
+      ->check(CLI::IsMember({"framing", "all", "own"}))
       ->capture_default_str();
   app.add_option("--capacity", c.capacity, "Most samples the model holds (preallocated)")->capture_default_str();
   app.add_option("--max-speed", c.limits.max_speed, "Hand speed limit [m/s]")->capture_default_str();
@@ -176,7 +179,9 @@ ParseResult parse_command_line(int argc, const char* const* argv, ControllerConf
   if (mode == "teach") c.initial_mode = controller_mode_t::TEACH;
   if (mode == "reproduce") c.initial_mode = controller_mode_t::REPRODUCE;
   c.framings = framings == "all" ? FramingSet::kAll : FramingSet::kPaper;
-  c.conditioning = conditioning == "all" ? Conditioning::kAllDims : Conditioning::kFramingDims;
+  c.conditioning = conditioning == "all"   ? Conditioning::kAllDims
+                   : conditioning == "own" ? Conditioning::kFramingOwnDims
+                                           : Conditioning::kFramingDims;
   c.limits.workspace_min = {workspace[0], workspace[1]};
   c.limits.workspace_max = {workspace[2], workspace[3]};
   try {

@@ -126,9 +126,12 @@ int main(int argc, char** argv) {
   std::uint64_t seed = 1;
   int demos_per_task = 5, in_runs = 20, out_runs = 10, deg_runs = 10;
   double duration_factor = 1.25, rate_hz = 100.0, max_speed = scene::kMaxHandSpeed;
-  std::string conditioning = o.conditioning == ilogmr::Conditioning::kFramingDims ? "framing" : "all";
+  std::string conditioning = o.conditioning == ilogmr::Conditioning::kFramingDims ? "framing"
+                             : o.conditioning == ilogmr::Conditioning::kAllDims   ? "all"
+                                                                                  : "own";
   std::string framings = "paper";
-  bool no_degradation = false;
+  bool no_degradation = false, diagnose = false;
+  app.add_flag("--diagnose", diagnose, "Print the framings' mean E_f at the demonstrated states per task");
   app.add_option("--seed", seed, "Seed of the scenes and the demonstrations")->capture_default_str();
   app.add_option("--demos-per-task", demos_per_task, "Demonstrations per task")->capture_default_str();
   app.add_option("--in-runs", in_runs, "In-area reproductions per task")->capture_default_str();
@@ -141,8 +144,10 @@ int main(int argc, char** argv) {
   app.add_option("--max-speed", max_speed, "Hand speed limit [m/s]")->capture_default_str();
   app.add_option("--covariance-regularization", o.covariance_regularization,
                  "Added to covariance diagonals [standardized units]")->capture_default_str();
-  app.add_option("--conditioning", conditioning, "framing: each GMR conditions on its framing's dims; all: on all dims")
-      ->check(CLI::IsMember({"framing", "all"}))->capture_default_str();
+  app.add_option("--conditioning", conditioning,
+                 "framing: each GMR conditions on its framing's dims; all: on all dims; own: on its framing's dims "
+                 "not shared by every framing")
+      ->check(CLI::IsMember({"framing", "all", "own"}))->capture_default_str();
   app.add_option("--framings", framings, "paper: F1, F2, F3; all: one 8-D framing")
       ->check(CLI::IsMember({"paper", "all"}))->capture_default_str();
   app.add_option("--neighbors", o.num_neighbors, "N, local points per framing")->capture_default_str();
@@ -154,7 +159,9 @@ int main(int argc, char** argv) {
   app.add_flag("--no-warm-start", no_warm, "Start EM from k-means++ on every prediction");
   CLI11_PARSE(app, argc, argv);
   o.warm_start = !no_warm;
-  o.conditioning = conditioning == "framing" ? ilogmr::Conditioning::kFramingDims : ilogmr::Conditioning::kAllDims;
+  o.conditioning = conditioning == "framing" ? ilogmr::Conditioning::kFramingDims
+                  : conditioning == "all"   ? ilogmr::Conditioning::kAllDims
+                                            : ilogmr::Conditioning::kFramingOwnDims;
   if (framings == "all") o.framings = ilogmr::arm::all_dims_framing();
   const auto t0 = std::chrono::steady_clock::now();
 
@@ -185,6 +192,23 @@ int main(int argc, char** argv) {
   std::printf("store %zu samples; N=%d M=%d reg=%g conditioning=%s framings=%s\n", all.size(), o.num_neighbors,
               o.num_components, o.covariance_regularization, conditioning.c_str(), framings.c_str());
 
+  if (diagnose) {  // E_f per framing at the demonstrated states (every 10th), per task
+    Prediction p;
+    for (int task = 1; task <= 4; ++task) {
+      std::array<double, 3> e{};
+      int cnt = 0;
+      for (const auto& d : demos) {
+        if (d.task != task) continue;
+        for (std::size_t k = 0; k + 1 < d.ys.size() / 2; k += 10) {
+          if (all.predict(d.xs.data() + 8 * k, p) != Status::kOk) continue;
+          for (int f = 0; f < 3; ++f) e[static_cast<std::size_t>(f)] += p.framings[static_cast<std::size_t>(f)].error;
+          ++cnt;
+        }
+      }
+      std::printf("task %d: mean E_f at demonstrated states [rad] %.3f / %.3f / %.3f\n", task, e[0] / cnt, e[1] / cnt,
+                  e[2] / cnt);
+    }
+  }
   std::map<int, Tally> in_area, outside, alone, same_scenes;
   double worst_us = 0.0;
   for (int task = 1; task <= 4; ++task) {

@@ -106,9 +106,13 @@ struct Model::Impl {
     for (std::size_t f = 0; f < framings.size(); ++f) {
       auto& p = perm[f];
       int r = 0;
-      if (opt.conditioning == Conditioning::kFramingDims) {
+      if (opt.conditioning != Conditioning::kAllDims) {
         std::array<bool, kMaxStateDim> used{};
         for (int d : framings[f]) {
+          // kFramingOwnDims: a dimension of every framing (with more than one) is not an input.
+          bool shared = opt.conditioning == Conditioning::kFramingOwnDims && framings.size() > 1;
+          for (const auto& g : framings) shared = shared && std::find(g.begin(), g.end(), d) != g.end();
+          if (shared) continue;
           p[static_cast<std::size_t>(r++)] = d;
           used[static_cast<std::size_t>(d)] = true;
         }

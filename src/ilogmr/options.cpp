@@ -67,8 +67,9 @@ void Options::validate() const {
   if (kmeans_iterations < 0) fail("kmeans_iterations", ">= 0" + got(kmeans_iterations));
   if (!(covariance_regularization >= 0.0) || !std::isfinite(covariance_regularization))
     fail("covariance_regularization", "finite and >= 0" + got(covariance_regularization));
-  if (conditioning != Conditioning::kFramingDims && conditioning != Conditioning::kAllDims)
-    fail("conditioning", "kFramingDims or kAllDims" + got(static_cast<int>(conditioning)));
+  if (conditioning != Conditioning::kFramingDims && conditioning != Conditioning::kAllDims &&
+      conditioning != Conditioning::kFramingOwnDims)
+    fail("conditioning", "kFramingDims, kAllDims or kFramingOwnDims" + got(static_cast<int>(conditioning)));
   if (!(framing_error_floor > 0.0) || !std::isfinite(framing_error_floor))
     fail("framing_error_floor", "finite and > 0" + got(framing_error_floor));
   if (capacity < 1 || capacity > static_cast<std::size_t>(std::numeric_limits<std::uint32_t>::max()))

@@ -25,9 +25,15 @@ inline constexpr int kMaxNeighbors = 65536;  //!< local points per framing (N)
 //! the framing in which the task is consistent (measured: weights ~1/3 each on the arm). With
 //! kFramingDims, E[y | x_f] uses the marginal of the same mixture over [x_f, y]: a framing in
 //! which the demonstrations disagree has a large E_f and loses its weight.
+//!
+//! kFramingOwnDims also leaves out the dimensions that every framing shares (on the arm the
+//! object's position): they still select the neighbours (they tell the tasks apart), but with
+//! them in the input, framings that differ by a linear change of coordinates (on the arm
+//! [hand, object] and [hand - object, object]) give the same regression and the same E_f.
 enum class Conditioning : int {
-  kFramingDims = 0,  //!< E[y | x_f], x_f the framing's own dimensions (default)
-  kAllDims = 1,      //!< E[y | x], all state dimensions (paper-literal)
+  kFramingDims = 0,     //!< E[y | x_f], x_f the framing's dimensions (default)
+  kAllDims = 1,         //!< E[y | x], all state dimensions (paper-literal)
+  kFramingOwnDims = 2,  //!< E[y | x_f'], x_f' the framing's dimensions not in every framing
 };
 
 struct Options {
