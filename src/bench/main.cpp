@@ -28,10 +28,12 @@ using ilogmr::Status;
 namespace bench = ilogmr::bench;
 
 double g_tol = -1.0;
+double g_reg = -1.0;
 int g_iters = -1;
 int g_iters_warm = -1;
 void apply_overrides(Options& o) {
   if (g_tol >= 0.0) o.em_tolerance = g_tol;
+  if (g_reg >= 0.0) o.covariance_regularization = g_reg;
   if (g_iters > 0) o.em_max_iterations = g_iters;
   if (g_iters_warm > 0) o.em_max_iterations_warm = g_iters_warm;
 }
@@ -236,6 +238,7 @@ int main(int argc, char** argv) {
                "time with the thread's CPU clock instead of the wall clock (excludes waiting for a core on a "
                "loaded machine; the default wall clock is what a control loop sees)");
   app.add_option("--em-tolerance", g_tol, "override Options::em_tolerance");
+  app.add_option("--covariance-regularization", g_reg, "override Options::covariance_regularization");
   app.add_option("--em-max-iterations", g_iters, "override Options::em_max_iterations");
   app.add_option("--em-max-iterations-warm", g_iters_warm, "override Options::em_max_iterations_warm");
   app.add_option("--case", cases, "cases to run (arm, sarcos44k)")->check(CLI::IsMember({"arm", "sarcos44k"}));
