@@ -43,8 +43,8 @@ segment() {  # <tag>: one lockstep segment from a fixed scene; commands -> $T/<t
       return 0
     fi
     echo "  $tag: $timeouts lockstep timeout(s) (a datagram lost on the bus); segment repeated"
-    # The controller must see a fresh stream: wait past its resync timeout.
-    sleep 0.5
+    # The controller must see a fresh stream: wait past its resync timeout (the watchdog, 2 s).
+    sleep 2.5
   done
   fail "$tag: lockstep timeouts in every attempt"
 }
@@ -56,7 +56,9 @@ segment run1
 start_bg sim_kill "$BIN/ilogmr-sim" --url "$URL" --lockstep --lockstep-timeout-ms 50 --max-steps 100000 \
   --object=0.28,1.03 --start=0.03,0.74 --progress-s 0
 spid=$LAST_PID
-sleep 1.5
+# A new simulator restarts its seq at 0: the controller follows it only after the resync
+# timeout (the widened 2 s watchdog) has passed since the previous segment's last state.
+sleep 3.5
 kill -KILL "$CTL"
 wait "$CTL" 2>/dev/null || true
 sleep 1.5
