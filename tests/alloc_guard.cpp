@@ -1,61 +1,10 @@
+// AllocGuard over the malloc-family replacement shared with ilogmr-bench (src/bench/alloc_count.cpp).
 #include "alloc_guard.hpp"
 
-#include <cerrno>
-#include <cstddef>
-#include <cstdint>
-
-extern "C" {
-void* __libc_malloc(std::size_t);
-void* __libc_calloc(std::size_t, std::size_t);
-void* __libc_realloc(void*, std::size_t);
-void* __libc_memalign(std::size_t, std::size_t);
-void __libc_free(void*);
-}
-
-namespace {
-thread_local bool t_counting = false;
-thread_local std::size_t t_count = 0;
-inline void note() {
-  if (t_counting) ++t_count;
-}
-}  // namespace
-
-extern "C" {
-void* malloc(std::size_t n) {
-  note();
-  return __libc_malloc(n);
-}
-void* calloc(std::size_t a, std::size_t b) {
-  note();
-  return __libc_calloc(a, b);
-}
-void* realloc(void* p, std::size_t n) {
-  note();
-  return __libc_realloc(p, n);
-}
-void free(void* p) { __libc_free(p); }
-void* memalign(std::size_t a, std::size_t n) {
-  note();
-  return __libc_memalign(a, n);
-}
-void* aligned_alloc(std::size_t a, std::size_t n) {
-  note();
-  return __libc_memalign(a, n);
-}
-int posix_memalign(void** out, std::size_t a, std::size_t n) {
-  note();
-  void* p = __libc_memalign(a, n);
-  if (p == nullptr) return ENOMEM;
-  *out = p;
-  return 0;
-}
-}
+#include "alloc_count.hpp"
 
 namespace ilogmr::test {
-AllocGuard::AllocGuard() {
-  t_count = 0;
-  t_counting = true;
-}
-AllocGuard::~AllocGuard() { t_counting = false; }
-std::size_t AllocGuard::count() const { return t_count; }
+AllocGuard::AllocGuard() { bench::alloc_count_enable(true); }
+AllocGuard::~AllocGuard() { bench::alloc_count_enable(false); }
+std::size_t AllocGuard::count() const { return bench::alloc_count(); }
 }  // namespace ilogmr::test
