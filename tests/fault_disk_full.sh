@@ -64,6 +64,8 @@ rm -f "$T/disk/filler"
 before=$(commits)
 "$BIN/ilogmr-teacher" --url "$URL" --tasks 1 --count 1 --seed 77 --recorder-timeout 5 --quiet >"$T/teacher_after.log" 2>&1 \
   || fail "no commit after space was freed: $(tail -3 "$T/rec.log")"
+# The teacher returns on the first published sample; the recorder's log line may follow it.
+for _ in $(seq 50); do [[ $(commits) -ge $((before + 1)) ]] && break; sleep 0.1; done
 [[ $(commits) -eq $((before + 1)) ]] || fail "the recorder did not commit after space was freed"
 check_store "$((n_commits + 1))" "after space was freed"
 stop_pid "$REC" TERM || fail "the recorder did not exit 0 on SIGTERM"
