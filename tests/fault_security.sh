@@ -130,6 +130,8 @@ for line in open(sys.argv[1]):
 PY
 }
 cd "$T/work"
+# LeakSanitizer cannot run under ptrace: in a sanitizer build the traced runs skip the leak check.
+export ASAN_OPTIONS=${ASAN_OPTIONS:+$ASAN_OPTIONS:}detect_leaks=0
 tr() {  # <tag> cmd...: runs cmd under strace into $T/strace_<tag>.txt
   strace -f -qq -e trace=open,openat,creat,rename,renameat,renameat2,unlink,unlinkat,mkdir,mkdirat,truncate,link,symlink -o "$T/strace_$1.txt" "${@:2}"
 }
