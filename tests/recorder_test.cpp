@@ -251,6 +251,15 @@ TEST(Recorder, BadMessagesAreCountedAndIgnored) {
   rig.publish(bad_joints);
   rig.publish(rig.state(10));  // repeated seq
   rig.publish(rig.state(4));   // older seq
+  // Finite but implausible: a position of 1e308 m (its velocity would be infinite), a negative
+  // clock (and, after the good states below, a jump of the clock by ~2^63 us, whose time
+  // difference from a negative clock would overflow).
+  auto far_state = rig.state(11);
+  far_state.object[1] = 1e308;
+  rig.publish(far_state);
+  auto neg_clock = rig.state(11);
+  neg_clock.utime = INT64_MIN;
+  rig.publish(neg_clock);
   rig.raw(ilogmr::channels::kDemoEvent, "junk");
   {
     ilogmr::demo_event_t e;
@@ -264,12 +273,16 @@ TEST(Recorder, BadMessagesAreCountedAndIgnored) {
     good.push_back(rig.state(k));
     rig.publish(good.back());
   }
+  auto jump = rig.state(16);
+  jump.utime = INT64_MAX;
+  rig.publish(jump);
   rig.event(ilogmr::demo_event_t::END);
   const auto st = rig.rec->stats();
   EXPECT_EQ(st.rejected_decode, 4);
   EXPECT_EQ(st.rejected_nonfinite, 2);
   EXPECT_EQ(st.rejected_size, 2);  // num_joints 7, event type 99
   EXPECT_EQ(st.rejected_out_of_order, 2);
+  EXPECT_EQ(st.rejected_implausible, 3);
   const auto all = rig.store.load_all();
   ASSERT_EQ(all.size(), 1u);
   ASSERT_EQ(all[0].second.size(), good.size() - 1);

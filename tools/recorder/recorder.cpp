@@ -31,6 +31,15 @@ bool finite_state(const arm_state_t& s) {
   return true;
 }
 
+// Positions within +-limit [m] and a non-negative clock: anything else is not an arm's state.
+bool plausible_state(const arm_state_t& s, double limit) {
+  if (s.utime < 0) return false;
+  for (int i = 0; i < 2; ++i) {
+    if (std::abs(s.hand[i]) > limit || std::abs(s.start[i]) > limit || std::abs(s.object[i]) > limit) return false;
+  }
+  return true;
+}
+
 }  // namespace
 
 Recorder::Recorder(lcm::LCM& lcm, store::DemoStore& store, RecorderOptions options)
@@ -148,6 +157,11 @@ void Recorder::on_state(const void* data, std::int64_t size) noexcept {
       ++stats_.rejected_nonfinite;
       return;
     }
+    if (!plausible_state(s, options_.max_coordinate_m)) {
+      std::lock_guard<std::mutex> lock(mu_);
+      ++stats_.rejected_implausible;
+      return;
+    }
     if (s.num_joints < 0 || s.num_joints > 3) {
       std::lock_guard<std::mutex> lock(mu_);
       ++stats_.rejected_size;
@@ -173,6 +187,12 @@ void Recorder::on_state(const void* data, std::int64_t size) noexcept {
       if (s.utime <= current_.back().utime) {
         std::lock_guard<std::mutex> lock(mu_);
         ++stats_.rejected_out_of_order;
+        return;
+      }
+      // Both utimes are >= 0 here, so the difference cannot overflow.
+      if (static_cast<double>(s.utime - current_.back().utime) * 1e-6 > options_.max_step_s) {
+        std::lock_guard<std::mutex> lock(mu_);
+        ++stats_.rejected_implausible;
         return;
       }
     }

@@ -64,14 +64,14 @@ int cmd_record(const std::string& url, const std::string& path, ilogmr::recorder
   const auto s = rec.stats();
   std::fprintf(stderr,
                "recorder: %lld committed (%lld samples published), %lld cancelled, refused %lld too long / %lld too short / %lld scene reset, %lld "
-               "store failures; %lld states; rejected %lld undecodable, %lld non-finite, %lld bad size, %lld out of order\n",
+               "store failures; %lld states; rejected %lld undecodable, %lld non-finite, %lld bad size, %lld out of order, %lld implausible\n",
                static_cast<long long>(s.committed), static_cast<long long>(s.samples_published),
                static_cast<long long>(s.cancelled),
                static_cast<long long>(s.refused_too_long), static_cast<long long>(s.refused_too_short),
                static_cast<long long>(s.refused_scene_change), static_cast<long long>(s.store_failures),
                static_cast<long long>(s.states), static_cast<long long>(s.rejected_decode),
                static_cast<long long>(s.rejected_nonfinite), static_cast<long long>(s.rejected_size),
-               static_cast<long long>(s.rejected_out_of_order));
+               static_cast<long long>(s.rejected_out_of_order), static_cast<long long>(s.rejected_implausible));
   return 0;
 }
 
