@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <limits>
 #include <atomic>
 #include <numeric>
@@ -147,6 +148,47 @@ TEST_P(KdVsBruteForce, TreePlusTailEqualsBruteForce) {
 
 INSTANTIATE_TEST_SUITE_P(DimsAndK, KdVsBruteForce,
                          ::testing::Combine(::testing::Values(1, 2, 4, 8, 21), ::testing::Values(1, 10, 200)));
+
+// Points along a smooth 21-D trajectory (a few sines of time, like a robot's joint positions,
+// velocities and accelerations) with small jitter: the kd-tree must prune with its per-node
+// boxes over all dimensions (a 20,000-point tree splits at most ~10 of the 21), visiting a
+// small share of the points, and still return exactly the brute-force neighbours.
+TEST(NeighborIndex, PrunesOnATrajectoryIn21Dims) {
+  const int dim = 21, stride = dim + 2, k = 200;
+  const std::size_t n = 20000;
+  SampleStore store(stride, n);
+  std::mt19937_64 rng(7);
+  std::normal_distribution<double> g(0.0, 0.01);
+  std::vector<double> row(static_cast<std::size_t>(stride), 0.0);
+  std::vector<int> all(static_cast<std::size_t>(dim));
+  std::iota(all.begin(), all.end(), 0);
+  NeighborIndex index(store, {all}, 32);
+  auto trajectory = [&](double t, double* x) {
+    for (int d = 0; d < dim; ++d) x[d] = std::sin(0.37 * (d % 7 + 1) * t + d) * (1.0 + 0.2 * (d / 7)) + g(rng);
+  };
+  for (std::size_t i = 0; i < n; ++i) {
+    trajectory(0.01 * static_cast<double>(i), row.data());
+    ASSERT_TRUE(store.append_unpublished(row.data()));
+    index.append(row.data());
+  }
+  store.publish();
+  index.rebuild(n);
+  const std::vector<double> w(static_cast<std::size_t>(dim), 1.0);
+  std::vector<double> q(static_cast<std::size_t>(dim));
+  std::vector<std::uint32_t> idx(k);
+  std::vector<double> dist(k);
+  std::uniform_real_distribution<double> when(0.0, 0.01 * static_cast<double>(n));
+  const int slot = index.acquire();
+  for (int rep = 0; rep < 20; ++rep) {
+    trajectory(when(rng), q.data());
+    ilogmr::SearchScratch scratch;
+    ASSERT_EQ(index.search(slot, 0, q.data(), w.data(), n, k, idx.data(), dist.data(), scratch), k);
+    EXPECT_LT(scratch.visited, n / 4) << "query " << rep;
+    const auto ref = brute_force(store, n, all, q.data(), w.data(), k);
+    for (int j = 0; j < k; ++j) ASSERT_EQ(idx[static_cast<std::size_t>(j)], ref[static_cast<std::size_t>(j)].second);
+  }
+  index.release(slot);
+}
 
 TEST(NeighborIndex, EqualsBruteForceWhileTheWriterAppendsAndRebuilds) {
   const int dim = 4, stride = 6, k = 50;

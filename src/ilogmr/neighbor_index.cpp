@@ -171,32 +171,47 @@ void NeighborIndex::scan(const PackedRows& rows, std::size_t begin, std::size_t 
   }
 }
 
-void NeighborIndex::fix_bounds(const Tree& t, Node* node, int k, double* lo, double* hi) const {
+std::uint32_t NeighborIndex::flatten(Tree& t, const Node* node, int k) const {
+  const auto id = static_cast<std::uint32_t>(t.nodes.size());
+  const auto ku = static_cast<std::size_t>(k);
+  t.nodes.emplace_back();
+  t.box_lo.resize(t.nodes.size() * ku);
+  t.box_hi.resize(t.nodes.size() * ku);
+  std::array<double, kMaxStateDim> lo{}, hi{};
   if (node->child1 == nullptr && node->child2 == nullptr) {
     const std::size_t l = node->node_type.lr.left, r = node->node_type.lr.right;
+    t.nodes[id].left = static_cast<std::uint32_t>(l);
+    t.nodes[id].right = static_cast<std::uint32_t>(r);
     for (int d = 0; d < k; ++d) {
-      lo[d] = std::numeric_limits<double>::infinity();
-      hi[d] = -std::numeric_limits<double>::infinity();
+      lo[static_cast<std::size_t>(d)] = std::numeric_limits<double>::infinity();
+      hi[static_cast<std::size_t>(d)] = -std::numeric_limits<double>::infinity();
     }
     for (std::size_t p = l; p < r; ++p) {
-      const double* x = t.ordered.data() + p * static_cast<std::size_t>(k);
-      for (int d = 0; d < k; ++d) {
+      const double* x = t.ordered.data() + p * ku;
+      for (std::size_t d = 0; d < ku; ++d) {
         lo[d] = std::min(lo[d], x[d]);
         hi[d] = std::max(hi[d], x[d]);
       }
     }
-    return;
+  } else {
+    const std::uint32_t c1 = flatten(t, node->child1, k);
+    const std::uint32_t c2 = flatten(t, node->child2, k);
+    t.nodes[id].child1 = c1;
+    t.nodes[id].child2 = c2;
+    for (std::size_t d = 0; d < ku; ++d) {
+      lo[d] = std::min(t.box_lo[c1 * ku + d], t.box_lo[c2 * ku + d]);
+      hi[d] = std::max(t.box_hi[c1 * ku + d], t.box_hi[c2 * ku + d]);
+    }
   }
-  std::array<double, kMaxStateDim> lo2{}, hi2{};
-  fix_bounds(t, node->child1, k, lo, hi);
-  fix_bounds(t, node->child2, k, lo2.data(), hi2.data());
-  const int cut = static_cast<int>(node->node_type.sub.divfeat);
-  node->node_type.sub.divlow = hi[cut];      // largest raw coordinate on the left
-  node->node_type.sub.divhigh = lo2[static_cast<std::size_t>(cut)];  // smallest on the right
-  for (int d = 0; d < k; ++d) {
-    lo[d] = std::min(lo[d], lo2[static_cast<std::size_t>(d)]);
-    hi[d] = std::max(hi[d], hi2[static_cast<std::size_t>(d)]);
-  }
+  std::copy(lo.begin(), lo.begin() + k, t.box_lo.begin() + static_cast<std::ptrdiff_t>(id * ku));
+  std::copy(hi.begin(), hi.begin() + k, t.box_hi.begin() + static_cast<std::ptrdiff_t>(id * ku));
+  return id;
+}
+
+double NeighborIndex::box_distance(const Tree& t, std::uint32_t node, const double* q, const double* w, int k) {
+  const double* lo = t.box_lo.data() + static_cast<std::size_t>(node) * static_cast<std::size_t>(k);
+  const double* hi = t.box_hi.data() + static_cast<std::size_t>(node) * static_cast<std::size_t>(k);
+  return weighted_sq_distance_impl(q, w, k, [q, lo, hi](int d) { return std::min(std::max(q[d], lo[d]), hi[d]); });
 }
 
 void NeighborIndex::rebuild(std::size_t count, const double* state_scale) {
@@ -227,7 +242,10 @@ void NeighborIndex::rebuild(std::size_t count, const double* state_scale) {
       const double* row = store_.row(t.kd->vAcc[p]);
       for (int d = 0; d < k; ++d) t.ordered[p * ku + static_cast<std::size_t>(d)] = row[dims[static_cast<std::size_t>(d)]];
     }
-    if (t.kd->root_node != nullptr) fix_bounds(t, t.kd->root_node, k, t.lo.data(), t.hi.data());
+    t.nodes.clear();
+    t.box_lo.clear();
+    t.box_hi.clear();
+    if (t.kd->root_node != nullptr) flatten(t, t.kd->root_node, k);
   }
   current_.store(s, std::memory_order_seq_cst);
   writer_indexed_ = count;
@@ -251,15 +269,15 @@ std::size_t NeighborIndex::slot_size(int slot) const {
   return slot < 0 ? 0 : slots_[static_cast<std::size_t>(slot)].count;
 }
 
-std::size_t NeighborIndex::descend(const Tree& t, const Node* node, const double* q, const double* w, int k,
-                                   double mind, CanonicalKnnResult& result, SearchScratch& scratch) const {
-  if (node->child1 == nullptr && node->child2 == nullptr) {
-    const std::size_t l = node->node_type.lr.left, r = node->node_type.lr.right;
+void NeighborIndex::descend(const Tree& t, std::uint32_t node, const double* q, const double* w, int k,
+                           CanonicalKnnResult& result, SearchScratch& scratch) const {
+  const FlatNode& nd = t.nodes[node];
+  if (nd.child1 == 0) {
     const auto ku = static_cast<std::size_t>(k);
     double bound = result.worstDist();
     const double* pts = t.ordered.data();
     const std::uint32_t* orig = t.kd->vAcc.data();
-    for (std::size_t p = l; p < r; ++p) {
+    for (std::size_t p = nd.left; p < nd.right; ++p) {
       const double* x = pts + p * ku;
       const double d = weighted_sq_distance_bounded_impl(q, w, k, [x](int j) { return x[j]; }, bound);
       if (d < bound) {
@@ -267,34 +285,16 @@ std::size_t NeighborIndex::descend(const Tree& t, const Node* node, const double
         bound = result.worstDist();
       }
     }
-    return r - l;
+    scratch.visited += nd.right - nd.left;
+    return;
   }
-  const auto cut = static_cast<std::size_t>(node->node_type.sub.divfeat);
-  const double val = q[cut];
-  const double lo = node->node_type.sub.divlow;   // max raw coordinate of child1
-  const double hi = node->node_type.sub.divhigh;  // min raw coordinate of child2
-  const Node* best;
-  const Node* other;
-  double gap;
-  if ((val - lo) + (val - hi) < 0) {
-    best = node->child1;
-    other = node->child2;
-    gap = std::max(0.0, hi - val);
-  } else {
-    best = node->child2;
-    other = node->child1;
-    gap = std::max(0.0, val - lo);
-  }
-  std::size_t visited = descend(t, best, q, w, k, mind, result, scratch);
-  const double old = scratch.cell[cut];
-  const double c = std::max(old, w[cut] * gap * gap);
-  const double m2 = mind + (c - old);
-  if (m2 <= result.worstDist()) {
-    scratch.cell[cut] = c;
-    visited += descend(t, other, q, w, k, m2, result, scratch);
-    scratch.cell[cut] = old;
-  }
-  return visited;
+  const double d1 = box_distance(t, nd.child1, q, w, k);
+  const double d2 = box_distance(t, nd.child2, q, w, k);
+  const bool first_is_1 = d1 <= d2;
+  const std::uint32_t near = first_is_1 ? nd.child1 : nd.child2, far = first_is_1 ? nd.child2 : nd.child1;
+  const double dnear = first_is_1 ? d1 : d2, dfar = first_is_1 ? d2 : d1;
+  if (dnear <= result.worstDist()) descend(t, near, q, w, k, result, scratch);
+  if (dfar <= result.worstDist()) descend(t, far, q, w, k, result, scratch);
 }
 
 int NeighborIndex::search(int slot, int f, const double* q, const double* w, std::size_t n, int k,
@@ -308,17 +308,11 @@ int NeighborIndex::search(int slot, int f, const double* q, const double* w, std
   if (slot >= 0 && countdown == 0) {
     const Slot& s = slots_[static_cast<std::size_t>(slot)];
     const Tree& t = s.trees[fi];
-    if (s.count > 0 && s.count <= n && t.kd->root_node != nullptr) {
+    if (s.count > 0 && s.count <= n && !t.nodes.empty()) {
       tree_n = s.count;
-      double mind = 0.0;
-      for (int d = 0; d < kd; ++d) {
-        const auto u = static_cast<std::size_t>(d);
-        const double gap = q[d] < t.lo[u] ? t.lo[u] - q[d] : (q[d] > t.hi[u] ? q[d] - t.hi[u] : 0.0);
-        scratch.cell[u] = w[d] * gap * gap;
-        mind += scratch.cell[u];
-      }
-      const std::size_t visited = descend(t, t.kd->root_node, q, w, kd, mind, result, scratch);
-      if (2 * visited > tree_n) countdown = kScanPeriod;
+      scratch.visited = 0;
+      if (box_distance(t, 0, q, w, kd) <= result.worstDist()) descend(t, 0, q, w, kd, result, scratch);
+      if (4 * scratch.visited > tree_n) countdown = kScanPeriod;
     }
   } else if (countdown > 0) {
     --countdown;

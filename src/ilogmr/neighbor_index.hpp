@@ -7,10 +7,14 @@
 // bound for any positive weights.
 //
 // Layout (for speed): nanoflann builds the tree over the framing's coordinates divided by
-// the scales current at build time (so splits follow the metric), then the tree's split
-// values and bounding box are replaced by exact raw-coordinate bounds recomputed from the
-// points of each subtree, and the raw coordinates are copied in tree order so every leaf is
-// contiguous. The search (a nanoflann-style descent over nanoflann's nodes) reads that copy.
+// the scales current at build time (so splits follow the metric); its nodes are then copied
+// into a flat array, each with the exact raw-coordinate bounding box of its points in every
+// dimension, and the raw coordinates are copied in tree order so every leaf is contiguous.
+// The search descends the flat tree, nearer child first, and skips a child whose box is
+// farther than the current k-th distance. Boxes over all dimensions, rather than nanoflann's
+// incremental bound on the split dimensions, are what make the tree prune in high dimension:
+// a tree of 44k points has ~11 levels, so in 21-D at most 11 dimensions are ever split, but
+// data on a low-dimensional manifold (a trajectory) gives small boxes in all 21.
 //
 // Results are canonical: the k smallest (distance, row) pairs, with distances computed by
 // the one function weighted_sq_distance() on raw coordinates. The kd-tree, the tail and a
@@ -123,7 +127,7 @@ class CanonicalKnnResult {
   int size() const { return count_; }           //!< [-] pairs held
   bool full() const { return count_ == cap_; }  //!< capacity reached
   //! A bound slightly above the k-th distance: candidates are offered when strictly below
-  //! it, so ties (and rounding in the incremental cell bounds) still reach addPoint.
+  //! it, so ties (and rounding in the box bounds) still reach addPoint.
   double worstDist() const { return bound_; }
   //! Offers a pair; keeps it if it beats the current k-th in (distance, index) order.
   bool addPoint(double dist, std::uint32_t index);
@@ -203,16 +207,16 @@ class PackedRows {
   std::size_t written_ = 0;
 };
 
-//! Reader-owned scratch for one search (sized once).
+//! Reader-owned scratch for one search.
 struct SearchScratch {
-  std::array<double, kMaxStateDim> cell{};  //!< per-dimension contributions of the cell bound
+  std::size_t visited = 0;  //!< [-] tree points whose distance the last search computed
 };
 
 class NeighborIndex {
  public:
   //! framings: state indices per framing (validated by Options). leaf_size: kd-tree leaf.
   NeighborIndex(const SampleStore& store, const std::vector<std::vector<int>>& framings, int leaf_size = 32);
-  //! Searches that take the tree: each one that visits more than half of the tree's points
+  //! Searches that take the tree: each one that visits more than a quarter of the tree's points
   //! switches the framing to a sequential scan for the next kScanPeriod searches.
   static constexpr int kScanPeriod = 256;
   ~NeighborIndex();
@@ -251,21 +255,32 @@ class NeighborIndex {
   void append(const double* row);
 
  private:
+  //! A node of the flat tree: a leaf holds tree-order points [left, right); an inner node
+  //! has two children (child1 == 0 marks a leaf: the root is never a child).
+  struct FlatNode {
+    std::uint32_t child1 = 0, child2 = 0;
+    std::uint32_t left = 0, right = 0;
+  };
   struct Tree {
     PackedDataset scaled;                 // build input (original order)
     std::vector<double> scaled_pts;
     std::unique_ptr<KdTree> kd;
     std::vector<double> ordered;          // raw coordinates in tree order (count x k)
-    std::array<double, kMaxStateDim> lo{}, hi{};  // raw bounding box
+    std::vector<FlatNode> nodes;          // nodes[0] is the root
+    std::vector<double> box_lo, box_hi;   // per node, raw bounding box (nodes x k)
   };
   struct Slot {
     std::size_t count = 0;
     std::vector<Tree> trees;
   };
   using Node = KdTree::Node;
-  void fix_bounds(const Tree& t, Node* node, int k, double* lo, double* hi) const;
-  std::size_t descend(const Tree& t, const Node* node, const double* q, const double* w, int k, double mind,
-                      CanonicalKnnResult& result, SearchScratch& scratch) const;
+  //! Appends node (and its subtree) to t.nodes with its box; returns its index.
+  std::uint32_t flatten(Tree& t, const Node* node, int k) const;
+  //! Lower bound of the distance from q to any point in node's box (the metric on q clamped
+  //! to the box, same summation order, so never above a contained point's distance).
+  static double box_distance(const Tree& t, std::uint32_t node, const double* q, const double* w, int k);
+  void descend(const Tree& t, std::uint32_t node, const double* q, const double* w, int k,
+               CanonicalKnnResult& result, SearchScratch& scratch) const;
   void scan(const PackedRows& rows, std::size_t begin, std::size_t end, const double* q, const double* w,
             CanonicalKnnResult& result) const;
 
