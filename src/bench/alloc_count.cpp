@@ -2,13 +2,15 @@
 
 #include <cerrno>
 
-extern "C" {
-void* __libc_malloc(std::size_t);
-void* __libc_calloc(std::size_t, std::size_t);
-void* __libc_realloc(void*, std::size_t);
-void* __libc_memalign(std::size_t, std::size_t);
-void __libc_free(void*);
-}
+// Under a sanitizer, the sanitizer owns malloc (a replacement here would bypass it): count
+// through its allocation hook instead. Otherwise replace the malloc family and forward to glibc.
+#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
+#define ILOGMR_ALLOC_COUNT_HOOK 1
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer) || __has_feature(thread_sanitizer)
+#define ILOGMR_ALLOC_COUNT_HOOK 1
+#endif
+#endif
 
 namespace {
 thread_local bool t_on = false;
@@ -17,6 +19,25 @@ inline void note() {
   if (t_on) ++t_count;
 }
 }  // namespace
+
+#ifdef ILOGMR_ALLOC_COUNT_HOOK
+#include <sanitizer/allocator_interface.h>
+
+namespace {
+void on_malloc(const volatile void*, std::size_t) { note(); }
+void on_free(const volatile void*) {}
+struct InstallHooks {
+  InstallHooks() { __sanitizer_install_malloc_and_free_hooks(on_malloc, on_free); }
+} install_hooks;
+}  // namespace
+#else
+extern "C" {
+void* __libc_malloc(std::size_t);
+void* __libc_calloc(std::size_t, std::size_t);
+void* __libc_realloc(void*, std::size_t);
+void* __libc_memalign(std::size_t, std::size_t);
+void __libc_free(void*);
+}
 
 extern "C" {
 void* malloc(std::size_t n) {
@@ -48,6 +69,7 @@ int posix_memalign(void** out, std::size_t a, std::size_t n) {
   return 0;
 }
 }
+#endif  // ILOGMR_ALLOC_COUNT_HOOK
 
 namespace ilogmr::bench {
 void alloc_count_enable(bool on) {

@@ -1,4 +1,5 @@
-// Heap allocations made by the calling thread (this executable replaces the malloc family).
+// Heap allocations made by the calling thread (this executable replaces the malloc family, or
+// under ASan/TSan installs the sanitizer's allocation hook).
 #pragma once
 
 #include <cstddef>
