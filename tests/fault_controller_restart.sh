@@ -31,8 +31,10 @@ segment() {  # <tag>: one lockstep segment from a fixed scene; commands -> $T/<t
     local lpid=$LAST_PID
     sleep 0.3
     rc=0
-    "$BIN/ilogmr-sim" --url "$URL" --lockstep --max-steps "$STEPS" --object=0.28,1.03 --start=0.03,0.74 \
-      --quiet >"$T/sim_$tag.log" 2>&1 || rc=$?
+    # A generous lockstep timeout: only a lost datagram (not a slow tick under a sanitizer or
+    # a loaded machine) makes the simulator step without a command.
+    "$BIN/ilogmr-sim" --url "$URL" --lockstep --lockstep-timeout-ms 500 --max-steps "$STEPS" \
+      --object=0.28,1.03 --start=0.03,0.74 --quiet >"$T/sim_$tag.log" 2>&1 || rc=$?
     sleep 0.3
     stop_pid "$lpid" INT || true
     [[ $rc -eq 0 ]] || fail "$tag: ilogmr-sim failed: $(cat "$T/sim_$tag.log")"

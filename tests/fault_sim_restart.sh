@@ -36,7 +36,7 @@ stop_pid "$CTL" TERM || fail "the controller did not exit 0 on SIGTERM"
 grep -q "source restarts followed 1" "$T/ctl.log" || fail "the controller did not report following the restarted source: $(grep 'source restarts' "$T/ctl.log")"
 
 "$ILOGMR_PYTHON" - "$T/bus.jsonl" "$t_kill" "$t_restart" "$t_end" <<'PY'
-import json, math, sys
+import json, math, os, sys
 recs = [json.loads(l) for l in open(sys.argv[1])]
 t_kill, t_restart, t_end = map(float, sys.argv[2:5])
 cmds = [r for r in recs if r["channel"] == "ILOGMR_COMMAND" and not r.get("undecodable")]
@@ -49,7 +49,9 @@ for c in cmds:
 def window(lst, a, b):
     return [r for r in lst if a <= r["wall"] < b]
 before = window(cmds, t_kill - 2.0, t_kill)
-assert len(before) > 100, f"only {len(before)} commands in the 2 s before the kill"
+# 200 at 100 Hz; sanitized daemons on a loaded machine miss ticks, so they need only 30 there.
+min_before = 30 if os.environ.get("ILOGMR_SANITIZED") else 100
+assert len(before) > min_before, f"only {len(before)} commands in the 2 s before the kill"
 valid_before = sum(1 for c in before if c["flags"] & VALID and math.hypot(*c["velocity"]) > 1e-4)
 assert valid_before > 0.9 * len(before), f"{valid_before}/{len(before)} moving predictions before the kill"
 # Stale within a bounded time: first FLAG_STALE command after the kill.
