@@ -37,6 +37,16 @@ TEST(MeanAngleError, ZeroPredictionCountsHalfPiAndAllSkippedIsHalfPi) {
 TEST(FramingWeight, PaperFormula) {
   EXPECT_DOUBLE_EQ(ilogmr::framing_weight(0.0, 0.001), 1000.0);
   EXPECT_DOUBLE_EQ(ilogmr::framing_weight(0.999, 0.001), 1.0);
+  EXPECT_DOUBLE_EQ(ilogmr::framing_weight(0.2, 0.001, 1.0), ilogmr::framing_weight(0.2, 0.001));
+}
+
+TEST(FramingWeight, PowerSharpensTheRatio) {
+  // (1 / (floor + E))^p: the ratio of two framings' weights is the paper's ratio to the p-th power.
+  EXPECT_NEAR(ilogmr::framing_weight(0.1, 0.001, 3.0), 1.0 / (0.101 * 0.101 * 0.101), 1e-9);
+  const double r1 = ilogmr::framing_weight(0.1, 0.001, 1.0) / ilogmr::framing_weight(0.3, 0.001, 1.0);
+  const double r3 = ilogmr::framing_weight(0.1, 0.001, 3.0) / ilogmr::framing_weight(0.3, 0.001, 3.0);
+  EXPECT_NEAR(r3, r1 * r1 * r1, 1e-9 * r3);
+  EXPECT_GT(ilogmr::framing_weight(0.1, 0.001, 3.0), ilogmr::framing_weight(0.3, 0.001, 3.0));
 }
 
 }  // namespace

@@ -350,7 +350,7 @@ struct SShapeScore {
 
 // Five S demonstrations from random starts (the paper's task 2), N = 200, M = 2; 40 queries
 // on the S from new starts. The ridge is small here (the S's local slopes matter).
-SShapeScore score_s_shape(ilogmr::Conditioning conditioning) {
+SShapeScore score_s_shape(ilogmr::Conditioning conditioning, double power = 1.0) {
   SShapeScore sc;
   Options o;
   o.state_dim = 4;
@@ -360,6 +360,7 @@ SShapeScore score_s_shape(ilogmr::Conditioning conditioning) {
   o.framings = {{0, 1}, {2, 3}};
   o.covariance_regularization = 1e-3;
   o.conditioning = conditioning;
+  o.framing_weight_power = power;
   Model m(o);
   std::mt19937_64 rng(12);
   std::uniform_real_distribution<double> u(-0.15, 0.15);
@@ -396,8 +397,8 @@ SShapeScore score_s_shape(ilogmr::Conditioning conditioning) {
     EXPECT_TRUE(pr.framings[0].ok && pr.framings[1].ok);
     EXPECT_NEAR(pr.framings[0].weight + pr.framings[1].weight, 1.0, 1e-12);
     EXPECT_GE(pr.framings[0].error, 0.0);
-    // the weights follow the paper's formula from the reported errors
-    const double r = (1.0 / (0.001 + pr.framings[0].error)) / (1.0 / (0.001 + pr.framings[1].error));
+    // the weights follow the paper's formula (raised to Options::framing_weight_power) from the reported errors
+    const double r = std::pow((0.001 + pr.framings[1].error) / (0.001 + pr.framings[0].error), power);
     EXPECT_NEAR(pr.framings[0].weight / pr.framings[1].weight, r, 1e-9 * r);
     sc.wins += pr.framings[0].weight > pr.framings[1].weight;
     sc.w0 += pr.framings[0].weight / total;
@@ -426,6 +427,11 @@ TEST(Model, FramingWeightsPickTheConsistentFraming) {
   const SShapeScore ad = score_s_shape(ilogmr::Conditioning::kAllDims);
   EXPECT_LT(ad.w0, 0.7);
   EXPECT_GT(fd.w0, ad.w0 + 0.2);
+  // A power > 1 (default 2) sharpens the same errors: the consistent framing gets even more weight.
+  const SShapeScore p3 = score_s_shape(ilogmr::Conditioning::kFramingDims, 2.0);
+  EXPECT_EQ(p3.wins, 40);
+  EXPECT_GT(p3.w0, fd.w0);
+  EXPECT_LE(p3.blended_err, fd.blended_err + 1e-3);
 }
 
 void fill_random(Model& m, int n, std::uint64_t seed) {

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 
 #include <stdexcept>
 #include <string>
@@ -23,6 +24,9 @@ TEST(Options, PaperDefaultsAreValid) {
   EXPECT_EQ(o.num_neighbors, 200);
   EXPECT_EQ(o.num_components, 2);
   EXPECT_DOUBLE_EQ(o.framing_error_floor, 0.001);
+  // Deviations from the paper chosen by measurement (see options.hpp).
+  EXPECT_DOUBLE_EQ(o.framing_weight_power, 2.0);
+  EXPECT_EQ(o.conditioning, ilogmr::Conditioning::kFramingOwnDims);
   EXPECT_NO_THROW(o.validate());
 }
 
@@ -82,6 +86,11 @@ TEST(Options, ErrorsNameFieldAndConstraint) {
   o = {};
   o.framing_error_floor = 0;
   EXPECT_NE(error_of(o).find("Options::framing_error_floor must be finite and > 0"), std::string::npos);
+  o = {};
+  o.framing_weight_power = 0;
+  EXPECT_NE(error_of(o).find("Options::framing_weight_power must be finite and > 0 (got 0)"), std::string::npos);
+  o.framing_weight_power = std::numeric_limits<double>::infinity();
+  EXPECT_NE(error_of(o).find("Options::framing_weight_power must be finite and > 0"), std::string::npos);
   o = {};
   o.capacity = 0;
   EXPECT_NE(error_of(o).find("Options::capacity"), std::string::npos);

@@ -53,7 +53,10 @@ void check_common(const RefPath& p, const Scene& s, const std::string& what) {
   EXPECT_LE(p.max_speed(), 0.5 + 1e-9) << what;
   EXPECT_LT(p.max_speed(), ilogmr::scene::kMaxHandSpeed) << what;
   EXPECT_TRUE(inside_workspace(p, 0.02)) << what << ": leaves the workspace";
-  EXPECT_LT(norm_of(p.vel.front()), 0.05) << what << ": starts from (near) rest";
+  // TaskOptions::onset: the demonstrator starts moving at once (a share of the speed profile
+  // from the first sample), gently.
+  EXPECT_GT(norm_of(p.vel.front()), 0.03) << what << ": starts moving at once";
+  EXPECT_LT(norm_of(p.vel.front()), 0.2) << what << ": starts gently";
   for (std::size_t k = 0; k + 1 < p.pos.size(); ++k) {
     ASSERT_NEAR(p.pos[k][0] + p.vel[k][0] * p.dt, p.pos[k + 1][0], 1e-12) << what;
     ASSERT_NEAR(p.pos[k][1] + p.vel[k][1] * p.dt, p.pos[k + 1][1], 1e-12) << what;
@@ -329,6 +332,32 @@ TEST(TeacherTasks, DemonstrationsVaryButASeedIsReproducible) {
   }
 }
 
+TEST(TeacherTasks, WithoutOnsetEveryTaskStartsFromRest) {
+  TaskOptions o;
+  o.onset = 0.0;
+  Rng rng(21);
+  for (int c = 1; c <= 4; ++c) {
+    const Corner corner = corner_from_int(c);
+    for (int i = 0; i < 10; ++i) {
+      const RefPath p = make_task(corner, random_start(rng), random_object(corner, rng), rng, o);
+      EXPECT_LT(norm_of(p.vel.front()), 0.05) << task_name(corner) << " #" << i;
+    }
+  }
+  // The onset scales the first velocity: the reach starts at 2 onset L / T (L / T its mean speed).
+  TaskOptions a;
+  a.onset = 0.3;
+  a.variability = 0.0;
+  Rng r0(3), r1(3);
+  TaskOptions z = a;
+  z.onset = 0.0;
+  const RefPath pa = make_reach({0, 0.75}, {-0.3, 1.05}, r0, a);
+  const RefPath pz = make_reach({0, 0.75}, {-0.3, 1.05}, r1, z);
+  const double mean_speed = std::hypot(0.3, 0.3) * 1.0 / pa.duration();  // bow adds a little length
+  EXPECT_GT(norm_of(pa.vel.front()), 0.5 * 2.0 * 0.3 * mean_speed);
+  EXPECT_LT(norm_of(pz.vel.front()), 0.01);
+  EXPECT_LT(dist(pa.pos.back(), Vec2{-0.3, 1.05}), 1e-9) << "still ends on the object";
+}
+
 TEST(TeacherTasks, OptionsAreValidated) {
   Rng rng(1);
   TaskOptions o;
@@ -337,6 +366,9 @@ TEST(TeacherTasks, OptionsAreValidated) {
   o = TaskOptions{};
   o.dt = 0.0;
   EXPECT_THROW(make_square({0, 0.75}, rng, o), std::invalid_argument);
+  o = TaskOptions{};
+  o.onset = 1.0;
+  EXPECT_THROW(make_reach({0, 0.75}, {-0.3, 1.05}, rng, o), std::invalid_argument);
   o = TaskOptions{};
   o.max_speed = 0.2;  // a slower limit is honoured
   EXPECT_LE(make_reach({0, 0.75}, {-0.3, 1.05}, rng, o).max_speed(), 0.2 + 1e-12);

@@ -42,6 +42,8 @@ struct Demo {
   std::vector<double> xs, ys;  // samples (8-D state, 2-D velocity)
 };
 
+teacher::TaskOptions g_task_options;
+
 Demo make_demo(int task, teacher::Rng& rng) {
   const auto corner = teacher::corner_from_int(task);
   Demo d;
@@ -49,7 +51,7 @@ Demo make_demo(int task, teacher::Rng& rng) {
   for (;;) {  // the teacher redraws scenes whose path leaves the workspace
     const scene::Vec2 start = teacher::random_start(rng);
     const scene::Vec2 object = teacher::random_object(corner, rng);
-    const teacher::RefPath p = teacher::make_task(corner, start, object, rng);
+    const teacher::RefPath p = teacher::make_task(corner, start, object, rng, g_task_options);
     if (!teacher::inside_workspace(p, 0.02)) continue;
     d.traj.start = {start[0], start[1]};
     d.traj.object = {object[0], object[1]};
@@ -72,6 +74,9 @@ struct Run {
   double max_us = 0.0;
 };
 
+int g_trace_every = 0;  // print the framings every this many steps (0: never)
+int g_only_framing = -1;  // >= 0: reproduce with this framing alone (an oracle of the framing choice)
+
 Run rollout(Model& m, const scene::Vec2& start, const scene::Vec2& object, int steps, double dt, double max_speed) {
   Run r;
   r.traj.start = {start[0], start[1]};
@@ -84,11 +89,20 @@ Run rollout(Model& m, const scene::Vec2& start, const scene::Vec2& object, int s
     r.traj.hand.push_back({hand[0], hand[1]});
     const auto x = ilogmr::arm::make_state(hand, start.data(), object.data());
     double v[2] = {0.0, 0.0};
-    if (m.predict(x.data(), p) == Status::kOk) {
+    const Status st = g_only_framing >= 0 ? m.predict_single_framing(x.data(), g_only_framing, p) : m.predict(x.data(), p);
+    if (st == Status::kOk) {
       v[0] = p.mean[0];
       v[1] = p.mean[1];
       for (int f = 0; f < p.num_framings; ++f)
         r.mean_weight[static_cast<std::size_t>(f)] += p.framings[static_cast<std::size_t>(f)].weight / steps;
+      if (g_trace_every > 0 && k % g_trace_every == 0) {
+        std::printf("  step %3d hand-obj %+.3f,%+.3f v %+.3f,%+.3f |", k, hand[0] - object[0], hand[1] - object[1], v[0], v[1]);
+        for (int f = 0; f < p.num_framings; ++f) {
+          const auto& fr = p.framings[static_cast<std::size_t>(f)];
+          std::printf(" F%d %+.3f,%+.3f E %.3f w %.2f |", f + 1, fr.prediction[0], fr.prediction[1], fr.error, fr.weight);
+        }
+        std::printf("\n");
+      }
     }
     r.max_us = std::max(r.max_us, p.compute_us);
     const double s = std::hypot(v[0], v[1]);
@@ -116,6 +130,12 @@ struct Tally {
   double mean_err() const { return runs ? err / runs : 0.0; }
 };
 
+void print_run(const char* condition, int task, const metrics::Evaluation& e, const Run& r) {
+  std::printf("%s task %d: %s error %.3f final %.3f m swept %.0f deg radius %.2f weights %.2f/%.2f/%.2f start %.3f,%.3f\n",
+              condition, task, e.success ? "ok  " : "FAIL", e.error, e.final_distance, e.swept_deg, e.radius_ratio,
+              r.mean_weight[0], r.mean_weight[1], r.mean_weight[2], r.traj.start[0], r.traj.start[1]);
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -130,7 +150,9 @@ int main(int argc, char** argv) {
                              : o.conditioning == ilogmr::Conditioning::kAllDims   ? "all"
                                                                                   : "own";
   std::string framings = "paper";
-  bool no_degradation = false, diagnose = false;
+  bool no_degradation = false, diagnose = false, verbose = false;
+  app.add_flag("--verbose", verbose, "Print every reproduction's evaluation (error, success, final distance, swept angle, "
+               "radius ratio, mean weights)");
   app.add_flag("--diagnose", diagnose, "Print the framings' mean E_f at the demonstrated states per task");
   app.add_option("--seed", seed, "Seed of the scenes and the demonstrations")->capture_default_str();
   app.add_option("--demos-per-task", demos_per_task, "Demonstrations per task")->capture_default_str();
@@ -150,10 +172,19 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"framing", "all", "own"}))->capture_default_str();
   app.add_option("--framings", framings, "paper: F1, F2, F3; all: one 8-D framing")
       ->check(CLI::IsMember({"paper", "all"}))->capture_default_str();
+  app.add_option("--weight-power", o.framing_weight_power, "w_f = (1 / (floor + E_f))^power (paper: 1)")
+      ->capture_default_str();
   app.add_option("--neighbors", o.num_neighbors, "N, local points per framing")->capture_default_str();
   app.add_option("--components", o.num_components, "M, Gaussians per local mixture")->capture_default_str();
   app.add_option("--em-iterations", o.em_max_iterations, "EM iteration cap from k-means++")->capture_default_str();
   app.add_option("--em-iterations-warm", o.em_max_iterations_warm, "EM iteration cap from a warm start")
+      ->capture_default_str();
+  int trace_task = 0, trace_run = 0;
+  app.add_option("--trace-run", trace_run, "Index of the in-area run to trace");
+  app.add_option("--trace-task", trace_task, "Print the framings along the first in-area run of this task (every 10 steps)");
+  app.add_option("--only-framing", g_only_framing, "Reproduce with this framing index alone (0..2; an oracle of "
+                 "the framing choice)")->capture_default_str();
+  app.add_option("--onset", g_task_options.onset, "Teacher: share of the speed profile present from the first sample")
       ->capture_default_str();
   bool no_warm = false;
   app.add_flag("--no-warm-start", no_warm, "Start EM from k-means++ on every prediction");
@@ -220,16 +251,21 @@ int main(int argc, char** argv) {
       scenes.push_back({s, teacher::random_object(corner, srng)});
     }
     for (std::size_t i = 0; i < scenes.size(); ++i) {
+      g_trace_every = (static_cast<int>(i) == trace_run && task == trace_task) ? 10 : 0;
       const Run r = rollout(all, scenes[i].first, scenes[i].second, steps[task], dt, max_speed);
+      g_trace_every = 0;
       worst_us = std::max(worst_us, r.max_us);
       const auto e = metrics::evaluate(refs.at(task), r.traj);
+      if (verbose) print_run("in_area", task, e, r);
       in_area[task].add(e, r);
       if (static_cast<int>(i) < deg_runs) same_scenes[task].add(e, r);
     }
     for (int i = 0; i < out_runs; ++i) {
       const scene::Vec2 s = teacher::random_outside_start(srng);
       const Run r = rollout(all, s, teacher::random_object(corner, srng), steps[task], dt, max_speed);
-      outside[task].add(metrics::evaluate(refs.at(task), r.traj), r);
+      const auto e = metrics::evaluate(refs.at(task), r.traj);
+      if (verbose) print_run("outside", task, e, r);
+      outside[task].add(e, r);
     }
     if (!no_degradation) {
       Model one(o);

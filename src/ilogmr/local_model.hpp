@@ -1,6 +1,8 @@
 // Framing evaluation (Algorithm 1 step vi) and blending (step vii).
 #pragma once
 
+#include <cmath>
+
 #include "ilogmr/gmm.hpp"
 
 namespace ilogmr {
@@ -13,5 +15,9 @@ double mean_angle_error(ConstMatrixMap predicted, ConstMatrixMap target, double 
 
 //! w_f = 1 / (floor + E_f), paper Algorithm 1 step vi.
 inline double framing_weight(double error, double floor) { return 1.0 / (floor + error); }
+//! w_f = (1 / (floor + E_f))^power.
+inline double framing_weight(double error, double floor, double power) {
+  return power == 1.0 ? 1.0 / (floor + error) : std::pow(floor + error, -power);
+}
 
 }  // namespace ilogmr

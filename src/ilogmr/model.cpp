@@ -291,7 +291,7 @@ Status Model::Impl::predict(const double* xq, int only, Prediction& out) {
     } else {
       fr.error = -1.0;
     }
-    fr.weight = want_error ? framing_weight(fr.error, opt.framing_error_floor) : 1.0;
+    fr.weight = want_error ? framing_weight(fr.error, opt.framing_error_floor, opt.framing_weight_power) : 1.0;
     fr.ok = std::isfinite(fr.weight) && std::isfinite(fr.prediction[0]);
     if (!fr.ok) {
       fr.weight = 0.0;

@@ -72,6 +72,8 @@ void Options::validate() const {
     fail("conditioning", "kFramingDims, kAllDims or kFramingOwnDims" + got(static_cast<int>(conditioning)));
   if (!(framing_error_floor > 0.0) || !std::isfinite(framing_error_floor))
     fail("framing_error_floor", "finite and > 0" + got(framing_error_floor));
+  if (!(framing_weight_power > 0.0) || !std::isfinite(framing_weight_power))
+    fail("framing_weight_power", "finite and > 0" + got(framing_weight_power));
   if (capacity < 1 || capacity > static_cast<std::size_t>(std::numeric_limits<std::uint32_t>::max()))
     fail("capacity", "in [1, 2^32 - 1]" + got(capacity));
   if (brute_force_tail < 0) fail("brute_force_tail", ">= 0" + got(brute_force_tail));

@@ -60,14 +60,24 @@ struct Options {
   //! (the hand no longer homes on the object). 1e-2 was chosen by measurement on the arm's four
   //! tasks (ilogmr-example-rollout, src/examples/02_rollout.cpp) between 1e-4 and 0.05.
   double covariance_regularization = 1e-2;
-  //! Input block of each framing's GMR (see Conditioning).
-  Conditioning conditioning = Conditioning::kFramingDims;
+  //! Input block of each framing's GMR (see Conditioning). kFramingOwnDims by measurement on the
+  //! arm (ilogmr-example-rollout, seeds 1-4, 20 in-area runs per task; with the teacher's onset
+  //! and framing_weight_power 2): E_f per framing then differs 2-3x on tasks 2-4 instead of
+  //! 1.5x, and task 2 in-area success rises from 40-70 % (kFramingDims) to 95-100 %.
+  Conditioning conditioning = Conditioning::kFramingOwnDims;
   //! Start EM from this framing's previous mixture (re-expressed in the current
   //! standardization) when it is finite and each component explains at least one point of
   //! the new local set; otherwise from k-means++.
   bool warm_start = true;
   std::uint64_t seed = 0x1105eedULL; //!< k-means++ seed; every predict re-seeds, so it is deterministic
   double framing_error_floor = 0.001;  //!< [rad] w_f = 1 / (floor + E_f), paper Algorithm 1 step vi
+  //! [-] w_f = (1 / (floor + E_f))^power. DEVIATION from the paper's step vi (power 1): the
+  //! angle errors of the framings differ only 2-3x, so with power 1 the wrong framings keep
+  //! ~50 % of the blend. Measured on the arm (ilogmr-example-rollout --onset 0.3, seeds 1-4,
+  //! mean in-area success per task 1/2/3/4): power 1 46/88/54/99 %, power 2 48/98/60/99 %,
+  //! power 3 44/99/63/100 %, power 5 40/99/60/99 %; the smaller deviation of the two best is
+  //! kept. 1 gives the paper's formula.
+  double framing_weight_power = 2.0;
   std::size_t capacity = 1u << 20;   //!< [-] maximum samples stored (the store never reallocates)
   int brute_force_tail = 1024;       //!< [-] newest samples searched by brute force before a tree rebuild
   //! With a single framing E_f does not change the blended output, so it is skipped unless this is set.

@@ -119,12 +119,15 @@ RefPath time_min_jerk(Corner corner, const Geometry& g, double duration, double 
   p.corner = corner;
   p.dt = o.dt;
   double T = std::max(duration, 1.875 * g.length() / (0.98 * o.max_speed));
+  const double a = o.onset;
   for (int attempt = 0; attempt < 20; ++attempt) {
     p.pos.clear();
     const int n = static_cast<int>(std::ceil(T / o.dt));
     for (int k = 0; k <= n; ++k) {
       const double x = std::min(1.0, k * o.dt / T);
-      p.pos.push_back(g.at(g.length() * min_jerk(std::pow(x, skew))));
+      // (1 - a) minimum jerk + a (1 - (1 - x)^2): starts at speed 2 a L / T, ends at rest.
+      const double u = (1.0 - a) * min_jerk(std::pow(x, skew)) + a * (1.0 - (1.0 - x) * (1.0 - x));
+      p.pos.push_back(g.at(g.length() * u));
     }
     const int nh = static_cast<int>(std::lround(hold / o.dt));
     for (int k = 0; k < nh; ++k) p.pos.push_back(p.pos.back());
@@ -151,7 +154,8 @@ RefPath time_cruise(Corner corner, const Geometry& g, double cycle_arc, double c
   // cruise speed (a clipped final step would look like a sudden stop).
   for (int k = 0; k < 10'000'000; ++k) {
     const double t = (k + 0.5) * o.dt;
-    const double v = cruise * smoothstep(t / ramp_s) * (1.0 + mod * std::sin(2.0 * kPi * t / mod_period + mod_phase));
+    const double v = cruise * (o.onset + (1.0 - o.onset) * smoothstep(t / ramp_s)) *
+                     (1.0 + mod * std::sin(2.0 * kPi * t / mod_period + mod_phase));
     const double next = s + std::max(v, 0.0) * o.dt;
     if (next > g.length()) break;
     if (s < cycle_arc && next >= cycle_arc) p.cycle_start = p.pos.size();
@@ -167,6 +171,7 @@ void check_options(const TaskOptions& o) {
   if (!(o.max_speed > 0.0 && o.max_speed <= scene::kMaxHandSpeed)) {
     throw std::invalid_argument("TaskOptions::max_speed must be in (0, scene::kMaxHandSpeed]");
   }
+  if (!(o.onset >= 0.0 && o.onset < 1.0)) throw std::invalid_argument("TaskOptions::onset must be in [0, 1)");
   if (!(o.variability >= 0.0 && o.variability <= 2.0)) {
     throw std::invalid_argument("TaskOptions::variability must be in [0, 2]");
   }

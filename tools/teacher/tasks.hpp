@@ -14,7 +14,8 @@
 //                           scene::kCenter, side ~0.32-0.38 m, then 1.05-1.3 counter-clockwise cycles.
 // Tasks 3 and 4 are cyclic: they end while the hand still moves along the cycle, so the
 // demonstrated velocity field has no stop on the cycle (a reproduction keeps cycling). Tasks 1 and
-// 2 end with a short hold at rest.
+// 2 end with a short hold at rest. Every path starts already moving at a share of its speed
+// (TaskOptions::onset), like a hand that starts at once.
 #pragma once
 
 #include <cstdint>
@@ -73,6 +74,14 @@ struct TaskOptions {
   double dt = 0.01;          //!< [s] sample period of the path
   double max_speed = 0.5;    //!< [m/s] no path is faster (below scene::kMaxHandSpeed)
   double variability = 1.0;  //!< [-] 0: nominal shape, no noise; 1: human-like variation
+  //! [-] Share of the speed profile present from the first sample (0: every path starts at
+  //! rest): the demonstrator starts moving at once. Demonstrations that start at rest teach a
+  //! velocity field that falls to zero where they start, and GMR's linear extrapolation makes it
+  //! reverse beyond (a reproduction starting farther than the demonstrations stalls there).
+  //! Measured (ilogmr-example-rollout, task 1 with the hand-object framing alone, seed 2):
+  //! in-area success 75 % at 0, 90 % at 0.3; all framings blended (framing_weight_power 3), mean
+  //! over seeds 1-4: task 1 33 -> 44 %, task 2 95 -> 99 %, task 3 64 -> 63 %, task 4 96 -> 100 %.
+  double onset = 0.3;
 };
 
 //! "reach", "S", "encircle", "square" for corners 1..4.
