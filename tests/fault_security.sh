@@ -26,10 +26,17 @@ done
 echo "  1. default URL $DEFAULT (ttl=0: packets never leave the host) in channels.hpp and every --help"
 
 # 2. A non-default URL is printed at start.
-starts() {  # <tag> <seconds> cmd...
-  local tag=$1 secs=$2
+starts() {  # <tag> <seconds> cmd...: runs cmd until it prints $URL (at most 10 s), then SIGINT
+  local tag=$1 secs=$2 pid
   shift 2
-  timeout -s INT "$secs" "$@" >"$T/start_$tag.log" 2>&1 || true
+  "$@" >"$T/start_$tag.log" 2>&1 &
+  pid=$!
+  # at least <seconds>, so a program that prints the URL late is still running when it does;
+  # a slow start (sanitizers, a loaded machine) gets up to 10 s
+  sleep "$secs"
+  for _ in $(seq 85); do grep -qF "$URL" "$T/start_$tag.log" && break; sleep 0.1; done
+  kill -INT "$pid" 2>/dev/null || true
+  wait "$pid" 2>/dev/null || true
   grep -qF "$URL" "$T/start_$tag.log" || fail "$tag does not print the non-default URL $URL at start: $(head -3 "$T/start_$tag.log")"
 }
 starts controller 1.5 "$BIN/ilogmr-controller" --url "$URL" --no-store
