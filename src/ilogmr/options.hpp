@@ -57,9 +57,14 @@ struct Options {
   //! Within a neighbourhood some dimensions are nearly constant (on the arm: the object's
   //! position, one per demonstration), and a tiny value (1e-4) lets Sigma_xx^-1 amplify a new
   //! object position so that the hand flies off; a large one (0.05) flattens the local slopes
-  //! (the hand no longer homes on the object). 1e-2 was chosen by measurement on the arm's four
-  //! tasks (ilogmr-example-rollout, src/examples/02_rollout.cpp) between 1e-4 and 0.05.
-  double covariance_regularization = 1e-2;
+  //! (the hand no longer homes on the object). With kFramingDims 1e-2 was the best compromise.
+  //! With kFramingOwnDims (the default) the object's position is no longer a GMR input, and
+  //! 1e-2 (0.1 standard deviation, ~3 cm of hand position) hides the converging field near the
+  //! object (the hand-object framing's E_f rises there and the wrong framings win). Measured
+  //! (ilogmr-example-rollout, seeds 1-4, mean in-area success per task 1/2/3/4, power 2):
+  //! 1e-2 48/98/60/99 %, 1e-3 63/90/83/96 %; through the processes (ilogmr-experiment) seed 1
+  //! 45/90/85/80 % -> 45/95/95/85 %, seed 2 35/75/95/100 % -> 75/65/95/95 %.
+  double covariance_regularization = 1e-3;
   //! Input block of each framing's GMR (see Conditioning). kFramingOwnDims by measurement on the
   //! arm (ilogmr-example-rollout, seeds 1-4, 20 in-area runs per task; with the teacher's onset
   //! and framing_weight_power 2): E_f per framing then differs 2-3x on tasks 2-4 instead of
@@ -73,10 +78,11 @@ struct Options {
   double framing_error_floor = 0.001;  //!< [rad] w_f = 1 / (floor + E_f), paper Algorithm 1 step vi
   //! [-] w_f = (1 / (floor + E_f))^power. DEVIATION from the paper's step vi (power 1): the
   //! angle errors of the framings differ only 2-3x, so with power 1 the wrong framings keep
-  //! ~50 % of the blend. Measured on the arm (ilogmr-example-rollout --onset 0.3, seeds 1-4,
-  //! mean in-area success per task 1/2/3/4): power 1 46/88/54/99 %, power 2 48/98/60/99 %,
-  //! power 3 44/99/63/100 %, power 5 40/99/60/99 %; the smaller deviation of the two best is
-  //! kept. 1 gives the paper's formula.
+  //! ~50 % of the blend. Measured on the arm (ilogmr-example-rollout, covariance_regularization
+  //! 1e-2, seeds 1-4, mean in-area success per task 1/2/3/4): power 1 46/88/54/99 %, power 2
+  //! 48/98/60/99 %, power 3 44/99/63/100 %, power 5 40/99/60/99 %; at 1e-3 power 3 gives
+  //! 60/96/85/94 % (2: 63/90/83/96 %) and through the processes it was no better (seed 1 worse).
+  //! The smaller deviation is kept. 1 gives the paper's formula.
   double framing_weight_power = 2.0;
   std::size_t capacity = 1u << 20;   //!< [-] maximum samples stored (the store never reallocates)
   int brute_force_tail = 1024;       //!< [-] newest samples searched by brute force before a tree rebuild
