@@ -76,7 +76,7 @@ int main(int argc, char** argv) {
   app.add_option("--progress-s", opt.progress_period_s, "[s] wall time between progress lines (0: none)")
       ->capture_default_str()
       ->check(CLI::NonNegativeNumber);
-  app.add_flag("--quiet", opt.quiet, "no start-up or progress lines (the exit summary is still printed)");
+  app.add_flag("--quiet", opt.quiet, "no start-up or progress lines (a non-default URL and the exit summary are still printed)");
   try {
     app.parse(argc, argv);
     if (!object_text.empty()) opt.object = parse_point(object_text, "--object");
@@ -89,7 +89,8 @@ int main(int argc, char** argv) {
   std::signal(SIGTERM, on_signal);
 
   try {
-    if (url != ch::kDefaultUrl && !opt.quiet) std::printf("ilogmr-sim: LCM URL %s\n", url.c_str());
+    // A non-default URL is always shown, even with --quiet: the bus the arm listens on.
+    if (url != ch::kDefaultUrl) std::printf("ilogmr-sim: LCM URL %s\n", url.c_str());
     lcm::LCM lcm(url);
     if (!lcm.good()) {
       std::fprintf(stderr, "ilogmr-sim: cannot open LCM URL '%s' (for udpm: is there a multicast route? "

@@ -43,8 +43,9 @@ starts controller 1.5 "$BIN/ilogmr-controller" --url "$URL" --no-store
 starts controller_quiet 1.5 "$BIN/ilogmr-controller" --url "$URL" --no-store --quiet
 starts recorder 1.5 "$BIN/ilogmr-recorder" --url "$URL" --store "$T/url.db" record
 starts sim 1.5 "$BIN/ilogmr-sim" --url "$URL"
+starts sim_quiet 1.5 "$BIN/ilogmr-sim" --url "$URL" --quiet
 starts teacher 3 "$BIN/ilogmr-teacher" --url "$URL" --count 1 --timeout 1
-echo "  2. controller (also with --quiet), recorder, sim and teacher print the non-default URL at start"
+echo "  2. controller and sim (also with --quiet), recorder and teacher print the non-default URL at start"
 
 rss_kb() { sed -n 's/^VmRSS:[[:space:]]*\([0-9]*\) kB/\1/p' "/proc/$1/status"; }
 
