@@ -10,6 +10,9 @@
 //
 //   ilogmr-example-rollout                                 # defaults of ilogmr::Options
 //   ilogmr-example-rollout --covariance-regularization 1e-4 --conditioning all
+//   ilogmr-example-rollout --weight-power 1 --onset 0       # the paper's weights, demos from rest
+//   ilogmr-example-rollout --only-framing 2                 # hand-object framing alone (an oracle)
+//   ilogmr-example-rollout --verbose --trace-task 1 --trace-run 3   # per run; framings along one run
 #include <CLI/CLI.hpp>
 
 #include <algorithm>
@@ -180,8 +183,9 @@ int main(int argc, char** argv) {
   app.add_option("--em-iterations-warm", o.em_max_iterations_warm, "EM iteration cap from a warm start")
       ->capture_default_str();
   int trace_task = 0, trace_run = 0;
-  app.add_option("--trace-run", trace_run, "Index of the in-area run to trace");
-  app.add_option("--trace-task", trace_task, "Print the framings along the first in-area run of this task (every 10 steps)");
+  app.add_option("--trace-run", trace_run, "Index of the in-area run --trace-task traces")->capture_default_str();
+  app.add_option("--trace-task", trace_task, "Print the framings (prediction, E_f, weight) every 10 steps along an "
+                 "in-area run of this task (0: none)")->capture_default_str();
   app.add_option("--only-framing", g_only_framing, "Reproduce with this framing index alone (0..2; an oracle of "
                  "the framing choice)")->capture_default_str();
   app.add_option("--onset", g_task_options.onset, "Teacher: share of the speed profile present from the first sample")
