@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # ilogmr-teacher against the real ilogmr-sim (lockstep) and ilogmr-recorder, as separate processes
 # over udpm on this host: scripted demonstrations of all four tasks, teaching from a CSV this
-# script writes, and the teacher's error when no simulator runs.
+# script writes, a demonstration given again when no recorder confirms it, and the teacher's
+# error when no simulator runs.
 set -euo pipefail
 bin=${ILOGMR_BIN:?ILOGMR_BIN not set}
 src=${ILOGMR_SOURCE:?ILOGMR_SOURCE not set}
@@ -60,7 +61,43 @@ awk -F, 'NR > 1 { last[$1] = $0 } END {
              if (dx * dx + dy * dy > 0.005 * 0.005) exit 1; ++n }
            exit n != 2 }' "$tmp/export.csv" || fail "CSV demonstrations do not end at their objects"
 
-# 3. Without a simulator the teacher fails clearly.
+# 3. A demonstration no recorder confirms is given again. The real recorder stops; a stand-in
+#    ignores the first END (as if its datagram were lost) and confirms the second one.
+kill "${pids[1]}"
+wait "${pids[1]}" 2>/dev/null || true
+"${ILOGMR_PYTHON:-python3}" - "$url" "$tmp/fake.ready" >"$tmp/fake_recorder.log" 2>&1 <<'PY' &
+import sys, lcm
+from ilogmr import demo_event_t, demo_sample_t
+url, ready = sys.argv[1:3]
+lc = lcm.LCM(url)
+ends = begins = 0
+def on_event(_, data):
+    global ends, begins
+    e = demo_event_t.decode(data)
+    if e.type == demo_event_t.BEGIN:
+        begins += 1
+    elif e.type == demo_event_t.END:
+        ends += 1
+        if ends == 2:  # confirm like the recorder: samples of a new demonstration id
+            m = demo_sample_t()
+            m.demo_id, m.index, m.count = 77, 0, 1
+            lc.publish("ILOGMR_SAMPLE", m.encode())
+    print(f"begins {begins} ends {ends}", flush=True)
+lc.subscribe("ILOGMR_DEMO_EVENT", on_event)
+open(ready, "w").close()
+while ends < 2 or begins < 2:
+    lc.handle_timeout(100)
+PY
+pids+=($!)
+for _ in $(seq 100); do [[ -e $tmp/fake.ready ]] && break; sleep 0.05; done
+timeout 60 "$bin/ilogmr-teacher" --url "$url" --count 1 --seed 3 --recorder-timeout 2 >"$tmp/teacher_retry.log" 2>&1 ||
+  fail "teacher with an unconfirmed demonstration exited with $?"
+grep -q "was not confirmed by a recorder; giving it again (1/2)" "$tmp/teacher_retry.log" || fail "the unconfirmed demonstration was not given again"
+grep -q "recorded as demonstration 77" "$tmp/teacher_retry.log" || fail "the repeated demonstration was not confirmed"
+grep -q "1 demonstration(s) given (1 given again" "$tmp/teacher_retry.log" || fail "the teacher's summary does not count the repetition"
+grep -q "begins 2 ends 2" "$tmp/fake_recorder.log" || fail "the stand-in recorder did not see two demonstrations"
+
+# 4. Without a simulator the teacher fails clearly.
 kill "${pids[0]}"
 wait "${pids[0]}" 2>/dev/null || true
 set +e

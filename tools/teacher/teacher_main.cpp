@@ -72,6 +72,7 @@ struct Options {
   double timeout_s = 10.0;
   bool wait_recorder = true;
   double recorder_timeout_s = 10.0;
+  int retries = 2;  // demonstrations a recorder did not confirm are given again, this many times
   bool teach_mode = false;
   double abort_error = 0.05;
   std::string plan_csv;
@@ -213,7 +214,15 @@ class Driver {
     for (std::size_t i = 0; i < plans.size() && !g_stop; ++i) {
       const Plan& p = plans[i];
       std::string error;
-      const bool ok = give(p, error);
+      bool ok = give(p, error);
+      // A demonstration that no recorder confirmed (its BEGIN or END datagram lost, or the
+      // recorder not yet subscribed) is given again: a person would repeat it too.
+      for (int attempt = 1; ok && !g_stop && o_.wait_recorder && !recorded_ && attempt <= o_.retries; ++attempt) {
+        ++repeated_;
+        std::fprintf(stderr, "teacher: demo %zu/%zu (%s) was not confirmed by a recorder; giving it again (%d/%d)\n",
+                     i + 1, plans.size(), p.label.c_str(), attempt, o_.retries);
+        ok = give(p, error);
+      }
       if (g_stop) break;
       if (!ok) {
         std::fprintf(stderr, "teacher: demo %zu/%zu (%s): %s\n", i + 1, plans.size(), p.label.c_str(), error.c_str());
@@ -235,8 +244,9 @@ class Driver {
       std::fprintf(stderr, "teacher: interrupted after %d demonstration(s)\n", given);
       return 130;
     }
-    std::printf("teacher: %d demonstration(s) given; %lld repeated or out-of-order state(s) ignored, %lld bad message(s)\n",
-                given, static_cast<long long>(ignored_states_), static_cast<long long>(bad_messages_));
+    std::printf("teacher: %d demonstration(s) given (%d given again, unconfirmed); %lld repeated or out-of-order state(s) ignored, "
+                "%lld bad message(s)\n",
+                given, repeated_, static_cast<long long>(ignored_states_), static_cast<long long>(bad_messages_));
     return 0;
   }
 
@@ -461,6 +471,7 @@ class Driver {
   bool have_episode_ = false;
   std::int64_t episode_ = 0;
   bool recorded_ = false;
+  int repeated_ = 0;  // demonstrations given again because no recorder confirmed them
   std::int64_t last_demo_id_ = -1;
   double max_error_ = 0.0;
   int states_in_demo_ = 0;
@@ -499,6 +510,9 @@ int main(int argc, char** argv) {
   app.add_flag("--wait-recorder,!--no-wait-recorder", o.wait_recorder,
                "After END, wait until the recorder has published the demonstration's samples (default: wait)");
   app.add_option("--recorder-timeout", o.recorder_timeout_s, "How long to wait for the recorder [s]")->capture_default_str()->check(CLI::PositiveNumber);
+  app.add_option("--retries", o.retries, "Give a demonstration that no recorder confirmed again, up to this many times")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 100));
   app.add_flag("--teach-mode", o.teach_mode, "Publish controller mode TEACH before teaching and IDLE at the end");
   app.add_option("--plan", o.plan_csv, "Write the planned reference paths to this CSV and exit (no LCM)");
   app.add_flag("-q,--quiet", o.quiet, "No line per demonstration");
