@@ -5,6 +5,7 @@
 #include <Eigen/Dense>
 
 #include <cmath>
+#include <limits>
 #include <random>
 #include <vector>
 
@@ -220,6 +221,70 @@ TEST(Gmr, InvalidMixtureIsRefused) {
   Gmm gm;
   double x[2] = {0, 0}, m[1];
   EXPECT_FALSE(ilogmr::gmr_predict(gm, 2, 1, x, m, nullptr));
+}
+
+}  // namespace
+
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+TEST(Gmr, LogDensityMatchesTheExplicitMarginalDensity) {
+  const int d = 5, m = 3;
+  const Gmm gm = random_mixture(d, m, 41);
+  std::mt19937_64 rng(42);
+  std::normal_distribution<double> g(0.0, 1.0);
+  for (int dx : {1, 2, 4}) {
+    for (int t = 0; t < 10; ++t) {
+      Eigen::VectorXd xq(dx);
+      for (int i = 0; i < dx; ++i) xq[i] = 1.5 * g(rng);
+      // eq. (1) in dx dimensions, summed over the components with their weights.
+      double p = 0.0;
+      for (int k = 0; k < m; ++k) {
+        const auto u = static_cast<std::size_t>(k);
+        const Eigen::MatrixXd Sxx = gm.cov[u].topLeftCorner(dx, dx);
+        const Eigen::VectorXd r = xq - gm.mean[u].head(dx);
+        p += gm.weight[u] / std::sqrt(std::pow(2.0 * kPi, dx) * Sxx.determinant()) *
+             std::exp(-0.5 * r.dot(Sxx.inverse() * r));
+      }
+      EXPECT_NEAR(ilogmr::gmm_log_density(gm, dx, xq.data()), std::log(p), 1e-10) << "dx " << dx;
+    }
+  }
+  // One standard normal in 2-D at its mean: 1 / (2 pi).
+  Gmm one;
+  one.resize(3, 1);
+  one.active[0] = true;
+  one.weight[0] = 1.0;
+  one.mean[0].setZero();
+  one.cov[0].setIdentity();
+  ASSERT_TRUE(one.factorize(0, 0.0));
+  one.valid = true;
+  const double z[2] = {0.0, 0.0};
+  EXPECT_NEAR(ilogmr::gmm_log_density(one, 2, z), -std::log(2.0 * kPi), 1e-14);
+  const double far[2] = {30.0, 0.0};  // finite far out (log domain), not -inf
+  EXPECT_NEAR(ilogmr::gmm_log_density(one, 2, far), -std::log(2.0 * kPi) - 450.0, 1e-9);
+  Gmm invalid;
+  EXPECT_EQ(ilogmr::gmm_log_density(invalid, 2, z), -std::numeric_limits<double>::infinity());
+}
+
+TEST(Gmr, FittedLogDensityEqualsThePointwiseDensity) {
+  const int dx = 3, dy = 2, d = dx + dy, m = 2, n = 120;
+  std::mt19937_64 rng(43);
+  std::normal_distribution<double> g(0.0, 1.0);
+  Eigen::MatrixXd data(d, n);
+  for (int j = 0; j < n; ++j)
+    for (int i = 0; i < d; ++i) data(i, j) = g(rng) + (j % 2) * (i == 1 ? 4.0 : 0.0);
+  ilogmr::EmWorkspace ews(d, n, m);
+  ilogmr::GmrWorkspace gws(d, n, m);
+  Gmm gm;
+  ilogmr::EmOptions o;
+  ASSERT_TRUE(ilogmr::fit_gmm(ConstMatrixMap(data.data(), d, n), m, o, false, gm, ews).ok);
+  if (!ews.whitened_current) ilogmr::whiten(ConstMatrixMap(data.data(), d, n), gm, ews);
+  Eigen::MatrixXd a(dy, n);
+  std::vector<double> ld(static_cast<std::size_t>(n));
+  ASSERT_TRUE(ilogmr::gmr_predict_fitted(gm, dx, dy, n, ews, ilogmr::MatrixMap(a.data(), dy, n), gws, ld.data()));
+  for (int j = 0; j < n; ++j)
+    EXPECT_NEAR(ld[static_cast<std::size_t>(j)], ilogmr::gmm_log_density(gm, dx, data.col(j).data()), 1e-10);
 }
 
 }  // namespace

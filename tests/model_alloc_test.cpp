@@ -77,8 +77,11 @@ TEST(AllocGuardDeathTest, EigenRuntimeNoMallocFiresOnATemporary) {
   Eigen::internal::set_is_malloc_allowed(true);
 }
 
-TEST(ModelAlloc, PredictNeverAllocatesWithThreeFramings) {
+class ModelAllocDensity : public ::testing::TestWithParam<ilogmr::DensityWeighting> {};
+
+TEST_P(ModelAllocDensity, PredictNeverAllocatesWithThreeFramings) {
   Options o;
+  o.density_weighting = GetParam();
   o.framings = {{0, 1, 6, 7}, {2, 3, 6, 7}, {4, 5, 6, 7}};
   o.num_neighbors = 200;
   o.num_components = 3;
@@ -114,6 +117,10 @@ TEST(ModelAlloc, PredictNeverAllocatesWithThreeFramings) {
   EXPECT_EQ(allocs, 0u);
   EXPECT_EQ(p.num_framings, 3);
 }
+
+INSTANTIATE_TEST_SUITE_P(DensityWeighting, ModelAllocDensity,
+                         ::testing::Values(ilogmr::DensityWeighting::kOff, ilogmr::DensityWeighting::kAbsolute,
+                                           ilogmr::DensityWeighting::kRelative));
 
 TEST(ModelAlloc, PredictNeverAllocatesInHighDimensions) {
   // One 21-D framing (SARCOS-sized): the kNN takes the packed scan, EM runs in 28-D.

@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <cstring>
 #include <Eigen/Core>
+#include <limits>
 #include <random>
 #include <thread>
 #include <vector>
@@ -598,6 +599,117 @@ TEST(Model, ConcurrentInsertAndPredictMatchBruteForceOnTheVisiblePrefix) {
   EXPECT_EQ(m.size(), static_cast<std::size_t>(total));
   EXPECT_GT(checks, 20);
   EXPECT_GT(predicts, 100);
+}
+
+}  // namespace
+
+namespace {
+
+// Two framings over a 2-D state, y independent of both: E_f is alike in both. At a query whose
+// dim 1 lies far outside the stored range, framing 1's local points are all far away.
+struct FarScore {
+  double w0 = 0.0, w1 = 0.0, ld0 = 0.0, ld1 = 0.0, e0 = 0.0, e1 = 0.0;
+};
+FarScore far_query_weights(ilogmr::DensityWeighting kind, double power, double q1,
+                           double cap = std::numeric_limits<double>::infinity()) {
+  Options o;
+  o.state_dim = 2;
+  o.output_dim = 2;
+  o.framings = {{0}, {1}};
+  o.num_neighbors = 60;
+  o.density_weighting = kind;
+  o.density_weight_power = power;
+  o.density_log_cap = cap;
+  Model m(o);
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  std::normal_distribution<double> g(0.0, 0.3);
+  for (int i = 0; i < 2000; ++i) {
+    const double x[2] = {u(rng), u(rng)};
+    const double y[2] = {1.0 + g(rng), 0.5 + g(rng)};
+    EXPECT_EQ(m.insert(x, y), Status::kOk);
+  }
+  const double xq[2] = {0.1, q1};
+  Prediction p;
+  EXPECT_EQ(m.predict(xq, p), Status::kOk);
+  FarScore s;
+  s.w0 = p.framings[0].weight;
+  s.w1 = p.framings[1].weight;
+  s.ld0 = p.framings[0].log_density;
+  s.ld1 = p.framings[1].log_density;
+  s.e0 = p.framings[0].error;
+  s.e1 = p.framings[1].error;
+  std::printf("density %d^%g at dim 1 = %g: E %.3f / %.3f, log density %.2f / %.2f, weights %.4g / %.4g\n",
+              static_cast<int>(kind), power, q1, s.e0, s.e1, s.ld0, s.ld1, s.w0, s.w1);
+  // the weights are the error weights times the density factors, whatever the kind
+  const double r = std::pow((0.001 + s.e1) / (0.001 + s.e0), o.framing_weight_power) * std::exp(power * (s.ld0 - s.ld1));
+  EXPECT_NEAR(s.w0 / s.w1, r, 1e-9 * r);
+  EXPECT_NEAR(s.w0 + s.w1, 1.0, 1e-12);
+  return s;
+}
+
+TEST(Model, DensityWeightingTakesWeightFromAFramingWhoseLocalDataIsFar) {
+  // Off (the paper's step vi): both framings fit their own points alike, the far one keeps its weight.
+  const FarScore off = far_query_weights(ilogmr::DensityWeighting::kOff, 1.0, 1.2);
+  EXPECT_EQ(off.ld0, 0.0);
+  EXPECT_EQ(off.ld1, 0.0);
+  EXPECT_GT(off.w1, 0.3);
+  // Absolute: framing 1's 60 nearest points sit at dim 1 in [0.94, 1] (spread ~0.017), x_q at
+  // 1.2: its density of x_q is far lower and its weight vanishes.
+  const FarScore ab = far_query_weights(ilogmr::DensityWeighting::kAbsolute, 1.0, 1.2);
+  EXPECT_LT(ab.ld1, ab.ld0 - 5.0);
+  EXPECT_LT(ab.w1, 0.01);
+  EXPECT_DOUBLE_EQ(ab.e0, off.e0);  // the errors do not change
+  // Relative: the factor is <= 1, ~1 for the query inside its framing's data, tiny outside.
+  const FarScore re = far_query_weights(ilogmr::DensityWeighting::kRelative, 1.0, 1.2);
+  EXPECT_LE(re.ld0, 0.0);
+  EXPECT_GT(re.ld0, -1.0);
+  EXPECT_LT(re.ld1, -5.0);
+  EXPECT_LT(re.w1, 0.01);
+  // A query inside both framings' data: the density factor hardly moves the weights.
+  const FarScore in = far_query_weights(ilogmr::DensityWeighting::kRelative, 1.0, 0.2);
+  EXPECT_GT(in.w1, 0.3);
+  EXPECT_LT(in.w1, 0.7);
+  // Power 0 is off (factor 1) though the densities are reported.
+  const FarScore p0 = far_query_weights(ilogmr::DensityWeighting::kAbsolute, 0.0, 1.2);
+  EXPECT_LT(p0.ld1, p0.ld0 - 5.0);
+  EXPECT_DOUBLE_EQ(p0.w1, off.w1);
+  // A cap on log p: inside both framings' data (log p ~ 2 in both) the weights are E_f's alone;
+  // outside, the far framing still loses its weight.
+  const FarScore in_off = far_query_weights(ilogmr::DensityWeighting::kOff, 1.0, 0.2);
+  const FarScore in_cap = far_query_weights(ilogmr::DensityWeighting::kAbsolute, 1.0, 0.2, 0.0);
+  EXPECT_EQ(in_cap.ld0, 0.0);
+  EXPECT_EQ(in_cap.ld1, 0.0);
+  EXPECT_NEAR(in_cap.w1, in_off.w1, 1e-12);
+  const FarScore far_cap = far_query_weights(ilogmr::DensityWeighting::kAbsolute, 1.0, 1.2, 0.0);
+  EXPECT_EQ(far_cap.ld0, 0.0);
+  EXPECT_DOUBLE_EQ(far_cap.ld1, ab.ld1);
+  EXPECT_LT(far_cap.w1, 0.01);
+}
+
+TEST(Model, DensityWeightingIsDeterministic) {
+  for (auto kind : {ilogmr::DensityWeighting::kAbsolute, ilogmr::DensityWeighting::kRelative}) {
+    Options o;
+    o.framings = {{0, 1, 6, 7}, {2, 3, 6, 7}, {4, 5, 6, 7}};
+    o.density_weighting = kind;
+    Model a(o), b(o);
+    fill_random(a, 1500, 11);
+    fill_random(b, 1500, 11);
+    std::mt19937_64 rng(12);
+    std::normal_distribution<double> g(0.0, 1.0);
+    for (int t = 0; t < 20; ++t) {
+      double x[8];
+      for (double& v : x) v = 2.0 * g(rng);
+      Prediction pa, pb;
+      ASSERT_EQ(a.predict(x, pa), Status::kOk);
+      ASSERT_EQ(b.predict(x, pb), Status::kOk);
+      EXPECT_EQ(std::memcmp(pa.mean.data(), pb.mean.data(), sizeof(pa.mean)), 0);
+      for (int f = 0; f < 3; ++f) {
+        EXPECT_EQ(pa.framings[static_cast<std::size_t>(f)].weight, pb.framings[static_cast<std::size_t>(f)].weight);
+        EXPECT_TRUE(std::isfinite(pa.framings[static_cast<std::size_t>(f)].log_density));
+      }
+    }
+  }
 }
 
 }  // namespace

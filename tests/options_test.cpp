@@ -100,6 +100,16 @@ TEST(Options, ErrorsNameFieldAndConstraint) {
   o = {};
   o.kmeans_iterations = -1;
   EXPECT_NE(error_of(o).find("Options::kmeans_iterations"), std::string::npos);
+  o = {};
+  o.density_weighting = static_cast<ilogmr::DensityWeighting>(7);
+  EXPECT_NE(error_of(o).find("Options::density_weighting"), std::string::npos);
+  o = {};
+  o.density_weight_power = -1.0;
+  EXPECT_NE(error_of(o).find("Options::density_weight_power must be finite and >= 0"), std::string::npos);
+  o = {};
+  o.density_log_cap = std::nan("");
+  EXPECT_NE(error_of(o).find("Options::density_log_cap"), std::string::npos);
+
 }
 
 }  // namespace

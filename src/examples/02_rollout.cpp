@@ -12,6 +12,7 @@
 //   ilogmr-example-rollout --covariance-regularization 1e-4 --conditioning all
 //   ilogmr-example-rollout --weight-power 1 --onset 0       # the paper's weights, demos from rest
 //   ilogmr-example-rollout --only-framing 2                 # hand-object framing alone (an oracle)
+//   ilogmr-example-rollout --density absolute --density-power 2   # w_f also times p(x_q | lambda_f)^2
 //   ilogmr-example-rollout --verbose --trace-task 1 --trace-run 3   # per run; framings along one run
 #include <CLI/CLI.hpp>
 
@@ -102,7 +103,8 @@ Run rollout(Model& m, const scene::Vec2& start, const scene::Vec2& object, int s
         std::printf("  step %3d hand-obj %+.3f,%+.3f v %+.3f,%+.3f |", k, hand[0] - object[0], hand[1] - object[1], v[0], v[1]);
         for (int f = 0; f < p.num_framings; ++f) {
           const auto& fr = p.framings[static_cast<std::size_t>(f)];
-          std::printf(" F%d %+.3f,%+.3f E %.3f w %.2f |", f + 1, fr.prediction[0], fr.prediction[1], fr.error, fr.weight);
+          std::printf(" F%d %+.3f,%+.3f E %.3f ld %+.1f w %.2f |", f + 1, fr.prediction[0], fr.prediction[1], fr.error,
+                      fr.log_density, fr.weight);
         }
         std::printf("\n");
       }
@@ -190,6 +192,13 @@ int main(int argc, char** argv) {
                  "the framing choice)")->capture_default_str();
   app.add_option("--onset", g_task_options.onset, "Teacher: share of the speed profile present from the first sample")
       ->capture_default_str();
+  std::string density = "off";
+  app.add_option("--density", density, "Density factor of the framing weights (Options::density_weighting): off, "
+                 "absolute (p(x_q | lambda_f)^power) or relative (min(1, p(x_q) / p_typ)^power)")
+      ->check(CLI::IsMember({"off", "absolute", "relative"}))->capture_default_str();
+  app.add_option("--density-power", o.density_weight_power, "Exponent of the density factor")->capture_default_str();
+  app.add_option("--density-log-cap", o.density_log_cap, "Cap of log p(x_q | lambda_f) (Options::density_log_cap)")
+      ->capture_default_str();
   bool no_warm = false;
   app.add_flag("--no-warm-start", no_warm, "Start EM from k-means++ on every prediction");
   CLI11_PARSE(app, argc, argv);
@@ -197,6 +206,9 @@ int main(int argc, char** argv) {
   o.conditioning = conditioning == "framing" ? ilogmr::Conditioning::kFramingDims
                   : conditioning == "all"   ? ilogmr::Conditioning::kAllDims
                                             : ilogmr::Conditioning::kFramingOwnDims;
+  o.density_weighting = density == "absolute"   ? ilogmr::DensityWeighting::kAbsolute
+                        : density == "relative" ? ilogmr::DensityWeighting::kRelative
+                                                : ilogmr::DensityWeighting::kOff;
   if (framings == "all") o.framings = ilogmr::arm::all_dims_framing();
   const auto t0 = std::chrono::steady_clock::now();
 
@@ -224,8 +236,9 @@ int main(int argc, char** argv) {
   const double dt = 1.0 / rate_hz;
   Model all(o);
   teach(all, 0);
-  std::printf("store %zu samples; N=%d M=%d reg=%g conditioning=%s framings=%s\n", all.size(), o.num_neighbors,
-              o.num_components, o.covariance_regularization, conditioning.c_str(), framings.c_str());
+  std::printf("store %zu samples; N=%d M=%d reg=%g conditioning=%s framings=%s density=%s^%g\n", all.size(), o.num_neighbors,
+              o.num_components, o.covariance_regularization, conditioning.c_str(), framings.c_str(), density.c_str(),
+              o.density_weight_power);
 
   if (diagnose) {  // E_f per framing at the demonstrated states (every 10th), per task
     Prediction p;

@@ -74,6 +74,12 @@ void Options::validate() const {
     fail("framing_error_floor", "finite and > 0" + got(framing_error_floor));
   if (!(framing_weight_power > 0.0) || !std::isfinite(framing_weight_power))
     fail("framing_weight_power", "finite and > 0" + got(framing_weight_power));
+  if (density_weighting != DensityWeighting::kOff && density_weighting != DensityWeighting::kAbsolute &&
+      density_weighting != DensityWeighting::kRelative)
+    fail("density_weighting", "kOff, kAbsolute or kRelative" + got(static_cast<int>(density_weighting)));
+  if (!(density_weight_power >= 0.0) || !std::isfinite(density_weight_power))
+    fail("density_weight_power", "finite and >= 0" + got(density_weight_power));
+  if (std::isnan(density_log_cap)) fail("density_log_cap", "a number or +inf" + got(density_log_cap));
   if (capacity < 1 || capacity > static_cast<std::size_t>(std::numeric_limits<std::uint32_t>::max()))
     fail("capacity", "in [1, 2^32 - 1]" + got(capacity));
   if (brute_force_tail < 0) fail("brute_force_tail", ">= 0" + got(brute_force_tail));

@@ -2,6 +2,7 @@
 #pragma once
 
 #include <cstdint>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -34,6 +35,14 @@ enum class Conditioning : int {
   kFramingDims = 0,     //!< E[y | x_f], x_f the framing's dimensions (default)
   kAllDims = 1,         //!< E[y | x], all state dimensions (paper-literal)
   kFramingOwnDims = 2,  //!< E[y | x_f'], x_f' the framing's dimensions not in every framing
+};
+
+//! Whether a framing's weight also reflects how well x_q fits that framing's local data (see
+//! Options::density_weighting). All kinds but kOff are a DEVIATION from Algorithm 1 step vi.
+enum class DensityWeighting : int {
+  kOff = 0,       //!< w_f from E_f only (the paper)
+  kAbsolute = 1,  //!< w_f *= p(x_q | lambda_f)^power, the local mixture's density of x_q
+  kRelative = 2,  //!< w_f *= min(1, p(x_q | lambda_f) / p_typ,f)^power, p_typ,f the geometric mean density of the local points
 };
 
 struct Options {
@@ -84,6 +93,29 @@ struct Options {
   //! 60/96/85/94 % (2: 63/90/83/96 %) and through the processes it was no better (seed 1 worse).
   //! The smaller deviation is kept. 1 gives the paper's formula.
   double framing_weight_power = 2.0;
+  //! A framing's E_f is a training error on its own N points: it cannot tell that x_q lies far
+  //! from them (an out-of-range start), so a framing in which the current state is unlike any
+  //! demonstration keeps its weight. DEVIATION from step vi when not kOff: w_f is also multiplied
+  //! by a density of x_q under the framing's local mixture, marginal over its conditioning
+  //! dimensions (standardized units; comparable when the framings condition on the same number of
+  //! dimensions, as on the arm), see DensityWeighting; computed in the log domain. Off by
+  //! measurement: through the processes (ilogmr-experiment, seeds 1/2/3, in-area and outside
+  //! success summed over the 4 tasks, max degradation ratio) off 320/330/355 % in-area,
+  //! 240/180/110 % outside, ratios 0.95/0.81/1.57; kAbsolute power 2: 320/335/350 %,
+  //! 290/200/250 %, 1.18/0.91/0.91 (task 1 and task 4 ratios 1.11/1.18 on seed 1, met when off);
+  //! power 1: 330/305/345 %, 270/200/220 %; power 2 with density_log_cap 0: 325/295/355 %,
+  //! 250/200/160 %. Outside success rises (task 2 30-70 % -> 80-90 %), in-area does not, and the
+  //! density favours the hand-start framing at the start (every demonstration starts at
+  //! hand-start 0, a tight local set). In the rollout (ilogmr-example-rollout seeds 1-3, sums of
+  //! the per-task means in-area / outside) off 965/560, kAbsolute power 1 960/700, power 2
+  //! 960/730, power 3 915/750, kRelative power 1 920/660, power 2 895/610; a density over all 8
+  //! state dimensions 700/390; clamping x_q to the local points' range 940/720 (with power 2).
+  DensityWeighting density_weighting = DensityWeighting::kOff;
+  double density_weight_power = 1.0;  //!< [-] exponent of the density factor (density_weighting)
+  //! [-] kAbsolute: log p(x_q | lambda_f) is capped at this value (standardized units) before the
+  //! factor, so a query well inside every framing's data leaves the weights to E_f and only a
+  //! query in a low-density region loses weight (a tight local set earns no bonus). +inf: no cap.
+  double density_log_cap = std::numeric_limits<double>::infinity();
   std::size_t capacity = 1u << 20;   //!< [-] maximum samples stored (the store never reallocates)
   int brute_force_tail = 1024;       //!< [-] newest samples searched by brute force before a tree rebuild
   //! With a single framing E_f does not change the blended output, so it is skipped unless this is set.
