@@ -100,12 +100,15 @@ struct Options {
   //! dimensions (standardized units; comparable when the framings condition on the same number of
   //! dimensions, as on the arm), see DensityWeighting; computed in the log domain. Off by
   //! measurement: through the processes (ilogmr-experiment, seeds 1/2/3, in-area and outside
-  //! success summed over the 4 tasks, max degradation ratio) off 320/330/355 % in-area,
+  //! success summed over the 4 tasks, max degradation ratio per seed) off 320/330/355 % in-area,
   //! 240/180/110 % outside, ratios 0.95/0.81/1.57; kAbsolute power 2: 320/335/350 %,
   //! 290/200/250 %, 1.18/0.91/0.91 (task 1 and task 4 ratios 1.11/1.18 on seed 1, met when off);
   //! power 1: 330/305/345 %, 270/200/220 %; power 2 with density_log_cap 0: 325/295/355 %,
-  //! 250/200/160 %. Outside success rises (task 2 30-70 % -> 80-90 %), in-area does not, and the
-  //! density favours the hand-start framing at the start (every demonstration starts at
+  //! 250/200/160 %; power 2 with framing_weight_power 3: 330/335/350 %, 290/220/250 %, but the
+  //! task 4 ratio on seed 1 1.30. In every variant targets met when off become missed (seed 1
+  //! task 1/4 ratios, seed 2 task 4 and seed 3 task 3 in-area 95 -> 90 %). (The controller has
+  //! no flag for this; measured with the default changed in a private build.) Outside success
+  //! rises (task 2 30-70 % -> 80-100 %), in-area does not, and the density favours the hand-start framing at the start (every demonstration starts at
   //! hand-start 0, a tight local set). In the rollout (ilogmr-example-rollout seeds 1-3, sums of
   //! the per-task means in-area / outside) off 965/560, kAbsolute power 1 960/700, power 2
   //! 960/730, power 3 915/750, kRelative power 1 920/660, power 2 895/610; a density over all 8
