@@ -108,8 +108,9 @@ struct Options {
   //! task 4 ratio on seed 1 1.30. In every variant targets met when off become missed (seed 1
   //! task 1/4 ratios, seed 2 task 4 and seed 3 task 3 in-area 95 -> 90 %). (The controller has
   //! no flag for this; measured with the default changed in a private build.) Outside success
-  //! rises (task 2 30-70 % -> 80-100 %), in-area does not, and the density favours the hand-start framing at the start (every demonstration starts at
-  //! hand-start 0, a tight local set). In the rollout (ilogmr-example-rollout seeds 1-3, sums of
+  //! rises (task 2 30-70 % -> 80-100 %), in-area does not, and the density favours the
+  //! hand-start framing at the start (every demonstration starts at hand-start 0, a tight local
+  //! set). In the rollout (ilogmr-example-rollout seeds 1-3, sums of
   //! the per-task means in-area / outside) off 965/560, kAbsolute power 1 960/700, power 2
   //! 960/730, power 3 915/750, kRelative power 1 920/660, power 2 895/610; a density over all 8
   //! state dimensions 700/390; clamping x_q to the local points' range 940/720 (with power 2).
