@@ -5,6 +5,7 @@
 #include <Eigen/Dense>
 
 #include <cmath>
+#include <cstdint>
 #include <limits>
 #include <random>
 #include <vector>
@@ -132,19 +133,35 @@ TEST(Gmr, BatchEqualsPointwise) {
   }
 }
 
-TEST(Gmr, FittedPointsReuseTheEStepAndEqualTheBatch) {
-  const int dx = 6, dy = 2, d = dx + dy, m = 3, n = 150;
-  std::mt19937_64 rng(31);
-  std::normal_distribution<double> g(0.0, 1.0);
-  Eigen::MatrixXd data(d, n);
-  for (int j = 0; j < n; ++j)
-    for (int i = 0; i < d; ++i) data(i, j) = g(rng) + (j % 3) * (i == 0 ? 3.0 : 0.0);
-  ilogmr::EmWorkspace ews(d, n, m);
-  ilogmr::GmrWorkspace gws(d, n, m);
+// n points in d dims, groups of points (j % groups) shifted by `shift` along dimension `axis`,
+// a mixture of m components fitted by EM and its responsibilities whitened (the state the
+// fitted-point paths of GMR expect).
+struct FittedMixture {
+  FittedMixture(int d, int m, int n, std::uint64_t seed, int groups, int axis, double shift)
+      : data(d, n), ews(d, n, m), gws(d, n, m) {
+    std::mt19937_64 rng(seed);
+    std::normal_distribution<double> g(0.0, 1.0);
+    for (int j = 0; j < n; ++j)
+      for (int i = 0; i < d; ++i) data(i, j) = g(rng) + (j % groups) * (i == axis ? shift : 0.0);
+    ilogmr::EmOptions o;
+    ok = ilogmr::fit_gmm(ConstMatrixMap(data.data(), d, n), m, o, false, gm, ews).ok;
+    if (ok && !ews.whitened_current) ilogmr::whiten(ConstMatrixMap(data.data(), d, n), gm, ews);
+  }
+  Eigen::MatrixXd data;
+  ilogmr::EmWorkspace ews;
+  ilogmr::GmrWorkspace gws;
   Gmm gm;
-  ilogmr::EmOptions o;
-  ASSERT_TRUE(ilogmr::fit_gmm(ConstMatrixMap(data.data(), d, n), m, o, false, gm, ews).ok);
-  if (!ews.whitened_current) ilogmr::whiten(ConstMatrixMap(data.data(), d, n), gm, ews);
+  bool ok = false;
+};
+
+TEST(Gmr, FittedPointsReuseTheEStepAndEqualTheBatch) {
+  const int dx = 6, dy = 2, m = 3, n = 150;
+  FittedMixture f(dx + dy, m, n, 31, 3, 0, 3.0);
+  ASSERT_TRUE(f.ok);
+  const Gmm& gm = f.gm;
+  const Eigen::MatrixXd& data = f.data;
+  ilogmr::EmWorkspace& ews = f.ews;
+  ilogmr::GmrWorkspace& gws = f.gws;
   Eigen::MatrixXd a(dy, n), b(dy, n);
   ASSERT_TRUE(ilogmr::gmr_predict_fitted(gm, dx, dy, n, ews, ilogmr::MatrixMap(a.data(), dy, n), gws));
   ASSERT_TRUE(ilogmr::gmr_predict_batch(gm, dx, dy, data, ilogmr::MatrixMap(b.data(), dy, n), gws));
@@ -268,18 +285,13 @@ TEST(Gmr, LogDensityMatchesTheExplicitMarginalDensity) {
 }
 
 TEST(Gmr, FittedLogDensityEqualsThePointwiseDensity) {
-  const int dx = 3, dy = 2, d = dx + dy, m = 2, n = 120;
-  std::mt19937_64 rng(43);
-  std::normal_distribution<double> g(0.0, 1.0);
-  Eigen::MatrixXd data(d, n);
-  for (int j = 0; j < n; ++j)
-    for (int i = 0; i < d; ++i) data(i, j) = g(rng) + (j % 2) * (i == 1 ? 4.0 : 0.0);
-  ilogmr::EmWorkspace ews(d, n, m);
-  ilogmr::GmrWorkspace gws(d, n, m);
-  Gmm gm;
-  ilogmr::EmOptions o;
-  ASSERT_TRUE(ilogmr::fit_gmm(ConstMatrixMap(data.data(), d, n), m, o, false, gm, ews).ok);
-  if (!ews.whitened_current) ilogmr::whiten(ConstMatrixMap(data.data(), d, n), gm, ews);
+  const int dx = 3, dy = 2, m = 2, n = 120;
+  FittedMixture f(dx + dy, m, n, 43, 2, 1, 4.0);
+  ASSERT_TRUE(f.ok);
+  const Gmm& gm = f.gm;
+  const Eigen::MatrixXd& data = f.data;
+  ilogmr::EmWorkspace& ews = f.ews;
+  ilogmr::GmrWorkspace& gws = f.gws;
   Eigen::MatrixXd a(dy, n);
   std::vector<double> ld(static_cast<std::size_t>(n));
   ASSERT_TRUE(ilogmr::gmr_predict_fitted(gm, dx, dy, n, ews, ilogmr::MatrixMap(a.data(), dy, n), gws, ld.data()));

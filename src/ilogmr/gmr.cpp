@@ -5,6 +5,20 @@
 
 namespace ilogmr {
 
+namespace {
+// log(pi_k) + log N(x | mu_k[:dx], Sigma_k[:dx,:dx]) + dx/2 log(2 pi) for an active component k;
+// leaves u = L_k^-1 (x - mu_k[:dx]), the whitened residual, for the caller.
+double component_log_marginal(const Gmm& gmm, std::size_t k, const Eigen::Map<const Eigen::VectorXd>& xq, int dx,
+                              VectorMax& u) {
+  const MatrixMax& L = gmm.chol[k];
+  u = xq - gmm.mean[k].head(dx);
+  L.topLeftCorner(dx, dx).triangularView<Eigen::Lower>().solveInPlace(u);
+  double hld = 0.0;
+  for (int i = 0; i < dx; ++i) hld += std::log(L(i, i));
+  return std::log(gmm.weight[k]) - hld - 0.5 * u.squaredNorm();
+}
+}  // namespace
+
 bool gmr_predict(const Gmm& gmm, int dx, int dy, const double* x, double* mean, double* cov) {
   const int y0 = gmm.dim - dy;  // first output dimension
   if (!gmm.valid || dx < 1 || dy < 1 || dx > y0) return false;
@@ -18,14 +32,10 @@ bool gmr_predict(const Gmm& gmm, int dx, int dy, const double* x, double* mean, 
       logh[k] = -std::numeric_limits<double>::infinity();
       continue;
     }
-    const MatrixMax& L = gmm.chol[k];
-    VectorMax u = xq - gmm.mean[k].head(dx);
-    L.topLeftCorner(dx, dx).triangularView<Eigen::Lower>().solveInPlace(u);
-    double hld = 0.0;
-    for (int i = 0; i < dx; ++i) hld += std::log(L(i, i));
-    logh[k] = std::log(gmm.weight[k]) - hld - 0.5 * u.squaredNorm();
+    VectorMax u;
+    logh[k] = component_log_marginal(gmm, k, xq, dx, u);
     mk[k].noalias() = gmm.mean[k].tail(dy);
-    mk[k].noalias() += L.block(y0, 0, dy, dx) * u;
+    mk[k].noalias() += gmm.chol[k].block(y0, 0, dy, dx) * u;
     if (logh[k] > mx) mx = logh[k];
   }
   if (!std::isfinite(mx)) return false;
@@ -75,12 +85,8 @@ double gmm_log_density(const Gmm& gmm, int dx, const double* x) {
     const auto k = static_cast<std::size_t>(c);
     lp[k] = ninf;
     if (!gmm.active[k]) continue;
-    const MatrixMax& L = gmm.chol[k];
-    VectorMax u = xq - gmm.mean[k].head(dx);
-    L.topLeftCorner(dx, dx).triangularView<Eigen::Lower>().solveInPlace(u);
-    double hld = 0.0;
-    for (int i = 0; i < dx; ++i) hld += std::log(L(i, i));
-    lp[k] = std::log(gmm.weight[k]) - hld - 0.5 * u.squaredNorm();
+    VectorMax u;
+    lp[k] = component_log_marginal(gmm, k, xq, dx, u);
     if (lp[k] > mx) mx = lp[k];
   }
   if (!std::isfinite(mx)) return mx;
