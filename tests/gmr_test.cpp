@@ -158,13 +158,9 @@ TEST(Gmr, FittedPointsReuseTheEStepAndEqualTheBatch) {
   const int dx = 6, dy = 2, m = 3, n = 150;
   FittedMixture f(dx + dy, m, n, 31, 3, 0, 3.0);
   ASSERT_TRUE(f.ok);
-  const Gmm& gm = f.gm;
-  const Eigen::MatrixXd& data = f.data;
-  ilogmr::EmWorkspace& ews = f.ews;
-  ilogmr::GmrWorkspace& gws = f.gws;
   Eigen::MatrixXd a(dy, n), b(dy, n);
-  ASSERT_TRUE(ilogmr::gmr_predict_fitted(gm, dx, dy, n, ews, ilogmr::MatrixMap(a.data(), dy, n), gws));
-  ASSERT_TRUE(ilogmr::gmr_predict_batch(gm, dx, dy, data, ilogmr::MatrixMap(b.data(), dy, n), gws));
+  ASSERT_TRUE(ilogmr::gmr_predict_fitted(f.gm, dx, dy, n, f.ews, ilogmr::MatrixMap(a.data(), dy, n), f.gws));
+  ASSERT_TRUE(ilogmr::gmr_predict_batch(f.gm, dx, dy, f.data, ilogmr::MatrixMap(b.data(), dy, n), f.gws));
   EXPECT_LT((a - b).cwiseAbs().maxCoeff(), 1e-10);
 }
 
@@ -288,15 +284,11 @@ TEST(Gmr, FittedLogDensityEqualsThePointwiseDensity) {
   const int dx = 3, dy = 2, m = 2, n = 120;
   FittedMixture f(dx + dy, m, n, 43, 2, 1, 4.0);
   ASSERT_TRUE(f.ok);
-  const Gmm& gm = f.gm;
-  const Eigen::MatrixXd& data = f.data;
-  ilogmr::EmWorkspace& ews = f.ews;
-  ilogmr::GmrWorkspace& gws = f.gws;
   Eigen::MatrixXd a(dy, n);
   std::vector<double> ld(static_cast<std::size_t>(n));
-  ASSERT_TRUE(ilogmr::gmr_predict_fitted(gm, dx, dy, n, ews, ilogmr::MatrixMap(a.data(), dy, n), gws, ld.data()));
+  ASSERT_TRUE(ilogmr::gmr_predict_fitted(f.gm, dx, dy, n, f.ews, ilogmr::MatrixMap(a.data(), dy, n), f.gws, ld.data()));
   for (int j = 0; j < n; ++j)
-    EXPECT_NEAR(ld[static_cast<std::size_t>(j)], ilogmr::gmm_log_density(gm, dx, data.col(j).data()), 1e-10);
+    EXPECT_NEAR(ld[static_cast<std::size_t>(j)], ilogmr::gmm_log_density(f.gm, dx, f.data.col(j).data()), 1e-10);
 }
 
 }  // namespace

@@ -452,7 +452,10 @@ TEST(Model, SameInputGivesBitIdenticalOutput) {
   o.framings = {{0, 1, 6, 7}, {2, 3, 6, 7}, {4, 5, 6, 7}};
   o.num_components = 3;
   o.brute_force_tail = 300;
+  for (auto density : {ilogmr::DensityWeighting::kOff, ilogmr::DensityWeighting::kAbsolute,
+                       ilogmr::DensityWeighting::kRelative})
   for (bool warm : {true, false}) {
+    o.density_weighting = density;
     o.warm_start = warm;
     Model a(o), b(o);
     fill_random(a, 2000, 9);
@@ -470,6 +473,9 @@ TEST(Model, SameInputGivesBitIdenticalOutput) {
       for (int f = 0; f < 3; ++f) {
         EXPECT_EQ(pa.framings[static_cast<std::size_t>(f)].weight, pb.framings[static_cast<std::size_t>(f)].weight);
         EXPECT_EQ(pa.framings[static_cast<std::size_t>(f)].error, pb.framings[static_cast<std::size_t>(f)].error);
+        if (density != ilogmr::DensityWeighting::kOff) {
+          EXPECT_TRUE(std::isfinite(pa.framings[static_cast<std::size_t>(f)].log_density));
+        }
       }
       if (!warm) {  // without warm start, the same query on the same model repeats exactly
         ASSERT_EQ(a.predict(x, pa2), Status::kOk);
@@ -685,31 +691,6 @@ TEST(Model, DensityWeightingTakesWeightFromAFramingWhoseLocalDataIsFar) {
   EXPECT_EQ(far_cap.ld0, 0.0);
   EXPECT_DOUBLE_EQ(far_cap.ld1, ab.ld1);
   EXPECT_LT(far_cap.w1, 0.01);
-}
-
-TEST(Model, DensityWeightingIsDeterministic) {
-  for (auto kind : {ilogmr::DensityWeighting::kAbsolute, ilogmr::DensityWeighting::kRelative}) {
-    Options o;
-    o.framings = {{0, 1, 6, 7}, {2, 3, 6, 7}, {4, 5, 6, 7}};
-    o.density_weighting = kind;
-    Model a(o), b(o);
-    fill_random(a, 1500, 11);
-    fill_random(b, 1500, 11);
-    std::mt19937_64 rng(12);
-    std::normal_distribution<double> g(0.0, 1.0);
-    for (int t = 0; t < 20; ++t) {
-      double x[8];
-      for (double& v : x) v = 2.0 * g(rng);
-      Prediction pa, pb;
-      ASSERT_EQ(a.predict(x, pa), Status::kOk);
-      ASSERT_EQ(b.predict(x, pb), Status::kOk);
-      EXPECT_EQ(std::memcmp(pa.mean.data(), pb.mean.data(), sizeof(pa.mean)), 0);
-      for (int f = 0; f < 3; ++f) {
-        EXPECT_EQ(pa.framings[static_cast<std::size_t>(f)].weight, pb.framings[static_cast<std::size_t>(f)].weight);
-        EXPECT_TRUE(std::isfinite(pa.framings[static_cast<std::size_t>(f)].log_density));
-      }
-    }
-  }
 }
 
 }  // namespace

@@ -97,6 +97,15 @@ TEST(Options, ErrorsNameFieldAndConstraint) {
   o = {};
   o.brute_force_tail = -1;
   EXPECT_NE(error_of(o).find("Options::brute_force_tail"), std::string::npos);
+  o = {};  // kFramingOwnDims: {6, 7} is in every framing, so framings[1] would have no GMR input
+  o.framings = {{0, 1, 6, 7}, {6, 7}};
+  o.conditioning = ilogmr::Conditioning::kFramingOwnDims;
+  EXPECT_NE(error_of(o).find("Options::framings[1] must be a framing with a dimension that not every framing has"), std::string::npos);
+  o.conditioning = ilogmr::Conditioning::kFramingDims;
+  EXPECT_NO_THROW(o.validate());
+  o.framings = {{6, 7}};  // a single framing keeps all its dimensions
+  o.conditioning = ilogmr::Conditioning::kFramingOwnDims;
+  EXPECT_NO_THROW(o.validate());
   o = {};
   o.kmeans_iterations = -1;
   EXPECT_NE(error_of(o).find("Options::kmeans_iterations"), std::string::npos);

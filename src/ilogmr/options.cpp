@@ -1,5 +1,6 @@
 #include "ilogmr/options.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <sstream>
@@ -70,6 +71,20 @@ void Options::validate() const {
   if (conditioning != Conditioning::kFramingDims && conditioning != Conditioning::kAllDims &&
       conditioning != Conditioning::kFramingOwnDims)
     fail("conditioning", "kFramingDims, kAllDims or kFramingOwnDims" + got(static_cast<int>(conditioning)));
+  if (conditioning == Conditioning::kFramingOwnDims && framings.size() > 1) {
+    // Every framing needs a dimension of its own, or its GMR would have no input.
+    for (std::size_t f = 0; f < framings.size(); ++f) {
+      bool own = false;
+      for (int d : framings[f]) {
+        bool in_all = true;
+        for (const auto& g : framings) in_all = in_all && std::find(g.begin(), g.end(), d) != g.end();
+        own = own || !in_all;
+      }
+      if (!own)
+        fail("framings[" + std::to_string(f) + "]",
+             "a framing with a dimension that not every framing has, under conditioning kFramingOwnDims (all its dimensions are shared)");
+    }
+  }
   if (!(framing_error_floor > 0.0) || !std::isfinite(framing_error_floor))
     fail("framing_error_floor", "finite and > 0" + got(framing_error_floor));
   if (!(framing_weight_power > 0.0) || !std::isfinite(framing_weight_power))
