@@ -362,6 +362,7 @@ SShapeScore score_s_shape(ilogmr::Conditioning conditioning, double power = 1.0)
   o.covariance_regularization = 1e-3;
   o.conditioning = conditioning;
   o.framing_weight_power = power;
+  o.framing_error_memory = 0;  // independent queries, not an episode: each weight from its own E_f
   Model m(o);
   std::mt19937_64 rng(12);
   std::uniform_real_distribution<double> u(-0.15, 0.15);
@@ -477,12 +478,68 @@ TEST(Model, SameInputGivesBitIdenticalOutput) {
           EXPECT_TRUE(std::isfinite(pa.framings[static_cast<std::size_t>(f)].log_density));
         }
       }
-      if (!warm) {  // without warm start, the same query on the same model repeats exactly
+      if (!warm) {  // without warm start, the same query on a reset model (no E_f memory) repeats exactly
+        a.reset_warm_start();
         ASSERT_EQ(a.predict(x, pa2), Status::kOk);
         EXPECT_EQ(std::memcmp(pa.mean.data(), pa2.mean.data(), sizeof(pa.mean)), 0);
+        a.reset_warm_start();
+        b.reset_warm_start();
       }
     }
   }
+}
+
+TEST(Model, ErrorMemoryWeightsFollowTheRunningMeanOfTheErrors) {
+  // Options::framing_error_memory changes the weights only: the per-prediction E_f (and every
+  // framing's prediction) are those of a model without memory, bit for bit; the weights follow
+  // the running mean of E_f (cumulative for the first K predictions, then exponential with 1/K);
+  // reset_warm_start forgets it; a memory of 1 is the paper's per-prediction weight.
+  Options o;
+  o.framings = {{0, 1, 6, 7}, {2, 3, 6, 7}, {4, 5, 6, 7}};
+  o.framing_error_memory = 0;
+  Options om = o, o1 = o;
+  constexpr int kMemory = 5;
+  om.framing_error_memory = kMemory;
+  o1.framing_error_memory = 1;
+  Model plain(o), mem(om), one(o1);
+  fill_random(plain, 2000, 21);
+  fill_random(mem, 2000, 21);
+  fill_random(one, 2000, 21);
+  std::mt19937_64 rng(22);
+  std::normal_distribution<double> g(0.0, 0.05);
+  double x[8] = {0.1, -0.2, 0.3, 0.0, -0.1, 0.2, 0.4, -0.3};
+  std::array<double, 3> running{};
+  int differing = 0;
+  for (int episode = 0; episode < 2; ++episode) {
+    plain.reset_warm_start();
+    mem.reset_warm_start();
+    one.reset_warm_start();
+    for (int t = 0; t < 3 * kMemory; ++t) {
+      for (double& v : x) v += g(rng);  // a trajectory: each query near the previous one
+      Prediction pp, pm, p1;
+      ASSERT_EQ(plain.predict(x, pp), Status::kOk);
+      ASSERT_EQ(mem.predict(x, pm), Status::kOk);
+      ASSERT_EQ(one.predict(x, p1), Status::kOk);
+      const int n = std::min(t + 1, kMemory);
+      std::array<double, 3> w{};
+      double sum = 0.0;
+      for (std::size_t f = 0; f < 3; ++f) {
+        ASSERT_EQ(pm.framings[f].error, pp.framings[f].error);
+        ASSERT_EQ(pm.framings[f].prediction[0], pp.framings[f].prediction[0]);
+        EXPECT_EQ(p1.framings[f].weight, pp.framings[f].weight);
+        running[f] = t == 0 ? pp.framings[f].error : running[f] + (pp.framings[f].error - running[f]) / n;
+        w[f] = ilogmr::framing_weight(running[f], o.framing_error_floor, o.framing_weight_power);
+        sum += w[f];
+      }
+      for (std::size_t f = 0; f < 3; ++f) {
+        EXPECT_NEAR(pm.framings[f].weight, w[f] / sum, 1e-12) << "episode " << episode << " t " << t << " f " << f;
+        differing += std::fabs(pm.framings[f].weight - pp.framings[f].weight) > 1e-6;
+      }
+      if (t == 0)  // a new episode starts from its own first E_f
+        for (std::size_t f = 0; f < 3; ++f) EXPECT_EQ(pm.framings[f].weight, pp.framings[f].weight);
+    }
+  }
+  EXPECT_GT(differing, 10);  // the memory did change the weights
 }
 
 TEST(Model, TreeRebuildsDoNotChangeResults) {

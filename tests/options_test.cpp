@@ -26,6 +26,7 @@ TEST(Options, PaperDefaultsAreValid) {
   EXPECT_DOUBLE_EQ(o.framing_error_floor, 0.001);
   // Deviations from the paper chosen by measurement (see options.hpp).
   EXPECT_DOUBLE_EQ(o.framing_weight_power, 2.0);
+  EXPECT_EQ(o.framing_error_memory, 200);
   EXPECT_EQ(o.conditioning, ilogmr::Conditioning::kFramingOwnDims);
   EXPECT_NO_THROW(o.validate());
 }
@@ -87,6 +88,9 @@ TEST(Options, ErrorsNameFieldAndConstraint) {
   o.framing_error_floor = 0;
   EXPECT_NE(error_of(o).find("Options::framing_error_floor must be finite and > 0"), std::string::npos);
   o = {};
+  o.framing_error_memory = -1;
+  EXPECT_NE(error_of(o).find("Options::framing_error_memory must be >= 0 (got -1)"), std::string::npos);
+  o.framing_error_memory = 200;
   o.framing_weight_power = 0;
   EXPECT_NE(error_of(o).find("Options::framing_weight_power must be finite and > 0 (got 0)"), std::string::npos);
   o.framing_weight_power = std::numeric_limits<double>::infinity();

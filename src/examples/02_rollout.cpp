@@ -179,6 +179,8 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"paper", "all"}))->capture_default_str();
   app.add_option("--weight-power", o.framing_weight_power, "w_f = (1 / (floor + E_f))^power (paper: 1)")
       ->capture_default_str();
+  app.add_option("--error-memory", o.framing_error_memory, "Weights from the running mean of E_f over this many "
+                 "predictions (Options::framing_error_memory; 0: this prediction's)")->capture_default_str();
   app.add_option("--neighbors", o.num_neighbors, "N, local points per framing")->capture_default_str();
   app.add_option("--components", o.num_components, "M, Gaussians per local mixture")->capture_default_str();
   app.add_option("--em-iterations", o.em_max_iterations, "EM iteration cap from k-means++")->capture_default_str();
@@ -236,25 +238,42 @@ int main(int argc, char** argv) {
   const double dt = 1.0 / rate_hz;
   Model all(o);
   teach(all, 0);
-  std::printf("store %zu samples; N=%d M=%d reg=%g conditioning=%s framings=%s density=%s^%g\n", all.size(), o.num_neighbors,
+  std::printf("store %zu samples; N=%d M=%d reg=%g conditioning=%s framings=%s density=%s^%g error-memory=%d\n", all.size(), o.num_neighbors,
               o.num_components, o.covariance_regularization, conditioning.c_str(), framings.c_str(), density.c_str(),
-              o.density_weight_power);
+              o.density_weight_power, o.framing_error_memory);
 
   if (diagnose) {  // E_f per framing at the demonstrated states (every 10th), per task
     Prediction p;
+    std::vector<int> demo_of;  // stored row -> demonstration
+    for (std::size_t i = 0; i < demos.size(); ++i) demo_of.insert(demo_of.end(), demos[i].ys.size() / 2, static_cast<int>(i));
+    std::vector<std::size_t> nb(static_cast<std::size_t>(o.num_neighbors));
     for (int task = 1; task <= 4; ++task) {
-      std::array<double, 3> e{};
+      std::array<double, 3> e{}, ndemo{}, nsame{};
       int cnt = 0;
       for (const auto& d : demos) {
         if (d.task != task) continue;
         for (std::size_t k = 0; k + 1 < d.ys.size() / 2; k += 10) {
           if (all.predict(d.xs.data() + 8 * k, p) != Status::kOk) continue;
-          for (int f = 0; f < 3; ++f) e[static_cast<std::size_t>(f)] += p.framings[static_cast<std::size_t>(f)].error;
+          for (int f = 0; f < 3; ++f) {
+            const auto fu = static_cast<std::size_t>(f);
+            e[fu] += p.framings[fu].error;
+            const int n = all.neighbors(d.xs.data() + 8 * k, f, nb.data(), nullptr, o.num_neighbors, nullptr);
+            std::vector<int> seen;
+            int same = 0;
+            for (int j = 0; j < n; ++j) {
+              const int dm = demo_of[nb[static_cast<std::size_t>(j)]];
+              if (std::find(seen.begin(), seen.end(), dm) == seen.end()) seen.push_back(dm);
+              same += demos[static_cast<std::size_t>(dm)].task == task;
+            }
+            ndemo[fu] += static_cast<double>(seen.size());
+            nsame[fu] += n > 0 ? static_cast<double>(same) / n : 0.0;
+          }
           ++cnt;
         }
       }
-      std::printf("task %d: mean E_f at demonstrated states [rad] %.3f / %.3f / %.3f\n", task, e[0] / cnt, e[1] / cnt,
-                  e[2] / cnt);
+      std::printf("task %d: mean E_f at demonstrated states [rad] %.3f / %.3f / %.3f; demonstrations among the "
+                  "neighbours %.1f / %.1f / %.1f; share of the same task %.2f / %.2f / %.2f\n", task, e[0] / cnt, e[1] / cnt,
+                  e[2] / cnt, ndemo[0] / cnt, ndemo[1] / cnt, ndemo[2] / cnt, nsame[0] / cnt, nsame[1] / cnt, nsame[2] / cnt);
     }
   }
   std::map<int, Tally> in_area, outside, alone, same_scenes;

@@ -150,6 +150,7 @@ struct Model::Impl {
 
   Status predict(const double* xq, int only, Prediction& out);
 
+
   Options opt;
   std::vector<std::vector<int>> framings;
   int sd, od, jd;
@@ -304,7 +305,13 @@ Status Model::Impl::predict(const double* xq, int only, Prediction& out) {
     } else {
       fr.error = -1.0;
     }
-    fr.weight = want_error ? framing_weight(fr.error, opt.framing_error_floor, opt.framing_weight_power) : 1.0;
+    double e = fr.error;
+    if (want_error && opt.framing_error_memory > 0 && std::isfinite(e)) {
+      st.error_count = std::min(st.error_count + 1, opt.framing_error_memory);
+      st.error_memory += (e - st.error_memory) / st.error_count;
+      e = st.error_memory;
+    }
+    fr.weight = want_error ? framing_weight(e, opt.framing_error_floor, opt.framing_weight_power) : 1.0;
     fr.ok = std::isfinite(fr.weight) && std::isfinite(fr.prediction[0]) &&
             !(density && std::isnan(fr.log_density));
     if (!fr.ok) fr.weight = 0.0;
@@ -440,7 +447,11 @@ void Model::statistics(double* mean, double* stddev) const {
 }
 
 void Model::reset_warm_start() {
-  for (auto& f : impl_->ws.framing) f.gmm.valid = false;
+  for (auto& f : impl_->ws.framing) {
+    f.gmm.valid = false;
+    f.error_memory = 0.0;
+    f.error_count = 0;
+  }
 }
 
 }  // namespace ilogmr

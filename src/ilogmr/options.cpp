@@ -87,6 +87,7 @@ void Options::validate() const {
   }
   if (!(framing_error_floor > 0.0) || !std::isfinite(framing_error_floor))
     fail("framing_error_floor", "finite and > 0" + got(framing_error_floor));
+  if (framing_error_memory < 0) fail("framing_error_memory", ">= 0" + got(framing_error_memory));
   if (!(framing_weight_power > 0.0) || !std::isfinite(framing_weight_power))
     fail("framing_weight_power", "finite and > 0" + got(framing_weight_power));
   if (density_weighting != DensityWeighting::kOff && density_weighting != DensityWeighting::kAbsolute &&

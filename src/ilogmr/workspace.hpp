@@ -17,6 +17,8 @@ namespace ilogmr {
 struct FramingState {
   Gmm gmm;                       //!< last mixture, standardized with `mean`/`scale` below
   StatisticsSnapshot fitted_in;  //!< the standardization the mixture is expressed in
+  double error_memory = 0.0;     //!< [rad] running mean of E_f (Options::framing_error_memory)
+  int error_count = 0;           //!< [-] predictions in error_memory (capped at the memory)
 };
 
 //! Reader-side buffers of a Model. Never resized after construction.
