@@ -51,6 +51,7 @@ void ControllerConfig::validate() const {
   if (capacity < neighbors || capacity > (std::int64_t{1} << 26)) {
     fail("capacity must be in [neighbors, 2^26] (got " + std::to_string(capacity) + ")");
   }
+  if (error_memory < 0) fail("error_memory must be >= 0 (got " + std::to_string(error_memory) + ")");
   if (!(covariance_regularization >= 0.0) || !std::isfinite(covariance_regularization)) {
     fail("covariance_regularization must be finite and >= 0 (got " + num(covariance_regularization) + ")");
   }
@@ -85,6 +86,7 @@ Options ControllerConfig::model_options() const {
   o.capacity = static_cast<std::size_t>(capacity);
   o.covariance_regularization = covariance_regularization;
   o.conditioning = conditioning;
+  o.framing_error_memory = error_memory;
   return o;
 }
 
@@ -145,6 +147,10 @@ ParseResult parse_command_line(int argc, const char* const* argv, ControllerConf
                  "framing: each framing's GMR conditions on its own dimensions; all: on all 8 (paper-literal); "
                  "own: on its dimensions not shared by every framing (not the object's)")
       ->check(CLI::IsMember({"framing", "all", "own"}))
+      ->capture_default_str();
+  app.add_option("--error-memory", c.error_memory,
+                 "Framing weights from the running mean of each framing's E_f over this many ticks of the episode "
+                 "(0: each tick's own E_f, the paper's)")
       ->capture_default_str();
   app.add_option("--capacity", c.capacity, "Most samples the model holds (preallocated)")->capture_default_str();
   app.add_option("--max-speed", c.limits.max_speed, "Hand speed limit [m/s]")->capture_default_str();

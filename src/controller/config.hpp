@@ -34,6 +34,8 @@ struct ControllerConfig {
   //! [-] Options::covariance_regularization (standardized units; ridge of the local regressions)
   double covariance_regularization = Options{}.covariance_regularization;
   Conditioning conditioning = Options{}.conditioning;  //!< what each framing's GMR conditions on
+  //! [-] Options::framing_error_memory: weights from the mean E_f over this many ticks (0: the paper's)
+  int error_memory = Options{}.framing_error_memory;
   std::int64_t capacity = 1 << 18;          //!< [-] most samples the model holds (preallocated)
   Limits limits;                            //!< speed and workspace limits
   double status_hz = 10.0;                  //!< [Hz] status message rate
