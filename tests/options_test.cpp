@@ -26,7 +26,7 @@ TEST(Options, PaperDefaultsAreValid) {
   EXPECT_DOUBLE_EQ(o.framing_error_floor, 0.001);
   // Deviations from the paper chosen by measurement (see options.hpp).
   EXPECT_DOUBLE_EQ(o.framing_weight_power, 2.0);
-  EXPECT_EQ(o.framing_error_memory, 200);
+  EXPECT_EQ(o.framing_error_memory, 100);
   EXPECT_EQ(o.conditioning, ilogmr::Conditioning::kFramingOwnDims);
   EXPECT_NO_THROW(o.validate());
 }

@@ -93,17 +93,20 @@ struct Options {
   //! estimate from ~4 demonstrations at one state, and a framing that is wrong for the task can
   //! look consistent for a few ticks (where the wrong framing's trajectories happen to run
   //! parallel) and take the arm off. The mean E_f over the reproduction so far asks which framing
-  //! has made the demonstrations consistent along the way. 200 predictions = 2 s at 100 Hz.
+  //! has made the demonstrations consistent along the way. 100 predictions = 1 s at 100 Hz.
   //! Measured (ilogmr-example-rollout, seeds 1-4, mean in-area / outside success per task 1/2/3/4,
   //! framing_weight_power 2): 0 62/90/82/96 % / 25/60/35/58 %; 50 61/96/94/100 / 30/70/35/88;
-  //! 200 70/98/89/100 / 32/82/38/98; 400 and 100000 (the whole episode) the same as 200 within
-  //! 3 points. Tried with it and not kept (same measure): framing_weight_power 3 68/98/91/95 /
+  //! 100 66/98/92/100 / 32/80/42/95; 200 70/98/89/100 / 32/82/38/98; 400 and 100000 (the whole
+  //! episode) the same as 200 within 3 points. Through the processes (ilogmr-experiment seeds 1-3,
+  //! success summed over the 4 tasks and 3 seeds, in-area / outside; worst degradation ratio):
+  //! 0 1005 / 530 %, 1.57; 50 1015 / 670, 1.45; 100 1020 / 680, 1.13; 200 985 / 650, 1.12.
+  //! Tried with it and not kept (rollout measure, memory 200): framing_weight_power 3 68/98/91/95 /
   //! 32/88/42/100 and 4 66/99/91/98 / 28/95/45/100 (in-area no better, a larger deviation); the
   //! product of the framings' Gaussians N(y_f, Cov_f / w_f) in place of the weighted mean (as
   //! frames are combined in the paper's reference [1]) 69/94/98/99 / 28/80/32/80; an E_f that
   //! sees speed (the optical-flow angle between (y_hat, c) and (y, c), c = 0.5 x the RMS speed)
   //! 72/86/84/100 / 35/78/40/92; covariance_regularization 3e-3 60/95/81/99 / 20/88/35/92.
-  int framing_error_memory = 200;
+  int framing_error_memory = 100;
   double framing_error_floor = 0.001;  //!< [rad] w_f = 1 / (floor + E_f), paper Algorithm 1 step vi
   //! [-] w_f = (1 / (floor + E_f))^power. DEVIATION from the paper's step vi (power 1): the
   //! angle errors of the framings differ only 2-3x, so with power 1 the wrong framings keep
