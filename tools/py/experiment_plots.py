@@ -273,7 +273,7 @@ def framing_weights(weights_rows, out):
             ax.legend(fontsize=6)
     for k in range(len(panels), rows_n * cols):
         axes[k // cols][k % cols].axis("off")
-    fig.suptitle("Framing weights during reproductions (mean and 10-90 %% band over runs)", fontsize=10)
+    fig.suptitle("Framing weights during reproductions (mean and 10-90 % band over runs)", fontsize=10)
     fig.tight_layout()
     fig.savefig(os.path.join(out, "framing_weights.png"), dpi=110)
     plt.close(fig)
