@@ -45,6 +45,7 @@ TEST(ControllerConfig, DefaultsAreThePapersAndValid) {
   EXPECT_EQ(o.output_dim, 2);
   EXPECT_EQ(o.framings, ilogmr::arm::paper_framings());
   EXPECT_EQ(o.framing_error_memory, ilogmr::Options{}.framing_error_memory);
+  EXPECT_EQ(o.framing_weight_power, ilogmr::Options{}.framing_weight_power);
   EXPECT_EQ(c.effective_limits().lookahead_s, 0.01);
   EXPECT_EQ(c.limits.max_speed, ilogmr::scene::kMaxHandSpeed);
 }
@@ -59,6 +60,7 @@ TEST(ControllerConfig, FileThenFlagsOverride) {
         "framings = \"all\"\n"
         "neighbors = 120\n"
         "error-memory = 0\n"
+        "weight-power = 1\n"
         "lockstep = true\n"
         "workspace = [-0.5, 0.2, 0.5, 1.1]\n"
         "url = \"memq://\"\n");
@@ -72,6 +74,7 @@ TEST(ControllerConfig, FileThenFlagsOverride) {
   EXPECT_EQ(c.model_options().framings, ilogmr::arm::all_dims_framing());
   EXPECT_EQ(c.neighbors, 150) << "the flag overrides the file";
   EXPECT_EQ(c.model_options().framing_error_memory, 0) << "the paper's per-tick weights, from the file";
+  EXPECT_EQ(c.model_options().framing_weight_power, 1.0) << "the paper's w_f = 1 / (0.001 + E_f), from the file";
   EXPECT_TRUE(c.lockstep);
   EXPECT_EQ(c.url, "memq://");
   EXPECT_EQ(c.limits.max_speed, 0.4);
@@ -114,6 +117,7 @@ TEST(ControllerConfig, InvalidValuesNameTheField) {
       {{"--sched-fifo", "120"}, "sched_fifo"},
       {{"--status-rate", "0"}, "status_hz"},
       {{"--error-memory", "-1"}, "error_memory"},
+      {{"--weight-power", "0"}, "weight_power"},
   };
   for (const auto& k : cases) {
     ControllerConfig c;

@@ -51,6 +51,7 @@ void ControllerConfig::validate() const {
   if (capacity < neighbors || capacity > (std::int64_t{1} << 26)) {
     fail("capacity must be in [neighbors, 2^26] (got " + std::to_string(capacity) + ")");
   }
+  if (!(weight_power > 0.0) || !std::isfinite(weight_power)) fail("weight_power must be finite and > 0 (got " + num(weight_power) + ")");
   if (error_memory < 0) fail("error_memory must be >= 0 (got " + std::to_string(error_memory) + ")");
   if (!(covariance_regularization >= 0.0) || !std::isfinite(covariance_regularization)) {
     fail("covariance_regularization must be finite and >= 0 (got " + num(covariance_regularization) + ")");
@@ -87,6 +88,7 @@ Options ControllerConfig::model_options() const {
   o.covariance_regularization = covariance_regularization;
   o.conditioning = conditioning;
   o.framing_error_memory = error_memory;
+  o.framing_weight_power = weight_power;
   return o;
 }
 
@@ -151,6 +153,8 @@ ParseResult parse_command_line(int argc, const char* const* argv, ControllerConf
   app.add_option("--error-memory", c.error_memory,
                  "Framing weights from the running mean of each framing's E_f over this many ticks of the episode "
                  "(0: each tick's own E_f, the paper's)")
+      ->capture_default_str();
+  app.add_option("--weight-power", c.weight_power, "w_f = (1 / (0.001 + E_f))^power (1: the paper's formula)")
       ->capture_default_str();
   app.add_option("--capacity", c.capacity, "Most samples the model holds (preallocated)")->capture_default_str();
   app.add_option("--max-speed", c.limits.max_speed, "Hand speed limit [m/s]")->capture_default_str();

@@ -36,6 +36,8 @@ struct ControllerConfig {
   Conditioning conditioning = Options{}.conditioning;  //!< what each framing's GMR conditions on
   //! [-] Options::framing_error_memory: weights from the mean E_f over this many ticks (0: the paper's)
   int error_memory = Options{}.framing_error_memory;
+  //! [-] Options::framing_weight_power: w_f = (1 / (0.001 + E_f))^power (1: the paper's)
+  double weight_power = Options{}.framing_weight_power;
   std::int64_t capacity = 1 << 18;          //!< [-] most samples the model holds (preallocated)
   Limits limits;                            //!< speed and workspace limits
   double status_hz = 10.0;                  //!< [Hz] status message rate
