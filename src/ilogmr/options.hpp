@@ -99,7 +99,9 @@ struct Options {
   //! 100 66/98/92/100 / 32/80/42/95; 200 70/98/89/100 / 32/82/38/98; 400 and 100000 (the whole
   //! episode) the same as 200 within 3 points. Through the processes (ilogmr-experiment seeds 1-3,
   //! success summed over the 4 tasks and 3 seeds, in-area / outside; worst degradation ratio):
-  //! 0 1005 / 530 %, 1.57; 50 1015 / 670, 1.45; 100 1020 / 680, 1.13; 200 985 / 650, 1.12.
+  //! 0 1005 / 530 %, 1.57; 50 1015 / 670, 1.45; 100 1020 / 680, 1.13; 200 985 / 650, 1.12;
+  //! 100 with framing_weight_power 3 1010 / 780, 1.25 (task 4 in-area 85 % on seed 1), with
+  //! power 1 (the paper's) 940 / 450, 1.28.
   //! Tried with it and not kept (rollout measure, memory 200): framing_weight_power 3 68/98/91/95 /
   //! 32/88/42/100 and 4 66/99/91/98 / 28/95/45/100 (in-area no better, a larger deviation); the
   //! product of the framings' Gaussians N(y_f, Cov_f / w_f) in place of the weighted mean (as
