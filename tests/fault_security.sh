@@ -147,10 +147,17 @@ start_bg rec_s strace -f -qq -e trace=open,openat,creat,rename,renameat,renameat
   -o "$T/strace_record.txt" "$BIN/ilogmr-recorder" --url "$URL" --store "$db" record
 RS=$LAST_PID
 wait_line "$T/rec_s.log" "recording into" 20 || fail "the traced recorder did not start"
+# strace detaches on SIGTERM and leaves its tracee running: the recorder is stopped itself
+# (and is in the cleanup list should the test fail before that).
+REC_TRACED=$(pgrep -P "$RS" -x ilogmr-recorder || true)
+[[ -n $REC_TRACED ]] || fail "no recorder process under strace"
+PIDS+=("$REC_TRACED")
 lcmf events --url "$URL" --states 300 --first-seq 1 --rate 0
 lcmf inject --url "$URL" --count 300 --rate 0 --seed 9 2>/dev/null
 sleep 1
-stop_pid "$RS" TERM || true
+kill -TERM "$REC_TRACED" 2>/dev/null || true
+stop_pid "$RS" TERM || true  # strace exits with its tracee
+kill -0 "$REC_TRACED" 2>/dev/null && fail "the traced recorder is still running after SIGTERM"
 tr import "$BIN/ilogmr-recorder" --url "$URL" --store "$db" import --csv "$T/plan.csv" >/dev/null 2>&1 || fail "traced import failed"
 tr export "$BIN/ilogmr-recorder" --url "$URL" --store "$db" export --csv "$T/out.csv" >/dev/null 2>&1 || fail "traced export failed"
 tr delete "$BIN/ilogmr-recorder" --url "$URL" --store "$db" delete 1 >/dev/null 2>&1 || fail "traced delete failed"
