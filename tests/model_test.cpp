@@ -535,8 +535,9 @@ TEST(Model, ErrorMemoryWeightsFollowTheRunningMeanOfTheErrors) {
         EXPECT_NEAR(pm.framings[f].weight, w[f] / sum, 1e-12) << "episode " << episode << " t " << t << " f " << f;
         differing += std::fabs(pm.framings[f].weight - pp.framings[f].weight) > 1e-6;
       }
-      if (t == 0)  // a new episode starts from its own first E_f
+      if (t == 0) {  // a new episode starts from its own first E_f
         for (std::size_t f = 0; f < 3; ++f) EXPECT_EQ(pm.framings[f].weight, pp.framings[f].weight);
+      }
     }
   }
   EXPECT_GT(differing, 10);  // the memory did change the weights

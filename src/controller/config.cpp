@@ -51,7 +51,9 @@ void ControllerConfig::validate() const {
   if (capacity < neighbors || capacity > (std::int64_t{1} << 26)) {
     fail("capacity must be in [neighbors, 2^26] (got " + std::to_string(capacity) + ")");
   }
-  if (!(weight_power > 0.0) || !std::isfinite(weight_power)) fail("weight_power must be finite and > 0 (got " + num(weight_power) + ")");
+  if (!(weight_power > 0.0) || !std::isfinite(weight_power)) {
+    fail("weight_power must be finite and > 0 (got " + num(weight_power) + ")");
+  }
   if (error_memory < 0) fail("error_memory must be >= 0 (got " + std::to_string(error_memory) + ")");
   if (!(covariance_regularization >= 0.0) || !std::isfinite(covariance_regularization)) {
     fail("covariance_regularization must be finite and >= 0 (got " + num(covariance_regularization) + ")");

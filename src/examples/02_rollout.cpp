@@ -10,7 +10,7 @@
 //
 //   ilogmr-example-rollout                                 # defaults of ilogmr::Options
 //   ilogmr-example-rollout --covariance-regularization 1e-4 --conditioning all
-//   ilogmr-example-rollout --weight-power 1 --onset 0       # the paper's weights, demos from rest
+//   ilogmr-example-rollout --weight-power 1 --error-memory 0 --onset 0   # the paper's weights, demos from rest
 //   ilogmr-example-rollout --only-framing 2                 # hand-object framing alone (an oracle)
 //   ilogmr-example-rollout --density absolute --density-power 2   # w_f also times p(x_q | lambda_f)^2
 //   ilogmr-example-rollout --verbose --trace-task 1 --trace-run 3   # per run; framings along one run
@@ -158,7 +158,8 @@ int main(int argc, char** argv) {
   bool no_degradation = false, diagnose = false, verbose = false;
   app.add_flag("--verbose", verbose, "Print every reproduction's evaluation (error, success, final distance, swept angle, "
                "radius ratio, mean weights)");
-  app.add_flag("--diagnose", diagnose, "Print the framings' mean E_f at the demonstrated states per task");
+  app.add_flag("--diagnose", diagnose, "Print per task, at the demonstrated states: the framings' mean E_f, how many "
+               "demonstrations their neighbours come from, and the share from the same task");
   app.add_option("--seed", seed, "Seed of the scenes and the demonstrations")->capture_default_str();
   app.add_option("--demos-per-task", demos_per_task, "Demonstrations per task")->capture_default_str();
   app.add_option("--in-runs", in_runs, "In-area reproductions per task")->capture_default_str();
@@ -238,14 +239,15 @@ int main(int argc, char** argv) {
   const double dt = 1.0 / rate_hz;
   Model all(o);
   teach(all, 0);
-  std::printf("store %zu samples; N=%d M=%d reg=%g conditioning=%s framings=%s density=%s^%g error-memory=%d\n", all.size(), o.num_neighbors,
-              o.num_components, o.covariance_regularization, conditioning.c_str(), framings.c_str(), density.c_str(),
-              o.density_weight_power, o.framing_error_memory);
+  std::printf("store %zu samples; N=%d M=%d reg=%g conditioning=%s framings=%s density=%s^%g error-memory=%d\n",
+              all.size(), o.num_neighbors, o.num_components, o.covariance_regularization, conditioning.c_str(),
+              framings.c_str(), density.c_str(), o.density_weight_power, o.framing_error_memory);
 
   if (diagnose) {  // E_f per framing at the demonstrated states (every 10th), per task
     Prediction p;
     std::vector<int> demo_of;  // stored row -> demonstration
-    for (std::size_t i = 0; i < demos.size(); ++i) demo_of.insert(demo_of.end(), demos[i].ys.size() / 2, static_cast<int>(i));
+    for (std::size_t i = 0; i < demos.size(); ++i)
+      demo_of.insert(demo_of.end(), demos[i].ys.size() / 2, static_cast<int>(i));
     std::vector<std::size_t> nb(static_cast<std::size_t>(o.num_neighbors));
     for (int task = 1; task <= 4; ++task) {
       std::array<double, 3> e{}, ndemo{}, nsame{};
@@ -272,8 +274,9 @@ int main(int argc, char** argv) {
         }
       }
       std::printf("task %d: mean E_f at demonstrated states [rad] %.3f / %.3f / %.3f; demonstrations among the "
-                  "neighbours %.1f / %.1f / %.1f; share of the same task %.2f / %.2f / %.2f\n", task, e[0] / cnt, e[1] / cnt,
-                  e[2] / cnt, ndemo[0] / cnt, ndemo[1] / cnt, ndemo[2] / cnt, nsame[0] / cnt, nsame[1] / cnt, nsame[2] / cnt);
+                  "neighbours %.1f / %.1f / %.1f; share of the same task %.2f / %.2f / %.2f\n",
+                  task, e[0] / cnt, e[1] / cnt, e[2] / cnt, ndemo[0] / cnt, ndemo[1] / cnt, ndemo[2] / cnt,
+                  nsame[0] / cnt, nsame[1] / cnt, nsame[2] / cnt);
     }
   }
   std::map<int, Tally> in_area, outside, alone, same_scenes;

@@ -150,7 +150,6 @@ struct Model::Impl {
 
   Status predict(const double* xq, int only, Prediction& out);
 
-
   Options opt;
   std::vector<std::vector<int>> framings;
   int sd, od, jd;

@@ -105,7 +105,9 @@ class Model {
   const std::vector<std::vector<int>>& framings() const;  //!< effective framings
   //! Current standardization (Welford) over all stored samples, x then y; writer thread.
   void statistics(double* mean, double* stddev) const;
-  //! Forget the warm-start mixtures (the next predict starts EM from k-means++). Reader thread.
+  //! Forget the per-framing state of the previous predictions: the warm-start mixtures (the next
+  //! predict starts EM from k-means++) and the E_f memory (Options::framing_error_memory). Call it
+  //! at the start of each episode. Reader thread.
   void reset_warm_start();
 
  private:
