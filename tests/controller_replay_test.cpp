@@ -1,9 +1,11 @@
 // Replay: a lockstep reproduction (controller + simulator in-process over memq://) is recorded
 // into an LCM log; the log is replayed twice into fresh controllers through file://LOG?speed=0,
 // each publishing into its own file:// log. Both replays must give the same command bytes, and
-// the same commands as the recorded run.
+// the same commands as the recorded run. A log of two episodes with the same states gives the
+// same commands in both (the per-framing state is forgotten at each new episode).
 #include <gtest/gtest.h>
 
+#include <array>
 #include <atomic>
 #include <cstring>
 #include <mutex>
@@ -163,6 +165,58 @@ TEST(ControllerReplay, ReplaysGiveTheRecordedCommandsBitForBit) {
   EXPECT_GE(compared, static_cast<std::size_t>(kSteps));
   std::printf("%zu states, %zu recorded commands compared, replays identical (%zu commands)\n", states.size(),
               compared, first.size());
+}
+
+TEST(ControllerReplay, ANewEpisodeStartsFromAFreshModelState) {
+  // Two episodes with the same states: the controller forgets the per-framing state (warm-start
+  // mixtures, E_f memory) at the episode change, so the second episode's commands repeat the
+  // first's bit for bit. Carried over, they would differ from its first tick on.
+  ctltest::TempDir dir;
+  const std::string states_log = dir.file("two_episodes.lcmlog");
+  constexpr int kSteps = 40;
+  {
+    lcm::LogFile log(states_log, "w");
+    ASSERT_TRUE(log.good());
+    std::int64_t seq = 0;
+    for (int episode = 1; episode <= 2; ++episode) {
+      std::array<double, 2> hand = ilogmr::scene::kCenter;
+      for (int k = 0; k < kSteps; ++k, ++seq) {
+        ilogmr::arm_state_t st = ctltest::make_state(seq, hand, ilogmr::scene::kCenter,
+                                                     ilogmr::scene::corner_center(ilogmr::scene::Corner::kLowerLeft));
+        st.episode_id = episode;
+        const Bytes b = ctltest::encode(st);
+        lcm::LogEvent e;
+        e.eventnum = seq;
+        e.timestamp = st.utime;
+        e.channel = ilogmr::channels::kState;
+        e.datalen = static_cast<std::int32_t>(b.size());
+        e.data = const_cast<std::uint8_t*>(b.data());
+        log.writeEvent(&e);
+        hand[0] -= 0.004;  // towards the lower-left object
+        hand[1] -= 0.004;
+      }
+    }
+  }
+  const auto commands = replay(states_log, dir.file("commands.lcmlog"));
+  std::vector<velocity_command_t> by_seq(2 * kSteps);
+  std::vector<bool> seen(2 * kSteps, false);
+  for (const auto& b : commands) {
+    const auto c = decode(b);
+    if (c.state_seq < 0 || c.state_seq >= 2 * kSteps) continue;
+    ASSERT_TRUE(c.flags & velocity_command_t::FLAG_VALID) << c.state_seq;
+    by_seq[static_cast<std::size_t>(c.state_seq)] = c;
+    seen[static_cast<std::size_t>(c.state_seq)] = true;
+  }
+  int differs_within_episode = 0;
+  for (std::size_t k = 0; k < kSteps; ++k) {
+    ASSERT_TRUE(seen[k] && seen[k + kSteps]) << "a command for states " << k << " and " << k + kSteps;
+    const auto& a = by_seq[k];
+    const auto& b = by_seq[k + kSteps];
+    EXPECT_EQ(std::memcmp(a.velocity, b.velocity, sizeof(a.velocity)), 0) << "step " << k;
+    EXPECT_EQ(std::memcmp(a.covariance, b.covariance, sizeof(a.covariance)), 0) << "step " << k;
+    if (k > 0) differs_within_episode += a.velocity[0] != by_seq[k - 1].velocity[0];
+  }
+  EXPECT_GT(differs_within_episode, kSteps / 2) << "the states move, so do the commands";
 }
 
 }  // namespace
