@@ -124,14 +124,7 @@ inline void write_state_log(const std::string& path, int n, std::int64_t dt_us) 
     auto s = ctltest::make_state(i, {x[2], x[3]}, {x[2] - x[0], x[3] - x[1]}, {x[6], x[7]});
     s.episode_id = i / 250;
     s.utime = 1000000 + i * dt_us;
-    const auto bytes = ctltest::encode(s);
-    lcm::LogEvent e;
-    e.eventnum = i;
-    e.timestamp = s.utime;
-    e.channel = ilogmr::channels::kState;
-    e.datalen = static_cast<std::int32_t>(bytes.size());
-    e.data = const_cast<std::uint8_t*>(bytes.data());
-    log.writeEvent(&e);
+    ctltest::write_state(log, s, i);
   }
 }
 

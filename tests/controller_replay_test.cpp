@@ -184,14 +184,7 @@ TEST(ControllerReplay, ANewEpisodeStartsFromAFreshModelState) {
         ilogmr::arm_state_t st = ctltest::make_state(seq, hand, ilogmr::scene::kCenter,
                                                      ilogmr::scene::corner_center(ilogmr::scene::Corner::kLowerLeft));
         st.episode_id = episode;
-        const Bytes b = ctltest::encode(st);
-        lcm::LogEvent e;
-        e.eventnum = seq;
-        e.timestamp = st.utime;
-        e.channel = ilogmr::channels::kState;
-        e.datalen = static_cast<std::int32_t>(b.size());
-        e.data = const_cast<std::uint8_t*>(b.data());
-        log.writeEvent(&e);
+        ctltest::write_state(log, st, seq);
         hand[0] -= 0.004;  // towards the lower-left object
         hand[1] -= 0.004;
       }

@@ -111,6 +111,18 @@ std::vector<std::uint8_t> encode(const Msg& m) {
   return buf;
 }
 
+//! Appends a state to an LCM log as the state channel's event `eventnum`, stamped with its utime.
+inline void write_state(lcm::LogFile& log, const arm_state_t& s, std::int64_t eventnum) {
+  const auto bytes = encode(s);
+  lcm::LogEvent e;
+  e.eventnum = eventnum;
+  e.timestamp = s.utime;
+  e.channel = ilogmr::channels::kState;
+  e.datalen = static_cast<std::int32_t>(bytes.size());
+  e.data = const_cast<std::uint8_t*>(bytes.data());
+  log.writeEvent(&e);
+}
+
 //! Publishes a message's bytes on a channel.
 template <class Msg>
 void publish(lcm::LCM& lcm, const char* channel, const Msg& m) {

@@ -90,7 +90,7 @@ TEST(Options, ErrorsNameFieldAndConstraint) {
   o = {};
   o.framing_error_memory = -1;
   EXPECT_NE(error_of(o).find("Options::framing_error_memory must be >= 0 (got -1)"), std::string::npos);
-  o.framing_error_memory = 200;
+  o = {};
   o.framing_weight_power = 0;
   EXPECT_NE(error_of(o).find("Options::framing_weight_power must be finite and > 0 (got 0)"), std::string::npos);
   o.framing_weight_power = std::numeric_limits<double>::infinity();
