@@ -45,7 +45,8 @@ starts recorder 1.5 "$BIN/ilogmr-recorder" --url "$URL" --store "$T/url.db" reco
 starts sim 1.5 "$BIN/ilogmr-sim" --url "$URL"
 starts sim_quiet 1.5 "$BIN/ilogmr-sim" --url "$URL" --quiet
 starts teacher 3 "$BIN/ilogmr-teacher" --url "$URL" --count 1 --timeout 1
-echo "  2. controller and sim (also with --quiet), recorder and teacher print the non-default URL at start"
+starts teacher_quiet 3 "$BIN/ilogmr-teacher" --url "$URL" --count 1 --timeout 1 --quiet
+echo "  2. controller, sim and teacher (also with --quiet) and the recorder print the non-default URL at start"
 
 rss_kb() { sed -n 's/^VmRSS:[[:space:]]*\([0-9]*\) kB/\1/p' "/proc/$1/status"; }
 

@@ -515,7 +515,7 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(0, 100));
   app.add_flag("--teach-mode", o.teach_mode, "Publish controller mode TEACH before teaching and IDLE at the end");
   app.add_option("--plan", o.plan_csv, "Write the planned reference paths to this CSV and exit (no LCM)");
-  app.add_flag("-q,--quiet", o.quiet, "No line per demonstration");
+  app.add_flag("-q,--quiet", o.quiet, "No line per demonstration (a non-default URL is still printed)");
   CLI11_PARSE(app, argc, argv);
 
   std::vector<Plan> plans;
@@ -541,6 +541,11 @@ int main(int argc, char** argv) {
   }
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
+  // A non-default URL is always shown, even with --quiet: the bus the demonstrations go out on.
+  if (o.quiet && o.url != ilogmr::channels::kDefaultUrl) {
+    std::printf("teacher: LCM URL %s\n", o.url.c_str());
+    std::fflush(stdout);
+  }
   if (!o.quiet) {
     std::printf("teacher: %zu demonstration(s) %s on %s\n", plans.size(),
                 o.csv.empty() ? ("(tasks " + o.tasks + ", " + o.order + ", seed " + std::to_string(o.seed) + ")").c_str()
