@@ -146,6 +146,12 @@ struct Options {
   //! the per-task means in-area / outside) off 965/560, kAbsolute power 1 960/700, power 2
   //! 960/730, power 3 915/750, kRelative power 1 920/660, power 2 895/610; a density over all 8
   //! state dimensions 700/390; clamping x_q to the local points' range 940/720 (with power 2).
+  //! Measured again with framing_error_memory 100 (rollout seeds 1-4, mean in-area / outside per
+  //! task 1/2/3/4; off 66/98/92/100 / 32/80/42/95): kAbsolute power 1 65/100/81/100 / 25/98/58/95,
+  //! power 2 70/95/69/100 / 22/95/65/92, kRelative power 1 58/98/69/100 / 28/90/32/78. Task 2 then
+  //! succeeds outside, but task 3 in-area falls: at the start every demonstration sits at
+  //! hand-start 0, so that framing's local set is tight and in support there, and it takes the
+  //! lead for the first ticks.
   DensityWeighting density_weighting = DensityWeighting::kOff;
   double density_weight_power = 1.0;  //!< [-] exponent of the density factor (density_weighting)
   //! [-] kAbsolute: log p(x_q | lambda_f) is capped at this value (standardized units) before the
