@@ -5,4 +5,5 @@ ilogmr_add_test(experiment_process_test SOURCES experiment_process_test.cpp LIBS
 if(TARGET ilogmr-experiment)
   ilogmr_add_script_test(experiment_quick_test experiment_quick_test.sh LABELS experiment TIMEOUT 900)
   ilogmr_add_script_test(experiment_csv_test experiment_csv_test.sh LABELS experiment TIMEOUT 600)
+  ilogmr_add_script_test(experiment_scene_scale_test experiment_scene_scale_test.sh LABELS experiment TIMEOUT 600)
 endif()

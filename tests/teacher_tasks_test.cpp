@@ -115,6 +115,47 @@ TEST(TeacherTasks, ScenesAreInTheirSquares) {
   EXPECT_THROW(corner_from_int(5), std::invalid_argument);
 }
 
+// The scene scales (--start-scale, --object-scale) fill exactly the scaled squares: every draw
+// inside, and draws near their edges (so an ignored scale fails both ways).
+TEST(TeacherTasks, ScaledScenesFillTheScaledSquares) {
+  namespace scene = ilogmr::scene;
+  auto cheb = [](const Vec2& p, const Vec2& c) { return std::max(std::abs(p[0] - c[0]), std::abs(p[1] - c[1])); };
+  for (const double k : {0.5, 2.0}) {
+    Rng rng(7);
+    double start_max = 0.0, outside_min = 1e9, outside_max = 0.0, object_max = 0.0;
+    const Vec2 cc = scene::corner_center(Corner::kLowerRight);
+    for (int i = 0; i < 2000; ++i) {
+      start_max = std::max(start_max, cheb(random_start(rng, k), scene::kCenter));
+      const double m = cheb(random_outside_start(rng, k), scene::kCenter);
+      outside_min = std::min(outside_min, m);
+      outside_max = std::max(outside_max, m);
+      const Vec2 obj = random_object(Corner::kLowerRight, rng, k);
+      EXPECT_EQ(scene::corner_of(obj), Corner::kLowerRight);
+      object_max = std::max(object_max, cheb(obj, cc));
+    }
+    EXPECT_LE(start_max, k * scene::kStartHalf);
+    EXPECT_GT(start_max, 0.98 * k * scene::kStartHalf);
+    EXPECT_GT(outside_min, k * scene::kStartHalf);
+    EXPECT_LT(outside_min, 1.05 * k * scene::kStartHalf);
+    EXPECT_LE(outside_max, k * scene::kOutsideHalf);
+    EXPECT_GT(outside_max, 0.98 * k * scene::kOutsideHalf);
+    EXPECT_LE(object_max, k * scene::kCornerHalf);
+    EXPECT_GT(object_max, 0.98 * k * scene::kCornerHalf);
+  }
+  // Scale 1 draws the same scenes as the default.
+  Rng a(3), b(3);
+  for (int i = 0; i < 10; ++i) {
+    EXPECT_EQ(random_start(a), random_start(b, 1.0));
+    EXPECT_EQ(random_object(Corner::kUpperLeft, a), random_object(Corner::kUpperLeft, b, 1.0));
+  }
+  Rng r(1);
+  for (const double bad : {0.0, -1.0, kMaxSceneScale * 1.01, std::nan("")}) {
+    EXPECT_THROW(random_start(r, bad), std::invalid_argument) << bad;
+    EXPECT_THROW(random_object(Corner::kUpperLeft, r, bad), std::invalid_argument) << bad;
+    EXPECT_THROW(random_outside_start(r, bad), std::invalid_argument) << bad;
+  }
+}
+
 TEST(TeacherTasks, Task1ReachesTheObjectAlongASlightlyCurvedBellProfile) {
   Rng rng(11);
   for (int i = 0; i < kSeeds; ++i) {

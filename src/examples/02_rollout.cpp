@@ -53,26 +53,13 @@ teacher::TaskOptions g_task_options;
 double g_start_scale = 1.0;
 double g_object_scale = 1.0;
 
-scene::Vec2 scaled_about(const scene::Vec2& p, const scene::Vec2& c, double k) {
-  return {c[0] + k * (p[0] - c[0]), c[1] + k * (p[1] - c[1])};
-}
-scene::Vec2 draw_start(teacher::Rng& rng) {
-  return scaled_about(teacher::random_start(rng), scene::kCenter, g_start_scale);
-}
-scene::Vec2 draw_outside_start(teacher::Rng& rng) {
-  return scaled_about(teacher::random_outside_start(rng), scene::kCenter, g_start_scale);
-}
-scene::Vec2 draw_object(teacher::Corner corner, teacher::Rng& rng) {
-  return scaled_about(teacher::random_object(corner, rng), scene::corner_center(corner), g_object_scale);
-}
-
 Demo make_demo(int task, teacher::Rng& rng) {
   const auto corner = teacher::corner_from_int(task);
   Demo d;
   d.task = task;
   for (;;) {  // the teacher redraws scenes whose path leaves the workspace
-    const scene::Vec2 start = draw_start(rng);
-    const scene::Vec2 object = draw_object(corner, rng);
+    const scene::Vec2 start = teacher::random_start(rng, g_start_scale);
+    const scene::Vec2 object = teacher::random_object(corner, rng, g_object_scale);
     const teacher::RefPath p = teacher::make_task(corner, start, object, rng, g_task_options);
     if (!teacher::inside_workspace(p, 0.02)) continue;
     d.traj.start = {start[0], start[1]};
@@ -214,9 +201,9 @@ int main(int argc, char** argv) {
   app.add_option("--onset", g_task_options.onset, "Teacher: share of the speed profile present from the first sample")
       ->capture_default_str();
   app.add_option("--start-scale", g_start_scale, "Scene: the start square and the outside starts scaled about the "
-                 "centre by this factor (1: the experiment's scene)")->check(CLI::Range(0.1, 3.0))->capture_default_str();
+                 "centre by this factor (1: the experiment's scene)")->check(CLI::Range(0.1, teacher::kMaxSceneScale))->capture_default_str();
   app.add_option("--object-scale", g_object_scale, "Scene: each object square scaled about its corner's centre by "
-                 "this factor (1: the experiment's scene)")->check(CLI::Range(0.1, 3.0))->capture_default_str();
+                 "this factor (1: the experiment's scene)")->check(CLI::Range(0.1, teacher::kMaxSceneScale))->capture_default_str();
   std::string density = "off";
   app.add_option("--density", density, "Density factor of the framing weights (Options::density_weighting): off, "
                  "absolute (p(x_q | lambda_f)^power) or relative (min(1, p(x_q) / p_typ)^power)")
@@ -308,8 +295,8 @@ int main(int argc, char** argv) {
     teacher::Rng srng(seed * 1000 + static_cast<std::uint64_t>(task));
     std::vector<std::pair<scene::Vec2, scene::Vec2>> scenes;
     for (int i = 0; i < in_runs; ++i) {
-      const scene::Vec2 s = draw_start(srng);
-      scenes.push_back({s, draw_object(corner, srng)});
+      const scene::Vec2 s = teacher::random_start(srng, g_start_scale);
+      scenes.push_back({s, teacher::random_object(corner, srng, g_object_scale)});
     }
     for (std::size_t i = 0; i < scenes.size(); ++i) {
       g_trace_every = (static_cast<int>(i) == trace_run && task == trace_task) ? 10 : 0;
@@ -322,8 +309,8 @@ int main(int argc, char** argv) {
       if (static_cast<int>(i) < deg_runs) same_scenes[task].add(e, r);
     }
     for (int i = 0; i < out_runs; ++i) {
-      const scene::Vec2 s = draw_outside_start(srng);
-      const Run r = rollout(all, s, draw_object(corner, srng), steps[task], dt, max_speed);
+      const scene::Vec2 s = teacher::random_outside_start(srng, g_start_scale);
+      const Run r = rollout(all, s, teacher::random_object(corner, srng, g_object_scale), steps[task], dt, max_speed);
       const auto e = metrics::evaluate(refs.at(task), r.traj);
       if (verbose) print_run("outside", task, e, r);
       outside[task].add(e, r);

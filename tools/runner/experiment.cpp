@@ -183,20 +183,28 @@ std::array<double, 2> uniform_in(std::mt19937_64& rng, const scene::Vec2& c, dou
   return {x, y};
 }
 
-Scene in_area_scene(std::mt19937_64& rng, int task) {
+// The scene's squares with Config::start_scale and Config::object_scale applied.
+struct SceneSquares {
+  double start_half, outside_half, object_half;  // [m]
+};
+SceneSquares scene_squares(const Config& c) {
+  return {scene::kStartHalf * c.start_scale, scene::kOutsideHalf * c.start_scale, scene::kCornerHalf * c.object_scale};
+}
+
+Scene in_area_scene(std::mt19937_64& rng, int task, const SceneSquares& q) {
   Scene s;
-  s.start = uniform_in(rng, scene::kCenter, scene::kStartHalf);
-  s.object = uniform_in(rng, scene::corner_center(static_cast<scene::Corner>(task)), scene::kCornerHalf);
+  s.start = uniform_in(rng, scene::kCenter, q.start_half);
+  s.object = uniform_in(rng, scene::corner_center(static_cast<scene::Corner>(task)), q.object_half);
   return s;
 }
 
-// Start uniform in the square of half-size kOutsideHalf around the centre, outside the start square.
-Scene outside_scene(std::mt19937_64& rng, int task) {
+// Start uniform in the square of half-size outside_half around the centre, outside the start square.
+Scene outside_scene(std::mt19937_64& rng, int task, const SceneSquares& q) {
   Scene s;
   for (;;) {
-    s.start = uniform_in(rng, scene::kCenter, scene::kOutsideHalf);
-    if (std::fabs(s.start[0] - scene::kCenter[0]) > scene::kStartHalf ||
-        std::fabs(s.start[1] - scene::kCenter[1]) > scene::kStartHalf)
+    s.start = uniform_in(rng, scene::kCenter, q.outside_half);
+    if (std::fabs(s.start[0] - scene::kCenter[0]) > q.start_half ||
+        std::fabs(s.start[1] - scene::kCenter[1]) > q.start_half)
       break;
   }
   s.object = uniform_in(rng, scene::corner_center(static_cast<scene::Corner>(task)), scene::kCornerHalf);
@@ -417,16 +425,17 @@ void Experiment::teach() {
 
 void Experiment::plan() {
   std::mt19937_64 rng(cfg_.seed * 0x9E3779B97F4A7C15ULL + 0x1105ULL);
+  const SceneSquares squares = scene_squares(cfg_);
   main_job_.name = "main";
   main_job_.store = all_store_;
   // In-area and outside on the controller that learnt the demonstrations live.
   std::map<int, std::vector<Scene>> in_area;
   for (int task : tasks_) {
-    for (int i = 0; i < cfg_.in_area_runs; ++i) in_area[task].push_back(in_area_scene(rng, task));
+    for (int i = 0; i < cfg_.in_area_runs; ++i) in_area[task].push_back(in_area_scene(rng, task, squares));
     for (const Scene& s : in_area[task]) add_run("in_area", task, static_cast<int>(tasks_.size()), s, main_job_);
   }
   for (int task : tasks_)
-    for (int i = 0; i < cfg_.outside_runs; ++i) add_run("outside", task, 0, outside_scene(rng, task), main_job_);
+    for (int i = 0; i < cfg_.outside_runs; ++i) add_run("outside", task, 0, outside_scene(rng, task, squares), main_job_);
 
   // Degradation: task t with t's demonstrations only, then with the next tasks (cyclic) added; the
   // level with every task is the in-area run on the same scenes.
@@ -459,7 +468,7 @@ void Experiment::plan() {
   if (have2 && cfg_.framing_runs > 0) {
     std::vector<Scene> scenes;
     for (int i = 0; i < cfg_.framing_runs; ++i) {
-      Scene s = in_area_scene(rng, 2);
+      Scene s = in_area_scene(rng, 2, squares);
       s.start = {scene::kCenter[0], scene::kCenter[1]};
       scenes.push_back(s);
     }
@@ -592,6 +601,8 @@ void Experiment::write_outputs() {
                   .set("pipelines", cfg_.jobs)
                   .set("sim_rate_hz", cfg_.rate_hz)
                   .set("duration_factor", cfg_.duration_factor)
+                  .set("start_scale", cfg_.start_scale)
+                  .set("object_scale", cfg_.object_scale)
                   .set("controller_args", [&] {
                     Json a = Json::array();
                     for (const std::string& x : cfg_.controller_args) a.push(x);
@@ -814,7 +825,11 @@ void Experiment::write_outputs() {
   md << "Seed " << cfg_.seed << (cfg_.quick ? " (--quick)" : "") << ", demonstrations from "
      << demos_source() << " (" << demos_.size() << "), "
      << cfg_.jobs << " pipelines, wall time " << fmt("%.0f", wall) << " s (teaching " << fmt("%.0f", teach_s_)
-     << " s, reproductions " << fmt("%.0f", reproduce_s_) << " s).\n\n";
+     << " s, reproductions " << fmt("%.0f", reproduce_s_) << " s).";
+  if (cfg_.start_scale != 1.0 || cfg_.object_scale != 1.0)
+    md << " Scene squares scaled: start x " << fmt("%.2f", cfg_.start_scale) << ", objects x "
+       << fmt("%.2f", cfg_.object_scale) << " (--start-scale, --object-scale).";
+  md << "\n\n";
   md << "Error: DTW distance to the nearest demonstration in the task's frame, normalised by the demonstrations' size "
         "(bounding-box diagonal). Success: task 1 final hand-object distance <= "
      << fmt("%.2f", cfg_.criteria.reach_tolerance) << " x demonstrated reach; tasks 2, 4 error <= "
@@ -922,6 +937,7 @@ int Experiment::run() {
   programs_.bin_dir = cfg_.bin_dir;
   programs_.rate_hz = cfg_.rate_hz;
   programs_.controller_extra = cfg_.controller_args;
+  programs_.teacher_extra = {"--start-scale", fmt("%.17g", cfg_.start_scale), "--object-scale", fmt("%.17g", cfg_.object_scale)};
   programs_.check(cfg_.store_in.empty());
   prepare_dirs();
   teach();

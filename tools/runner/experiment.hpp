@@ -29,6 +29,10 @@ struct Config {
   int fig12_runs = 10;               //!< [-] fig. 12, per pair
   double duration_factor = 1.25;     //!< [-] reproduction duration / the task's mean demonstration duration
   double rate_hz = 100.0;            //!< [Hz] sim step rate
+  //! [-] the start square's and the outside ring's half-sizes x this (scene.hpp; 1: the scene of
+  //! the README's results), for the teacher's demonstrations and the reproductions' starts.
+  double start_scale = 1.0;
+  double object_scale = 1.0;         //!< [-] the object squares' half-sizes x this, likewise
   std::vector<std::string> controller_args;  //!< extra arguments for every ilogmr-controller
   metrics::Criteria criteria;        //!< success thresholds
   //! Applies --quick (fewer runs); call once after parsing.

@@ -78,6 +78,12 @@ int main(int argc, char** argv) {
                  "extra argument for every ilogmr-controller, repeatable (e.g. --controller-arg=--neighbors=100)")
       ->allow_extra_args(false);
   app.add_option("--rate-hz", cfg.rate_hz, "[Hz] sim step rate")->capture_default_str()->check(CLI::Range(10.0, 1000.0));
+  app.add_option("--start-scale", cfg.start_scale,
+                 "scale the start square and the outside ring about the centre (demonstrations and reproductions; "
+                 "1: the scene of the README's results)")
+      ->capture_default_str()->check(CLI::Range(0.1, 3.0));
+  app.add_option("--object-scale", cfg.object_scale, "scale each object square about its corner's centre, likewise")
+      ->capture_default_str()->check(CLI::Range(0.1, 3.0));
   CLI11_PARSE(app, argc, argv);
   {  // --quick sets the run counts the user did not give explicitly
     const ilogmr::runner::Config given = cfg;

@@ -54,6 +54,7 @@ std::vector<std::string> Programs::teacher(const std::string& url, const std::st
   std::vector<std::string> a{path("ilogmr-teacher"), "--url", url, "--seed", std::to_string(seed)};
   if (csv.empty()) {
     a.insert(a.end(), {"--tasks", tasks, "--demos-per-task", std::to_string(demos_per_task)});
+    a.insert(a.end(), teacher_extra.begin(), teacher_extra.end());
   } else {
     a.insert(a.end(), {"--csv", csv});
   }

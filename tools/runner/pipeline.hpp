@@ -23,6 +23,7 @@ struct Programs {
   std::string bin_dir;  //!< folder holding ilogmr-sim, ilogmr-controller, ilogmr-recorder, ilogmr-teacher
   double rate_hz = 100.0;  //!< [Hz] sim step rate (dt = 1 / rate_hz)
   std::vector<std::string> controller_extra;  //!< appended to every controller command line
+  std::vector<std::string> teacher_extra;     //!< appended to the scripted teacher's command line
   std::string path(const std::string& program) const { return bin_dir + "/" + program; }
   std::vector<std::string> sim(const std::string& url) const;
   //! framings: "" for the paper's three, "all" for one over all 8 dimensions.

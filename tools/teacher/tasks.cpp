@@ -4,6 +4,7 @@
 #include <cmath>
 #include <functional>
 #include <stdexcept>
+#include <string>
 
 namespace ilogmr::teacher {
 namespace {
@@ -232,22 +233,31 @@ Corner corner_from_int(int task) {
   return static_cast<Corner>(task);
 }
 
-Vec2 random_start(Rng& rng) {
-  return {scene::kCenter[0] + rng.uniform(-scene::kStartHalf, scene::kStartHalf),
-          scene::kCenter[1] + rng.uniform(-scene::kStartHalf, scene::kStartHalf)};
+namespace {
+double checked_scale(double scale) {
+  if (!(scale > 0.0 && scale <= kMaxSceneScale))
+    throw std::invalid_argument("scene scale must be in (0, " + std::to_string(kMaxSceneScale) + "], got " +
+                                std::to_string(scale));
+  return scale;
+}
+}  // namespace
+
+Vec2 random_start(Rng& rng, double scale) {
+  const double h = scene::kStartHalf * checked_scale(scale);
+  return {scene::kCenter[0] + rng.uniform(-h, h), scene::kCenter[1] + rng.uniform(-h, h)};
 }
 
-Vec2 random_object(Corner corner, Rng& rng) {
+Vec2 random_object(Corner corner, Rng& rng, double scale) {
   const Vec2 c = scene::corner_center(corner);
-  return {c[0] + rng.uniform(-scene::kCornerHalf, scene::kCornerHalf),
-          c[1] + rng.uniform(-scene::kCornerHalf, scene::kCornerHalf)};
+  const double h = scene::kCornerHalf * checked_scale(scale);
+  return {c[0] + rng.uniform(-h, h), c[1] + rng.uniform(-h, h)};
 }
 
-Vec2 random_outside_start(Rng& rng) {
+Vec2 random_outside_start(Rng& rng, double scale) {
+  const double inner = scene::kStartHalf * checked_scale(scale), outer = scene::kOutsideHalf * scale;
   for (;;) {
-    const Vec2 d{rng.uniform(-scene::kOutsideHalf, scene::kOutsideHalf),
-                 rng.uniform(-scene::kOutsideHalf, scene::kOutsideHalf)};
-    if (std::max(std::abs(d[0]), std::abs(d[1])) > scene::kStartHalf) return add(scene::kCenter, d);
+    const Vec2 d{rng.uniform(-outer, outer), rng.uniform(-outer, outer)};
+    if (std::max(std::abs(d[0]), std::abs(d[1])) > inner) return add(scene::kCenter, d);
   }
 }
 

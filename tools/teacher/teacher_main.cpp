@@ -63,6 +63,8 @@ struct Options {
   int count = 0;
   std::vector<double> start, object;
   bool outside = false;
+  double start_scale = 1.0;   // the start square's (and the outside ring's) half-sizes x this
+  double object_scale = 1.0;  // the object squares' half-sizes x this
   std::string csv;
   double time_scale = 1.0;
   double gain = 8.0;
@@ -119,8 +121,9 @@ std::vector<Plan> scripted_plans(const Options& o) {
   for (Corner c : corners) {
     Plan p;
     p.corner = c;
-    p.start = o.outside ? ilogmr::teacher::random_outside_start(rng) : ilogmr::teacher::random_start(rng);
-    p.object = ilogmr::teacher::random_object(c, rng);
+    p.start = o.outside ? ilogmr::teacher::random_outside_start(rng, o.start_scale)
+                        : ilogmr::teacher::random_start(rng, o.start_scale);
+    p.object = ilogmr::teacher::random_object(c, rng, o.object_scale);
     if (o.start.size() == 2) p.start = {o.start[0], o.start[1]};
     if (o.object.size() == 2) {
       p.object = {o.object[0], o.object[1]};
@@ -498,6 +501,12 @@ int main(int argc, char** argv) {
   app.add_option("--start", o.start, "Fixed hand start x,y [m] instead of random")->delimiter(',')->expected(2);
   app.add_option("--object", o.object, "Fixed object x,y [m] instead of random (its corner selects the task)")->delimiter(',')->expected(2);
   app.add_flag("--outside", o.outside, "Random starts outside the central start square (within scene::kOutsideHalf)");
+  app.add_option("--start-scale", o.start_scale, "Scale the start square (and the --outside ring) about the centre "
+                 "by this factor (1: the paper experiment's scene)")
+      ->capture_default_str()->check(CLI::Range(0.1, ilogmr::teacher::kMaxSceneScale));
+  app.add_option("--object-scale", o.object_scale, "Scale each object square about its corner's centre by this "
+                 "factor (1: the paper experiment's scene)")
+      ->capture_default_str()->check(CLI::Range(0.1, ilogmr::teacher::kMaxSceneScale));
   app.add_option("--csv", o.csv, "Teach from someone else's CSV (demo,t,hand_x,hand_y,object_x,object_y) instead of the scripted tasks")
       ->check(CLI::ExistingFile);
   app.add_option("--time-scale", o.time_scale, "CSV: stretch time by this factor (> 1 slows down)")->capture_default_str()->check(CLI::PositiveNumber);
