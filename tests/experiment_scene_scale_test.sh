@@ -33,9 +33,11 @@ for name in ("demonstrations.csv", "reproductions.csv"):
     assert max(obj) <= 2 * corner_half + eps, (name, max(obj))
     starts_in = [cheb(sx, sy, cx, cy) for cond, _, sx, sy, _, _ in rows if cond not in ("outside",)]
     assert max(starts_in) <= 0.5 * start_half + eps, (name, max(starts_in))
-    if name == "demonstrations.csv":
-        assert max(obj) > corner_half, "no object beyond the unscaled square: --object-scale ignored"
-    else:
+    for cond in sorted({row[0] for row in rows}):
+        o = [cheb(ox, oy, *corner_center(c)) for cd, c, _, _, ox, oy in rows if cd == cond]
+        if len(o) >= 6:  # P(all inside the unscaled half of the scaled square) <= 0.25^6
+            assert max(o) > corner_half, (name, cond, "no object beyond the unscaled square: --object-scale ignored")
+    if name != "demonstrations.csv":
         out_starts = [cheb(sx, sy, cx, cy) for cond, _, sx, sy, _, _ in rows if cond == "outside"]
         assert out_starts and min(out_starts) > 0.5 * start_half - eps and max(out_starts) <= 0.5 * outside_half + eps, out_starts
 print("experiment scene scale test: ok (%d demonstrations, objects up to %.3f m from their corner)" % (

@@ -207,7 +207,7 @@ Scene outside_scene(std::mt19937_64& rng, int task, const SceneSquares& q) {
         std::fabs(s.start[1] - scene::kCenter[1]) > q.start_half)
       break;
   }
-  s.object = uniform_in(rng, scene::corner_center(static_cast<scene::Corner>(task)), scene::kCornerHalf);
+  s.object = uniform_in(rng, scene::corner_center(static_cast<scene::Corner>(task)), q.object_half);
   return s;
 }
 
