@@ -46,6 +46,8 @@ TEST(ControllerConfig, DefaultsAreThePapersAndValid) {
   EXPECT_EQ(o.framings, ilogmr::arm::paper_framings());
   EXPECT_EQ(o.framing_error_memory, ilogmr::Options{}.framing_error_memory);
   EXPECT_EQ(o.framing_weight_power, ilogmr::Options{}.framing_weight_power);
+  EXPECT_EQ(o.density_weighting, ilogmr::Options{}.density_weighting);
+  EXPECT_EQ(o.density_weight_power, ilogmr::Options{}.density_weight_power);
   EXPECT_EQ(c.effective_limits().lookahead_s, 0.01);
   EXPECT_EQ(c.limits.max_speed, ilogmr::scene::kMaxHandSpeed);
 }
@@ -61,6 +63,8 @@ TEST(ControllerConfig, FileThenFlagsOverride) {
         "neighbors = 120\n"
         "error-memory = 0\n"
         "weight-power = 1\n"
+        "density = \"absolute\"\n"
+        "density-power = 2\n"
         "lockstep = true\n"
         "workspace = [-0.5, 0.2, 0.5, 1.1]\n"
         "url = \"memq://\"\n");
@@ -75,6 +79,8 @@ TEST(ControllerConfig, FileThenFlagsOverride) {
   EXPECT_EQ(c.neighbors, 150) << "the flag overrides the file";
   EXPECT_EQ(c.model_options().framing_error_memory, 0) << "the paper's per-tick weights, from the file";
   EXPECT_EQ(c.model_options().framing_weight_power, 1.0) << "the paper's w_f = 1 / (0.001 + E_f), from the file";
+  EXPECT_EQ(c.model_options().density_weighting, ilogmr::DensityWeighting::kAbsolute);
+  EXPECT_EQ(c.model_options().density_weight_power, 2.0);
   EXPECT_TRUE(c.lockstep);
   EXPECT_EQ(c.url, "memq://");
   EXPECT_EQ(c.limits.max_speed, 0.4);
@@ -118,6 +124,7 @@ TEST(ControllerConfig, InvalidValuesNameTheField) {
       {{"--status-rate", "0"}, "status_hz"},
       {{"--error-memory", "-1"}, "error_memory"},
       {{"--weight-power", "0"}, "weight_power"},
+      {{"--density-power", "-1"}, "density_power"},
   };
   for (const auto& k : cases) {
     ControllerConfig c;
@@ -126,10 +133,13 @@ TEST(ControllerConfig, InvalidValuesNameTheField) {
     EXPECT_EQ(r.exit_code, 2);
     EXPECT_NE(r.message.find(k.field), std::string::npos) << r.message;
   }
-  ControllerConfig c;
-  const auto r = parse({"--mode", "dance"}, c);
-  EXPECT_FALSE(r.run);
-  EXPECT_NE(r.exit_code, 0);
+  for (const std::vector<std::string>& args : {std::vector<std::string>{"--mode", "dance"}, {"--density", "sometimes"}}) {
+    ControllerConfig c;
+    const auto r = parse(args, c);
+    EXPECT_FALSE(r.run) << args[0];
+    EXPECT_NE(r.exit_code, 0) << args[0];
+    EXPECT_NE(r.message.find(args[1]), std::string::npos) << r.message;
+  }
 }
 
 TEST(ControllerConfig, HelpExitsZeroWithText) {

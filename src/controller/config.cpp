@@ -55,6 +55,9 @@ void ControllerConfig::validate() const {
     fail("weight_power must be finite and > 0 (got " + num(weight_power) + ")");
   }
   if (error_memory < 0) fail("error_memory must be >= 0 (got " + std::to_string(error_memory) + ")");
+  if (!(density_power >= 0.0) || !std::isfinite(density_power)) {
+    fail("density_power must be finite and >= 0 (got " + num(density_power) + ")");
+  }
   if (!(covariance_regularization >= 0.0) || !std::isfinite(covariance_regularization)) {
     fail("covariance_regularization must be finite and >= 0 (got " + num(covariance_regularization) + ")");
   }
@@ -91,6 +94,8 @@ Options ControllerConfig::model_options() const {
   o.conditioning = conditioning;
   o.framing_error_memory = error_memory;
   o.framing_weight_power = weight_power;
+  o.density_weighting = density;
+  o.density_weight_power = density_power;
   return o;
 }
 
@@ -119,6 +124,9 @@ ParseResult parse_command_line(int argc, const char* const* argv, ControllerConf
   std::string conditioning = c.conditioning == Conditioning::kFramingDims ? "framing"
                              : c.conditioning == Conditioning::kAllDims   ? "all"
                                                                           : "own";
+  std::string density = c.density == DensityWeighting::kAbsolute   ? "absolute"
+                        : c.density == DensityWeighting::kRelative ? "relative"
+                                                                   : "off";
   std::vector<double> workspace{c.limits.workspace_min[0], c.limits.workspace_min[1], c.limits.workspace_max[0],
                                 c.limits.workspace_max[1]};
 
@@ -158,6 +166,13 @@ ParseResult parse_command_line(int argc, const char* const* argv, ControllerConf
       ->capture_default_str();
   app.add_option("--weight-power", c.weight_power, "w_f = (1 / (0.001 + E_f))^power (1: the paper's formula)")
       ->capture_default_str();
+  app.add_option("--density", density,
+                 "off: weights from E_f only (the paper's); absolute: also times p(x_q | local mixture)^power; "
+                 "relative: times min(1, p(x_q) / p_typ)^power (Options::density_weighting)")
+      ->check(CLI::IsMember({"off", "absolute", "relative"}))
+      ->capture_default_str();
+  app.add_option("--density-power", c.density_power, "Exponent of the density factor (--density)")
+      ->capture_default_str();
   app.add_option("--capacity", c.capacity, "Most samples the model holds (preallocated)")->capture_default_str();
   app.add_option("--max-speed", c.limits.max_speed, "Hand speed limit [m/s]")->capture_default_str();
   app.add_option("--workspace", workspace, "Workspace box the hand is kept in: xmin ymin xmax ymax [m]")
@@ -194,6 +209,9 @@ ParseResult parse_command_line(int argc, const char* const* argv, ControllerConf
   c.conditioning = conditioning == "all"   ? Conditioning::kAllDims
                    : conditioning == "own" ? Conditioning::kFramingOwnDims
                                            : Conditioning::kFramingDims;
+  c.density = density == "absolute"   ? DensityWeighting::kAbsolute
+              : density == "relative" ? DensityWeighting::kRelative
+                                      : DensityWeighting::kOff;
   c.limits.workspace_min = {workspace[0], workspace[1]};
   c.limits.workspace_max = {workspace[2], workspace[3]};
   try {

@@ -38,6 +38,10 @@ struct ControllerConfig {
   int error_memory = Options{}.framing_error_memory;
   //! [-] Options::framing_weight_power: w_f = (1 / (0.001 + E_f))^power (1: the paper's)
   double weight_power = Options{}.framing_weight_power;
+  //! Options::density_weighting: the framing weights also times the local mixture's density at
+  //! the query (off: the paper's), and its exponent Options::density_weight_power.
+  DensityWeighting density = Options{}.density_weighting;
+  double density_power = Options{}.density_weight_power;
   std::int64_t capacity = 1 << 18;          //!< [-] most samples the model holds (preallocated)
   Limits limits;                            //!< speed and workspace limits
   double status_hz = 10.0;                  //!< [Hz] status message rate

@@ -138,8 +138,9 @@ struct Options {
   //! power 1: 330/305/345 %, 270/200/220 %; power 2 with density_log_cap 0: 325/295/355 %,
   //! 250/200/160 %; power 2 with framing_weight_power 3: 330/335/350 %, 290/220/250 %, but the
   //! task 4 ratio on seed 1 1.30. In every variant targets met when off become missed (seed 1
-  //! task 1/4 ratios, seed 2 task 4 and seed 3 task 3 in-area 95 -> 90 %). (The controller has
-  //! no flag for this; measured with the default changed in a private build.) Outside success
+  //! task 1/4 ratios, seed 2 task 4 and seed 3 task 3 in-area 95 -> 90 %). (Measured with the
+  //! default changed in a private build; the controller now has --density and --density-power,
+  //! and the README has the figures with the E_f memory.) Outside success
   //! rises (task 2 30-70 % -> 80-100 %), in-area does not, and the density favours the
   //! hand-start framing at the start (every demonstration starts at hand-start 0, a tight local
   //! set). In the rollout (ilogmr-example-rollout seeds 1-3, sums of
