@@ -108,7 +108,8 @@ struct Options {
   //! frames are combined in the paper's reference [1]) 69/94/98/99 / 28/80/32/80; an E_f that
   //! sees speed (the optical-flow angle between (y_hat, c) and (y, c), c = 0.5 x the RMS speed)
   //! 72/86/84/100 / 35/78/40/92; covariance_regularization 3e-3 60/95/81/99 / 20/88/35/92.
-  //! With memory 100 (the default; 66/98/92/100 / 32/80/42/95): a resting demonstrated sample
+  //! With memory 100 (the default; 66/98/92/100 / 32/80/42/95; each variant but the last in a
+  //! private build, with --components 3 for the last): a resting demonstrated sample
   //! counted as evidence (a predicted speed s where the target rests costs pi/2 x min(1, s / (0.3 x
   //! the RMS speed)), not skipped) 71/95/92/100 / 35/75/42/95; skipping targets slower than 5 % or
   //! 15 % of the RMS speed (not 0.1 %) the same within 2 points; the blended command rescaled to a
