@@ -149,7 +149,7 @@ TEST(TeacherTasks, ScaledScenesFillTheScaledSquares) {
     EXPECT_EQ(random_object(Corner::kUpperLeft, a), random_object(Corner::kUpperLeft, b, 1.0));
   }
   Rng r(1);
-  for (const double bad : {0.0, -1.0, kMaxSceneScale * 1.01, std::nan("")}) {
+  for (const double bad : {0.0, -1.0, ilogmr::scene::kMaxSceneScale * 1.01, std::nan("")}) {
     EXPECT_THROW(random_start(r, bad), std::invalid_argument) << bad;
     EXPECT_THROW(random_object(Corner::kUpperLeft, r, bad), std::invalid_argument) << bad;
     EXPECT_THROW(random_outside_start(r, bad), std::invalid_argument) << bad;

@@ -201,9 +201,9 @@ int main(int argc, char** argv) {
   app.add_option("--onset", g_task_options.onset, "Teacher: share of the speed profile present from the first sample")
       ->capture_default_str();
   app.add_option("--start-scale", g_start_scale, "Scene: the start square and the outside starts scaled about the "
-                 "centre by this factor (1: the experiment's scene)")->check(CLI::Range(0.1, teacher::kMaxSceneScale))->capture_default_str();
+                 "centre by this factor (1: the experiment's scene)")->check(CLI::Range(0.1, scene::kMaxSceneScale))->capture_default_str();
   app.add_option("--object-scale", g_object_scale, "Scene: each object square scaled about its corner's centre by "
-                 "this factor (1: the experiment's scene)")->check(CLI::Range(0.1, teacher::kMaxSceneScale))->capture_default_str();
+                 "this factor (1: the experiment's scene)")->check(CLI::Range(0.1, scene::kMaxSceneScale))->capture_default_str();
   std::string density = "off";
   app.add_option("--density", density, "Density factor of the framing weights (Options::density_weighting): off, "
                  "absolute (p(x_q | lambda_f)^power) or relative (min(1, p(x_q) / p_typ)^power)")

@@ -18,6 +18,9 @@ inline constexpr double kCornerHalf = 0.06;
 //! Half-size of the square around kCenter in which "outside" starts are drawn (outside
 //! the start square, inside this one).
 inline constexpr double kOutsideHalf = 0.18;
+//! Largest factor by which the squares above may be scaled (teacher and experiment
+//! --start-scale / --object-scale): at 3 they all stay inside the workspace box below.
+inline constexpr double kMaxSceneScale = 3.0;
 
 //! Tasks are selected by the object's corner only (never labelled on the wire).
 enum class Corner : int { kUpperLeft = 1, kUpperRight = 2, kLowerLeft = 3, kLowerRight = 4 };

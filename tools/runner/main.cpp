@@ -9,6 +9,7 @@
 
 #include "experiment.hpp"
 #include "process.hpp"
+#include "protocol/scene.hpp"
 
 #ifndef ILOGMR_SOURCE_DIR
 #define ILOGMR_SOURCE_DIR ""
@@ -81,9 +82,9 @@ int main(int argc, char** argv) {
   app.add_option("--start-scale", cfg.start_scale,
                  "scale the start square and the outside ring about the centre (demonstrations and reproductions; "
                  "1: the scene of the README's results)")
-      ->capture_default_str()->check(CLI::Range(0.1, 3.0));
+      ->capture_default_str()->check(CLI::Range(0.1, ilogmr::scene::kMaxSceneScale));
   app.add_option("--object-scale", cfg.object_scale, "scale each object square about its corner's centre, likewise")
-      ->capture_default_str()->check(CLI::Range(0.1, 3.0));
+      ->capture_default_str()->check(CLI::Range(0.1, ilogmr::scene::kMaxSceneScale));
   CLI11_PARSE(app, argc, argv);
   {  // --quick sets the run counts the user did not give explicitly
     const ilogmr::runner::Config given = cfg;

@@ -235,8 +235,8 @@ Corner corner_from_int(int task) {
 
 namespace {
 double checked_scale(double scale) {
-  if (!(scale > 0.0 && scale <= kMaxSceneScale))
-    throw std::invalid_argument("scene scale must be in (0, " + std::to_string(kMaxSceneScale) + "], got " +
+  if (!(scale > 0.0 && scale <= scene::kMaxSceneScale))
+    throw std::invalid_argument("scene scale must be in (0, " + std::to_string(scene::kMaxSceneScale) + "], got " +
                                 std::to_string(scale));
   return scale;
 }

@@ -94,10 +94,9 @@ Vec2 random_start(Rng& rng, double scale = 1.0);
 //! Uniform in the corner's square, its half-size scene::kCornerHalf x scale.
 Vec2 random_object(Corner corner, Rng& rng, double scale = 1.0);
 //! Uniform in the ring between the start square and the square of half-size kOutsideHalf, both
-//! half-sizes x scale. Every draw throws std::invalid_argument unless 0 < scale <= kMaxSceneScale.
+//! half-sizes x scale. Every draw throws std::invalid_argument unless 0 < scale <=
+//! scene::kMaxSceneScale.
 Vec2 random_outside_start(Rng& rng, double scale = 1.0);
-//! Largest scale of the scene's squares the draws accept (3: the squares stay in the workspace).
-inline constexpr double kMaxSceneScale = 3.0;
 
 //! The task's reference path from `start` with the object at `object`.
 RefPath make_task(Corner corner, const Vec2& start, const Vec2& object, Rng& rng, const TaskOptions& options = {});

@@ -503,10 +503,10 @@ int main(int argc, char** argv) {
   app.add_flag("--outside", o.outside, "Random starts outside the central start square (within scene::kOutsideHalf)");
   app.add_option("--start-scale", o.start_scale, "Scale the start square (and the --outside ring) about the centre "
                  "by this factor (1: the paper experiment's scene)")
-      ->capture_default_str()->check(CLI::Range(0.1, ilogmr::teacher::kMaxSceneScale));
+      ->capture_default_str()->check(CLI::Range(0.1, ilogmr::scene::kMaxSceneScale));
   app.add_option("--object-scale", o.object_scale, "Scale each object square about its corner's centre by this "
                  "factor (1: the paper experiment's scene)")
-      ->capture_default_str()->check(CLI::Range(0.1, ilogmr::teacher::kMaxSceneScale));
+      ->capture_default_str()->check(CLI::Range(0.1, ilogmr::scene::kMaxSceneScale));
   app.add_option("--csv", o.csv, "Teach from someone else's CSV (demo,t,hand_x,hand_y,object_x,object_y) instead of the scripted tasks")
       ->check(CLI::ExistingFile);
   app.add_option("--time-scale", o.time_scale, "CSV: stretch time by this factor (> 1 slows down)")->capture_default_str()->check(CLI::PositiveNumber);
