@@ -12,6 +12,7 @@
 #include <string>
 
 #include "protocol/channels.hpp"
+#include "protocol/udpm_port.hpp"
 #include "sim/sim_node.hpp"
 
 namespace {
@@ -91,6 +92,10 @@ int main(int argc, char** argv) {
   try {
     // A non-default URL is always shown, even with --quiet: the bus the arm listens on.
     if (url != ch::kDefaultUrl) std::printf("ilogmr-sim: LCM URL %s\n", url.c_str());
+    if (const std::string why = ilogmr::udpm_port_problem(url); !why.empty()) {
+      std::fprintf(stderr, "ilogmr-sim: %s\n", why.c_str());
+      return 2;
+    }
     lcm::LCM lcm(url);
     if (!lcm.good()) {
       std::fprintf(stderr, "ilogmr-sim: cannot open LCM URL '%s' (for udpm: is there a multicast route? "

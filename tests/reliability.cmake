@@ -40,6 +40,7 @@ if(TARGET ilogmr-controller AND TARGET ilogmr-recorder AND TARGET ilogmr-teacher
   ilogmr_add_script_test(fault_disk_full fault_disk_full.sh LABELS reliability TIMEOUT 300)
   ilogmr_add_script_test(fault_limits fault_limits.sh LABELS reliability TIMEOUT 300)
   ilogmr_add_script_test(fault_security fault_security.sh LABELS reliability TIMEOUT 300)
+  ilogmr_add_script_test(fault_port_in_use fault_port_in_use.sh LABELS reliability TIMEOUT 120)
 endif()
 
 # Soak: controller + sim at 100 Hz in real time, 60 s (tools/soak --seconds 3600 is the 1 h run).

@@ -13,6 +13,7 @@
 #include "controller/realtime.hpp"
 #include "ilogmr/controller_mode_t.hpp"
 #include "protocol/arm_features.hpp"
+#include "protocol/udpm_port.hpp"
 
 namespace ilogmr::controller {
 
@@ -84,6 +85,7 @@ Controller::~Controller() { stop(); }
 
 void Controller::start() {
   if (running_ || stopped_) throw std::logic_error("Controller::start: already started");
+  require_udpm_port_free(config_.url);  // LCM 1.3.1 would open a taken port and never receive
   owned_input_ = std::make_unique<lcm::LCM>(config_.url);
   if (!owned_input_->good()) throw std::runtime_error("cannot open LCM URL '" + config_.url + "'");
   lcm::LCM* output = owned_input_.get();
@@ -120,7 +122,15 @@ void Controller::start_threads(lcm::LCM& input, lcm::LCM& output, bool handle_in
     (w.empty() ? notes_ : warnings_)
         .push_back(w.empty() ? "control thread runs SCHED_FIFO priority " + std::to_string(config_.sched_fifo) : w);
   }
-  io_->start(input, output, handle_input);
+  try {
+    io_->start(input, output, handle_input);
+  } catch (...) {  // e.g. the subscriptions failed: nothing may be left running
+    stop_control_.store(true, std::memory_order_release);
+    ex_->control_wakeup.post();
+    control_thread_.join();
+    learner_->stop();
+    throw;
+  }
   running_ = true;
 }
 

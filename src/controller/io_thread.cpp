@@ -4,6 +4,7 @@
 
 #include <chrono>
 #include <exception>
+#include <stdexcept>
 
 #include "protocol/channels.hpp"
 
@@ -39,6 +40,11 @@ void IoThread::start(lcm::LCM& input, lcm::LCM& output, bool handle_input) {
   subs_[1] = input.subscribe(channels::kMode, &IoThread::on_mode, this);
   subs_[2] = input.subscribe(channels::kDemoEvent, &IoThread::on_event, this);
   subs_[3] = input.subscribe(channels::kSample, &IoThread::on_sample, this);
+  for (lcm::Subscription* s : subs_)
+    if (s == nullptr) {
+      unsubscribe();
+      throw std::runtime_error("cannot subscribe on LCM URL '" + config_.url + "' (see the LCM message above)");
+    }
   // LCM drops messages beyond a subscription's queue (default 30) when handle() falls behind:
   // a recorder publishes a whole demonstration's samples in one burst, and a lockstep or
   // file:// replay can deliver states faster than one tick each. None of these may be lost.

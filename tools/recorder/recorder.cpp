@@ -57,7 +57,14 @@ Recorder::Recorder(lcm::LCM& lcm, store::DemoStore& store, RecorderOptions optio
       this));
   // LCM drops messages beyond a subscription's queue capacity (default 30) when the handling
   // thread falls behind; every state of a demonstration and every event matters here.
-  for (lcm::Subscription* sub : subs_) sub->setQueueCapacity(kQueueCapacity);
+  for (lcm::Subscription* sub : subs_) {
+    if (sub == nullptr) {
+      for (lcm::Subscription* s : subs_)
+        if (s != nullptr) lcm_.unsubscribe(s);
+      throw std::runtime_error("Recorder: LCM subscribe failed (see the LCM message above)");
+    }
+    sub->setQueueCapacity(kQueueCapacity);
+  }
   writer_ = std::thread([this] { writer_loop(); });
 }
 

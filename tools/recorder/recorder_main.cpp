@@ -13,6 +13,7 @@
 
 #include "ilogmr/demo_event_t.hpp"
 #include "protocol/channels.hpp"
+#include "protocol/udpm_port.hpp"
 #include "recorder/recorder.hpp"
 #include "store/demo_csv.hpp"
 #include "store/demo_store.hpp"
@@ -45,6 +46,10 @@ void println(const std::string& line) {
 
 int cmd_record(const std::string& url, const std::string& path, ilogmr::recorder::RecorderOptions ro, int exit_after) {
   ilogmr::store::DemoStore store(path);
+  if (const std::string why = ilogmr::udpm_port_problem(url); !why.empty()) {
+    std::fprintf(stderr, "recorder: %s\n", why.c_str());
+    return 2;
+  }
   lcm::LCM lcm(url);
   if (!lcm.good()) {
     std::fprintf(stderr, "recorder: cannot open LCM on %s (multicast route missing? see tools/lib/multicast-route)\n", url.c_str());

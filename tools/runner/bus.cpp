@@ -1,5 +1,6 @@
 #include "bus.hpp"
 
+#include <future>
 #include <stdexcept>
 
 #include "ilogmr/arm_state_t.hpp"
@@ -9,6 +10,7 @@
 #include "ilogmr/velocity_command_t.hpp"
 #include "protocol/channels.hpp"
 #include "protocol/lcm_codec.hpp"
+#include "protocol/udpm_port.hpp"
 
 namespace ilogmr::runner {
 namespace {
@@ -18,14 +20,42 @@ std::int64_t wall_utime() {
 }
 }  // namespace
 
-Bus::Bus(const std::string& url) : url_(url), lcm_(url) {
+namespace {
+//! The URL, once its udpm port is known to be bindable (protocol/udpm_port.hpp).
+const std::string& checked_url(const std::string& url) {
+  require_udpm_port_free(url);
+  return url;
+}
+}  // namespace
+
+Bus::Bus(const std::string& url) : url_(url), lcm_(checked_url(url)) {
   if (!lcm_.good()) throw std::runtime_error("LCM: cannot open " + url + " (is there a multicast route? see tools/lib/multicast-route)");
   ring_seq_.fill(-1);
-  lcm_.subscribe(channels::kState, &Bus::on_state, this);
-  lcm_.subscribe(channels::kStatus, &Bus::on_status, this);
-  lcm_.subscribe(channels::kCommand, &Bus::on_command, this);
-  lcm_.subscribe(channels::kDemoEvent, &Bus::on_event, this);
-  thread_ = std::thread([this] { loop(); });
+  // Subscribed from the thread that handles: with LCM 1.3.1 a receive setup that failed in one
+  // thread makes a handle from another wait forever, and this destructor would never return.
+  std::promise<void> subscribed;
+  std::future<void> ready = subscribed.get_future();
+  thread_ = std::thread([this, subscribed = std::move(subscribed)]() mutable {
+    try {
+      for (lcm::Subscription* s : {lcm_.subscribe(channels::kState, &Bus::on_state, this),
+                                   lcm_.subscribe(channels::kStatus, &Bus::on_status, this),
+                                   lcm_.subscribe(channels::kCommand, &Bus::on_command, this),
+                                   lcm_.subscribe(channels::kDemoEvent, &Bus::on_event, this)}) {
+        if (s == nullptr) throw std::runtime_error("LCM: cannot subscribe on " + url_ + " (see the LCM message above)");
+      }
+      subscribed.set_value();
+    } catch (...) {
+      subscribed.set_exception(std::current_exception());
+      return;
+    }
+    loop();
+  });
+  try {
+    ready.get();
+  } catch (...) {
+    thread_.join();
+    throw;
+  }
 }
 
 Bus::~Bus() {

@@ -359,7 +359,6 @@ void Experiment::teach() {
   remove_store_files(all_store_);
   PipelineOptions po;
   po.name = "main";
-  po.url = unique_udpm_url();
   po.store = all_store_;
   po.log_dir = logs_;
   const auto t = Clock::now();
@@ -534,7 +533,6 @@ void Experiment::run_job(const JobSpec& job, Pipeline* pipeline) {
   if (pipeline == nullptr) {
     PipelineOptions po;
     po.name = job.name;
-    po.url = unique_udpm_url();
     po.store = job.store;
     po.framings = job.framings;
     po.log_dir = logs_;

@@ -1,17 +1,26 @@
 #include "pipeline.hpp"
 
+#include <fcntl.h>
+#include <sys/file.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
+#include <cerrno>
 #include <cmath>
+#include <cstdlib>
+#include <cstring>
 #include <random>
 #include <sstream>
 #include <stdexcept>
 #include <thread>
+#include <utility>
+#include <vector>
 
 #include "ilogmr/controller_mode_t.hpp"
 #include "ilogmr/demo_event_t.hpp"
 #include "ilogmr/velocity_command_t.hpp"
+#include "protocol/udpm_port.hpp"
 
 namespace ilogmr::runner {
 
@@ -71,18 +80,81 @@ void Programs::check(bool teaching) const {
     throw std::runtime_error("missing programs: " + missing + " (build them: cmake --build <build> or use tools/experiment)");
 }
 
-std::string unique_udpm_url() {
+namespace {
+std::string port_lock_path(int port) {
+  const char* tmp = std::getenv("TMPDIR");
+  return std::string(tmp != nullptr && *tmp != '\0' ? tmp : "/tmp") + "/ilogmr-udpm-" + std::to_string(port) + ".lock";
+}
+}  // namespace
+
+bool UdpmReservation::try_port(int port, std::string& problem) {
+  const std::string lock = port_lock_path(port);
+  const int fd = open(lock.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0666);
+  if (fd < 0) throw std::runtime_error("cannot create the port lock " + lock + ": " + std::strerror(errno));
+  if (flock(fd, LOCK_EX | LOCK_NB) != 0) {  // another pipeline holds this port
+    close(fd);
+    problem = "port " + std::to_string(port) + " is reserved by another pipeline (" + lock + ")";
+    return false;
+  }
+  const std::string url = "udpm://239.255.76.67:" + std::to_string(port) + "?ttl=0";
+  problem = udpm_port_problem(url);
+  if (!problem.empty()) {
+    close(fd);
+    return false;
+  }
+  lock_fd_ = fd;
+  port_ = port;
+  url_ = url;
+  return true;
+}
+
+UdpmReservation::UdpmReservation() {
   static std::atomic<unsigned> counter{0};
   std::random_device rd;
   std::mt19937 rng(rd() ^ (static_cast<unsigned>(getpid()) << 16) ^ counter.fetch_add(1) * 7919u);
-  std::uniform_int_distribution<int> port(20000, 59999);
-  return "udpm://239.255.76.67:" + std::to_string(port(rng)) + "?ttl=0";
+  const auto [eph_lo, eph_hi] = ephemeral_port_range();
+  const int lo = 20000, hi = 65535;  // above the usual fixed LCM ports (7667, the tests' 76xx-79xx)
+  std::vector<std::pair<int, int>> spans;  // the pieces of [lo, hi] outside the ephemeral range
+  if (eph_lo > lo) spans.emplace_back(lo, std::min(hi, eph_lo - 1));
+  if (eph_hi < hi) spans.emplace_back(std::max(lo, eph_hi + 1), hi);
+  if (spans.empty()) spans.emplace_back(lo, hi);  // the range covers it all: the bind check decides
+  int total = 0;
+  for (const auto& [a, b] : spans) total += b - a + 1;
+  std::uniform_int_distribution<int> pick(0, total - 1);
+  std::string problem;
+  for (int attempt = 0; attempt < 200; ++attempt) {
+    int k = pick(rng), port = 0;
+    for (const auto& [a, b] : spans) {
+      if (k <= b - a) {
+        port = a + k;
+        break;
+      }
+      k -= b - a + 1;
+    }
+    if (try_port(port, problem)) return;
+  }
+  throw std::runtime_error("no free udpm port found in 200 tries; last: " + problem);
+}
+
+UdpmReservation::UdpmReservation(const std::vector<int>& candidates) {
+  std::string problem = "no candidate ports";
+  for (int port : candidates)
+    if (try_port(port, problem)) return;
+  throw std::runtime_error("no free udpm port among the candidates; last: " + problem);
+}
+
+UdpmReservation::~UdpmReservation() {
+  if (lock_fd_ >= 0) close(lock_fd_);  // releases the flock
 }
 
 // ---- Pipeline ---------------------------------------------------------------------------------
 
 Pipeline::Pipeline(const Programs& programs, PipelineOptions options)
     : programs_(programs), options_(std::move(options)) {
+  if (options_.url.empty()) {
+    reservation_ = std::make_unique<UdpmReservation>();
+    options_.url = reservation_->url();
+  }
   bus_ = std::make_unique<Bus>(options_.url);
   const std::string log = options_.log_dir + "/" + options_.name;
   sim_ = std::make_unique<Process>(options_.name + "/sim", programs_.sim(options_.url), log + "-sim.log");

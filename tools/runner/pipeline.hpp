@@ -59,9 +59,33 @@ struct EpisodeData {
   double wall_s = 0.0;                      //!< [s] wall time of the episode
 };
 
+//! A private udpm URL (ttl=0) for as long as the object lives: no other pipeline, of this process
+//! or of any concurrent runner, is handed the same port, so runs never hear each other.
+//! The port is random, outside the kernel's ephemeral range (no unbound socket can be given it),
+//! free for LCM's receive bind when checked (protocol/udpm_port.hpp), and held by an flock on
+//! $TMPDIR/ilogmr-udpm-<port>.lock (released by the kernel even if this process dies).
+class UdpmReservation {
+ public:
+  //! Throws std::runtime_error if no port is found in 200 tries.
+  UdpmReservation();
+  //! The first of these ports that is neither reserved nor taken; throws if none is.
+  explicit UdpmReservation(const std::vector<int>& candidates);
+  ~UdpmReservation();
+  UdpmReservation(const UdpmReservation&) = delete;
+  UdpmReservation& operator=(const UdpmReservation&) = delete;
+  const std::string& url() const { return url_; }
+  int port() const { return port_; }
+
+ private:
+  bool try_port(int port, std::string& problem);
+  int lock_fd_ = -1;
+  int port_ = 0;
+  std::string url_;
+};
+
 struct PipelineOptions {
   std::string name;         //!< tag for logs and errors ("teach", "deg-t1-k2", ...)
-  std::string url;          //!< private LCM URL
+  std::string url;          //!< LCM URL; "" (the default) reserves a private one (UdpmReservation)
   std::string store;        //!< the controller's store file
   std::string framings;     //!< "" (paper) or "all"
   std::string log_dir;      //!< children's logs go to <log_dir>/<name>-<program>.log
@@ -103,13 +127,11 @@ class Pipeline {
 
   Programs programs_;
   PipelineOptions options_;
+  std::unique_ptr<UdpmReservation> reservation_;  //!< when options.url was ""
   std::unique_ptr<Bus> bus_;
   std::unique_ptr<Process> sim_;
   std::unique_ptr<Process> controller_;
   std::unique_ptr<Process> recorder_;
 };
-
-//! A fresh private udpm URL (random port, ttl=0): concurrent runs never hear each other.
-std::string unique_udpm_url();
 
 }  // namespace ilogmr::runner

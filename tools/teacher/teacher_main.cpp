@@ -26,6 +26,7 @@
 #include "protocol/channels.hpp"
 #include "protocol/lcm_codec.hpp"
 #include "protocol/scene.hpp"
+#include "protocol/udpm_port.hpp"
 #include "store/demo_csv.hpp"
 #include "teacher/tasks.hpp"
 
@@ -206,8 +207,12 @@ class Driver {
   Driver(lcm::LCM& lcm, const Options& o) : lcm_(lcm), o_(o) {
     // LCM drops messages beyond a subscription's queue capacity (default 30): every state must be
     // answered (lockstep) and a recorder's sample burst must not be lost.
-    lcm_.subscribeFunction(ilogmr::channels::kState, &Driver::on_state_raw, this)->setQueueCapacity(10'000);
-    lcm_.subscribeFunction(ilogmr::channels::kSample, &Driver::on_sample_raw, this)->setQueueCapacity(100'000);
+    lcm::Subscription* state = lcm_.subscribeFunction(ilogmr::channels::kState, &Driver::on_state_raw, this);
+    lcm::Subscription* sample = lcm_.subscribeFunction(ilogmr::channels::kSample, &Driver::on_sample_raw, this);
+    if (state == nullptr || sample == nullptr)
+      throw std::runtime_error("cannot subscribe on " + o.url + " (see the LCM message above)");
+    state->setQueueCapacity(10'000);
+    sample->setQueueCapacity(100'000);
   }
 
   //! Gives every demonstration; returns the process exit code.
@@ -543,6 +548,10 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "teacher: nothing to demonstrate\n");
     return 2;
   }
+  if (const std::string why = ilogmr::udpm_port_problem(o.url); !why.empty()) {
+    std::fprintf(stderr, "teacher: %s\n", why.c_str());
+    return 2;
+  }
   lcm::LCM lcm(o.url);
   if (!lcm.good()) {
     std::fprintf(stderr, "teacher: cannot open LCM on %s (multicast route missing? see tools/lib/multicast-route)\n", o.url.c_str());
@@ -562,6 +571,11 @@ int main(int argc, char** argv) {
                 o.url.c_str());
     std::fflush(stdout);
   }
-  Driver driver(lcm, o);
-  return driver.run(plans);
+  try {
+    Driver driver(lcm, o);
+    return driver.run(plans);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "teacher: %s\n", e.what());
+    return 2;
+  }
 }
