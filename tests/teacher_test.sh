@@ -18,7 +18,9 @@ trap cleanup EXIT
 fail() { echo "FAIL: $*" >&2; for f in "$tmp"/*.log; do echo "--- $f" >&2; tail -20 "$f" >&2; done; exit 1; }
 
 # A private group and port per run, so concurrent runs and other tests do not hear each other.
-port=$((7700 + $$ % 250))
+# 7700-7799 holds no other test's fixed port (7683, 7692, 7811-7820, 7830); on Linux a socket
+# bound to a port hears every group joined on it, so the group alone would not separate them.
+port=$((7700 + $$ % 100))
 url="udpm://239.255.76.$((100 + $$ % 100)):$port?ttl=0"
 db="$tmp/demos.db"
 
