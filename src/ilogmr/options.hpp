@@ -48,7 +48,15 @@ enum class DensityWeighting : int {
 struct Options {
   int state_dim = 8;          //!< [-] dimensions of the state x
   int output_dim = 2;         //!< [-] dimensions of the output y (a velocity for motor tasks)
-  int num_neighbors = 200;    //!< [-] N, local points per framing (paper: 200)
+  //! [-] N, local points per framing (paper: 200 on SARCOS, "results degrade very slowly" away from
+  //! it). Measured on the arm (ilogmr-example-rollout, seeds 1-4,
+  //! mean in-area / outside success per task 1/2/3/4): 100 79/65/84/94 / 20/40/20/75, 150
+  //! 62/88/84/99 / 32/52/30/88, 200 66/98/92/100 / 32/80/42/95, 300 70/99/90/100 / 28/90/48/100,
+  //! 400 72/99/89/100 / 28/85/48/100. Through the processes (ilogmr-experiment seeds 1-3,
+  //! --controller-arg=--neighbors=300; sums over tasks and seeds) 300 gives in-area 1075 % and
+  //! outside 740 % against 1020 / 680, but 25 of the 39 targets against 26 (task 4 in-area 90 % on
+  //! seed 1, task 1's ratio 1.18 on seed 3): no clear gain, so the paper's 200 is kept.
+  int num_neighbors = 200;
   int num_components = 2;     //!< [-] M, Gaussians in each local mixture (paper: 2 or 3)
   //! Framings: each a list of state-dimension indices used for the neighbour search.
   //! Empty means one framing over all state dimensions.
