@@ -34,7 +34,8 @@ TEST(ControllerConfig, DefaultsAreThePapersAndValid) {
   ASSERT_TRUE(parse({}, c).run);
   EXPECT_EQ(c.url, ilogmr::channels::kDefaultUrl);
   EXPECT_EQ(c.rate_hz, 100.0);
-  EXPECT_EQ(c.neighbors, 200);
+  EXPECT_EQ(c.neighbors, ilogmr::Options{}.num_neighbors);
+  EXPECT_EQ(c.model_options().covariance_regularization, ilogmr::Options{}.covariance_regularization);
   EXPECT_EQ(c.components, 2);
   EXPECT_EQ(c.framings, FramingSet::kPaper);
   EXPECT_EQ(c.initial_mode, ilogmr::controller_mode_t::IDLE);
@@ -160,7 +161,8 @@ TEST(ControllerConfig, TheShippedExampleParses) {
   ASSERT_TRUE(r.run) << r.message;
   EXPECT_EQ(c.initial_mode, ilogmr::controller_mode_t::REPRODUCE);
   EXPECT_EQ(c.url, ilogmr::channels::kDefaultUrl);
-  EXPECT_EQ(c.neighbors, 200);
+  EXPECT_EQ(c.neighbors, 500);
+  EXPECT_EQ(c.covariance_regularization, 1e-4);
   EXPECT_EQ(c.limits.workspace_max[1], 1.30);
   EXPECT_FALSE(c.lockstep);
 }

@@ -21,10 +21,11 @@ std::string error_of(const ilogmr::Options& o) {
 
 TEST(Options, PaperDefaultsAreValid) {
   ilogmr::Options o;
-  EXPECT_EQ(o.num_neighbors, 200);
   EXPECT_EQ(o.num_components, 2);
   EXPECT_DOUBLE_EQ(o.framing_error_floor, 0.001);
   // Deviations from the paper chosen by measurement (see options.hpp).
+  EXPECT_EQ(o.num_neighbors, 500);  // the paper: 200
+  EXPECT_DOUBLE_EQ(o.covariance_regularization, 1e-4);
   EXPECT_DOUBLE_EQ(o.framing_weight_power, 2.0);
   EXPECT_EQ(o.framing_error_memory, 100);
   EXPECT_EQ(o.conditioning, ilogmr::Conditioning::kFramingOwnDims);

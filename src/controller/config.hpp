@@ -29,7 +29,7 @@ struct ControllerConfig {
   double watchdog_ms = 0.0;                 //!< [ms] stale after this without a fresh state (0: 3 periods)
   std::int32_t initial_mode = 0;            //!< controller_mode_t constant at start (IDLE)
   FramingSet framings = FramingSet::kPaper; //!< framing set of the model
-  int neighbors = 200;                      //!< [-] N, local points per framing
+  int neighbors = Options{}.num_neighbors;  //!< [-] N, local points per framing
   int components = 2;                       //!< [-] M, Gaussians per local mixture
   //! [-] Options::covariance_regularization (standardized units; ridge of the local regressions)
   double covariance_regularization = Options{}.covariance_regularization;

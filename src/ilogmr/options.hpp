@@ -48,15 +48,16 @@ enum class DensityWeighting : int {
 struct Options {
   int state_dim = 8;          //!< [-] dimensions of the state x
   int output_dim = 2;         //!< [-] dimensions of the output y (a velocity for motor tasks)
-  //! [-] N, local points per framing (paper: 200 on SARCOS, "results degrade very slowly" away from
-  //! it). Measured on the arm (ilogmr-example-rollout, seeds 1-4,
-  //! mean in-area / outside success per task 1/2/3/4): 100 79/65/84/94 / 20/40/20/75, 150
-  //! 62/88/84/99 / 32/52/30/88, 200 66/98/92/100 / 32/80/42/95, 300 70/99/90/100 / 28/90/48/100,
-  //! 400 72/99/89/100 / 28/85/48/100. Through the processes (ilogmr-experiment seeds 1-3,
-  //! --controller-arg=--neighbors=300; sums over tasks and seeds) 300 gives in-area 1075 % and
-  //! outside 740 % against 1020 / 680, but 25 of the 39 targets against 26 (task 4 in-area 90 % on
-  //! seed 1, task 1's ratio 1.18 on seed 3): no clear gain, so the paper's 200 is kept.
-  int num_neighbors = 200;
+  //! [-] N, local points per framing. DEVIATION from the paper's N = 200 (tuned on SARCOS;
+  //! "results degrade very slowly when moving away from these parameters"), chosen on the arm
+  //! together with covariance_regularization (see there for the figures): 500 with 1e-4. With
+  //! N = 500 each framing's local set spans all five demonstrations of a task (4.6-5.0 of them at
+  //! the demonstrated states, 3.4-4.6 at N = 200; ilogmr-example-rollout --seed 1 --diagnose), so
+  //! E_f tests whether they all agree in that framing: for task 1 hand-object's E_f becomes the
+  //! smallest (0.056 against 0.092 / 0.129; at N = 200 0.047 against 0.038 / 0.047). Above ~600 the
+  //! local sets reach into other tasks (task 4 in-area falls: N 700 82 %, N 1000 50 %). The tick
+  //! cost grows about linearly (controller tick p50 ~180 us at 200, ~400 us at 500).
+  int num_neighbors = 500;
   int num_components = 2;     //!< [-] M, Gaussians in each local mixture (paper: 2 or 3)
   //! Framings: each a list of state-dimension indices used for the neighbour search.
   //! Empty means one framing over all state dimensions.
@@ -81,7 +82,20 @@ struct Options {
   //! (ilogmr-example-rollout, seeds 1-4, mean in-area success per task 1/2/3/4, power 2):
   //! 1e-2 48/98/60/99 %, 1e-3 63/90/83/96 %; through the processes (ilogmr-experiment) seed 1
   //! 45/90/85/80 % -> 45/95/95/85 %, seed 2 35/75/95/100 % -> 75/65/95/95 %.
-  double covariance_regularization = 1e-3;
+  //! Tuned again with num_neighbors, with the E_f memory (rollout seeds 1-4, mean in-area /
+  //! outside success per task 1/2/3/4, worst degradation ratio): N 200 / 1e-3 (the previous
+  //! defaults) 66/98/92/100 / 32/80/42/95, 1.04; 200 / 1e-4 71/92/92/96 / 35/75/52/90, 1.29;
+  //! 300 / 1e-3 70/99/90/100 / 28/90/48/100; 300 / 5e-4 79/99/95/100 / 32/92/52/100; 300 / 1e-4
+  //! 80/99/98/99 / 48/88/70/100; 350 / 1e-4 85/99/98/100 / 45/85/72/100; 350 / 3e-5 85/99/99/99 /
+  //! 52/88/78/100; 400 / 1e-4 86/99/91/99 / 52/88/68/100; 500 / 1e-4 89/100/98/96 / 65/92/68/98,
+  //! 1.23; 500 / 3e-4 85/100/98/96 / 62/92/72/98, 1.31; 700 / 1e-4 79/100/96/82; 1000 / 1e-4
+  //! 60/100/94/50.
+  //! Through the processes (ilogmr-experiment seeds 1-3, --controller-arg; in-area / outside
+  //! success summed over tasks and seeds, targets met of 39): 200 / 1e-3 1020 / 680, 26; 300 /
+  //! 1e-3 1075 / 740, 25; 350 / 1e-4 1070 / 830, 24; 350 / 3e-5 1070 / 840, 26; 500 / 1e-4
+  //! 1105 / 840, 28; 500 / 3e-4 1105 / 840, 26. On seeds 4 and 5, not used for the choice, 500 /
+  //! 1e-4 meets 19 of 26 targets (200 / 1e-3: 16), the README has the tables.
+  double covariance_regularization = 1e-4;
   //! Input block of each framing's GMR (see Conditioning). kFramingOwnDims by measurement on the
   //! arm (ilogmr-example-rollout, seeds 1-4, 20 in-area runs per task; with the teacher's onset
   //! and framing_weight_power 2): E_f per framing then differs 2-3x on tasks 2-4 instead of
