@@ -175,7 +175,9 @@ struct Options {
   //! power 2 70/95/69/100 / 22/95/65/92, kRelative power 1 58/98/69/100 / 28/90/32/78. Task 2 then
   //! succeeds outside, but task 3 in-area falls: at the start every demonstration sits at
   //! hand-start 0, so that framing's local set is tight and in support there, and it takes the
-  //! lead for the first ticks.
+  //! lead for the first ticks. With num_neighbors 500 and covariance_regularization 1e-4 (the
+  //! defaults; through the processes, seeds 1-3, in-area / outside summed, targets met of 39):
+  //! off 1105 / 840, 28; kAbsolute power 1 1055 / 820, 27; power 2 990 / 800, 25.
   DensityWeighting density_weighting = DensityWeighting::kOff;
   double density_weight_power = 1.0;  //!< [-] exponent of the density factor (density_weighting)
   //! [-] kAbsolute: log p(x_q | lambda_f) is capped at this value (standardized units) before the
