@@ -60,7 +60,12 @@ std::vector<std::string> Programs::recorder(const std::string& url, const std::s
 
 std::vector<std::string> Programs::teacher(const std::string& url, const std::string& tasks, int demos_per_task,
                                            std::uint64_t seed, const std::string& csv) const {
-  std::vector<std::string> a{path("ilogmr-teacher"), "--url", url, "--seed", std::to_string(seed)};
+  // The recorder is always running here (check_alive stops the run if it dies), so the teacher
+  // waits for its confirmation rather than give a demonstration again after the default 10 s: on
+  // two loaded cores (the sanitizer pass, concurrent tests) a confirmation can take longer, and
+  // a demonstration given twice is stored twice.
+  std::vector<std::string> a{path("ilogmr-teacher"), "--url", url, "--seed", std::to_string(seed),
+                             "--recorder-timeout", "120"};
   if (csv.empty()) {
     a.insert(a.end(), {"--tasks", tasks, "--demos-per-task", std::to_string(demos_per_task)});
     a.insert(a.end(), teacher_extra.begin(), teacher_extra.end());
