@@ -13,39 +13,30 @@ ilogmr_add_test(controller_tick_stats_test SOURCES controller_tick_stats_test.cp
 ilogmr_add_test(controller_alloc_test SOURCES controller_alloc_test.cpp
                 LIBS ilogmr::controller_base LABELS controller TIMEOUT 60)
 
-if(TARGET ilogmr::controller)
-  ilogmr_add_test(controller_learner_test SOURCES controller_learner_test.cpp
-                  LIBS ilogmr::controller LABELS "controller;threads" TIMEOUT 120)
-  ilogmr_add_test(controller_loop_test SOURCES controller_loop_test.cpp
-                  LIBS ilogmr::controller LABELS "controller;threads" TIMEOUT 180)
-  # The daemon as a separate process: signals, store errors, allocation guard; and its tick budget.
-  ilogmr_add_test(controller_daemon_test SOURCES controller_daemon_test.cpp
-                  LIBS ilogmr::controller LABELS controller TIMEOUT 300)
-  add_dependencies(controller_daemon_test ilogmr-controller)
-  ilogmr_add_test(controller_timing_test SOURCES controller_timing_test.cpp
-                  LIBS ilogmr::controller LABELS "controller;timing" TIMEOUT 300)
-  add_dependencies(controller_timing_test ilogmr-controller)
-  set_tests_properties(controller_timing_test PROPERTIES RUN_SERIAL TRUE)  # not beside other tests
-  if(TARGET ilogmr-sim)
-    add_dependencies(controller_timing_test ilogmr-sim)
-  endif()
-  if(TARGET ilogmr::sim)
-    ilogmr_add_test(controller_sim_test SOURCES controller_sim_test.cpp
-                    LIBS ilogmr::controller ilogmr::sim LABELS "controller;threads" TIMEOUT 180)
-    ilogmr_add_test(controller_replay_test SOURCES controller_replay_test.cpp
-                    LIBS ilogmr::controller ilogmr::sim LABELS "controller;threads" TIMEOUT 180)
-  endif()
-endif()
+ilogmr_add_test(controller_learner_test SOURCES controller_learner_test.cpp
+                LIBS ilogmr::controller LABELS "controller;threads" TIMEOUT 120)
+ilogmr_add_test(controller_loop_test SOURCES controller_loop_test.cpp
+                LIBS ilogmr::controller LABELS "controller;threads" TIMEOUT 180)
+# The daemon as a separate process: signals, store errors, allocation guard; and its tick budget.
+ilogmr_add_test(controller_daemon_test SOURCES controller_daemon_test.cpp
+                LIBS ilogmr::controller LABELS controller TIMEOUT 300)
+add_dependencies(controller_daemon_test ilogmr-controller)
+ilogmr_add_test(controller_timing_test SOURCES controller_timing_test.cpp
+                LIBS ilogmr::controller LABELS "controller;timing" TIMEOUT 300)
+add_dependencies(controller_timing_test ilogmr-controller ilogmr-sim)
+set_tests_properties(controller_timing_test PROPERTIES RUN_SERIAL TRUE)  # not beside other tests
+ilogmr_add_test(controller_sim_test SOURCES controller_sim_test.cpp
+                LIBS ilogmr::controller ilogmr::sim LABELS "controller;threads" TIMEOUT 180)
+ilogmr_add_test(controller_replay_test SOURCES controller_replay_test.cpp
+                LIBS ilogmr::controller ilogmr::sim LABELS "controller;threads" TIMEOUT 180)
 
 # Under TSan (ILOGMR_SANITIZE=thread), LCM's GLib-futex hand-over between threads is invisible to
 # the sanitizer; suppress reports inside LCM/GLib only (tests/controller_tsan.supp).
 if(ILOGMR_SANITIZE MATCHES "thread")
   foreach(t controller_boxes_test controller_learner_test controller_loop_test controller_sim_test
             controller_replay_test controller_daemon_test)
-    if(TEST ${t})
-      set_property(TEST ${t} APPEND PROPERTY ENVIRONMENT
-        "TSAN_OPTIONS=halt_on_error=1:second_deadlock_stack=1:suppressions=${CMAKE_CURRENT_SOURCE_DIR}/controller_tsan.supp")
-    endif()
+    set_property(TEST ${t} APPEND PROPERTY ENVIRONMENT
+      "TSAN_OPTIONS=halt_on_error=1:second_deadlock_stack=1:suppressions=${CMAKE_CURRENT_SOURCE_DIR}/controller_tsan.supp")
   endforeach()
 endif()
 
@@ -53,8 +44,6 @@ endif()
 if(ILOGMR_SANITIZE MATCHES "undefined")
   foreach(t controller_loop_test controller_sim_test controller_replay_test controller_daemon_test
             controller_timing_test)
-    if(TARGET ${t})
-      target_compile_options(${t} PRIVATE -fno-sanitize=vptr)
-    endif()
+    target_compile_options(${t} PRIVATE -fno-sanitize=vptr)
   endforeach()
 endif()

@@ -3,47 +3,41 @@
 # tools/soak; tools/sanitize runs everything here except the "soak" label under ASan+UBSan.
 
 # Fuzz targets replayed on their seeds plus seeded mutations (any compiler; fast).
-if(TARGET ilogmr-fuzz-seeds)
-  add_test(NAME fuzz_seeds COMMAND ilogmr-fuzz-seeds ${CMAKE_BINARY_DIR}/fuzz-seeds)
-  set_tests_properties(fuzz_seeds PROPERTIES FIXTURES_SETUP fuzz_seeds LABELS "reliability;corpus" TIMEOUT 60)
-  # name -> mutations replayed
-  set(_replays demo_csv 50000 controller_state 50000 controller_sample 50000 controller_limits 100000
-               controller_io 5000 recorder 3000)
-  while(_replays)
-    list(POP_FRONT _replays name count)
-    if(TARGET fuzz_${name}_replay)
-      # Committed text seeds (tools/fuzz/corpus/<name>) or generated binary ones.
-      if(EXISTS ${PROJECT_SOURCE_DIR}/tools/fuzz/corpus/${name})
-        set(dirs ${PROJECT_SOURCE_DIR}/tools/fuzz/corpus/${name})
-      else()
-        set(dirs ${CMAKE_BINARY_DIR}/fuzz-seeds/${name})
-      endif()
-      add_test(NAME fuzz_replay_${name} COMMAND fuzz_${name}_replay --mutate ${count} ${dirs})
-      # The harnesses that run threads (controller, recorder) also run in the TSan pass.
-      set(labels "reliability;corpus")
-      if(name STREQUAL "controller_io" OR name STREQUAL "recorder")
-        list(APPEND labels threads)
-      endif()
-      set_tests_properties(fuzz_replay_${name} PROPERTIES FIXTURES_REQUIRED fuzz_seeds
-                           LABELS "${labels}" TIMEOUT 300)
-    endif()
-  endwhile()
-endif()
+add_test(NAME fuzz_seeds COMMAND $<TARGET_FILE:ilogmr-fuzz-seeds> ${CMAKE_BINARY_DIR}/fuzz-seeds)
+set_tests_properties(fuzz_seeds PROPERTIES FIXTURES_SETUP fuzz_seeds LABELS "reliability;corpus" TIMEOUT 60)
+# name -> mutations replayed
+set(_replays demo_csv 50000 controller_state 50000 controller_sample 50000 controller_limits 100000
+             controller_io 5000 recorder 3000)
+# Targets with committed text seeds (tools/fuzz/corpus/<name>); the others replay the binary seeds
+# that ilogmr-fuzz-seeds generates.
+set(_committed_corpora demo_csv)
+while(_replays)
+  list(POP_FRONT _replays name count)
+  if(name IN_LIST _committed_corpora)
+    set(dirs ${PROJECT_SOURCE_DIR}/tools/fuzz/corpus/${name})
+  else()
+    set(dirs ${CMAKE_BINARY_DIR}/fuzz-seeds/${name})
+  endif()
+  add_test(NAME fuzz_replay_${name} COMMAND $<TARGET_FILE:fuzz_${name}_replay> --mutate ${count} ${dirs})
+  # The harnesses that run threads (controller, recorder) also run in the TSan pass.
+  set(labels "reliability;corpus")
+  if(name STREQUAL "controller_io" OR name STREQUAL "recorder")
+    list(APPEND labels threads)
+  endif()
+  set_tests_properties(fuzz_replay_${name} PROPERTIES FIXTURES_REQUIRED fuzz_seeds
+                       LABELS "${labels}" TIMEOUT 300)
+endwhile()
 
 # Fault injection with separate processes over udpm (each script on its own port).
-if(TARGET ilogmr-controller AND TARGET ilogmr-recorder AND TARGET ilogmr-teacher)
-  ilogmr_add_script_test(fault_store_corrupt fault_store_corrupt.sh LABELS reliability TIMEOUT 300)
-  ilogmr_add_script_test(fault_recorder_kill fault_recorder_kill.sh LABELS reliability TIMEOUT 300)
-  ilogmr_add_script_test(fault_controller_restart fault_controller_restart.sh LABELS reliability TIMEOUT 300)
-  ilogmr_add_script_test(fault_sim_restart fault_sim_restart.sh LABELS reliability TIMEOUT 300)
-  ilogmr_add_script_test(fault_message_faults fault_message_faults.sh LABELS reliability TIMEOUT 300)
-  ilogmr_add_script_test(fault_disk_full fault_disk_full.sh LABELS reliability TIMEOUT 300)
-  ilogmr_add_script_test(fault_limits fault_limits.sh LABELS reliability TIMEOUT 300)
-  ilogmr_add_script_test(fault_security fault_security.sh LABELS reliability TIMEOUT 300)
-  ilogmr_add_script_test(fault_port_in_use fault_port_in_use.sh LABELS reliability TIMEOUT 120)
-endif()
+ilogmr_add_script_test(fault_store_corrupt fault_store_corrupt.sh LABELS reliability TIMEOUT 300)
+ilogmr_add_script_test(fault_recorder_kill fault_recorder_kill.sh LABELS reliability TIMEOUT 300)
+ilogmr_add_script_test(fault_controller_restart fault_controller_restart.sh LABELS reliability TIMEOUT 300)
+ilogmr_add_script_test(fault_sim_restart fault_sim_restart.sh LABELS reliability TIMEOUT 300)
+ilogmr_add_script_test(fault_message_faults fault_message_faults.sh LABELS reliability TIMEOUT 300)
+ilogmr_add_script_test(fault_disk_full fault_disk_full.sh LABELS reliability TIMEOUT 300)
+ilogmr_add_script_test(fault_limits fault_limits.sh LABELS reliability TIMEOUT 300)
+ilogmr_add_script_test(fault_security fault_security.sh LABELS reliability TIMEOUT 300)
+ilogmr_add_script_test(fault_port_in_use fault_port_in_use.sh LABELS reliability TIMEOUT 120)
 
 # Soak: controller + sim at 100 Hz in real time, 60 s (tools/soak --seconds 3600 is the 1 h run).
-if(TARGET ilogmr-controller AND TARGET ilogmr-sim AND TARGET ilogmr-recorder AND TARGET ilogmr-teacher)
-  ilogmr_add_script_test(soak_60s ../tools/soak LABELS "reliability;soak" TIMEOUT 300)
-endif()
+ilogmr_add_script_test(soak_60s ../tools/soak LABELS "reliability;soak" TIMEOUT 300)

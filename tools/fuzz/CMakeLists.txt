@@ -6,6 +6,7 @@
 #    (tools/fuzz-run configures the separate clang tree build-fuzz and runs them).
 # ilogmr-fuzz-seeds writes the starting corpora (binary seeds are generated, never committed).
 
+# Option and compiler checks: the libFuzzer binaries need clang.
 set(ILOGMR_FUZZ_LIBFUZZER OFF)
 if(ILOGMR_BUILD_FUZZERS)
   if(CMAKE_CXX_COMPILER_ID MATCHES "Clang")
@@ -19,7 +20,7 @@ endif()
 # Coverage (and sanitizers, unless the whole tree has them) for the libraries under test.
 set(ILOGMR_FUZZ_SAN "address,undefined")
 function(ilogmr_fuzz_instrument lib)
-  if(NOT ILOGMR_FUZZ_LIBFUZZER OR NOT TARGET ${lib})
+  if(NOT ILOGMR_FUZZ_LIBFUZZER)
     return()
   endif()
   get_property(done TARGET ${lib} PROPERTY ILOGMR_FUZZ_INSTRUMENTED)
@@ -65,25 +66,19 @@ target_link_libraries(ilogmr-fuzz-seeds PRIVATE ilogmr::protocol)
 
 ilogmr_add_fuzzer(demo_csv SOURCES fuzz_demo_csv.cpp LIBS ilogmr::store INSTRUMENT ilogmr_store)
 
-if(TARGET ilogmr::controller_base)
-  ilogmr_add_fuzzer(controller_state SOURCES fuzz_controller_state.cpp LIBS ilogmr::controller_base
-                    INSTRUMENT ilogmr_controller_base)
-  ilogmr_add_fuzzer(controller_sample SOURCES fuzz_controller_sample.cpp LIBS ilogmr::controller_base
-                    INSTRUMENT ilogmr_controller_base)
-  ilogmr_add_fuzzer(controller_limits SOURCES fuzz_controller_limits.cpp LIBS ilogmr::controller_base
-                    INSTRUMENT ilogmr_controller_base)
-endif()
-if(TARGET ilogmr::controller)
-  ilogmr_add_fuzzer(controller_io SOURCES fuzz_controller_io.cpp LIBS ilogmr::controller
-                    INSTRUMENT ilogmr_controller ilogmr_controller_base)  # not the core: EM is slow under coverage
-endif()
-if(TARGET ilogmr::recorder)
-  ilogmr_add_fuzzer(recorder SOURCES fuzz_recorder.cpp LIBS ilogmr::recorder ilogmr::store
-                    INSTRUMENT ilogmr_recorder ilogmr_store)
-endif()
+ilogmr_add_fuzzer(controller_state SOURCES fuzz_controller_state.cpp LIBS ilogmr::controller_base
+                  INSTRUMENT ilogmr_controller_base)
+ilogmr_add_fuzzer(controller_sample SOURCES fuzz_controller_sample.cpp LIBS ilogmr::controller_base
+                  INSTRUMENT ilogmr_controller_base)
+ilogmr_add_fuzzer(controller_limits SOURCES fuzz_controller_limits.cpp LIBS ilogmr::controller_base
+                  INSTRUMENT ilogmr_controller_base)
+ilogmr_add_fuzzer(controller_io SOURCES fuzz_controller_io.cpp LIBS ilogmr::controller
+                  INSTRUMENT ilogmr_controller ilogmr_controller_base)  # not the core: EM is slow under coverage
+ilogmr_add_fuzzer(recorder SOURCES fuzz_recorder.cpp LIBS ilogmr::recorder ilogmr::store
+                  INSTRUMENT ilogmr_recorder ilogmr_store)
 
-get_property(fuzzers GLOBAL PROPERTY ILOGMR_FUZZERS)
-if(fuzzers)
+if(ILOGMR_FUZZ_LIBFUZZER)
+  get_property(fuzzers GLOBAL PROPERTY ILOGMR_FUZZERS)
   add_custom_target(ilogmr_fuzzers DEPENDS ${fuzzers} ilogmr-fuzz-seeds)
 endif()
 get_property(replays GLOBAL PROPERTY ILOGMR_FUZZ_REPLAYS)
