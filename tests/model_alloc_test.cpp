@@ -77,11 +77,13 @@ TEST(AllocGuardDeathTest, EigenRuntimeNoMallocFiresOnATemporary) {
   Eigen::internal::set_is_malloc_allowed(true);
 }
 
-class ModelAllocDensity : public ::testing::TestWithParam<ilogmr::DensityWeighting> {};
+class ModelAllocConditioning : public ::testing::TestWithParam<ilogmr::Conditioning> {};
 
-TEST_P(ModelAllocDensity, PredictNeverAllocatesWithThreeFramings) {
+TEST_P(ModelAllocConditioning, PredictNeverAllocatesWithThreeFramings) {
   Options o;
-  o.density_weighting = GetParam();
+  o.state_dim = 8;
+  o.output_dim = 2;
+  o.conditioning = GetParam();
   o.framings = {{0, 1, 6, 7}, {2, 3, 6, 7}, {4, 5, 6, 7}};
   o.num_neighbors = 200;
   o.num_components = 3;
@@ -118,9 +120,8 @@ TEST_P(ModelAllocDensity, PredictNeverAllocatesWithThreeFramings) {
   EXPECT_EQ(p.num_framings, 3);
 }
 
-INSTANTIATE_TEST_SUITE_P(DensityWeighting, ModelAllocDensity,
-                         ::testing::Values(ilogmr::DensityWeighting::kOff, ilogmr::DensityWeighting::kAbsolute,
-                                           ilogmr::DensityWeighting::kRelative));
+INSTANTIATE_TEST_SUITE_P(Conditioning, ModelAllocConditioning,
+                         ::testing::Values(ilogmr::Conditioning::kFramingOwnDims, ilogmr::Conditioning::kAllDims));
 
 TEST(ModelAlloc, PredictNeverAllocatesInHighDimensions) {
   // One 21-D framing (SARCOS-sized): the kNN takes the packed scan, EM runs in 28-D.
@@ -164,6 +165,8 @@ TEST(ModelAlloc, InsertMayAllocateAndTheCounterSeesIt) {
   // The writer side is allowed to allocate (chunks, tree rebuilds): the counter must see it,
   // which shows that allocations inside the library are visible to the guard.
   Options o;
+  o.state_dim = 8;
+  o.output_dim = 2;
   o.brute_force_tail = 10;
   Model m(o);
   std::size_t allocs = 0;

@@ -25,8 +25,16 @@ using ilogmr::Options;
 using ilogmr::Prediction;
 using ilogmr::Status;
 
+// An 8-D state and a 2-D output (the arm's sizes), every other option at its default.
+Options eight_by_two() {
+  Options o;
+  o.state_dim = 8;
+  o.output_dim = 2;
+  return o;
+}
+
 TEST(Model, EmptyStoreReportsAndOutputsZero) {
-  Model m(Options{});
+  Model m(eight_by_two());
   Prediction p;
   p.mean[0] = 7.0;
   const double x[8] = {};
@@ -37,13 +45,15 @@ TEST(Model, EmptyStoreReportsAndOutputsZero) {
 }
 
 TEST(Model, ConstructorValidates) {
-  Options o;
+  Options o = eight_by_two();
+  EXPECT_NO_THROW(Model{o});
   o.num_neighbors = 1;
   EXPECT_THROW(Model{o}, std::invalid_argument);
+  EXPECT_THROW(Model{Options{}}, std::invalid_argument) << "no default state_dim";
 }
 
 TEST(Model, NanAndInfAreRejectedAndNeverStored) {
-  Model m(Options{});
+  Model m(eight_by_two());
   double x[8] = {0, 1, 2, 3, 4, 5, 6, 7};
   double y[2] = {1, 2};
   x[3] = std::nan("");
@@ -179,9 +189,9 @@ TEST(Model, LocalWithAllSamplesEqualsGlobalGmr) {
   }
 }
 
-// Each framing's prediction and E_f with kFramingDims equal the GMR of the mixture's
-// marginal over [framing dims, y], the mixture fitted on all dimensions of the local set in the
-// row order [framing dims, other state dims, y]; with kAllDims, the plain GMR on all dims.
+// Each framing's prediction and E_f equal the GMR of the mixture's marginal over [conditioned
+// dims, y], the mixture fitted on all dimensions of the local set in the row order [conditioned
+// dims, other state dims, y]; with kAllDims, the plain GMR on all dims (E_f only with several framings).
 // perms[f]: the expected row order of framing f's local matrix; dxs[f]: its conditioned dims.
 void check_conditioning(ilogmr::Conditioning conditioning, const std::vector<std::vector<int>>& framings,
                         const std::vector<std::vector<int>>& perms, const std::vector<int>& dxs) {
@@ -220,7 +230,7 @@ void check_conditioning(ilogmr::Conditioning conditioning, const std::vector<std
   const double q[3] = {0.4, -1.1, 0.9};
   Prediction p;
   ASSERT_EQ(m.predict(q, p), Status::kOk);
-  for (int f = 0; f < 2; ++f) {
+  for (int f = 0; f < static_cast<int>(framings.size()); ++f) {
     const std::vector<int>& perm = perms[static_cast<std::size_t>(f)];
     const int dx = dxs[static_cast<std::size_t>(f)];
     Eigen::MatrixXd z(jd, n);
@@ -267,14 +277,13 @@ void check_conditioning(ilogmr::Conditioning conditioning, const std::vector<std
       }
     const double e = ilogmr::mean_angle_error(ilogmr::ConstMatrixMap(pred.data(), od, n),
                                               ilogmr::ConstMatrixMap(targ.data(), od, n), 1e-3 * std::sqrt(rms2), nullptr);
-    EXPECT_NEAR(fr.error, e, 1e-9);
+    if (framings.size() > 1)
+      EXPECT_NEAR(fr.error, e, 1e-9);
+    else
+      EXPECT_EQ(fr.error, -1.0) << "a lone framing's E_f is not computed";
   }
 }
 
-TEST(Model, FramingDimsConditioningIsTheMarginalGmr) {
-  check_conditioning(ilogmr::Conditioning::kFramingDims, {{2, 0}, {1}}, {{2, 0, 1, 3, 4}, {1, 0, 2, 3, 4}}, {2, 1});
-  check_conditioning(ilogmr::Conditioning::kFramingDims, {{0, 2}, {1, 2}}, {{0, 2, 1, 3, 4}, {1, 2, 0, 3, 4}}, {2, 2});
-}
 TEST(Model, AllDimsConditioningIsThePlainGmr) {
   check_conditioning(ilogmr::Conditioning::kAllDims, {{2, 0}, {1}}, {{0, 1, 2, 3, 4}, {0, 1, 2, 3, 4}}, {3, 3});
 }
@@ -282,8 +291,11 @@ TEST(Model, FramingOwnDimsConditioningLeavesOutTheSharedDims) {
   // dim 2 is in every framing: it selects neighbours but is not an input of either GMR
   check_conditioning(ilogmr::Conditioning::kFramingOwnDims, {{0, 2}, {1, 2}}, {{0, 1, 2, 3, 4}, {1, 0, 2, 3, 4}},
                      {1, 1});
-  // nothing shared: the same as kFramingDims
+  // nothing shared: each GMR conditions on all its framing's dimensions (the marginal over [x_f, y])
   check_conditioning(ilogmr::Conditioning::kFramingOwnDims, {{2, 0}, {1}}, {{2, 0, 1, 3, 4}, {1, 0, 2, 3, 4}}, {2, 1});
+  // a lone framing keeps all its dimensions (SARCOS, the fig.-11 baseline): here a framing over 2 of the 3
+  check_conditioning(ilogmr::Conditioning::kFramingOwnDims, {{2, 0}}, {{2, 0, 1, 3, 4}}, {2});
+  check_conditioning(ilogmr::Conditioning::kFramingOwnDims, {{0, 1, 2}}, {{0, 1, 2, 3, 4}}, {3});
 }
 
 TEST(Model, LocalModelsFitANonlinearFunction) {
@@ -410,15 +422,16 @@ SShapeScore score_s_shape(ilogmr::Conditioning conditioning, double power = 1.0)
   }
   std::printf("conditioning %s: hand-start framing wins %d/%d, mean weight %.3f; angle error [rad] blended %.4f, "
               "hand-start %.4f, hand-robot %.4f\n",
-              conditioning == ilogmr::Conditioning::kFramingDims ? "framing" : "all", sc.wins, total, sc.w0,
+              conditioning == ilogmr::Conditioning::kFramingOwnDims ? "own" : "all", sc.wins, total, sc.w0,
               sc.blended_err, sc.f0_err, sc.f1_err);
   return sc;
 }
 
 TEST(Model, FramingWeightsPickTheConsistentFraming) {
-  // Default conditioning: each framing's GMR (and its E_f) conditions on its own dimensions,
-  // so the hand-robot framing, in which the demonstrations disagree, gets a large E_f.
-  const SShapeScore fd = score_s_shape(ilogmr::Conditioning::kFramingDims);
+  // Default conditioning: each framing's GMR (and its E_f) conditions on its own dimensions (here
+  // all of them: the framings share none), so the hand-robot framing, in which the
+  // demonstrations disagree, gets a large E_f.
+  const SShapeScore fd = score_s_shape(ilogmr::Conditioning::kFramingOwnDims);
   EXPECT_EQ(fd.wins, 40) << "hand-start framing weighted highest at every query";
   EXPECT_GT(fd.w0, 0.85);
   EXPECT_LT(fd.f0_err, fd.f1_err) << "the consistent framing predicts better";
@@ -430,7 +443,7 @@ TEST(Model, FramingWeightsPickTheConsistentFraming) {
   EXPECT_LT(ad.w0, 0.7);
   EXPECT_GT(fd.w0, ad.w0 + 0.2);
   // A power > 1 (default 2) sharpens the same errors: the consistent framing gets even more weight.
-  const SShapeScore p3 = score_s_shape(ilogmr::Conditioning::kFramingDims, 2.0);
+  const SShapeScore p3 = score_s_shape(ilogmr::Conditioning::kFramingOwnDims, 2.0);
   EXPECT_EQ(p3.wins, 40);
   EXPECT_GT(p3.w0, fd.w0);
   EXPECT_LE(p3.blended_err, fd.blended_err + 1e-3);
@@ -449,14 +462,11 @@ void fill_random(Model& m, int n, std::uint64_t seed) {
 }
 
 TEST(Model, SameInputGivesBitIdenticalOutput) {
-  Options o;
+  Options o = eight_by_two();
   o.framings = {{0, 1, 6, 7}, {2, 3, 6, 7}, {4, 5, 6, 7}};
   o.num_components = 3;
   o.brute_force_tail = 300;
-  for (auto density : {ilogmr::DensityWeighting::kOff, ilogmr::DensityWeighting::kAbsolute,
-                       ilogmr::DensityWeighting::kRelative})
   for (bool warm : {true, false}) {
-    o.density_weighting = density;
     o.warm_start = warm;
     Model a(o), b(o);
     fill_random(a, 2000, 9);
@@ -474,9 +484,6 @@ TEST(Model, SameInputGivesBitIdenticalOutput) {
       for (int f = 0; f < 3; ++f) {
         EXPECT_EQ(pa.framings[static_cast<std::size_t>(f)].weight, pb.framings[static_cast<std::size_t>(f)].weight);
         EXPECT_EQ(pa.framings[static_cast<std::size_t>(f)].error, pb.framings[static_cast<std::size_t>(f)].error);
-        if (density != ilogmr::DensityWeighting::kOff) {
-          EXPECT_TRUE(std::isfinite(pa.framings[static_cast<std::size_t>(f)].log_density));
-        }
       }
       if (!warm) {  // without warm start, the same query on a reset model (no E_f memory) repeats exactly
         a.reset_warm_start();
@@ -494,7 +501,7 @@ TEST(Model, ErrorMemoryWeightsFollowTheRunningMeanOfTheErrors) {
   // framing's prediction) are those of a model without memory, bit for bit; the weights follow
   // the running mean of E_f (cumulative for the first K predictions, then exponential with 1/K);
   // reset_warm_start forgets it; a memory of 1 is the paper's per-prediction weight.
-  Options o;
+  Options o = eight_by_two();
   o.framings = {{0, 1, 6, 7}, {2, 3, 6, 7}, {4, 5, 6, 7}};
   o.framing_error_memory = 0;
   Options om = o, o1 = o;
@@ -568,7 +575,7 @@ TEST(Model, TreeRebuildsDoNotChangeResults) {
 }
 
 TEST(Model, PredictSingleFramingFillsOnlyThatFraming) {
-  Options o;
+  Options o = eight_by_two();
   o.framings = {{0, 1, 6, 7}, {2, 3, 6, 7}, {4, 5, 6, 7}};
   Model m(o);
   fill_random(m, 500, 3);
@@ -663,92 +670,6 @@ TEST(Model, ConcurrentInsertAndPredictMatchBruteForceOnTheVisiblePrefix) {
   EXPECT_EQ(m.size(), static_cast<std::size_t>(total));
   EXPECT_GT(checks, 20);
   EXPECT_GT(predicts, 100);
-}
-
-}  // namespace
-
-namespace {
-
-// Two framings over a 2-D state, y independent of both: E_f is alike in both. At a query whose
-// dim 1 lies far outside the stored range, framing 1's local points are all far away.
-struct FarScore {
-  double w0 = 0.0, w1 = 0.0, ld0 = 0.0, ld1 = 0.0, e0 = 0.0, e1 = 0.0;
-};
-FarScore far_query_weights(ilogmr::DensityWeighting kind, double power, double q1,
-                           double cap = std::numeric_limits<double>::infinity()) {
-  Options o;
-  o.state_dim = 2;
-  o.output_dim = 2;
-  o.framings = {{0}, {1}};
-  o.num_neighbors = 60;
-  o.density_weighting = kind;
-  o.density_weight_power = power;
-  o.density_log_cap = cap;
-  Model m(o);
-  std::mt19937_64 rng(5);
-  std::uniform_real_distribution<double> u(-1.0, 1.0);
-  std::normal_distribution<double> g(0.0, 0.3);
-  for (int i = 0; i < 2000; ++i) {
-    const double x[2] = {u(rng), u(rng)};
-    const double y[2] = {1.0 + g(rng), 0.5 + g(rng)};
-    EXPECT_EQ(m.insert(x, y), Status::kOk);
-  }
-  const double xq[2] = {0.1, q1};
-  Prediction p;
-  EXPECT_EQ(m.predict(xq, p), Status::kOk);
-  FarScore s;
-  s.w0 = p.framings[0].weight;
-  s.w1 = p.framings[1].weight;
-  s.ld0 = p.framings[0].log_density;
-  s.ld1 = p.framings[1].log_density;
-  s.e0 = p.framings[0].error;
-  s.e1 = p.framings[1].error;
-  std::printf("density %d^%g at dim 1 = %g: E %.3f / %.3f, log density %.2f / %.2f, weights %.4g / %.4g\n",
-              static_cast<int>(kind), power, q1, s.e0, s.e1, s.ld0, s.ld1, s.w0, s.w1);
-  // the weights are the error weights times the density factors, whatever the kind
-  const double r = std::pow((0.001 + s.e1) / (0.001 + s.e0), o.framing_weight_power) * std::exp(power * (s.ld0 - s.ld1));
-  EXPECT_NEAR(s.w0 / s.w1, r, 1e-9 * r);
-  EXPECT_NEAR(s.w0 + s.w1, 1.0, 1e-12);
-  return s;
-}
-
-TEST(Model, DensityWeightingTakesWeightFromAFramingWhoseLocalDataIsFar) {
-  // Off (the paper's step vi): both framings fit their own points alike, the far one keeps its weight.
-  const FarScore off = far_query_weights(ilogmr::DensityWeighting::kOff, 1.0, 1.2);
-  EXPECT_EQ(off.ld0, 0.0);
-  EXPECT_EQ(off.ld1, 0.0);
-  EXPECT_GT(off.w1, 0.3);
-  // Absolute: framing 1's 60 nearest points sit at dim 1 in [0.94, 1] (spread ~0.017), x_q at
-  // 1.2: its density of x_q is far lower and its weight vanishes.
-  const FarScore ab = far_query_weights(ilogmr::DensityWeighting::kAbsolute, 1.0, 1.2);
-  EXPECT_LT(ab.ld1, ab.ld0 - 5.0);
-  EXPECT_LT(ab.w1, 0.01);
-  EXPECT_DOUBLE_EQ(ab.e0, off.e0);  // the errors do not change
-  // Relative: the factor is <= 1, ~1 for the query inside its framing's data, tiny outside.
-  const FarScore re = far_query_weights(ilogmr::DensityWeighting::kRelative, 1.0, 1.2);
-  EXPECT_LE(re.ld0, 0.0);
-  EXPECT_GT(re.ld0, -1.0);
-  EXPECT_LT(re.ld1, -5.0);
-  EXPECT_LT(re.w1, 0.01);
-  // A query inside both framings' data: the density factor hardly moves the weights.
-  const FarScore in = far_query_weights(ilogmr::DensityWeighting::kRelative, 1.0, 0.2);
-  EXPECT_GT(in.w1, 0.3);
-  EXPECT_LT(in.w1, 0.7);
-  // Power 0 is off (factor 1) though the densities are reported.
-  const FarScore p0 = far_query_weights(ilogmr::DensityWeighting::kAbsolute, 0.0, 1.2);
-  EXPECT_LT(p0.ld1, p0.ld0 - 5.0);
-  EXPECT_DOUBLE_EQ(p0.w1, off.w1);
-  // A cap on log p: inside both framings' data (log p ~ 2 in both) the weights are E_f's alone;
-  // outside, the far framing still loses its weight.
-  const FarScore in_off = far_query_weights(ilogmr::DensityWeighting::kOff, 1.0, 0.2);
-  const FarScore in_cap = far_query_weights(ilogmr::DensityWeighting::kAbsolute, 1.0, 0.2, 0.0);
-  EXPECT_EQ(in_cap.ld0, 0.0);
-  EXPECT_EQ(in_cap.ld1, 0.0);
-  EXPECT_NEAR(in_cap.w1, in_off.w1, 1e-12);
-  const FarScore far_cap = far_query_weights(ilogmr::DensityWeighting::kAbsolute, 1.0, 1.2, 0.0);
-  EXPECT_EQ(far_cap.ld0, 0.0);
-  EXPECT_DOUBLE_EQ(far_cap.ld1, ab.ld1);
-  EXPECT_LT(far_cap.w1, 0.01);
 }
 
 }  // namespace

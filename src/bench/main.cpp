@@ -84,10 +84,7 @@ void load(Model& m, const bench::Dataset& d) {
 void run_arm(int calls, int warmup, bool warm_start) {
   const int steps = 300;
   const bench::Dataset data = bench::arm_dataset(steps, 1);
-  Options o;
-  o.state_dim = ilogmr::arm::kStateDim;
-  o.output_dim = ilogmr::arm::kOutputDim;
-  o.framings = ilogmr::arm::paper_framings();
+  Options o = ilogmr::arm::model_options();
   o.num_neighbors = 200;
   o.num_components = 3;
   o.warm_start = warm_start;

@@ -39,10 +39,9 @@ void scene(int task, std::mt19937_64& rng, double start[2], double object[2]) {
 }  // namespace
 
 int main() {
-  ilogmr::Options options;  // paper defaults: N = 200, M = 2
-  options.state_dim = ilogmr::arm::kStateDim;
-  options.output_dim = ilogmr::arm::kOutputDim;
-  options.framings = ilogmr::arm::paper_framings();  // {start, object}, {robot, object}, {object, object}
+  // The arm's 8-D state, the paper's framings {start, object}, {robot, object}, {object, object}
+  // and the library defaults (N = 500, M = 2).
+  const ilogmr::Options options = ilogmr::arm::model_options();
   ilogmr::Model model(options);
 
   std::mt19937_64 rng(1);

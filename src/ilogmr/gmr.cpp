@@ -74,27 +74,6 @@ bool gmr_predict(const Gmm& gmm, int dx, int dy, const double* x, double* mean, 
   return m.allFinite();
 }
 
-double gmm_log_density(const Gmm& gmm, int dx, const double* x) {
-  constexpr double kLog2Pi = 1.8378770664093454835606594728112;
-  const double ninf = -std::numeric_limits<double>::infinity();
-  if (!gmm.valid || dx < 1 || dx > gmm.dim) return ninf;
-  Eigen::Map<const Eigen::VectorXd> xq(x, dx);
-  std::array<double, kMaxComponents> lp{};
-  double mx = ninf;
-  for (int c = 0; c < gmm.components; ++c) {
-    const auto k = static_cast<std::size_t>(c);
-    lp[k] = ninf;
-    if (!gmm.active[k]) continue;
-    VectorMax u;
-    lp[k] = component_log_marginal(gmm, k, xq, dx, u);
-    if (lp[k] > mx) mx = lp[k];
-  }
-  if (!std::isfinite(mx)) return mx;
-  double s = 0.0;
-  for (int c = 0; c < gmm.components; ++c) s += std::exp(lp[static_cast<std::size_t>(c)] - mx);
-  return mx + std::log(s) - 0.5 * dx * kLog2Pi;
-}
-
 GmrWorkspace::GmrWorkspace(int max_dim, int max_points_, int max_components_)
     : max_points(max_points_),
       max_components(max_components_),
@@ -146,7 +125,7 @@ bool gmr_predict_batch(const Gmm& gmm, int dx, int dy,
 }
 
 bool gmr_predict_fitted(const Gmm& gmm, int dx, int dy, int n, const EmWorkspace& ews, MatrixMap out,
-                        GmrWorkspace& ws, double* log_density) {
+                        GmrWorkspace& ws) {
   const int d = gmm.dim;
   const int y0 = d - dy;
   const int m = gmm.components;
@@ -179,10 +158,6 @@ bool gmr_predict_fitted(const Gmm& gmm, int dx, int dy, int n, const EmWorkspace
     if (!gmm.active[static_cast<std::size_t>(c)]) continue;
     logh.col(c).array() = (logh.col(c) - lse).array().max(-700.0).exp();
     sum += logh.col(c);
-  }
-  if (log_density != nullptr) {
-    constexpr double kLog2Pi = 1.8378770664093454835606594728112;
-    for (int j = 0; j < n; ++j) log_density[j] = lse[j] + std::log(sum[j]) - 0.5 * dx * kLog2Pi;
   }
   out.setZero();
   for (int c = 0; c < m; ++c) {

@@ -22,11 +22,6 @@ namespace ilogmr {
 //! mixture has no active component or the sizes are wrong. Never allocates.
 bool gmr_predict(const Gmm& gmm, int dx, int dy, const double* x, double* mean, double* cov);
 
-//! log p(x) of the mixture's marginal over its first dx dimensions at x (dx values):
-//! log sum_k alpha_k N(x; mu_k^x, Sigma_k^xx), the normalised density (with (2 pi)^(-dx/2)).
-//! -inf if the mixture has no active component or the sizes are wrong. Never allocates.
-double gmm_log_density(const Gmm& gmm, int dx, const double* x);
-
 //! Buffers for gmr_predict_batch, sized once.
 struct GmrWorkspace {
   GmrWorkspace(int max_dim, int max_points, int max_components);
@@ -45,9 +40,7 @@ bool gmr_predict_batch(const Gmm& gmm, int dx, int dy, const Eigen::Ref<const Ei
 //! E[y|x] at the n points an EM fit was run on, into out (dy x n), reusing its whitened
 //! points (ews.whitened must be current for gmm: call whiten() otherwise). Since L_k^-1 is
 //! lower triangular, the first dx whitened coordinates are L_xx^-1 (x - mu_x). y: the last dy
-//! dimensions of the mixture. log_density (nullable, n values): log p(x_n) of the marginal over
-//! the first dx dimensions at each point, as gmm_log_density.
-bool gmr_predict_fitted(const Gmm& gmm, int dx, int dy, int n, const EmWorkspace& ews, MatrixMap out, GmrWorkspace& ws,
-                        double* log_density = nullptr);
+//! dimensions of the mixture.
+bool gmr_predict_fitted(const Gmm& gmm, int dx, int dy, int n, const EmWorkspace& ews, MatrixMap out, GmrWorkspace& ws);
 
 }  // namespace ilogmr

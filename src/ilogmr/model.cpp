@@ -97,10 +97,10 @@ struct Model::Impl {
     em.regularization = opt.covariance_regularization;
     em.seed = opt.seed;
     // Row order of each framing's local matrix and the number of dimensions its GMR
-    // conditions on. kFramingDims: [framing dims, other state dims, y], conditioning on the
-    // first |F| rows; the mixture is still fitted on all rows (the paper: "the GMR is presented
-    // the full dataset in all the dimensions"), the regression uses its marginal over [x_F, y].
-    // kAllDims: the identity order, conditioning on all state dimensions.
+    // conditions on. kFramingOwnDims: [the framing's own dims, other state dims, y], conditioning
+    // on the first rows (a lone framing: all its dims); the mixture is still fitted on all rows
+    // (the paper: "the GMR is presented the full dataset in all the dimensions"), the regression
+    // uses its marginal over [x_f', y]. kAllDims: the identity order, all state dimensions.
     perm.resize(framings.size());
     dx.resize(framings.size());
     for (std::size_t f = 0; f < framings.size(); ++f) {
@@ -228,7 +228,6 @@ Status Model::Impl::predict(const double* xq, int only, Prediction& out) {
   const int active_framings = only >= 0 ? 1 : nf;
   const bool want_error = active_framings > 1 || opt.compute_single_framing_error;
 
-  const bool density = want_error && opt.density_weighting != DensityWeighting::kOff;
   std::array<std::array<double, kMaxOutputDim * kMaxOutputDim>, kMaxFramings> ycs{};  // per framing Cov[y|x_q]
   for (int f = 0; f < nf; ++f) {
     if (only >= 0 && f != only) continue;
@@ -265,11 +264,6 @@ Status Model::Impl::predict(const double* xq, int only, Prediction& out) {
     std::array<double, kMaxStateDim> zq{};
     for (int r = 0; r < dxf; ++r) zq[static_cast<std::size_t>(r)] = ws.zquery[static_cast<std::size_t>(pf[r])];
     std::array<double, kMaxOutputDim> ym{};
-    if (density) {
-      fr.log_density = gmm_log_density(st.gmm, dxf, zq.data());
-      if (opt.density_weighting == DensityWeighting::kAbsolute)
-        fr.log_density = std::min(fr.log_density, opt.density_log_cap);
-    }
     std::array<double, kMaxOutputDim * kMaxOutputDim>& yc = ycs[fu];
     if (!gmr_predict(st.gmm, dxf, od, zq.data(), ym.data(), yc.data())) continue;
     for (int i = 0; i < od; ++i) {
@@ -283,14 +277,7 @@ Status Model::Impl::predict(const double* xq, int only, Prediction& out) {
       if (!ws.em.whitened_current) whiten(ConstMatrixMap(ws.local.data(), jd, cnt), st.gmm, ws.em);
       // The same conditioning as the prediction: E_f measures how well y follows from this
       // framing's own dimensions on its local set.
-      const bool relative = density && opt.density_weighting == DensityWeighting::kRelative;
-      if (!gmr_predict_fitted(st.gmm, dxf, od, cnt, ws.em, pred, ws.gmr, relative ? ws.em.scratch.data() : nullptr))
-        continue;
-      if (relative) {  // log min(1, p(x_q) / p_typ), p_typ the geometric mean density of the local points
-        double mean_ld = 0.0;
-        for (int j = 0; j < cnt; ++j) mean_ld += ws.em.scratch[static_cast<std::size_t>(j)];  // free after EM
-        fr.log_density = std::min(0.0, fr.log_density - mean_ld / cnt);
-      }
+      if (!gmr_predict_fitted(st.gmm, dxf, od, cnt, ws.em, pred, ws.gmr)) continue;
       for (int j = 0; j < cnt; ++j) {
         const double* row = store.row(idx[j]);
         for (int i = 0; i < od; ++i) {
@@ -311,23 +298,8 @@ Status Model::Impl::predict(const double* xq, int only, Prediction& out) {
       e = st.error_memory;
     }
     fr.weight = want_error ? framing_weight(e, opt.framing_error_floor, opt.framing_weight_power) : 1.0;
-    fr.ok = std::isfinite(fr.weight) && std::isfinite(fr.prediction[0]) &&
-            !(density && std::isnan(fr.log_density));
+    fr.ok = std::isfinite(fr.weight) && std::isfinite(fr.prediction[0]);
     if (!fr.ok) fr.weight = 0.0;
-  }
-  // Density factor (Options::density_weighting), relative to the largest over the framings so
-  // that exp() cannot underflow for all of them; -inf (a zero density) gives weight 0.
-  if (density) {
-    double max_ld = -std::numeric_limits<double>::infinity();
-    for (int f = 0; f < nf; ++f) {
-      const FramingResult& fr = out.framings[static_cast<std::size_t>(f)];
-      if (fr.ok) max_ld = std::max(max_ld, fr.log_density);
-    }
-    if (std::isfinite(max_ld) && opt.density_weight_power > 0.0)  // power 0: factor 1 (also for a zero density)
-      for (int f = 0; f < nf; ++f) {
-        FramingResult& fr = out.framings[static_cast<std::size_t>(f)];
-        if (fr.ok) fr.weight *= std::exp(opt.density_weight_power * (fr.log_density - max_ld));
-      }
   }
   double wsum = 0.0;
   for (int f = 0; f < nf; ++f) {

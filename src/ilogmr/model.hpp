@@ -26,14 +26,11 @@ const char* to_string(Status s);
 struct FramingResult {
   std::array<double, kMaxOutputDim> prediction{};  //!< y_f(x_q), raw output units
   //! [rad] E_f, mean training angle error on its own N points (points whose demonstrated
-  //! output is below 1e-3 of the store's RMS output norm are skipped: no direction).
+  //! output is below 1e-3 of the store's RMS output norm are skipped: no direction; see
+  //! src/ilogmr/README.md#deviation-resting-samples).
   //! -1 when not computed (a single framing, unless Options::compute_single_framing_error).
   double error = 0.0;
   double weight = 0.0;      //!< [-] normalised w_f / sum(w) (1 for a lone framing)
-  //! [-] log of the density factor of w_f (Options::density_weighting): log p(x_q | lambda_f)
-  //! capped at Options::density_log_cap (kAbsolute) or log min(1, p(x_q) / p_typ) (kRelative),
-  //! before the normalisation over the framings; 0 when off.
-  double log_density = 0.0;
   int neighbors = 0;        //!< [-] points in the local set (min(N, size))
   int em_iterations = 0;    //!< [-] EM iterations run
   bool warm_started = false;  //!< EM started from the previous call's mixture (else k-means++)

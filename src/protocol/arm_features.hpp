@@ -1,8 +1,10 @@
-// The paper's 8-D sensorimotor state (section III) and its three framings.
+// The paper's 8-D sensorimotor state (section III), its three framings and the arm's model options.
 #pragma once
 
 #include <array>
 #include <vector>
+
+#include "ilogmr/options.hpp"
 
 namespace ilogmr::arm {
 
@@ -22,5 +24,15 @@ inline std::vector<std::vector<int>> paper_framings() {
 }
 //! The "no framing" baseline of the paper's fig. 11: one neighbourhood over all 8 dimensions.
 inline std::vector<std::vector<int>> all_dims_framing() { return {{0, 1, 2, 3, 4, 5, 6, 7}}; }
+
+//! The arm's model: state kStateDim, output kOutputDim, the paper's framings; every other field
+//! at the library's default (see ilogmr/options.hpp).
+inline Options model_options() {
+  Options o;
+  o.state_dim = kStateDim;
+  o.output_dim = kOutputDim;
+  o.framings = paper_framings();
+  return o;
+}
 
 }  // namespace ilogmr::arm
