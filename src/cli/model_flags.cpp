@@ -1,0 +1,66 @@
+#include "cli/model_flags.hpp"
+
+#include <stdexcept>
+
+#include <CLI/CLI.hpp>
+
+#include "protocol/arm_features.hpp"
+
+namespace ilogmr::cli {
+
+std::string conditioning_name(Conditioning c) { return c == Conditioning::kAllDims ? "all" : "own"; }
+
+std::string arm_framings_name(const Options& o) {
+  if (o.framings == arm::paper_framings()) return "paper";
+  if (o.framings == arm::all_dims_framing()) return "all";
+  return "custom";
+}
+
+void add_model_flags(CLI::App& app, Options& o) {
+  app.add_option("--neighbors", o.num_neighbors, "N, local points per framing")->capture_default_str();
+  app.add_option("--components", o.num_components, "M, Gaussians per local mixture")->capture_default_str();
+  app.add_option("--covariance-regularization", o.covariance_regularization,
+                 "Ridge added to the local covariances' diagonals [standardized units]")
+      ->capture_default_str();
+  app.add_option_function<std::string>(
+         "--conditioning",
+         [&o](const std::string& v) { o.conditioning = v == "all" ? Conditioning::kAllDims : Conditioning::kFramingOwnDims; },
+         "What each framing's GMR conditions on: own = its dimensions that not every framing has (on the arm: "
+         "not the object's), all = every state dimension (the paper-literal reading)")
+      ->check(CLI::IsMember({"own", "all"}))
+      ->default_str(conditioning_name(o.conditioning));
+  app.add_option("--error-memory", o.framing_error_memory,
+                 "Framing weights from the running mean of each framing's E_f over this many predictions of the "
+                 "episode (0: each prediction's own E_f, the paper's)")
+      ->capture_default_str();
+  app.add_option("--weight-power", o.framing_weight_power, "w_f = (1 / (0.001 + E_f))^power (1: the paper's formula)")
+      ->capture_default_str();
+  app.add_option("--em-iterations", o.em_max_iterations, "EM iteration cap when EM starts from k-means++")
+      ->capture_default_str();
+  app.add_option("--em-iterations-warm", o.em_max_iterations_warm,
+                 "EM iteration cap when EM starts from the previous prediction's mixture")
+      ->capture_default_str();
+  app.add_option("--em-tolerance", o.em_tolerance, "EM stops when the mean log-likelihood per point gains less")
+      ->capture_default_str();
+  app.add_flag("--warm-start,!--no-warm-start", o.warm_start,
+               "Start EM from the framing's previous mixture when it fits (--no-warm-start: k-means++ every time)")
+      ->default_str(o.warm_start ? "true" : "false");
+  app.final_callback([&o]() {
+    try {
+      o.validate();
+    } catch (const std::invalid_argument& e) {
+      throw CLI::ValidationError(std::string("invalid model options: ") + e.what(), CLI::ExitCodes::ValidationError);
+    }
+  });
+}
+
+void add_arm_framings_flag(CLI::App& app, Options& o) {
+  app.add_option_function<std::string>(
+         "--framings",
+         [&o](const std::string& v) { o.framings = v == "all" ? arm::all_dims_framing() : arm::paper_framings(); },
+         "paper: the paper's F1, F2, F3; all: one framing over all 8 dimensions (the no-framing baseline)")
+      ->check(CLI::IsMember({"paper", "all"}))
+      ->default_str(arm_framings_name(o));
+}
+
+}  // namespace ilogmr::cli
