@@ -4,16 +4,17 @@
 #include <gtest/gtest.h>
 
 #include <fstream>
+#include <functional>
 #include <string>
 #include <vector>
 
 #include "controller_test_util.hpp"
 #include "ilogmr/controller_mode_t.hpp"
+#include "protocol/arm_features.hpp"
 
 namespace {
 
 using ilogmr::controller::ControllerConfig;
-using ilogmr::controller::FramingSet;
 using ilogmr::controller::parse_command_line;
 using ilogmr::controller::ParseResult;
 
@@ -29,28 +30,83 @@ void write(const std::string& path, const std::string& text) {
   f << text;
 }
 
-TEST(ControllerConfig, DefaultsAreThePapersAndValid) {
+// Names of the Options fields (those the controller's flags and keys set) in which a and b differ.
+std::vector<std::string> differing_fields(const ilogmr::Options& a, const ilogmr::Options& b) {
+  std::vector<std::string> d;
+  const auto check = [&d](bool same, const char* name) {
+    if (!same) d.push_back(name);
+  };
+  check(a.state_dim == b.state_dim, "state_dim");
+  check(a.output_dim == b.output_dim, "output_dim");
+  check(a.framings == b.framings, "framings");
+  check(a.num_neighbors == b.num_neighbors, "num_neighbors");
+  check(a.num_components == b.num_components, "num_components");
+  check(a.covariance_regularization == b.covariance_regularization, "covariance_regularization");
+  check(a.conditioning == b.conditioning, "conditioning");
+  check(a.framing_error_memory == b.framing_error_memory, "framing_error_memory");
+  check(a.framing_weight_power == b.framing_weight_power, "framing_weight_power");
+  check(a.em_max_iterations == b.em_max_iterations, "em_max_iterations");
+  check(a.em_max_iterations_warm == b.em_max_iterations_warm, "em_max_iterations_warm");
+  check(a.em_tolerance == b.em_tolerance, "em_tolerance");
+  check(a.warm_start == b.warm_start, "warm_start");
+  check(a.capacity == b.capacity, "capacity");
+  return d;
+}
+
+std::string joined(const std::vector<std::string>& v) {
+  std::string s;
+  for (const auto& x : v) s += (s.empty() ? "" : ", ") + x;
+  return s;
+}
+
+TEST(ControllerConfig, DefaultsAreTheArmsAndValid) {
   ControllerConfig c;
   ASSERT_TRUE(parse({}, c).run);
   EXPECT_EQ(c.url, ilogmr::channels::kDefaultUrl);
   EXPECT_EQ(c.rate_hz, 100.0);
-  EXPECT_EQ(c.neighbors, ilogmr::Options{}.num_neighbors);
-  EXPECT_EQ(c.model_options().covariance_regularization, ilogmr::Options{}.covariance_regularization);
-  EXPECT_EQ(c.components, 2);
-  EXPECT_EQ(c.framings, FramingSet::kPaper);
   EXPECT_EQ(c.initial_mode, ilogmr::controller_mode_t::IDLE);
   EXPECT_FALSE(c.lockstep);
   EXPECT_EQ(c.watchdog_timeout_us(), 30000) << "3 periods at 100 Hz";
-  const auto o = c.model_options();
-  EXPECT_EQ(o.state_dim, 8);
-  EXPECT_EQ(o.output_dim, 2);
-  EXPECT_EQ(o.framings, ilogmr::arm::paper_framings());
-  EXPECT_EQ(o.framing_error_memory, ilogmr::Options{}.framing_error_memory);
-  EXPECT_EQ(o.framing_weight_power, ilogmr::Options{}.framing_weight_power);
-  EXPECT_EQ(o.density_weighting, ilogmr::Options{}.density_weighting);
-  EXPECT_EQ(o.density_weight_power, ilogmr::Options{}.density_weight_power);
+  EXPECT_EQ(c.model.state_dim, 8);
+  EXPECT_EQ(c.model.output_dim, 2);
+  EXPECT_EQ(c.model.framings, ilogmr::arm::paper_framings());
+  EXPECT_EQ(joined(differing_fields(c.model, ilogmr::arm::model_options())), "") << "the arm's model";
   EXPECT_EQ(c.effective_limits().lookahead_s, 0.01);
   EXPECT_EQ(c.limits.max_speed, ilogmr::scene::kMaxHandSpeed);
+}
+
+// Each model key of the configuration file lands in its Options field (and only there).
+TEST(ControllerConfig, EachModelKeySetsItsOptionsField) {
+  struct Case {
+    std::string line;
+    std::function<void(ilogmr::Options&)> expect;  // sets the field to the value the line should give
+  };
+  const std::vector<Case> cases = {
+      {"neighbors = 120", [](ilogmr::Options& o) { o.num_neighbors = 120; }},
+      {"components = 3", [](ilogmr::Options& o) { o.num_components = 3; }},
+      {"covariance-regularization = 0.002", [](ilogmr::Options& o) { o.covariance_regularization = 0.002; }},
+      {"conditioning = \"all\"", [](ilogmr::Options& o) { o.conditioning = ilogmr::Conditioning::kAllDims; }},
+      {"error-memory = 0", [](ilogmr::Options& o) { o.framing_error_memory = 0; }},
+      {"weight-power = 1", [](ilogmr::Options& o) { o.framing_weight_power = 1.0; }},
+      {"em-iterations = 7", [](ilogmr::Options& o) { o.em_max_iterations = 7; }},
+      {"em-iterations-warm = 4", [](ilogmr::Options& o) { o.em_max_iterations_warm = 4; }},
+      {"em-tolerance = 0.01", [](ilogmr::Options& o) { o.em_tolerance = 0.01; }},
+      {"warm-start = false", [](ilogmr::Options& o) { o.warm_start = false; }},
+      {"framings = \"all\"", [](ilogmr::Options& o) { o.framings = ilogmr::arm::all_dims_framing(); }},
+      {"capacity = 5000", [](ilogmr::Options& o) { o.capacity = 5000; }},
+  };
+  ctltest::TempDir dir;
+  for (const auto& k : cases) {
+    const std::string file = dir.file("model.toml");
+    write(file, k.line + "\n");
+    ControllerConfig c;
+    const auto r = parse({"--config", file}, c);
+    ASSERT_TRUE(r.run) << k.line << ": " << r.message;
+    ilogmr::Options want = ilogmr::arm::model_options();
+    k.expect(want);
+    ASSERT_EQ(differing_fields(want, ilogmr::arm::model_options()).size(), 1u) << k.line << ": not a default value";
+    EXPECT_EQ(joined(differing_fields(c.model, want)), "") << k.line;
+  }
 }
 
 TEST(ControllerConfig, FileThenFlagsOverride) {
@@ -64,8 +120,6 @@ TEST(ControllerConfig, FileThenFlagsOverride) {
         "neighbors = 120\n"
         "error-memory = 0\n"
         "weight-power = 1\n"
-        "density = \"absolute\"\n"
-        "density-power = 2\n"
         "lockstep = true\n"
         "workspace = [-0.5, 0.2, 0.5, 1.1]\n"
         "url = \"memq://\"\n");
@@ -75,13 +129,10 @@ TEST(ControllerConfig, FileThenFlagsOverride) {
   EXPECT_EQ(c.config_file, file);
   EXPECT_EQ(c.rate_hz, 250.0);
   EXPECT_EQ(c.initial_mode, ilogmr::controller_mode_t::REPRODUCE);
-  EXPECT_EQ(c.framings, FramingSet::kAll);
-  EXPECT_EQ(c.model_options().framings, ilogmr::arm::all_dims_framing());
-  EXPECT_EQ(c.neighbors, 150) << "the flag overrides the file";
-  EXPECT_EQ(c.model_options().framing_error_memory, 0) << "the paper's per-tick weights, from the file";
-  EXPECT_EQ(c.model_options().framing_weight_power, 1.0) << "the paper's w_f = 1 / (0.001 + E_f), from the file";
-  EXPECT_EQ(c.model_options().density_weighting, ilogmr::DensityWeighting::kAbsolute);
-  EXPECT_EQ(c.model_options().density_weight_power, 2.0);
+  EXPECT_EQ(c.model.framings, ilogmr::arm::all_dims_framing());
+  EXPECT_EQ(c.model.num_neighbors, 150) << "the flag overrides the file";
+  EXPECT_EQ(c.model.framing_error_memory, 0) << "the paper's per-tick weights, from the file";
+  EXPECT_EQ(c.model.framing_weight_power, 1.0) << "the paper's w_f = 1 / (0.001 + E_f), from the file";
   EXPECT_TRUE(c.lockstep);
   EXPECT_EQ(c.url, "memq://");
   EXPECT_EQ(c.limits.max_speed, 0.4);
@@ -90,15 +141,18 @@ TEST(ControllerConfig, FileThenFlagsOverride) {
   EXPECT_EQ(c.watchdog_timeout_us(), 12000) << "3 periods at 250 Hz";
 }
 
+// A misspelt key, and the keys of the deleted density weighting, are errors, not ignored.
 TEST(ControllerConfig, UnknownKeyInFileIsAnError) {
   ctltest::TempDir dir;
-  const std::string file = dir.file("bad.toml");
-  write(file, "rat = 200\n");
-  ControllerConfig c;
-  const auto r = parse({"--config", file}, c);
-  EXPECT_FALSE(r.run);
-  EXPECT_NE(r.exit_code, 0);
-  EXPECT_NE(r.message.find("rat"), std::string::npos) << r.message;
+  for (const char* key : {"rat", "density", "density-power"}) {
+    const std::string file = dir.file("bad.toml");
+    write(file, std::string(key) + " = 2\n");
+    ControllerConfig c;
+    const auto r = parse({"--config", file}, c);
+    EXPECT_FALSE(r.run) << key;
+    EXPECT_NE(r.exit_code, 0) << key;
+    EXPECT_NE(r.message.find(key), std::string::npos) << r.message;
+  }
 }
 
 TEST(ControllerConfig, MissingFileIsAnError) {
@@ -117,15 +171,11 @@ TEST(ControllerConfig, InvalidValuesNameTheField) {
   const std::vector<Case> cases = {
       {{"--rate", "0"}, "rate_hz"},
       {{"--rate", "5000"}, "rate_hz"},
-      {{"--components", "0"}, "components"},
-      {{"--components", "3", "--neighbors", "2"}, "neighbors"},
+      {{"--capacity", "100000000"}, "capacity"},
       {{"--max-speed", "-1"}, "max_speed"},
       {{"--workspace", "1", "0", "-1", "2"}, "workspace"},
       {{"--sched-fifo", "120"}, "sched_fifo"},
       {{"--status-rate", "0"}, "status_hz"},
-      {{"--error-memory", "-1"}, "error_memory"},
-      {{"--weight-power", "0"}, "weight_power"},
-      {{"--density-power", "-1"}, "density_power"},
   };
   for (const auto& k : cases) {
     ControllerConfig c;
@@ -134,7 +184,25 @@ TEST(ControllerConfig, InvalidValuesNameTheField) {
     EXPECT_EQ(r.exit_code, 2);
     EXPECT_NE(r.message.find(k.field), std::string::npos) << r.message;
   }
-  for (const std::vector<std::string>& args : {std::vector<std::string>{"--mode", "dance"}, {"--density", "sometimes"}}) {
+  // The model's constraints are Options::validate()'s, with its message.
+  const std::vector<Case> model_cases = {
+      {{"--components", "0"}, "Options::num_components"},
+      {{"--components", "3", "--neighbors", "2"}, "Options::num_neighbors"},
+      {{"--error-memory", "-1"}, "Options::framing_error_memory"},
+      {{"--weight-power", "0"}, "Options::framing_weight_power"},
+      {{"--covariance-regularization", "-1"}, "Options::covariance_regularization"},
+      {{"--em-iterations", "0"}, "Options::em_max_iterations"},
+      {{"--capacity", "0"}, "Options::capacity"},
+  };
+  for (const auto& k : model_cases) {
+    ControllerConfig c;
+    const auto r = parse(k.args, c);
+    EXPECT_FALSE(r.run) << k.args[0];
+    EXPECT_NE(r.exit_code, 0) << k.args[0];
+    EXPECT_NE(r.message.find(k.field), std::string::npos) << r.message;
+  }
+  for (const std::vector<std::string>& args :
+       {std::vector<std::string>{"--mode", "dance"}, {"--conditioning", "framing"}, {"--framings", "some"}}) {
     ControllerConfig c;
     const auto r = parse(args, c);
     EXPECT_FALSE(r.run) << args[0];
@@ -149,7 +217,8 @@ TEST(ControllerConfig, HelpExitsZeroWithText) {
   EXPECT_FALSE(r.run);
   EXPECT_EQ(r.exit_code, 0);
   for (const char* flag : {"--url", "--store", "--rate", "--lockstep", "--mode", "--framings", "--neighbors",
-                           "--components", "--mlockall", "--sched-fifo", "--debug-allocate-in-tick", "--config",
+                           "--components", "--covariance-regularization", "--conditioning", "--error-memory",
+                           "--weight-power", "--em-iterations", "--warm-start", "--capacity", "--mlockall", "--sched-fifo", "--debug-allocate-in-tick", "--config",
                            "--watchdog-ms", "--output-url"}) {
     EXPECT_NE(r.message.find(flag), std::string::npos) << flag;
   }
@@ -161,8 +230,8 @@ TEST(ControllerConfig, TheShippedExampleParses) {
   ASSERT_TRUE(r.run) << r.message;
   EXPECT_EQ(c.initial_mode, ilogmr::controller_mode_t::REPRODUCE);
   EXPECT_EQ(c.url, ilogmr::channels::kDefaultUrl);
-  EXPECT_EQ(c.neighbors, 500);
-  EXPECT_EQ(c.covariance_regularization, 1e-4);
+  EXPECT_EQ(joined(differing_fields(c.model, ilogmr::arm::model_options())), "")
+      << "the example's model values are the defaults";
   EXPECT_EQ(c.limits.workspace_max[1], 1.30);
   EXPECT_FALSE(c.lockstep);
 }

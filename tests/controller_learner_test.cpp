@@ -23,9 +23,9 @@ using namespace std::chrono_literals;
 
 ilogmr::Options options() {
   ControllerConfig c;
-  c.neighbors = 40;
-  c.capacity = 5000;
-  return c.model_options();
+  c.model.num_neighbors = 40;
+  c.model.capacity = 5000;
+  return c.model;
 }
 
 ilogmr::demo_sample_t to_message(const Demo& d, int index) {

@@ -41,8 +41,8 @@ ControllerConfig config(int mode = controller_mode_t::REPRODUCE) {
   c.url = "memq://";
   c.rate_hz = 200.0;
   c.initial_mode = mode;
-  c.neighbors = 60;
-  c.capacity = 20000;
+  c.model.num_neighbors = 60;
+  c.model.capacity = 20000;
   return c;
 }
 
@@ -487,8 +487,8 @@ TEST(ControllerLoop, TwoThousandTicksWithoutAHeapAllocation) {
   ctltest::Collector out(lcm);
   ControllerConfig cfg = config();
   cfg.rate_hz = 1000.0;
-  cfg.neighbors = 200;
-  cfg.components = 2;
+  cfg.model.num_neighbors = 200;
+  cfg.model.num_components = 2;
   Controller ctl(cfg, ctltest::reach_demos(20, 100));
   const auto before = ilogmr::controller::alloc::tick_allocations();
   ctl.start(lcm, true);

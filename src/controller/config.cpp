@@ -6,8 +6,8 @@
 
 #include <CLI/CLI.hpp>
 
+#include "cli/model_flags.hpp"
 #include "ilogmr/controller_mode_t.hpp"
-#include "protocol/arm_features.hpp"
 
 namespace ilogmr::controller {
 
@@ -42,24 +42,9 @@ void ControllerConfig::validate() const {
       initial_mode != controller_mode_t::REPRODUCE) {
     fail("initial_mode must be idle, teach or reproduce (got " + std::to_string(initial_mode) + ")");
   }
-  if (components < 1 || components > kMaxComponents) {
-    fail("components must be in [1, " + std::to_string(kMaxComponents) + "] (got " + std::to_string(components) + ")");
-  }
-  if (neighbors < components) {
-    fail("neighbors must be >= components (got " + std::to_string(neighbors) + " < " + std::to_string(components) + ")");
-  }
-  if (capacity < neighbors || capacity > (std::int64_t{1} << 26)) {
-    fail("capacity must be in [neighbors, 2^26] (got " + std::to_string(capacity) + ")");
-  }
-  if (!(weight_power > 0.0) || !std::isfinite(weight_power)) {
-    fail("weight_power must be finite and > 0 (got " + num(weight_power) + ")");
-  }
-  if (error_memory < 0) fail("error_memory must be >= 0 (got " + std::to_string(error_memory) + ")");
-  if (!(density_power >= 0.0) || !std::isfinite(density_power)) {
-    fail("density_power must be finite and >= 0 (got " + num(density_power) + ")");
-  }
-  if (!(covariance_regularization >= 0.0) || !std::isfinite(covariance_regularization)) {
-    fail("covariance_regularization must be finite and >= 0 (got " + num(covariance_regularization) + ")");
+  model.validate();
+  if (model.capacity > (std::size_t{1} << 26)) {
+    fail("model.capacity must be <= 2^26 (got " + std::to_string(model.capacity) + ")");
   }
   if (!(limits.max_speed > 0.0) || !std::isfinite(limits.max_speed)) {
     fail("limits.max_speed must be > 0 and finite (got " + num(limits.max_speed) + ")");
@@ -80,23 +65,6 @@ void ControllerConfig::validate() const {
 std::int64_t ControllerConfig::watchdog_timeout_us() const {
   const double ms = watchdog_ms > 0.0 ? watchdog_ms : 3.0 * 1000.0 / rate_hz;
   return static_cast<std::int64_t>(std::llround(ms * 1000.0));
-}
-
-Options ControllerConfig::model_options() const {
-  Options o;
-  o.state_dim = arm::kStateDim;
-  o.output_dim = arm::kOutputDim;
-  o.num_neighbors = neighbors;
-  o.num_components = components;
-  o.framings = framings == FramingSet::kPaper ? arm::paper_framings() : arm::all_dims_framing();
-  o.capacity = static_cast<std::size_t>(capacity);
-  o.covariance_regularization = covariance_regularization;
-  o.conditioning = conditioning;
-  o.framing_error_memory = error_memory;
-  o.framing_weight_power = weight_power;
-  o.density_weighting = density;
-  o.density_weight_power = density_power;
-  return o;
 }
 
 Limits ControllerConfig::effective_limits() const {
@@ -120,13 +88,6 @@ ParseResult parse_command_line(int argc, const char* const* argv, ControllerConf
   app.allow_config_extras(CLI::config_extras_mode::error);
 
   std::string mode = mode_name(c.initial_mode);
-  std::string framings = c.framings == FramingSet::kPaper ? "paper" : "all";
-  std::string conditioning = c.conditioning == Conditioning::kFramingDims ? "framing"
-                             : c.conditioning == Conditioning::kAllDims   ? "all"
-                                                                          : "own";
-  std::string density = c.density == DensityWeighting::kAbsolute   ? "absolute"
-                        : c.density == DensityWeighting::kRelative ? "relative"
-                                                                   : "off";
   std::vector<double> workspace{c.limits.workspace_min[0], c.limits.workspace_min[1], c.limits.workspace_max[0],
                                 c.limits.workspace_max[1]};
 
@@ -147,33 +108,10 @@ ParseResult parse_command_line(int argc, const char* const* argv, ControllerConf
   app.add_option("--mode", mode, "Initial mode: idle, teach (both silent) or reproduce (commands the arm)")
       ->check(CLI::IsMember({"idle", "teach", "reproduce"}))
       ->capture_default_str();
-  app.add_option("--framings", framings, "paper: F1, F2, F3; all: one 8-D framing (no-framing baseline)")
-      ->check(CLI::IsMember({"paper", "all"}))
+  cli::add_arm_framings_flag(app, c.model);
+  cli::add_model_flags(app, c.model);
+  app.add_option("--capacity", c.model.capacity, "Most samples the model holds (stored in chunks as they arrive)")
       ->capture_default_str();
-  app.add_option("--neighbors", c.neighbors, "N, local points per framing")->capture_default_str();
-  app.add_option("--components", c.components, "M, Gaussians per local mixture")->capture_default_str();
-  app.add_option("--covariance-regularization", c.covariance_regularization,
-                 "Added to the local covariances' diagonals [standardized units]")
-      ->capture_default_str();
-  app.add_option("--conditioning", conditioning,
-                 "framing: each framing's GMR conditions on its own dimensions; all: on all 8 (paper-literal); "
-                 "own: on its dimensions not shared by every framing (not the object's)")
-      ->check(CLI::IsMember({"framing", "all", "own"}))
-      ->capture_default_str();
-  app.add_option("--error-memory", c.error_memory,
-                 "Framing weights from the running mean of each framing's E_f over this many ticks of the episode "
-                 "(0: each tick's own E_f, the paper's)")
-      ->capture_default_str();
-  app.add_option("--weight-power", c.weight_power, "w_f = (1 / (0.001 + E_f))^power (1: the paper's formula)")
-      ->capture_default_str();
-  app.add_option("--density", density,
-                 "off: weights from E_f only (the paper's); absolute: also times p(x_q | local mixture)^power; "
-                 "relative: times min(1, p(x_q) / p_typ)^power (Options::density_weighting)")
-      ->check(CLI::IsMember({"off", "absolute", "relative"}))
-      ->capture_default_str();
-  app.add_option("--density-power", c.density_power, "Exponent of the density factor (--density)")
-      ->capture_default_str();
-  app.add_option("--capacity", c.capacity, "Most samples the model holds (preallocated)")->capture_default_str();
   app.add_option("--max-speed", c.limits.max_speed, "Hand speed limit [m/s]")->capture_default_str();
   app.add_option("--workspace", workspace, "Workspace box the hand is kept in: xmin ymin xmax ymax [m]")
       ->expected(4)
@@ -205,13 +143,6 @@ ParseResult parse_command_line(int argc, const char* const* argv, ControllerConf
   c.initial_mode = controller_mode_t::IDLE;
   if (mode == "teach") c.initial_mode = controller_mode_t::TEACH;
   if (mode == "reproduce") c.initial_mode = controller_mode_t::REPRODUCE;
-  c.framings = framings == "all" ? FramingSet::kAll : FramingSet::kPaper;
-  c.conditioning = conditioning == "all"   ? Conditioning::kAllDims
-                   : conditioning == "own" ? Conditioning::kFramingOwnDims
-                                           : Conditioning::kFramingDims;
-  c.density = density == "absolute"   ? DensityWeighting::kAbsolute
-              : density == "relative" ? DensityWeighting::kRelative
-                                      : DensityWeighting::kOff;
   c.limits.workspace_min = {workspace[0], workspace[1]};
   c.limits.workspace_max = {workspace[2], workspace[3]};
   try {

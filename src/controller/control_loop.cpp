@@ -71,7 +71,7 @@ Controller::Controller(const ControllerConfig& config, std::vector<Demo> demos)
     : config_(validated(config)),
       limits_(config_.effective_limits()),
       ex_(std::make_unique<Exchange>()),
-      learner_(std::make_unique<Learner>(config_.model_options(), std::move(demos),
+      learner_(std::make_unique<Learner>(config_.model, std::move(demos),
                                          static_cast<std::size_t>(config_.max_pending_samples))),
       watchdog_(config_.watchdog_timeout_us()),
       window_(kWindowCapacity),

@@ -8,6 +8,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "cli/model_flags.hpp"
 #include "controller/alloc_counter.hpp"
 #include "controller/config.hpp"
 #include "controller/control_loop.hpp"
@@ -109,8 +110,9 @@ int main(int argc, char** argv) {
   if (!config.quiet) {
     std::fprintf(stderr, "%s: running: mode %s, %s, N=%d M=%d, framings %s; SIGINT/SIGTERM stops\n", kName,
                  ctl::mode_name(config.initial_mode),
-                 config.lockstep ? "lockstep" : (std::to_string(static_cast<int>(config.rate_hz)) + " Hz").c_str(), config.neighbors,
-                 config.components, config.framings == ctl::FramingSet::kPaper ? "paper" : "all");
+                 config.lockstep ? "lockstep" : (std::to_string(static_cast<int>(config.rate_hz)) + " Hz").c_str(),
+                 config.model.num_neighbors, config.model.num_components,
+                 ilogmr::cli::arm_framings_name(config.model).c_str());
   }
 
   const timespec wait{0, 200 * 1000 * 1000};
