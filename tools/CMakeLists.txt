@@ -1,6 +1,8 @@
-# Programs around the controller: recorder, teacher, experiment runner, SARCOS benchmark, fuzzers.
-foreach(dir recorder teacher runner sarcos fuzz)
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
-    add_subdirectory(${dir})
-  endif()
-endforeach()
+# Programs around the controller: recorder, teacher, experiment runner, in-process rollout, SARCOS
+# benchmark, fuzzers.
+add_subdirectory(recorder)
+add_subdirectory(teacher)
+add_subdirectory(runner)
+add_subdirectory(rollout)
+add_subdirectory(sarcos)
+add_subdirectory(fuzz)
