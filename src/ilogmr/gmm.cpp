@@ -91,18 +91,13 @@ EmWorkspace::EmWorkspace(int max_dim_, int max_points_, int max_components_)
       centers(static_cast<std::size_t>(max_dim_) * static_cast<std::size_t>(max_components_)),
       assign(static_cast<std::size_t>(max_points_)) {}
 
-void kmeans_init(ConstMatrixMap data, int components, const EmOptions& options, Gmm& gmm, EmWorkspace& ws) {
-  const int d = static_cast<int>(data.rows());
-  const int n = static_cast<int>(data.cols());
-  const int m = components;
-  gmm.resize(d, m);
-  MatrixMap centers(ws.centers.data(), d, m);
-  Eigen::Map<Eigen::VectorXd> d2(ws.scratch.data(), n);
-  int* assign = ws.assign.data();
+namespace {
 
-  // k-means++ seeding: first centre uniform, then proportional to the squared distance to
-  // the nearest chosen centre. Re-seeded on every call: deterministic.
-  SplitMix64 rng(options.seed);
+// k-means++ seeding into centers (d x m): first centre uniform, then proportional to the squared
+// distance to the nearest chosen centre. Re-seeded on every call: deterministic. d2: n scratch.
+void kmeans_seed(ConstMatrixMap data, int m, std::uint64_t seed, MatrixMap centers, Eigen::Map<Eigen::VectorXd> d2) {
+  const int n = static_cast<int>(data.cols());
+  SplitMix64 rng(seed);
   const int first = static_cast<int>(rng.next() % static_cast<std::uint64_t>(n));
   centers.col(0) = data.col(first);
   for (int i = 0; i < n; ++i) d2[i] = (data.col(i) - centers.col(0)).squaredNorm();
@@ -124,39 +119,50 @@ void kmeans_init(ConstMatrixMap data, int components, const EmOptions& options, 
     centers.col(c) = data.col(pick);
     for (int i = 0; i < n; ++i) d2[i] = std::min(d2[i], (data.col(i) - centers.col(c)).squaredNorm());
   }
+}
 
-  // Lloyd iterations; the last pass only assigns. Distances per centre as whole-row
-  // operations (vectorised); ties go to the lower centre.
-  MatrixMap dist(ws.logp.data(), n, m);
-  for (int it = 0; it <= options.kmeans_iterations; ++it) {
-    for (int c = 0; c < m; ++c)
-      dist.col(c).noalias() = (data.colwise() - centers.col(c)).colwise().squaredNorm().transpose();
-    bool changed = false;
-    for (int i = 0; i < n; ++i) {
-      int best = 0;
-      double bd = dist(i, 0);
-      for (int c = 1; c < m; ++c)
-        if (dist(i, c) < bd) {
-          bd = dist(i, c);
-          best = c;
-        }
-      if (it == 0 || assign[i] != best) changed = true;
-      assign[i] = best;
-    }
-    if (it == options.kmeans_iterations || !changed) break;
-    MatrixMap sums(ws.stacked.data(), d, m);  // free until the EM proper starts
-    sums.setZero();
-    std::array<int, kMaxComponents> cnt{};
-    for (int i = 0; i < n; ++i) {
-      sums.col(assign[i]) += data.col(i);
-      ++cnt[static_cast<std::size_t>(assign[i])];
-    }
-    for (int c = 0; c < m; ++c)  // an empty cluster keeps its centre
-      if (cnt[static_cast<std::size_t>(c)] > 0) centers.col(c) = sums.col(c) / cnt[static_cast<std::size_t>(c)];
+// One Lloyd assignment: each point to its nearest centre (ties to the lower centre), distances
+// per centre as whole-row operations (vectorised). True if an assignment changed (or `first`).
+bool kmeans_assign(ConstMatrixMap data, ConstMatrixMap centers, MatrixMap dist, int* assign, bool first) {
+  const Eigen::Index n = data.cols();
+  const Eigen::Index m = centers.cols();
+  for (Eigen::Index c = 0; c < m; ++c)
+    dist.col(c).noalias() = (data.colwise() - centers.col(c)).colwise().squaredNorm().transpose();
+  bool changed = false;
+  for (Eigen::Index i = 0; i < n; ++i) {
+    int best = 0;
+    double bd = dist(i, 0);
+    for (int c = 1; c < m; ++c)
+      if (dist(i, c) < bd) {
+        bd = dist(i, c);
+        best = c;
+      }
+    if (first || assign[i] != best) changed = true;
+    assign[i] = best;
   }
+  return changed;
+}
 
-  // Hard M-step (one-hot responsibilities). A cluster with too few points for a
-  // covariance gets the diagonal covariance of the whole set instead.
+// Lloyd update: each centre to the mean of its points (an empty cluster keeps its centre).
+void kmeans_update(ConstMatrixMap data, const int* assign, MatrixMap sums, MatrixMap centers) {
+  sums.setZero();
+  std::array<int, kMaxComponents> cnt{};
+  for (Eigen::Index i = 0; i < data.cols(); ++i) {
+    sums.col(assign[i]) += data.col(i);
+    ++cnt[static_cast<std::size_t>(assign[i])];
+  }
+  for (Eigen::Index c = 0; c < centers.cols(); ++c) {
+    const int k = cnt[static_cast<std::size_t>(c)];
+    if (k > 0) centers.col(c) = sums.col(c) / k;
+  }
+}
+
+// Hard M-step (one-hot responsibilities from assign). A cluster with too few points for a
+// covariance gets the diagonal covariance of the whole set instead.
+void hard_m_step(ConstMatrixMap data, const int* assign, double regularization, Gmm& gmm, EmWorkspace& ws) {
+  const int d = static_cast<int>(data.rows());
+  const int n = static_cast<int>(data.cols());
+  const int m = gmm.components;
   std::array<int, kMaxComponents> cnt{};
   MatrixMap resp(ws.resp.data(), n, m);
   resp.setZero();
@@ -164,22 +170,39 @@ void kmeans_init(ConstMatrixMap data, int components, const EmOptions& options, 
     resp(i, assign[i]) = 1.0;
     ++cnt[static_cast<std::size_t>(assign[i])];
   }
-  for (int c = 0; c < m; ++c) gmm.active[static_cast<std::size_t>(c)] = cnt[static_cast<std::size_t>(c)] > 0;
-  m_step(data, options.regularization, gmm, ws);
+  for (std::size_t k = 0; k < static_cast<std::size_t>(m); ++k) gmm.active[k] = cnt[k] > 0;
+  m_step(data, regularization, gmm, ws);
   bool small = false;
-  for (int c = 0; c < m; ++c) small |= cnt[static_cast<std::size_t>(c)] > 0 && cnt[static_cast<std::size_t>(c)] <= d;
-  if (small) {
-    const VectorMax gmean = data.rowwise().mean();
-    VectorMax gvar(d);
-    for (int r = 0; r < d; ++r) gvar[r] = (data.row(r).array() - gmean[r]).square().sum() / n;
-    for (int c = 0; c < m; ++c) {
-      const auto k = static_cast<std::size_t>(c);
-      if (cnt[k] == 0 || cnt[k] > d) continue;
-      gmm.cov[k].setZero();
-      gmm.cov[k].diagonal() = gvar;
-      gmm.cov[k].diagonal().array() += options.regularization;
-    }
+  for (std::size_t k = 0; k < static_cast<std::size_t>(m); ++k) small |= cnt[k] > 0 && cnt[k] <= d;
+  if (!small) return;
+  const VectorMax gmean = data.rowwise().mean();
+  VectorMax gvar(d);
+  for (int r = 0; r < d; ++r) gvar[r] = (data.row(r).array() - gmean[r]).square().sum() / n;
+  for (std::size_t k = 0; k < static_cast<std::size_t>(m); ++k) {
+    if (cnt[k] == 0 || cnt[k] > d) continue;
+    gmm.cov[k].setZero();
+    gmm.cov[k].diagonal() = gvar;
+    gmm.cov[k].diagonal().array() += regularization;
   }
+}
+
+}  // namespace
+
+void kmeans_init(ConstMatrixMap data, int components, const EmOptions& options, Gmm& gmm, EmWorkspace& ws) {
+  const int d = static_cast<int>(data.rows());
+  const int n = static_cast<int>(data.cols());
+  const int m = components;
+  gmm.resize(d, m);
+  MatrixMap centers(ws.centers.data(), d, m);
+  kmeans_seed(data, m, options.seed, centers, Eigen::Map<Eigen::VectorXd>(ws.scratch.data(), n));
+  // Lloyd iterations; the last pass only assigns.
+  MatrixMap dist(ws.logp.data(), n, m);
+  for (int it = 0; it <= options.kmeans_iterations; ++it) {
+    const bool changed = kmeans_assign(data, ConstMatrixMap(ws.centers.data(), d, m), dist, ws.assign.data(), it == 0);
+    if (it == options.kmeans_iterations || !changed) break;
+    kmeans_update(data, ws.assign.data(), MatrixMap(ws.stacked.data(), d, m), centers);  // stacked: free until EM
+  }
+  hard_m_step(data, ws.assign.data(), options.regularization, gmm, ws);
 }
 
 void whiten(ConstMatrixMap data, const Gmm& gmm, EmWorkspace& ws) {
@@ -318,6 +341,24 @@ bool factorize_all(Gmm& gmm, double reg) {
 
 }  // namespace
 
+namespace {
+
+// A k-means++ start, factorized; false when no component can be factorized.
+bool cold_start(ConstMatrixMap data, int components, const EmOptions& options, Gmm& gmm, EmWorkspace& ws) {
+  kmeans_init(data, components, options, gmm, ws);
+  return factorize_all(gmm, options.regularization);
+}
+
+// Some active component explains less than one point (responsibilities of the last E-step).
+bool starved(const Gmm& gmm, const EmWorkspace& ws, Eigen::Index n) {
+  Eigen::Map<const Eigen::MatrixXd> resp(ws.resp.data(), n, gmm.components);
+  for (int c = 0; c < gmm.components; ++c)
+    if (gmm.active[static_cast<std::size_t>(c)] && resp.col(c).sum() < 1.0) return true;
+  return false;
+}
+
+}  // namespace
+
 EmStats fit_gmm(ConstMatrixMap data, int components, const EmOptions& options, bool warm_start, Gmm& gmm,
                 EmWorkspace& ws) {
   EmStats st;
@@ -329,44 +370,27 @@ EmStats fit_gmm(ConstMatrixMap data, int components, const EmOptions& options, b
   }
   bool warm = warm_start && gmm.valid && gmm.dim == d && gmm.components == components && gmm.finite();
   if (warm && !factorize_all(gmm, options.regularization)) warm = false;
-  if (!warm) {
-    kmeans_init(data, components, options, gmm, ws);
-    if (!factorize_all(gmm, options.regularization)) {
-      gmm.valid = false;
-      return st;
-    }
+  if (!warm && !cold_start(data, components, options, gmm, ws)) {
+    gmm.valid = false;
+    return st;
   }
   st.warm_started = warm;
-  MatrixMap resp(ws.resp.data(), n, components);
   double prev = -std::numeric_limits<double>::infinity();
   int it = 0;
   for (;;) {
     const double ll = e_step(data, gmm, ws);
-    if (!std::isfinite(ll)) {
-      if (warm) {  // the old mixture does not describe the new set: start afresh
-        warm = false;
-        st.warm_started = false;
-        kmeans_init(data, components, options, gmm, ws);
-        if (!factorize_all(gmm, options.regularization)) break;
-        prev = -std::numeric_limits<double>::infinity();
-        it = 0;
-        continue;
-      }
-      break;
+    // A warm start whose mixture does not describe the new set (no finite likelihood, or a
+    // component starved at the first E-step): start afresh from k-means++.
+    if (std::isfinite(ll)) st.mean_log_likelihood = ll;
+    if (warm && (!std::isfinite(ll) || (it == 0 && starved(gmm, ws, n)))) {
+      warm = false;
+      st.warm_started = false;
+      if (!cold_start(data, components, options, gmm, ws)) break;
+      prev = -std::numeric_limits<double>::infinity();
+      it = 0;
+      continue;
     }
-    st.mean_log_likelihood = ll;
-    if (warm && it == 0) {
-      bool starved = false;
-      for (int c = 0; c < components; ++c)
-        if (gmm.active[static_cast<std::size_t>(c)] && resp.col(c).sum() < 1.0) starved = true;
-      if (starved) {
-        warm = false;
-        st.warm_started = false;
-        kmeans_init(data, components, options, gmm, ws);
-        if (!factorize_all(gmm, options.regularization)) break;
-        continue;
-      }
-    }
+    if (!std::isfinite(ll)) break;
     if (it > 0 && ll - prev < options.tolerance) {
       st.ok = true;
       break;

@@ -17,6 +17,31 @@ double component_log_marginal(const Gmm& gmm, std::size_t k, const Eigen::Map<co
   for (int i = 0; i < dx; ++i) hld += std::log(L(i, i));
   return std::log(gmm.weight[k]) - hld - 0.5 * u.squaredNorm();
 }
+// Cov[y|x] = sum h_k (Cov_k + E_k E_k^T) - E E^T into cov (dy x dy, column-major), with
+// Cov_k = L_yb L_yb^T + L_yy L_yy^T (the columns of L's y rows from dx on), E_k = mk[k], E = m.
+void gmr_covariance(const Gmm& gmm, int dx, int dy, const std::array<double, kMaxComponents>& h,
+                    const std::array<VectorMax, kMaxComponents>& mk, const Eigen::Map<Eigen::VectorXd>& m,
+                    double* cov) {
+  const int y0 = gmm.dim - dy;
+  Eigen::Map<Eigen::MatrixXd> cv(cov, dy, dy);
+  cv.setZero();
+  for (int c = 0; c < gmm.components; ++c) {
+    const auto k = static_cast<std::size_t>(c);
+    if (!(h[k] > 0.0)) continue;
+    for (int j = 0; j < dy; ++j)
+      for (int i = j; i < dy; ++i) {
+        double a = 0.0;
+        for (int t = dx; t <= y0 + j; ++t) a += gmm.chol[k](y0 + i, t) * gmm.chol[k](y0 + j, t);
+        cv(i, j) += h[k] * (a + mk[k][i] * mk[k][j]);
+      }
+  }
+  for (int j = 0; j < dy; ++j)
+    for (int i = j; i < dy; ++i) {
+      cv(i, j) -= m[i] * m[j];
+      cv(j, i) = cv(i, j);
+    }
+}
+
 }  // namespace
 
 bool gmr_predict(const Gmm& gmm, int dx, int dy, const double* x, double* mean, double* cov) {
@@ -52,25 +77,7 @@ bool gmr_predict(const Gmm& gmm, int dx, int dy, const double* x, double* mean, 
     logh[k] /= s;  // now h_k
     if (logh[k] > 0.0) m += logh[k] * mk[k];
   }
-  if (cov != nullptr) {
-    Eigen::Map<Eigen::MatrixXd> cv(cov, dy, dy);
-    cv.setZero();
-    for (int c = 0; c < gmm.components; ++c) {
-      const auto k = static_cast<std::size_t>(c);
-      if (!(logh[k] > 0.0)) continue;
-      for (int j = 0; j < dy; ++j)
-        for (int i = j; i < dy; ++i) {
-          double a = 0.0;
-          for (int t = dx; t <= y0 + j; ++t) a += gmm.chol[k](y0 + i, t) * gmm.chol[k](y0 + j, t);
-          cv(i, j) += logh[k] * (a + mk[k][i] * mk[k][j]);
-        }
-    }
-    for (int j = 0; j < dy; ++j)
-      for (int i = j; i < dy; ++i) {
-        cv(i, j) -= m[i] * m[j];
-        cv(j, i) = cv(i, j);
-      }
-  }
+  if (cov != nullptr) gmr_covariance(gmm, dx, dy, logh, mk, m, cov);
   return m.allFinite();
 }
 

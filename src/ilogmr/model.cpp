@@ -28,17 +28,24 @@ const char* to_string(Status s) {
   return "unknown status";
 }
 
+namespace {
+
+// An int that is a dimension, a count or an index (never negative here) as a container index.
+constexpr std::size_t ix(int i) { return static_cast<std::size_t>(i); }
+
+}  // namespace
+
 Workspace::Workspace(const Options& o, int num_framings)
     : joint_dim(o.state_dim + o.output_dim),
       max_neighbors(o.num_neighbors),
-      knn_index(static_cast<std::size_t>(num_framings) * static_cast<std::size_t>(o.num_neighbors)),
-      knn_dist(static_cast<std::size_t>(num_framings) * static_cast<std::size_t>(o.num_neighbors)),
-      local(static_cast<std::size_t>(joint_dim) * static_cast<std::size_t>(o.num_neighbors)),
-      predicted(static_cast<std::size_t>(o.output_dim) * static_cast<std::size_t>(o.num_neighbors)),
-      target(static_cast<std::size_t>(o.output_dim) * static_cast<std::size_t>(o.num_neighbors)),
+      knn_index(ix(num_framings) * ix(o.num_neighbors)),
+      knn_dist(ix(num_framings) * ix(o.num_neighbors)),
+      local(ix(joint_dim) * ix(o.num_neighbors)),
+      predicted(ix(o.output_dim) * ix(o.num_neighbors)),
+      target(ix(o.output_dim) * ix(o.num_neighbors)),
       em(joint_dim, o.num_neighbors, o.num_components),
       gmr(joint_dim, o.num_neighbors, o.num_components),
-      framing(static_cast<std::size_t>(num_framings)) {
+      framing(ix(num_framings)) {
   for (auto& f : framing) f.gmm.resize(joint_dim, o.num_components);
 }
 
@@ -62,18 +69,23 @@ void restandardize(Gmm& g, const StatisticsSnapshot& from, const StatisticsSnaps
   const int d = g.dim;
   std::array<double, kMaxJointDim> r{}, o{};
   for (int i = 0; i < d; ++i) {
-    const auto u = static_cast<std::size_t>(i);
-    const auto p = static_cast<std::size_t>(perm[i]);
-    r[u] = from.scale[p] / to.scale[p];
-    o[u] = (from.mean[p] - to.mean[p]) / to.scale[p];
+    const std::size_t p = ix(perm[i]);
+    r[ix(i)] = from.scale[p] / to.scale[p];
+    o[ix(i)] = (from.mean[p] - to.mean[p]) / to.scale[p];
   }
   for (int c = 0; c < g.components; ++c) {
-    const auto k = static_cast<std::size_t>(c);
+    const std::size_t k = ix(c);
     if (!g.active[k]) continue;
-    for (int i = 0; i < d; ++i) g.mean[k][i] = g.mean[k][i] * r[static_cast<std::size_t>(i)] + o[static_cast<std::size_t>(i)];
+    for (int i = 0; i < d; ++i) g.mean[k][i] = g.mean[k][i] * r[ix(i)] + o[ix(i)];
     for (int j = 0; j < d; ++j)
-      for (int i = 0; i < d; ++i) g.cov[k](i, j) *= r[static_cast<std::size_t>(i)] * r[static_cast<std::size_t>(j)];
+      for (int i = 0; i < d; ++i) g.cov[k](i, j) *= r[ix(i)] * r[ix(j)];
   }
+}
+
+bool in_every(int d, const std::vector<std::vector<int>>& framings) {
+  for (const auto& g : framings)
+    if (std::find(g.begin(), g.end(), d) == g.end()) return false;
+  return true;
 }
 
 }  // namespace
@@ -82,6 +94,7 @@ struct Model::Impl {
   explicit Impl(const Options& o)
       : opt(validated(o)),
         framings(opt.effective_framings()),
+        nf(static_cast<int>(framings.size())),
         sd(opt.state_dim),
         od(opt.output_dim),
         jd(opt.state_dim + opt.output_dim),
@@ -89,42 +102,41 @@ struct Model::Impl {
         welford(jd),
         published(jd),
         index(store, framings),
-        ws(opt, static_cast<int>(framings.size())) {
+        ws(opt, nf) {
     em.max_iterations = opt.em_max_iterations;
     em.max_iterations_warm = opt.em_max_iterations_warm;
     em.tolerance = opt.em_tolerance;
     em.kmeans_iterations = opt.kmeans_iterations;
     em.regularization = opt.covariance_regularization;
     em.seed = opt.seed;
-    // Row order of each framing's local matrix and the number of dimensions its GMR
-    // conditions on. kFramingOwnDims: [the framing's own dims, other state dims, y], conditioning
-    // on the first rows (a lone framing: all its dims); the mixture is still fitted on all rows
-    // (the paper: "the GMR is presented the full dataset in all the dimensions"), the regression
-    // uses its marginal over [x_f', y]. kAllDims: the identity order, all state dimensions.
     perm.resize(framings.size());
     dx.resize(framings.size());
-    for (std::size_t f = 0; f < framings.size(); ++f) {
-      auto& p = perm[f];
-      int r = 0;
-      if (opt.conditioning != Conditioning::kAllDims) {
-        std::array<bool, kMaxStateDim> used{};
-        for (int d : framings[f]) {
-          // kFramingOwnDims: a dimension of every framing (with more than one) is not an input.
-          bool shared = opt.conditioning == Conditioning::kFramingOwnDims && framings.size() > 1;
-          for (const auto& g : framings) shared = shared && std::find(g.begin(), g.end(), d) != g.end();
-          if (shared) continue;
-          p[static_cast<std::size_t>(r++)] = d;
-          used[static_cast<std::size_t>(d)] = true;
-        }
-        dx[f] = r;
-        for (int d = 0; d < sd; ++d)
-          if (!used[static_cast<std::size_t>(d)]) p[static_cast<std::size_t>(r++)] = d;
-      } else {
-        for (int d = 0; d < sd; ++d) p[static_cast<std::size_t>(r++)] = d;
-        dx[f] = sd;
+    for (std::size_t f = 0; f < framings.size(); ++f) dx[f] = row_order(framings[f], perm[f]);
+  }
+
+  // Row order of a framing's local matrix and the number of dimensions its GMR conditions on
+  // (returned). kFramingOwnDims: [the framing's own dims, other state dims, y], conditioning on
+  // the first rows (a lone framing: all its dims); the mixture is still fitted on all rows (the
+  // paper: "the GMR is presented the full dataset in all the dimensions"), the regression uses
+  // its marginal over [x_f', y]. kAllDims: the identity order, all state dimensions.
+  int row_order(const std::vector<int>& framing, std::array<int, kMaxJointDim>& p) const {
+    std::size_t r = 0;
+    int conditioned = sd;
+    if (opt.conditioning == Conditioning::kAllDims) {
+      for (int d = 0; d < sd; ++d) p[r++] = d;
+    } else {
+      std::array<bool, kMaxStateDim> used{};
+      for (int d : framing) {
+        if (framings.size() > 1 && in_every(d, framings)) continue;  // shared by every framing: no input
+        p[r++] = d;
+        used[ix(d)] = true;
       }
-      for (int i = 0; i < od; ++i) p[static_cast<std::size_t>(r++)] = sd + i;
+      conditioned = static_cast<int>(r);
+      for (int d = 0; d < sd; ++d)
+        if (!used[ix(d)]) p[r++] = d;
     }
+    for (int i = 0; i < od; ++i) p[r++] = sd + i;
+    return conditioned;
   }
 
   Status insert_one(const double* x, const double* y) {
@@ -142,16 +154,31 @@ struct Model::Impl {
 
   void maybe_rebuild() {
     const std::size_t n = store.written();
-    if (n - index.indexed() <= static_cast<std::size_t>(opt.brute_force_tail)) return;
+    if (n - index.indexed() <= ix(opt.brute_force_tail)) return;
     std::array<double, kMaxStateDim> scale{};
-    for (int d = 0; d < sd; ++d) scale[static_cast<std::size_t>(d)] = welford.scale(d);
+    for (int d = 0; d < sd; ++d) scale[ix(d)] = welford.scale(d);
     index.rebuild(n, scale.data());
   }
 
+  // What every framing's steps share at one query.
+  struct Query {
+    bool want_error;  // E_f is computed (several framings, or Options::compute_single_framing_error)
+    double min_norm;  // demonstrated outputs at most this long have no direction (skipped by E_f)
+  };
+
   Status predict(const double* xq, int only, Prediction& out);
+  void set_framing_query(int f, const double* xq);
+  std::size_t find_local_sets(const double* xq, int only);
+  Query prepare_query(const double* xq, int only);
+  void load_local_set(int f, int cnt);
+  bool fit_and_regress(int f, FramingResult& fr);
+  bool framing_error(int f, const Query& q, FramingResult& fr);
+  void weigh(int f, const Query& q, FramingResult& fr);
+  Status blend(Prediction& out) const;
 
   Options opt;
   std::vector<std::vector<int>> framings;
+  int nf;  // framings
   int sd, od, jd;
   std::vector<std::array<int, kMaxJointDim>> perm;  // per framing: local row r holds joint dim perm[r]
   std::vector<int> dx;                              // per framing: dimensions its GMR conditions on
@@ -163,172 +190,204 @@ struct Model::Impl {
   Workspace ws;
 };
 
+// Algorithm 1 at x_q: i) the local sets, then per framing ii-v) fit and regress, vi) the
+// framing's error and weight, and vii) the blend.
 Status Model::Impl::predict(const double* xq, int only, Prediction& out) {
   const auto t0 = std::chrono::steady_clock::now();
-  const int nf = static_cast<int>(framings.size());
   out.mean.fill(0.0);
   out.covariance.fill(0.0);
   for (auto& fr : out.framings) fr = FramingResult{};
   out.num_framings = nf;
   out.store_size = 0;
-  auto finish = [&](Status s) {
-    out.compute_us = std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count();
-    return s;
-  };
-  if (xq == nullptr || !all_finite(xq, sd)) return finish(Status::kInvalidInput);
+  Status s = Status::kInvalidInput;
+  if (xq != nullptr && all_finite(xq, sd)) {
+    out.store_size = find_local_sets(xq, only);
+    s = out.store_size == 0 ? Status::kEmptyStore : Status::kOk;
+  }
+  if (s == Status::kOk) {
+    const Query q = prepare_query(xq, only);
+    for (int f = 0; f < nf; ++f) {
+      if (only >= 0 && f != only) continue;
+      FramingResult& fr = out.framings[ix(f)];
+      if (!fit_and_regress(f, fr)) continue;
+      if (!q.want_error)
+        fr.error = -1.0;
+      else if (!framing_error(f, q, fr))
+        continue;
+      weigh(f, q, fr);
+    }
+    s = blend(out);
+  }
+  out.compute_us = std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count();
+  return s;
+}
 
-  // i) local sets, all framings, with one pinned set of trees and one statistics snapshot.
+// Framing f's coordinates of x_q and its metric weights (1 / scale^2 of the snapshot) into ws.
+void Model::Impl::set_framing_query(int f, const double* xq) {
+  const auto& dims = framings[ix(f)];
+  for (std::size_t j = 0; j < dims.size(); ++j) {
+    const std::size_t d = ix(dims[j]);
+    ws.query[j] = xq[d];
+    ws.weights[j] = 1.0 / (ws.stats.scale[d] * ws.stats.scale[d]);
+  }
+}
+
+// Step i: the local set of every framing (all, or only `only`), with one pinned set of trees and
+// one statistics snapshot (ws.stats). Returns the samples visible to the search.
+std::size_t Model::Impl::find_local_sets(const double* xq, int only) {
   const int slot = index.acquire();
   published.read(ws.stats);
   const std::size_t n = ws.stats.count;
-  out.store_size = n;
-  if (n == 0) {
-    index.release(slot);
-    return finish(Status::kEmptyStore);
-  }
-  const int N = opt.num_neighbors;
-  const int k = static_cast<int>(std::min<std::size_t>(static_cast<std::size_t>(N), n));
-  for (int f = 0; f < nf; ++f) {
+  const std::size_t N = ix(opt.num_neighbors);
+  const int k = static_cast<int>(std::min(N, n));
+  for (int f = 0; f < nf && n > 0; ++f) {
     if (only >= 0 && f != only) continue;
-    const auto& dims = framings[static_cast<std::size_t>(f)];
-    for (std::size_t j = 0; j < dims.size(); ++j) {
-      const auto dj = static_cast<std::size_t>(dims[j]);
-      ws.query[j] = xq[dims[j]];
-      ws.weights[j] = 1.0 / (ws.stats.scale[dj] * ws.stats.scale[dj]);
-    }
-    const std::size_t off = static_cast<std::size_t>(f) * static_cast<std::size_t>(N);
+    const std::size_t fu = ix(f);
+    const auto& dims = framings[fu];
+    set_framing_query(f, xq);
+    std::uint32_t* rows = ws.knn_index.data() + fu * N;
     // The previous call's k neighbours of this framing (distinct stored rows) bound the new
     // k-th distance: the search then offers far fewer candidates (exact either way).
-    const auto fu = static_cast<std::size_t>(f);
     double seed = std::numeric_limits<double>::max();
     if (ws.knn_valid[fu] == k) {
       seed = 0.0;
-      const int kd = static_cast<int>(dims.size());
       for (int j = 0; j < k; ++j)
-        seed = std::max(seed, weighted_sq_distance(ws.query.data(), store.row(ws.knn_index[off + static_cast<std::size_t>(j)]),
-                                                   dims.data(), ws.weights.data(), kd));
+        seed = std::max(seed, weighted_sq_distance(ws.query.data(), store.row(rows[j]), dims.data(),
+                                                   ws.weights.data(), static_cast<int>(dims.size())));
     }
-    ws.knn_count[fu] = index.search(slot, f, ws.query.data(), ws.weights.data(), n, k, ws.knn_index.data() + off,
-                                    ws.knn_dist.data() + off, ws.search, /*sorted=*/false, seed);
+    ws.knn_count[fu] = index.search(slot, f, ws.query.data(), ws.weights.data(), n, k, rows,
+                                    ws.knn_dist.data() + fu * N, ws.search, /*sorted=*/false, seed);
     ws.knn_valid[fu] = ws.knn_count[fu];
   }
   index.release(slot);
+  return n;
+}
 
-  for (int d = 0; d < sd; ++d) {
-    const auto u = static_cast<std::size_t>(d);
-    ws.zquery[u] = (xq[d] - ws.stats.mean[u]) / ws.stats.scale[u];
-  }
+// The standardized x_q (ws.zquery) and what the framings' steps share.
+Model::Impl::Query Model::Impl::prepare_query(const double* xq, int only) {
+  for (int d = 0; d < sd; ++d) ws.zquery[ix(d)] = (xq[d] - ws.stats.mean[ix(d)]) / ws.stats.scale[ix(d)];
   // The RMS output norm of the store: outputs 1000x smaller have no usable direction.
   double rms2 = 0.0;
   for (int i = 0; i < od; ++i) {
-    const auto u = static_cast<std::size_t>(sd + i);
+    const std::size_t u = ix(sd + i);
     rms2 += ws.stats.scale[u] * ws.stats.scale[u] + ws.stats.mean[u] * ws.stats.mean[u];
   }
-  const double min_norm = 1e-3 * std::sqrt(rms2);
   const int active_framings = only >= 0 ? 1 : nf;
-  const bool want_error = active_framings > 1 || opt.compute_single_framing_error;
+  return Query{active_framings > 1 || opt.compute_single_framing_error, 1e-3 * std::sqrt(rms2)};
+}
 
-  std::array<std::array<double, kMaxOutputDim * kMaxOutputDim>, kMaxFramings> ycs{};  // per framing Cov[y|x_q]
-  for (int f = 0; f < nf; ++f) {
-    if (only >= 0 && f != only) continue;
-    const auto fu = static_cast<std::size_t>(f);
-    FramingResult& fr = out.framings[fu];
-    const int cnt = ws.knn_count[fu];
-    fr.neighbors = cnt;
-    if (cnt < 1) continue;
-    std::uint32_t* idx = ws.knn_index.data() + fu * static_cast<std::size_t>(N);
-    // Canonical order (by row) so that EM does not depend on distance ties or tree shape.
-    std::sort(idx, idx + cnt);
-    const int* pf = perm[fu].data();
-    const int dxf = dx[fu];
-    MatrixMap local(ws.local.data(), jd, cnt);
-    for (int j = 0; j < cnt; ++j) {
-      const double* row = store.row(idx[j]);
-      for (int r = 0; r < jd; ++r) {
-        const auto u = static_cast<std::size_t>(pf[r]);
-        local(r, j) = (row[pf[r]] - ws.stats.mean[u]) / ws.stats.scale[u];
-      }
+// Framing f's cnt local points, in canonical (row) order so that EM does not depend on distance
+// ties or tree shape, standardized and in the framing's row order into ws.local (jd x cnt).
+void Model::Impl::load_local_set(int f, int cnt) {
+  std::uint32_t* rows = ws.knn_index.data() + ix(f) * ix(opt.num_neighbors);
+  std::sort(rows, rows + cnt);
+  const int* pf = perm[ix(f)].data();
+  MatrixMap local(ws.local.data(), jd, cnt);
+  for (int j = 0; j < cnt; ++j) {
+    const double* row = store.row(rows[j]);
+    for (int r = 0; r < jd; ++r) {
+      const std::size_t u = ix(pf[r]);
+      local(r, j) = (row[pf[r]] - ws.stats.mean[u]) / ws.stats.scale[u];
     }
-    // ii-iii) EM on all dimensions, warm-started from this framing's previous mixture (kept in
-    // this framing's row order) when allowed.
-    FramingState& st = ws.framing[fu];
-    if (opt.warm_start && st.gmm.valid) restandardize(st.gmm, st.fitted_in, ws.stats, pf);
-    const EmStats es = fit_gmm(ConstMatrixMap(ws.local.data(), jd, cnt), opt.num_components, em, opt.warm_start,
-                               st.gmm, ws.em);
-    st.fitted_in = ws.stats;
-    fr.em_iterations = es.iterations;
-    fr.warm_started = es.warm_started;
-    if (!es.ok) continue;
-    // iv-v) GMR at x_q conditioned on the first dxf rows (Options::conditioning: the framing's
-    // own dimensions, or all state dimensions), then back to raw units.
-    std::array<double, kMaxStateDim> zq{};
-    for (int r = 0; r < dxf; ++r) zq[static_cast<std::size_t>(r)] = ws.zquery[static_cast<std::size_t>(pf[r])];
-    std::array<double, kMaxOutputDim> ym{};
-    std::array<double, kMaxOutputDim * kMaxOutputDim>& yc = ycs[fu];
-    if (!gmr_predict(st.gmm, dxf, od, zq.data(), ym.data(), yc.data())) continue;
-    for (int i = 0; i < od; ++i) {
-      const auto u = static_cast<std::size_t>(sd + i);
-      fr.prediction[static_cast<std::size_t>(i)] = ws.stats.mean[u] + ws.stats.scale[u] * ym[static_cast<std::size_t>(i)];
-    }
-    // vi) training angle error of this framing's GMR on its own local set.
-    if (want_error) {
-      MatrixMap pred(ws.predicted.data(), od, cnt);
-      MatrixMap targ(ws.target.data(), od, cnt);
-      if (!ws.em.whitened_current) whiten(ConstMatrixMap(ws.local.data(), jd, cnt), st.gmm, ws.em);
-      // The same conditioning as the prediction: E_f measures how well y follows from this
-      // framing's own dimensions on its local set.
-      if (!gmr_predict_fitted(st.gmm, dxf, od, cnt, ws.em, pred, ws.gmr)) continue;
-      for (int j = 0; j < cnt; ++j) {
-        const double* row = store.row(idx[j]);
-        for (int i = 0; i < od; ++i) {
-          const auto u = static_cast<std::size_t>(sd + i);
-          pred(i, j) = ws.stats.mean[u] + ws.stats.scale[u] * pred(i, j);
-          targ(i, j) = row[sd + i];
-        }
-      }
-      fr.error = mean_angle_error(ConstMatrixMap(ws.predicted.data(), od, cnt),
-                                  ConstMatrixMap(ws.target.data(), od, cnt), min_norm, nullptr);
-    } else {
-      fr.error = -1.0;
-    }
-    double e = fr.error;
-    if (want_error && opt.framing_error_memory > 0 && std::isfinite(e)) {
-      st.error_count = std::min(st.error_count + 1, opt.framing_error_memory);
-      st.error_memory += (e - st.error_memory) / st.error_count;
-      e = st.error_memory;
-    }
-    fr.weight = want_error ? framing_weight(e, opt.framing_error_floor, opt.framing_weight_power) : 1.0;
-    fr.ok = std::isfinite(fr.weight) && std::isfinite(fr.prediction[0]);
-    if (!fr.ok) fr.weight = 0.0;
   }
+}
+
+// Steps ii-v for framing f: EM on all dimensions of its local set (warm-started from this
+// framing's previous mixture, kept in its row order, when allowed), then the GMR at x_q
+// conditioned on the first dx[f] rows, back in raw units into fr.prediction and, standardized,
+// ws.framing_cov[f]. False when the framing has no usable mixture or regression.
+bool Model::Impl::fit_and_regress(int f, FramingResult& fr) {
+  const std::size_t fu = ix(f);
+  const int cnt = ws.knn_count[fu];
+  fr.neighbors = cnt;
+  if (cnt < 1) return false;
+  load_local_set(f, cnt);
+  const int* pf = perm[fu].data();
+  FramingState& st = ws.framing[fu];
+  if (opt.warm_start && st.gmm.valid) restandardize(st.gmm, st.fitted_in, ws.stats, pf);
+  const EmStats es =
+      fit_gmm(ConstMatrixMap(ws.local.data(), jd, cnt), opt.num_components, em, opt.warm_start, st.gmm, ws.em);
+  st.fitted_in = ws.stats;
+  fr.em_iterations = es.iterations;
+  fr.warm_started = es.warm_started;
+  if (!es.ok) return false;
+  std::array<double, kMaxStateDim> zq{};
+  for (int r = 0; r < dx[fu]; ++r) zq[ix(r)] = ws.zquery[ix(pf[r])];
+  std::array<double, kMaxOutputDim> ym{};
+  if (!gmr_predict(st.gmm, dx[fu], od, zq.data(), ym.data(), ws.framing_cov[fu].data())) return false;
+  for (int i = 0; i < od; ++i) {
+    const std::size_t u = ix(sd + i);
+    fr.prediction[ix(i)] = ws.stats.mean[u] + ws.stats.scale[u] * ym[ix(i)];
+  }
+  return true;
+}
+
+// Step vi, E_f: the mean training angle error of framing f's GMR on its own local set, with the
+// same conditioning as its prediction (how well y follows from the framing's dimensions there).
+bool Model::Impl::framing_error(int f, const Query& q, FramingResult& fr) {
+  const std::size_t fu = ix(f);
+  const int cnt = ws.knn_count[fu];
+  const Gmm& gmm = ws.framing[fu].gmm;
+  MatrixMap pred(ws.predicted.data(), od, cnt);
+  MatrixMap targ(ws.target.data(), od, cnt);
+  if (!ws.em.whitened_current) whiten(ConstMatrixMap(ws.local.data(), jd, cnt), gmm, ws.em);
+  if (!gmr_predict_fitted(gmm, dx[fu], od, cnt, ws.em, pred, ws.gmr)) return false;
+  const std::uint32_t* rows = ws.knn_index.data() + fu * ix(opt.num_neighbors);
+  for (int j = 0; j < cnt; ++j) {
+    const double* row = store.row(rows[j]);
+    for (int i = 0; i < od; ++i) {
+      const std::size_t u = ix(sd + i);
+      pred(i, j) = ws.stats.mean[u] + ws.stats.scale[u] * pred(i, j);
+      targ(i, j) = row[sd + i];
+    }
+  }
+  fr.error = mean_angle_error(ConstMatrixMap(ws.predicted.data(), od, cnt), ConstMatrixMap(ws.target.data(), od, cnt),
+                              q.min_norm, nullptr);
+  return true;
+}
+
+// Step vi, w_f = (1 / (floor + E_f))^power, E_f from the framing's running mean when
+// Options::framing_error_memory > 0; 1 when E_f is not computed; 0 when not finite.
+void Model::Impl::weigh(int f, const Query& q, FramingResult& fr) {
+  FramingState& st = ws.framing[ix(f)];
+  double e = fr.error;
+  if (q.want_error && opt.framing_error_memory > 0 && std::isfinite(e)) {
+    st.error_count = std::min(st.error_count + 1, opt.framing_error_memory);
+    st.error_memory += (e - st.error_memory) / st.error_count;
+    e = st.error_memory;
+  }
+  fr.weight = q.want_error ? framing_weight(e, opt.framing_error_floor, opt.framing_weight_power) : 1.0;
+  fr.ok = std::isfinite(fr.weight) && std::isfinite(fr.prediction[0]);
+  if (!fr.ok) fr.weight = 0.0;
+}
+
+// Step vii: mean = sum(w_f y_f) / sum(w_f) over the usable framings, the covariance
+// weight-averaged the same way (raw units); the weights normalised.
+Status Model::Impl::blend(Prediction& out) const {
   double wsum = 0.0;
-  for (int f = 0; f < nf; ++f) {
-    const auto fu = static_cast<std::size_t>(f);
-    FramingResult& fr = out.framings[fu];
+  for (std::size_t f = 0; f < framings.size(); ++f) {
+    const FramingResult& fr = out.framings[f];
     if (!fr.ok) continue;
-    // Covariance of this framing in raw units (stored in out.covariance as an accumulator).
-    for (int j = 0; j < od; ++j)
+    for (int j = 0; j < od; ++j)  // out.covariance accumulates sum(w_f Cov_f), raw units
       for (int i = 0; i < od; ++i) {
-        const double sij = ws.stats.scale[static_cast<std::size_t>(sd + i)] * ws.stats.scale[static_cast<std::size_t>(sd + j)];
-        out.covariance[static_cast<std::size_t>(i * od + j)] +=
-            fr.weight * sij * ycs[fu][static_cast<std::size_t>(j * od + i)];
+        const double sij = ws.stats.scale[ix(sd + i)] * ws.stats.scale[ix(sd + j)];
+        out.covariance[ix(i * od + j)] += fr.weight * sij * ws.framing_cov[f][ix(j * od + i)];
       }
     wsum += fr.weight;
   }
   if (!(wsum > 0.0)) {
     out.covariance.fill(0.0);
     for (auto& fr : out.framings) fr.weight = 0.0;
-    return finish(Status::kNumericalFailure);
+    return Status::kNumericalFailure;
   }
-  // vii) blend: sum(w_f y_f) / sum(w_f); covariance weight-averaged the same way.
-  for (int f = 0; f < nf; ++f) {
-    FramingResult& fr = out.framings[static_cast<std::size_t>(f)];
+  for (std::size_t f = 0; f < framings.size(); ++f) {
+    FramingResult& fr = out.framings[f];
     if (!fr.ok) continue;
     fr.weight /= wsum;
-    for (int i = 0; i < od; ++i) out.mean[static_cast<std::size_t>(i)] += fr.weight * fr.prediction[static_cast<std::size_t>(i)];
+    for (int i = 0; i < od; ++i) out.mean[ix(i)] += fr.weight * fr.prediction[ix(i)];
   }
-  for (int i = 0; i < od * od; ++i) out.covariance[static_cast<std::size_t>(i)] /= wsum;
-  return finish(Status::kOk);
+  for (int i = 0; i < od * od; ++i) out.covariance[ix(i)] /= wsum;
+  return Status::kOk;
 }
 
 Model::Model(const Options& options) : impl_(new Impl(options)) {}
@@ -343,8 +402,8 @@ Status Model::insert(const double* x, const double* y) {
 Status Model::insert_batch(const double* xs, const double* ys, std::size_t count, std::size_t* inserted) {
   std::size_t ok = 0;
   Status result = Status::kOk;
-  const auto sd = static_cast<std::size_t>(impl_->sd);
-  const auto od = static_cast<std::size_t>(impl_->od);
+  const std::size_t sd = ix(impl_->sd);
+  const std::size_t od = ix(impl_->od);
   for (std::size_t i = 0; i < count; ++i) {
     const Status s = impl_->insert_one(xs + i * sd, ys + i * od);
     if (s == Status::kOk) {
@@ -362,9 +421,9 @@ Status Model::insert_batch(const double* xs, const double* ys, std::size_t count
 Status Model::predict(const double* x_query, Prediction& out) { return impl_->predict(x_query, -1, out); }
 
 Status Model::predict_single_framing(const double* x_query, int framing, Prediction& out) {
-  if (framing < 0 || framing >= static_cast<int>(impl_->framings.size())) {
+  if (framing < 0 || framing >= impl_->nf) {
     out = Prediction{};
-    out.num_framings = static_cast<int>(impl_->framings.size());
+    out.num_framings = impl_->nf;
     return Status::kInvalidInput;
   }
   return impl_->predict(x_query, framing, out);
@@ -374,26 +433,21 @@ int Model::neighbors(const double* x_query, int framing, std::size_t* indices, d
                      int capacity, std::size_t* visible) {
   Impl& m = *impl_;
   if (x_query == nullptr || !all_finite(x_query, m.sd) || framing < 0 ||
-      framing >= static_cast<int>(m.framings.size()) || capacity < 0)
+      framing >= m.nf || capacity < 0)
     return -1;
   const int slot = m.index.acquire();
   m.published.read(m.ws.stats);
   const std::size_t n = m.ws.stats.count;
   if (visible != nullptr) *visible = n;
-  const auto& dims = m.framings[static_cast<std::size_t>(framing)];
-  for (std::size_t j = 0; j < dims.size(); ++j) {
-    const auto dj = static_cast<std::size_t>(dims[j]);
-    m.ws.query[j] = x_query[dims[j]];
-    m.ws.weights[j] = 1.0 / (m.ws.stats.scale[dj] * m.ws.stats.scale[dj]);
-  }
+  m.set_framing_query(framing, x_query);
   const int k = std::min(capacity, std::min(m.opt.num_neighbors, static_cast<int>(std::min<std::size_t>(n, 1u << 30))));
   const int cnt = n == 0 ? 0 : m.index.search(slot, framing, m.ws.query.data(), m.ws.weights.data(), n, k,
                                                m.ws.knn_index.data(), m.ws.knn_dist.data(), m.ws.search);
   m.index.release(slot);
   m.ws.knn_valid[0] = 0;  // framing 0's seed rows were overwritten
   for (int j = 0; j < cnt; ++j) {
-    if (indices != nullptr) indices[j] = m.ws.knn_index[static_cast<std::size_t>(j)];
-    if (sq_distances != nullptr) sq_distances[j] = m.ws.knn_dist[static_cast<std::size_t>(j)];
+    if (indices != nullptr) indices[j] = m.ws.knn_index[ix(j)];
+    if (sq_distances != nullptr) sq_distances[j] = m.ws.knn_dist[ix(j)];
   }
   return cnt;
 }

@@ -105,66 +105,74 @@ void NeighborIndex::append(const double* row) {
   for (auto& p : packed_) p.append(row);
 }
 
+namespace {
+
+using A4 = Eigen::Array4d;
+
+// Weighted squared distances of the four rows of a packed block (dimension-major, four values
+// per dimension) to q, with the four partial sums of weighted_sq_distance_impl() per row, so
+// every distance is bit-identical to the scalar reference. False (part incomplete) when all four
+// partial distances reach the bound before the last dimension.
+bool block_distances(const double* b, const double* q, const double* w, int k, double bound, A4& part) {
+  A4 s0 = A4::Zero(), s1 = A4::Zero(), s2 = A4::Zero(), s3 = A4::Zero();
+  int d = 0;
+  for (; d + 4 <= k; d += 4) {
+    const A4 t0 = q[d] - Eigen::Map<const A4>(b + 4 * d);
+    const A4 t1 = q[d + 1] - Eigen::Map<const A4>(b + 4 * (d + 1));
+    const A4 t2 = q[d + 2] - Eigen::Map<const A4>(b + 4 * (d + 2));
+    const A4 t3 = q[d + 3] - Eigen::Map<const A4>(b + 4 * (d + 3));
+    s0 += w[d] * t0 * t0;
+    s1 += w[d + 1] * t1 * t1;
+    s2 += w[d + 2] * t2 * t2;
+    s3 += w[d + 3] * t3 * t3;
+    part = (s0 + s1) + (s2 + s3);
+    if ((part >= bound).all()) return false;
+  }
+  if (d < k) {
+    const A4 t = q[d] - Eigen::Map<const A4>(b + 4 * d);
+    s0 += w[d] * t * t;
+  }
+  if (d + 1 < k) {
+    const A4 t = q[d + 1] - Eigen::Map<const A4>(b + 4 * (d + 1));
+    s1 += w[d + 1] * t * t;
+  }
+  if (d + 2 < k) {
+    const A4 t = q[d + 2] - Eigen::Map<const A4>(b + 4 * (d + 2));
+    s2 += w[d + 2] * t * t;
+  }
+  part = (s0 + s1) + (s2 + s3);
+  return true;
+}
+
+}  // namespace
+
 void NeighborIndex::scan(const PackedRows& rows, std::size_t begin, std::size_t end, const double* q, const double* w,
                          CanonicalKnnResult& result) const {
-  // Four rows at a time, with the four partial sums of weighted_sq_distance_impl() per row,
-  // so every distance is bit-identical to the scalar reference; a block stops early when
-  // all four partial distances reach the bound.
-  using A4 = Eigen::Array4d;
+  // Four rows at a time (block_distances); a block stops early when all four partial
+  // distances reach the bound.
+  constexpr std::size_t kLanes = PackedRows::kLanes;
+  static_assert(kLanes == 4, "block_distances reads four rows per block");
   const int k = rows.k();
   double bound = result.worstDist();
-  std::size_t i = begin - begin % PackedRows::kLanes;
+  std::size_t i = begin - begin % kLanes;
   // The writer may be filling the lanes of the last block beyond `end`: that block is read
   // lane by lane (published rows only) into a local copy, unpublished lanes set to zero.
-  std::array<double, kMaxStateDim * PackedRows::kLanes> tail_block{};
-  for (; i < end; i += PackedRows::kLanes) {
-    const double* b = rows.block(i / PackedRows::kLanes);
-    if (i + PackedRows::kLanes > end) {
+  std::array<double, kMaxStateDim * kLanes> tail_block{};
+  for (; i < end; i += kLanes) {
+    const double* b = rows.block(i / kLanes);
+    if (i + kLanes > end) {
       const std::size_t valid = end - i;
-      for (int d = 0; d < k; ++d)
-        for (std::size_t j = 0; j < PackedRows::kLanes; ++j)
-          tail_block[static_cast<std::size_t>(d) * PackedRows::kLanes + j] =
-              j < valid ? b[static_cast<std::size_t>(d) * PackedRows::kLanes + j] : 0.0;
+      for (std::size_t d = 0; d < static_cast<std::size_t>(k); ++d)
+        for (std::size_t j = 0; j < kLanes; ++j) tail_block[d * kLanes + j] = j < valid ? b[d * kLanes + j] : 0.0;
       b = tail_block.data();
     }
-    A4 s0 = A4::Zero(), s1 = A4::Zero(), s2 = A4::Zero(), s3 = A4::Zero();
     A4 part;
-    int d = 0;
-    bool rejected = false;
-    for (; d + 4 <= k; d += 4) {
-      const A4 t0 = q[d] - Eigen::Map<const A4>(b + 4 * d);
-      const A4 t1 = q[d + 1] - Eigen::Map<const A4>(b + 4 * (d + 1));
-      const A4 t2 = q[d + 2] - Eigen::Map<const A4>(b + 4 * (d + 2));
-      const A4 t3 = q[d + 3] - Eigen::Map<const A4>(b + 4 * (d + 3));
-      s0 += w[d] * t0 * t0;
-      s1 += w[d + 1] * t1 * t1;
-      s2 += w[d + 2] * t2 * t2;
-      s3 += w[d + 3] * t3 * t3;
-      part = (s0 + s1) + (s2 + s3);
-      if ((part >= bound).all()) {
-        rejected = true;
-        break;
-      }
-    }
-    if (rejected) continue;
-    if (d < k) {
-      const A4 t = q[d] - Eigen::Map<const A4>(b + 4 * d);
-      s0 += w[d] * t * t;
-    }
-    if (d + 1 < k) {
-      const A4 t = q[d + 1] - Eigen::Map<const A4>(b + 4 * (d + 1));
-      s1 += w[d + 1] * t * t;
-    }
-    if (d + 2 < k) {
-      const A4 t = q[d + 2] - Eigen::Map<const A4>(b + 4 * (d + 2));
-      s2 += w[d + 2] * t * t;
-    }
-    part = (s0 + s1) + (s2 + s3);
-    for (int j = 0; j < PackedRows::kLanes; ++j) {
-      const std::size_t r = i + static_cast<std::size_t>(j);
+    if (!block_distances(b, q, w, k, bound, part)) continue;
+    for (std::size_t j = 0; j < kLanes; ++j) {
+      const std::size_t r = i + j;
       if (r < begin || r >= end) continue;
-      if (part[j] < bound) {
-        result.addPoint(part[j], static_cast<std::uint32_t>(r));
+      if (part[static_cast<Eigen::Index>(j)] < bound) {
+        result.addPoint(part[static_cast<Eigen::Index>(j)], static_cast<std::uint32_t>(r));
         bound = result.worstDist();
       }
     }

@@ -40,6 +40,8 @@ struct Workspace {
   std::array<double, kMaxStateDim> query{};    //!< framing dims of x_q, raw
   std::array<double, kMaxStateDim> weights{};  //!< metric weights of the framing dims
   std::array<double, kMaxJointDim> zquery{};   //!< standardized x_q
+  //! per framing Cov[y | x_q] of this prediction, standardized, output_dim x output_dim column-major
+  std::array<std::array<double, kMaxOutputDim * kMaxOutputDim>, kMaxFramings> framing_cov{};
   std::vector<FramingState> framing;      //!< per framing warm-start state
 };
 
