@@ -1,9 +1,10 @@
-// The counting operator new of the controller (src/controller/alloc_counter.hpp): it counts
+// The allocation counter (src/controller/alloc_counter.hpp, with its counting allocator): it counts
 // allocations inside a tick scope, on that thread only, and nothing outside.
 #include "controller/alloc_counter.hpp"
 
 #include <gtest/gtest.h>
 
+#include <atomic>
 #include <memory>
 #include <string>
 #include <thread>
@@ -37,16 +38,21 @@ TEST(AllocCounter, CountsOnlyInsideTheTickScope) {
 }
 
 TEST(AllocCounter, OtherThreadsAreNotCounted) {
-  const auto before = alloc::tick_allocations();
-  alloc::TickScope scope;  // this thread is in a tick...
-  std::thread other([] {
-    std::vector<int> v(1000);  // ... another thread allocating is not
+  std::atomic<int> phase{0};  // 1: this thread is in a tick, 2: the other thread has allocated
+  std::thread other([&phase] {  // started outside the tick (starting a thread allocates)
+    while (phase.load() == 0) std::this_thread::yield();
+    std::vector<int> v(1000);  // ... another thread allocating is not counted
     v[1] = 2;
+    phase.store(2);
   });
-  other.join();  // joining does not allocate
-  // std::thread's start allocates its state on this thread: exactly one count for it.
-  const auto counted = alloc::tick_allocations() - before;
-  EXPECT_LE(counted, 1);
+  const auto before = alloc::tick_allocations();
+  {
+    alloc::TickScope scope;  // this thread is in a tick...
+    phase.store(1);
+    while (phase.load() != 2) std::this_thread::yield();
+  }
+  EXPECT_EQ(alloc::tick_allocations() - before, 0);
+  other.join();
 }
 
 TEST(AllocCounter, GuardFiresForANewExpressionTheCompilerCouldElide) {

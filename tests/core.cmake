@@ -2,7 +2,8 @@
 foreach(t options standardizer neighbor_index gmm gmr local_model model)
   ilogmr_add_test(${t}_test SOURCES ${t}_test.cpp LIBS ilogmr::core LABELS core TIMEOUT 120)
 endforeach()
-ilogmr_add_test(model_alloc_test SOURCES model_alloc_test.cpp alloc_guard.cpp LIBS ilogmr::core ilogmr::alloc_count LABELS core TIMEOUT 120)
+ilogmr_add_test(model_alloc_test SOURCES model_alloc_test.cpp LIBS ilogmr::core ilogmr::counting_malloc
+                LABELS core TIMEOUT 120)
 add_test(NAME example_synthetic COMMAND $<TARGET_FILE:ilogmr_example_synthetic>)
 set_tests_properties(example_synthetic PROPERTIES LABELS core TIMEOUT 60)
 add_test(NAME bench_smoke COMMAND $<TARGET_FILE:ilogmr_bench> --calls 200 --warmup 20)

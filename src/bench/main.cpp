@@ -14,7 +14,7 @@
 #include <string>
 #include <vector>
 
-#include "alloc_count.hpp"
+#include "controller/alloc_counter.hpp"
 #include "ilogmr/model.hpp"
 #include "protocol/arm_features.hpp"
 #include "synthetic.hpp"
@@ -26,6 +26,7 @@ using ilogmr::Options;
 using ilogmr::Prediction;
 using ilogmr::Status;
 namespace bench = ilogmr::bench;
+namespace alloc = ilogmr::controller::alloc;
 
 double g_tol = -1.0;
 double g_reg = -1.0;
@@ -129,7 +130,7 @@ void run_arm(int calls, int warmup, bool warm_start) {
       step = 0;
     }
     const auto x = ilogmr::arm::make_state(hand, start, object);
-    if (c == 0) bench::alloc_count_enable(true);
+    if (c == 0) alloc::set_in_tick(true);  // count the calls after the warm-up
     const double t0 = now_us();
     const Status s = m.predict(x.data(), p);
     const double t1 = now_us();
@@ -148,8 +149,8 @@ void run_arm(int calls, int warmup, bool warm_start) {
     hand[1] += vy / steps;
     ++step;
   }
-  bench::alloc_count_enable(false);
-  t.allocs = bench::alloc_count();
+  alloc::set_in_tick(false);
+  t.allocs = static_cast<std::size_t>(alloc::thread_tick_allocations());
   double cold_mean = 0.0;
   for (double v : t.cold_us) cold_mean += v / static_cast<double>(std::max<std::size_t>(1, t.cold_us.size()));
   std::fprintf(stderr, "arm: %d calls, %zu failures, EM iterations per framing: mean %.2f, p99 %d; "
@@ -192,7 +193,7 @@ void run_sarcos(int calls, int warmup, bool warm_start) {
   long iters = 0;
   for (int c = -warmup; c < calls; ++c) {
     const std::size_t q = order[static_cast<std::size_t>(c + warmup) % order.size()];
-    if (c == 0) bench::alloc_count_enable(true);
+    if (c == 0) alloc::set_in_tick(true);  // count the calls after the warm-up
     const double t0 = now_us();
     const Status s = m.predict(&test.x[q * 21], p);
     const double t1 = now_us();
@@ -207,8 +208,8 @@ void run_sarcos(int calls, int warmup, bool warm_start) {
       ++scored;
     }
   }
-  bench::alloc_count_enable(false);
-  t.allocs = bench::alloc_count();
+  alloc::set_in_tick(false);
+  t.allocs = static_cast<std::size_t>(alloc::thread_tick_allocations());
   double nmse = 0.0;
   for (int j = 0; j < 7; ++j) nmse += se[static_cast<std::size_t>(j)] / static_cast<double>(scored) / var[static_cast<std::size_t>(j)] / 7.0;
   std::fprintf(stderr, "sarcos44k: %d calls, %zu failures, EM iterations: mean %.2f, p99 %d; nMSE (mean of 7 joints, %zu test points) %.4f\n",

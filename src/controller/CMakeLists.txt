@@ -1,9 +1,20 @@
 # The controller daemon ilogmr-controller and its library (used in-process by the tests).
 
-# Pieces that depend only on the messages: admission, limits, statistics, boxes, config, RT setup,
-# the counting operator new.
+# The allocation counter (alloc_counter.hpp): its interface, which the controller library uses to
+# mark ticks and read the counts...
+add_library(ilogmr_alloc_counter STATIC alloc_counter.cpp)
+add_library(ilogmr::alloc_counter ALIAS ilogmr_alloc_counter)
+ilogmr_target_defaults(ilogmr_alloc_counter)
+target_include_directories(ilogmr_alloc_counter PUBLIC ${PROJECT_SOURCE_DIR}/src)
+# ... and the counting allocator, linked directly into the executables that count (ilogmr-controller,
+# ilogmr-bench, the allocation tests), never into a library.
+add_library(ilogmr_counting_malloc OBJECT counting_malloc.cpp)
+add_library(ilogmr::counting_malloc ALIAS ilogmr_counting_malloc)
+ilogmr_target_defaults(ilogmr_counting_malloc)
+target_link_libraries(ilogmr_counting_malloc PUBLIC ilogmr::alloc_counter)
+
+# Pieces that depend only on the messages: admission, limits, statistics, boxes, config, RT setup.
 add_library(ilogmr_controller_base STATIC
-  alloc_counter.cpp
   config.cpp
   exchange.cpp
   limits.cpp
@@ -22,11 +33,11 @@ add_library(ilogmr_controller STATIC
   learner.cpp)
 add_library(ilogmr::controller ALIAS ilogmr_controller)
 ilogmr_target_defaults(ilogmr_controller)
-target_link_libraries(ilogmr_controller PUBLIC ilogmr::controller_base ilogmr::core ilogmr::store)
+target_link_libraries(ilogmr_controller PUBLIC ilogmr::controller_base ilogmr::core ilogmr::store ilogmr::alloc_counter)
 
 add_executable(ilogmr-controller main.cpp)
 ilogmr_target_defaults(ilogmr-controller)
-target_link_libraries(ilogmr-controller PRIVATE ilogmr::controller)
+target_link_libraries(ilogmr-controller PRIVATE ilogmr::controller ilogmr::counting_malloc)
 install(TARGETS ilogmr-controller RUNTIME DESTINATION bin)
 
 # GCC 12's -fsanitize=vptr misfires in LCM's C++ callback trampoline (lcm-cpp-impl.hpp,

@@ -72,7 +72,7 @@ ilogmr_add_fuzzer(controller_sample SOURCES fuzz_controller_sample.cpp LIBS ilog
                   INSTRUMENT ilogmr_controller_base)
 ilogmr_add_fuzzer(controller_limits SOURCES fuzz_controller_limits.cpp LIBS ilogmr::controller_base
                   INSTRUMENT ilogmr_controller_base)
-ilogmr_add_fuzzer(controller_io SOURCES fuzz_controller_io.cpp LIBS ilogmr::controller
+ilogmr_add_fuzzer(controller_io SOURCES fuzz_controller_io.cpp LIBS ilogmr::controller ilogmr::counting_malloc
                   INSTRUMENT ilogmr_controller ilogmr_controller_base)  # not the core: EM is slow under coverage
 ilogmr_add_fuzzer(recorder SOURCES fuzz_recorder.cpp LIBS ilogmr::recorder ilogmr::store
                   INSTRUMENT ilogmr_recorder ilogmr_store)
