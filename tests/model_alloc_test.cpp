@@ -1,4 +1,4 @@
-// predict() must not allocate. The malloc family is replaced in this binary (src/bench/alloc_count.cpp, via alloc_guard.cpp),
+// predict() must not allocate. The malloc family is replaced in this binary (ilogmr::counting_malloc, via alloc_guard.hpp),
 // which also sees operator new, Eigen's aligned_malloc and nanoflann's containers.
 #define EIGEN_RUNTIME_NO_MALLOC
 #include <cstdlib>
