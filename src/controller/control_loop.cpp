@@ -265,7 +265,7 @@ void Controller::tick(const StateSlot* fresh, std::int64_t now_us, std::int32_t 
     cmd.state_seq = -1;
     if (stale) {
       cmd.flags = velocity_command_t::FLAG_STALE;
-      cmd.utime = wall_us();
+      cmd.utime = wall_utime();
     } else {
       if (reset_warm_start_) {
         model->reset_warm_start();
@@ -305,7 +305,7 @@ void Controller::tick(const StateSlot* fresh, std::int64_t now_us, std::int32_t 
       cmd.velocity[1] = v[1];
       cmd.state_seq = state_.seq;
       // Lockstep: stamped with the answered state's clock, so a replay gives identical bytes.
-      cmd.utime = config_.lockstep ? state_.utime : wall_us();
+      cmd.utime = config_.lockstep ? state_.utime : wall_utime();
     }
     if (ex_->commands.push(cmd)) {
       commands_queued_.fetch_add(1, std::memory_order_relaxed);
@@ -356,7 +356,7 @@ void Controller::finish_control() {
     velocity_command_t cmd{};
     cmd.state_seq = -1;
     cmd.flags = velocity_command_t::FLAG_SHUTDOWN;
-    cmd.utime = config_.lockstep && have_state_ ? state_.utime : wall_us();
+    cmd.utime = config_.lockstep && have_state_ ? state_.utime : wall_utime();
     while (!ex_->commands.push(cmd)) {  // make room: the I/O thread is still publishing
       ex_->io_wakeup.notify();
       std::this_thread::yield();

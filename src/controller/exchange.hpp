@@ -11,6 +11,7 @@
 #include "ilogmr/arm_state_t.hpp"
 #include "ilogmr/controller_status_t.hpp"
 #include "ilogmr/velocity_command_t.hpp"
+#include "protocol/clock.hpp"  // wall_utime(): a message's utime
 
 namespace ilogmr::controller {
 
@@ -58,8 +59,6 @@ class Semaphore {
 
 //! [ns] CLOCK_MONOTONIC now.
 std::int64_t monotonic_ns();
-//! [us] CLOCK_REALTIME now (a message's utime).
-std::int64_t wall_us();
 //! Sleeps until the monotonic clock reaches deadline_ns [ns] (clock_nanosleep, TIMER_ABSTIME).
 void sleep_until_ns(std::int64_t deadline_ns);
 

@@ -135,7 +135,7 @@ void IoThread::publish_status() {
   std::uint64_t version = 0;
   if (ex_.status.version() == status_version_ || !ex_.status.read(st, &version) || version == status_version_) return;
   status_version_ = version;
-  st.utime = wall_us();
+  st.utime = wall_utime();
   st.commands = commands_published_.load(std::memory_order_relaxed);
   st.rejected_decode = rejected_[static_cast<std::size_t>(Rejection::kDecode)].load(std::memory_order_relaxed);
   st.rejected_nonfinite = rejected_[static_cast<std::size_t>(Rejection::kNonFinite)].load(std::memory_order_relaxed);

@@ -11,11 +11,12 @@
 #include <sqlite3.h>
 #include <sys/stat.h>
 
-#include <chrono>
 #include <cmath>
 #include <cstring>
 #include <mutex>
 #include <sstream>
+
+#include "protocol/clock.hpp"
 
 namespace ilogmr::store {
 namespace {
@@ -76,12 +77,6 @@ bool finite_sample(const Sample& s) {
   for (double v : s.velocity)
     if (!std::isfinite(v)) return false;
   return true;
-}
-
-std::int64_t wall_utime() {
-  return std::chrono::duration_cast<std::chrono::microseconds>(
-             std::chrono::system_clock::now().time_since_epoch())
-      .count();
 }
 
 //! Owns a prepared statement.

@@ -13,6 +13,7 @@
 
 #include "ilogmr/demo_event_t.hpp"
 #include "protocol/channels.hpp"
+#include "protocol/clock.hpp"
 #include "protocol/udpm_port.hpp"
 #include "recorder/recorder.hpp"
 #include "store/demo_csv.hpp"
@@ -23,10 +24,7 @@ namespace {
 std::atomic<bool> g_stop{false};
 void on_signal(int) { g_stop = true; }
 
-std::int64_t wall_utime() {
-  return std::chrono::duration_cast<std::chrono::microseconds>(std::chrono::system_clock::now().time_since_epoch())
-      .count();
-}
+using ilogmr::wall_utime;
 
 std::string utc(std::int64_t utime) {
   const std::time_t t = static_cast<std::time_t>(utime / 1'000'000);

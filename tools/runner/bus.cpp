@@ -9,16 +9,11 @@
 #include "ilogmr/scene_reset_t.hpp"
 #include "ilogmr/velocity_command_t.hpp"
 #include "protocol/channels.hpp"
+#include "protocol/clock.hpp"
 #include "protocol/lcm_codec.hpp"
 #include "protocol/udpm_port.hpp"
 
 namespace ilogmr::runner {
-namespace {
-std::int64_t wall_utime() {
-  return std::chrono::duration_cast<std::chrono::microseconds>(std::chrono::system_clock::now().time_since_epoch())
-      .count();
-}
-}  // namespace
 
 namespace {
 //! The URL, once its udpm port is known to be bindable (protocol/udpm_port.hpp).

@@ -24,6 +24,7 @@
 #include "ilogmr/scene_reset_t.hpp"
 #include "ilogmr/velocity_command_t.hpp"
 #include "protocol/channels.hpp"
+#include "protocol/clock.hpp"
 #include "protocol/lcm_codec.hpp"
 #include "protocol/scene.hpp"
 #include "protocol/udpm_port.hpp"
@@ -40,10 +41,7 @@ using Clock = std::chrono::steady_clock;
 std::atomic<bool> g_stop{false};
 void on_signal(int) { g_stop = true; }
 
-std::int64_t wall_utime() {
-  return std::chrono::duration_cast<std::chrono::microseconds>(std::chrono::system_clock::now().time_since_epoch())
-      .count();
-}
+using ilogmr::wall_utime;
 
 double dist(const Vec2& a, const Vec2& b) { return std::hypot(a[0] - b[0], a[1] - b[1]); }
 
