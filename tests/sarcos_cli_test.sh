@@ -9,14 +9,24 @@ python=${ILOGMR_PYTHON:-python3}
 if [[ ! -f $data ]]; then echo "SKIP: SARCOS data not found at $data"; exit 77; fi
 tmp=$(mktemp -d); trap 'rm -rf "$tmp"' EXIT
 
-"$bin" --help | grep -q -- "--peers"
+"$bin" --help > "$tmp/help"
+for flag in --peers --neighbors --components --covariance-regularization --em-tolerance --em-iterations; do
+  grep -q -- "$flag" "$tmp/help" || { echo "FAIL: --help lacks $flag"; exit 1; }
+done
+if "$bin" --reg 1e-3 --out "$tmp/bad" --no-plots 2> "$tmp/err"; then
+  echo "FAIL: the old --reg was accepted"; exit 1
+fi
+if "$bin" --components 0 --out "$tmp/bad" --no-plots 2> "$tmp/err"; then
+  echo "FAIL: --components 0 was accepted"; exit 1
+fi
+grep -q "Options::num_components" "$tmp/err" || { echo "FAIL: unclear error:"; cat "$tmp/err"; exit 1; }
 printf '1,2,3\n' > "$tmp/bad.csv"
 if "$bin" --data "$tmp/bad.csv" --out "$tmp/bad" --no-plots 2> "$tmp/err"; then
   echo "FAIL: a 3-column CSV was accepted"; exit 1
 fi
 grep -q "expected 28 columns" "$tmp/err" || { echo "FAIL: unclear error:"; cat "$tmp/err"; exit 1; }
 
-"$bin" --data "$data" --out "$tmp/q" --quick --no-plots > "$tmp/stdout"
+"$bin" --data "$data" --out "$tmp/q" --quick --no-plots --covariance-regularization 2e-4 > "$tmp/stdout"
 for f in sarcos.json sarcos.md; do [[ -s $tmp/q/$f ]] || { echo "FAIL: $f missing"; exit 1; }; done
 grep -q "Protocol A" "$tmp/q/sarcos.md"
 grep -q "Protocol C: scale (TIMING ONLY)" "$tmp/q/sarcos.md"
@@ -24,6 +34,7 @@ grep -q "Protocol C: scale (TIMING ONLY)" "$tmp/q/sarcos.md"
 import json, sys
 d = json.load(open(sys.argv[1]))
 assert d["quick"] and d["rows"] == 4449, d["rows"]
+assert d["covariance_regularization"] == 2e-4 and d["em_max_iterations"] == 50, d["covariance_regularization"]
 cv = d["ilogmr_cv"][0]
 assert cv["N"] == 200 and cv["M"] == 2 and cv["queries"] == 200 and cv["failures"] == 0, cv
 # Local GMR beats predicting the training mean (nMSE ~1) on every joint, by far on average.

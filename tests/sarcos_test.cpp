@@ -69,9 +69,9 @@ std::vector<double> python_local_gmr(int fold, std::size_t queries, int n, int m
 }
 
 CvConfig slice_config(int n, int m, int fold, std::size_t queries) {
-  CvConfig c;  // EM settings: ModelSettings defaults, the same as local_gmr.py's
-  c.num_neighbors = n;
-  c.num_components = m;
+  CvConfig c;  // EM settings: benchmark_options(), the same as local_gmr.py's
+  c.model.num_neighbors = n;
+  c.model.num_components = m;
   c.folds = {fold};
   c.max_queries = queries;
   return c;
@@ -185,7 +185,7 @@ Aggregate two_component_slice(bool warm_start, const std::string& init) {
   Aggregate a;
   const auto py = python_local_gmr(kFold, kQueries, kN, 2, init);
   CvConfig cfg = slice_config(kN, 2, kFold, kQueries);
-  cfg.warm_start = warm_start;
+  cfg.model.warm_start = warm_start;
   const CvResult c = run_cv(sarcos(), cfg, "test M=2");
   EXPECT_EQ(py.size(), c.predictions.size());
   EXPECT_EQ(c.failures, 0u);

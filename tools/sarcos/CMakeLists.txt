@@ -1,8 +1,4 @@
 # ilogmr-sarcos: SARCOS inverse-dynamics benchmark (protocols A, B, C; Python peers via tools/py).
-if(NOT TARGET ilogmr::core)
-  message(STATUS "tools/sarcos: ilogmr::core not defined; skipping ilogmr-sarcos")
-  return()
-endif()
 find_package(ZLIB REQUIRED)  # Debian: zlib1g-dev
 
 add_library(ilogmr_sarcos STATIC sarcos_data.cpp sarcos_bench.cpp sarcos_report.cpp)
@@ -17,7 +13,7 @@ else()
   set(_sarcos_dir "${CMAKE_SOURCE_DIR}/../shared/data/sarcos")
 endif()
 add_executable(ilogmr-sarcos main.cpp)
-target_link_libraries(ilogmr-sarcos PRIVATE ilogmr_sarcos CLI11::CLI11)
+target_link_libraries(ilogmr-sarcos PRIVATE ilogmr_sarcos ilogmr::cli CLI11::CLI11)
 target_compile_definitions(ilogmr-sarcos PRIVATE ILOGMR_DEFAULT_SARCOS_DIR="${_sarcos_dir}"
                                                  ILOGMR_DEFAULT_PYTHON="${ILOGMR_PYTHON}"
                                                  ILOGMR_SOURCE_DIR="${CMAKE_SOURCE_DIR}")

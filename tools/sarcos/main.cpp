@@ -13,6 +13,7 @@
 #include <thread>
 #include <vector>
 
+#include "cli/model_flags.hpp"
 #include "sarcos_bench.hpp"
 #include "sarcos_data.hpp"
 #include "sarcos_report.hpp"
@@ -59,8 +60,8 @@ std::string read_text(const std::string& path) {
 
 GridCell grid_cell(const CvResult& c) {
   GridCell g;
-  g.num_neighbors = c.config.num_neighbors;
-  g.num_components = c.config.num_components;
+  g.num_neighbors = c.config.model.num_neighbors;
+  g.num_components = c.config.model.num_components;
   g.nmse = c.nmse;
   g.predict_us_p50 = timing_stats(c.predict_us, 0, c.predict_us.size()).p50;
   return g;
@@ -88,8 +89,8 @@ Agreement compare(const CvResult& c, const PeerRow& py, const std::vector<double
                              ": the folds differ");
   }
   Agreement a;
-  a.num_neighbors = c.config.num_neighbors;
-  a.num_components = c.config.num_components;
+  a.num_neighbors = c.config.model.num_neighbors;
+  a.num_components = c.config.model.num_components;
   a.nmse_ilogmr = c.nmse;
   a.nmse_python = py.nmse;
   const std::size_t q = c.predictions.size() / kOutputs;
@@ -126,6 +127,18 @@ Agreement compare(const CvResult& c, const PeerRow& py, const std::vector<double
   return a;
 }
 
+CvConfig cv_config(const ilogmr::Options& model, int n, int m, int n_folds, std::vector<int> folds,
+                   std::size_t max_queries) {
+  CvConfig c;
+  c.model = model;
+  c.model.num_neighbors = n;
+  c.model.num_components = m;
+  c.n_folds = n_folds;
+  c.folds = std::move(folds);
+  c.max_queries = max_queries;
+  return c;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -146,7 +159,7 @@ int main(int argc, char** argv) {
   bool quick = false, peers = false, no_plots = false, no_grid = false;
   int n_folds = 10, replicas = 10, jobs = 2;
   double jitter = 0.01;
-  ModelSettings model;
+  ilogmr::Options model = benchmark_options();
   unsigned long long seed = 1;
   app.add_option("--data", data_path, "SARCOS CSV, 28 columns, no header (.csv or .csv.gz)")
       ->capture_default_str();
@@ -159,17 +172,15 @@ int main(int argc, char** argv) {
                  "the folds and --quick must match")
       ->check(CLI::ExistingDirectory);
   app.add_option("--protocols", protocols, "which protocols to run, any of A, B, C")->capture_default_str();
-  app.add_flag("--no-grid", no_grid, "skip the N x M grid (A runs the paper's N=200, M=2 only)");
+  app.add_flag("--no-grid", no_grid, "skip the N x M grid (A runs --neighbors, --components only: the paper's N=200, M=2)");
   app.add_flag("--no-plots", no_plots, "do not run tools/py/sarcos_plots.py");
   app.add_option("--folds", n_folds, "number of contiguous folds")->capture_default_str()->check(CLI::Range(2, 100));
   app.add_option("--replicas", replicas, "protocol C: copies of the data")->capture_default_str()->check(CLI::Range(1, 100));
   app.add_option("--jitter", jitter, "protocol C: noise sd as a fraction of each column's std")
       ->capture_default_str()->check(CLI::Range(0.0, 1.0));
-  app.add_option("--reg", model.covariance_regularization,
-                 "covariance regularization, standardized units (ilogmr and the Python local GMR)")
-      ->capture_default_str()->check(CLI::Range(0.0, 10.0));
-  app.add_option("--em-tol", model.em_tolerance, "EM tolerance on the mean log-likelihood (both)")
-      ->capture_default_str()->check(CLI::Range(0.0, 1.0));
+  // N and M: the fixed pair of protocol A (beside the grid's tuned one) and of B and C; the ridge and
+  // the EM tolerance also go to the Python local GMR.
+  ilogmr::cli::add_model_flags(app, model);
   app.add_option("--seed", seed, "protocol C: jitter seed")->capture_default_str();
   app.add_option("--python", python, "Python of the project venv (peers and plots)")->capture_default_str();
   app.add_option("--py-dir", py_dir, "folder of sarcos_peers.py and sarcos_plots.py")->capture_default_str();
@@ -207,9 +218,9 @@ int main(int argc, char** argv) {
       for (int k = 0; k < n_folds; ++k) rep.folds.push_back(k);
     }
     rep.tuning_fold = rep.folds.front();
-    constexpr int kPaperN = 200, kPaperM = 2;
-    rep.tuned_n = kPaperN;
-    rep.tuned_m = kPaperM;
+    const int fixed_n = model.num_neighbors, fixed_m = model.num_components;
+    rep.tuned_n = fixed_n;
+    rep.tuned_m = fixed_m;
 
     if (run_a) {
       // Grid on the tuning fold.
@@ -219,7 +230,7 @@ int main(int argc, char** argv) {
         double best = INFINITY;
         for (int n : grid_n) {
           for (int m : grid_m) {
-            CvConfig cfg{n, m, n_folds, {rep.tuning_fold}, rep.max_queries, true, model};
+            const CvConfig cfg = cv_config(model, n, m, n_folds, {rep.tuning_fold}, rep.max_queries);
             const CvResult c = run_cv(data, cfg, "A grid fold " + std::to_string(rep.tuning_fold) + " N=" +
                                                      std::to_string(n) + " M=" + std::to_string(m));
             rep.grid.push_back(grid_cell(c));
@@ -231,20 +242,20 @@ int main(int argc, char** argv) {
           }
         }
       }
-      rep.cv.push_back(run_cv(data, CvConfig{kPaperN, kPaperM, n_folds, rep.folds, rep.max_queries, true, model},
-                              "A paper N=200 M=2"));
-      if (rep.tuned_n != kPaperN || rep.tuned_m != kPaperM) {
-        rep.cv.push_back(run_cv(data, CvConfig{rep.tuned_n, rep.tuned_m, n_folds, rep.folds, rep.max_queries, true, model},
+      rep.cv.push_back(run_cv(data, cv_config(model, fixed_n, fixed_m, n_folds, rep.folds, rep.max_queries),
+                              "A N=" + std::to_string(fixed_n) + " M=" + std::to_string(fixed_m)));
+      if (rep.tuned_n != fixed_n || rep.tuned_m != fixed_m) {
+        rep.cv.push_back(run_cv(data, cv_config(model, rep.tuned_n, rep.tuned_m, n_folds, rep.folds, rep.max_queries),
                                 "A tuned N=" + std::to_string(rep.tuned_n) + " M=" + std::to_string(rep.tuned_m)));
       }
     }
 
-    rep.online_n = kPaperN;
-    rep.online_m = kPaperM;
+    rep.online_n = fixed_n;
+    rep.online_m = fixed_m;
     if (run_b) {
       Dataset stream = data;
       if (quick) stream.values.resize(std::min(stream.values.size(), std::size_t{1500} * kColumns));
-      const StreamResult s = run_stream(stream, kPaperN, kPaperM, "B online", model);
+      const StreamResult s = run_stream(stream, model, "B online");
       rep.have_online = true;
       rep.online_rows = s.samples;
       rep.online_start = s.samples / 10;
@@ -256,7 +267,7 @@ int main(int argc, char** argv) {
 
     if (run_c) {
       const Dataset big = replicate_with_jitter(data, replicas, jitter, seed);
-      const StreamResult s = run_stream(big, kPaperN, kPaperM, "C scale (timing only)", model);
+      const StreamResult s = run_stream(big, model, "C scale (timing only)");
       rep.have_scale = true;
       rep.scale_replicas = replicas;
       rep.scale_jitter = jitter;
@@ -287,8 +298,8 @@ int main(int argc, char** argv) {
       fs::create_directories(peers_dir);
       std::string folds_arg;
       for (std::size_t i = 0; i < rep.folds.size(); ++i) folds_arg += (i ? "," : "") + std::to_string(rep.folds[i]);
-      std::string local = std::to_string(kPaperN) + ":" + std::to_string(kPaperM);
-      if (rep.tuned_n != kPaperN || rep.tuned_m != kPaperM) {
+      std::string local = std::to_string(fixed_n) + ":" + std::to_string(fixed_m);
+      if (rep.tuned_n != fixed_n || rep.tuned_m != fixed_m) {
         local += "," + std::to_string(rep.tuned_n) + ":" + std::to_string(rep.tuned_m);
       }
       const std::string cmd = shell_quote(python) + " " + shell_quote(py_dir + "/sarcos_peers.py") + " --data " +
@@ -312,7 +323,7 @@ int main(int argc, char** argv) {
         int n = 0, m = 0;
         if (std::sscanf(p.params.c_str(), "N=%d M=%d", &n, &m) != 2) continue;
         for (const auto& c : rep.cv) {
-          if (c.config.num_neighbors != n || c.config.num_components != m) continue;
+          if (c.config.model.num_neighbors != n || c.config.model.num_components != m) continue;
           const auto py_pred = read_prediction_csv(peers_dir + "/local_gmr_N" + std::to_string(n) + "_M" +
                                                    std::to_string(m) + ".csv");
           rep.agreement.push_back(compare(c, p, py_pred, data));

@@ -15,23 +15,24 @@
 
 namespace ilogmr::sarcos {
 
+Options benchmark_options() {
+  Options o;
+  o.state_dim = kInputs;
+  o.output_dim = kOutputs;
+  o.num_neighbors = 200;
+  o.num_components = 2;
+  o.em_max_iterations = 50;
+  return o;  // framings empty: one framing over all 21 inputs
+}
+
 namespace {
 
 double now_s() {
   return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
 }
 
-Options model_options(int num_neighbors, int num_components, std::size_t capacity, const ModelSettings& m) {
-  Options o;
-  o.state_dim = kInputs;
-  o.output_dim = kOutputs;
-  o.num_neighbors = num_neighbors;
-  o.num_components = num_components;
-  o.framings.clear();  // one framing over all 21 inputs
+Options with_capacity(Options o, std::size_t capacity) {
   o.capacity = capacity;
-  o.covariance_regularization = m.covariance_regularization;
-  o.em_tolerance = m.em_tolerance;
-  o.em_max_iterations = m.em_max_iterations;
   return o;
 }
 
@@ -100,9 +101,7 @@ CvResult run_cv(const Dataset& data, const CvConfig& config, const std::string& 
     const Range fold = fold_range(n, res.folds[f], config.n_folds);
     const Range test = res.test_rows[f];
     const FoldScaler scaler = FoldScaler::fit(data, fold);
-    Options opt = model_options(config.num_neighbors, config.num_components, n - fold.size() + 16, config.model);
-    opt.warm_start = config.warm_start;
-    Model model(opt);
+    Model model(with_capacity(config.model, n - fold.size() + 16));
     for (std::size_t i = 0; i < n; ++i) {
       if (i >= fold.begin && i < fold.end) continue;
       scaler.standardize(data.row(i), z.data());
@@ -139,13 +138,12 @@ CvResult run_cv(const Dataset& data, const CvConfig& config, const std::string& 
   return res;
 }
 
-StreamResult run_stream(const Dataset& data, int num_neighbors, int num_components,
-                        const std::string& label, const ModelSettings& settings) {
+StreamResult run_stream(const Dataset& data, const Options& options, const std::string& label) {
   StreamResult res;
-  res.num_neighbors = num_neighbors;
-  res.num_components = num_components;
+  res.num_neighbors = options.num_neighbors;
+  res.num_components = options.num_components;
   res.samples = data.rows();
-  Model model(model_options(num_neighbors, num_components, data.rows() + 16, settings));
+  Model model(with_capacity(options, data.rows() + 16));
   res.predictions.assign(data.rows() * kOutputs, 0.0);
   res.predict_us.resize(data.rows());
   res.insert_us.resize(data.rows());

@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "ilogmr/options.hpp"
 #include "sarcos_data.hpp"
 
 namespace ilogmr::sarcos {
@@ -27,24 +28,19 @@ class Progress {
   bool tty_;
 };
 
-//! ilogmr::Options the benchmark sets explicitly (the library defaults are tuned for the arm
-//! experiment); tools/py/local_gmr.py gets the same values.
-struct ModelSettings {
-  double covariance_regularization = 1e-4;  //!< [-] standardized units (sklearn reg_covar)
-  double em_tolerance = 1e-3;               //!< [-] mean log-likelihood gain (sklearn tol)
-  int em_max_iterations = 50;               //!< [-] (sklearn max_iter)
-};
+//! The benchmark's model: 21 inputs, 7 outputs, one framing over all inputs, the paper's N = 200
+//! and M = 2, EM capped at 50 iterations (sklearn max_iter); every other field at the library's
+//! default (covariance_regularization 1e-4 = sklearn reg_covar, em_tolerance 1e-3 = sklearn tol).
+//! tools/py/local_gmr.py gets the same ridge and tolerance.
+Options benchmark_options();
 
 //! Protocol A settings: one model per fold, inputs and outputs standardized with the training
 //! fold's statistics before insertion (the model's own standardization is then ~identity).
 struct CvConfig {
-  int num_neighbors = 200;     //!< [-] N
-  int num_components = 2;      //!< [-] M
-  int n_folds = 10;            //!< [-] contiguous folds
-  std::vector<int> folds;      //!< folds to run (empty: all)
-  std::size_t max_queries = 0; //!< [-] first Q test rows per fold (0: all)
-  bool warm_start = true;      //!< Options::warm_start (EM starts from the previous query's mixture)
-  ModelSettings model;         //!< EM settings
+  Options model = benchmark_options();  //!< N, M, EM settings (capacity: set per fold)
+  int n_folds = 10;                     //!< [-] contiguous folds
+  std::vector<int> folds;               //!< folds to run (empty: all)
+  std::size_t max_queries = 0;          //!< [-] first Q test rows per fold (0: all)
 };
 
 //! Protocol A result.
@@ -75,8 +71,8 @@ struct StreamResult {
   std::size_t failures = 0;          //!< [-] predict() calls that returned a non-ok status
 };
 
-StreamResult run_stream(const Dataset& data, int num_neighbors, int num_components,
-                        const std::string& label, const ModelSettings& model = {});
+//! `model`'s capacity is set to the stream's length.
+StreamResult run_stream(const Dataset& data, const Options& model, const std::string& label);
 
 //! Protocol C data: `replicas` copies of every row in order, each value plus Gaussian noise of
 //! sd = jitter * (that column's population std). Timing only: the copies are not new data.

@@ -180,7 +180,7 @@ void write_json(const Report& r, const std::string& path) {
     const auto& c = r.cv[i];
     const TimingStats t = timing_stats(c.predict_us, 0, c.predict_us.size());
     o << (i ? ",\n  " : "\n  ") << "{\"label\": " << quote(i == 0 ? "paper" : "tuned")
-      << ", \"N\": " << c.config.num_neighbors << ", \"M\": " << c.config.num_components
+      << ", \"N\": " << c.config.model.num_neighbors << ", \"M\": " << c.config.model.num_components
       << ", \"nmse\": " << arr(c.nmse) << ", \"mean_nmse\": " << num(c.mean_nmse()) << ", \"nmse_per_fold\": [";
     for (std::size_t k = 0; k < c.fold_nmse.size(); ++k) o << (k ? ", " : "") << arr(c.fold_nmse[k]);
     o << "], \"queries\": " << c.predict_us.size() << ", \"failures\": " << c.failures
@@ -254,8 +254,9 @@ void write_markdown(const Report& r, const std::string& path) {
   o << "|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   for (std::size_t i = 0; i < r.cv.size(); ++i) {
     const auto& c = r.cv[i];
-    o << "| **ilogmr** | N=" << c.config.num_neighbors << " M=" << c.config.num_components
-      << (i == 0 ? " (paper)" : " (tuned on fold " + std::to_string(r.tuning_fold) + ")") << " |" << nrow(c.nmse)
+    o << "| **ilogmr** | N=" << c.config.model.num_neighbors << " M=" << c.config.model.num_components
+      << (i == 0 ? (c.config.model.num_neighbors == 200 && c.config.model.num_components == 2 ? " (paper)" : " (fixed)")
+                 : " (tuned on fold " + std::to_string(r.tuning_fold) + ")") << " |" << nrow(c.nmse)
       << " " << fixed(p50_ms(c.predict_us), 3) << " | C++, this repository"
       << (c.failures ? "; " + std::to_string(c.failures) + " failed predictions counted as the mean" : "")
       << " |\n";
@@ -360,7 +361,7 @@ void write_markdown(const Report& r, const std::string& path) {
     }
     for (std::size_t i = 0; i < r.cv.size(); ++i) {
       const double v = r.cv[i].nmse[0];
-      o << "| joint-1 nMSE of ilogmr " << (i == 0 ? "(paper N, M)" : "(tuned)") << " below every peer's (A) | "
+      o << "| joint-1 nMSE of ilogmr " << (i == 0 ? "(fixed N, M)" : "(tuned)") << " below every peer's (A) | "
         << fixed(v, 4) << " vs best peer " << best_name << " " << fixed(best_peer, 4) << " | "
         << (v < best_peer ? "yes" : "**no**") << " |\n";
     }

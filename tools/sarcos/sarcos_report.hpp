@@ -56,7 +56,7 @@ struct Report {
   std::string load_start, load_end;         //!< /proc/loadavg (1, 5, 15 min) at start and end
   std::size_t rows = 0;
   bool quick = false;
-  ModelSettings model;               //!< EM settings of every ilogmr run (and the Python local GMR)
+  Options model;  //!< the model of the fixed N, M runs; its EM settings are every ilogmr run's (and the Python local GMR's)
   int n_folds = 10;
   std::vector<int> folds;
   std::size_t max_queries = 0;
