@@ -7,6 +7,7 @@
 #include <ctime>
 #include <sstream>
 #include <stdexcept>
+#include <type_traits>
 #include <utility>
 
 #include "controller/alloc_counter.hpp"
@@ -280,9 +281,11 @@ void Controller::tick(const StateSlot* fresh, std::int64_t now_us, std::int32_t 
         v[0] = prediction_.mean[0];
         v[1] = prediction_.mean[1];
         // output_dim is 2: the first four entries are the row-major 2x2 covariance.
+        static_assert(std::extent_v<decltype(cmd.covariance)> == arm::kOutputDim * arm::kOutputDim &&
+                      arm::kOutputDim <= kMaxOutputDim, "the command holds the arm's velocity and its covariance");
         for (int i = 0; i < 4; ++i) cmd.covariance[i] = prediction_.covariance[static_cast<std::size_t>(i)];
         cmd.flags = velocity_command_t::FLAG_VALID;
-        last_num_framings_ = std::min(prediction_.num_framings, 4);
+        last_num_framings_ = std::min(prediction_.num_framings, kMaxFramings);
         for (int f = 0; f < last_num_framings_; ++f) {
           last_weight_[f] = prediction_.framings[static_cast<std::size_t>(f)].weight;
           last_error_[f] = prediction_.framings[static_cast<std::size_t>(f)].error;
@@ -339,7 +342,9 @@ void Controller::maybe_snapshot_status(std::int64_t now_ns, bool force) {
   st.tick_compute_max_us = static_cast<std::int32_t>(std::lround(w.max_us));
   st.tick_allocations = alloc::tick_allocations();
   st.num_framings = last_num_framings_;
-  for (int f = 0; f < 4; ++f) {
+  static_assert(std::extent_v<decltype(st.framing_weight)> == kMaxFramings &&
+                std::extent_v<decltype(st.framing_error)> == kMaxFramings, "one status entry per framing");
+  for (int f = 0; f < kMaxFramings; ++f) {
     st.framing_weight[f] = f < last_num_framings_ ? last_weight_[f] : 0.0;
     st.framing_error[f] = f < last_num_framings_ ? last_error_[f] : 0.0;
   }

@@ -125,8 +125,8 @@ class Controller {
   std::int64_t next_status_ns_ = 0;
   std::int64_t status_period_ns_ = 0;
   int last_num_framings_ = 0;
-  double last_weight_[4] = {};
-  double last_error_[4] = {};
+  double last_weight_[kMaxFramings] = {};
+  double last_error_[kMaxFramings] = {};
   TickSummary final_compute_{};
   double control_cpu_s_ = 0.0;
   std::atomic<bool> shutdown_command_{false};
