@@ -7,6 +7,10 @@
 #   fail <message>             prints the message and the tail of every log, exits 1
 #   wait_line <file> <regex> <seconds>   waits until a line of the file matches
 #   wait_file <file> <seconds>           waits until the file exists
+#   wait_bus <jsonl> <seconds> <expr> [since]   waits until a Python expression over the messages an
+#                              `lcmf listen` has written so far is true: cmds, status (decoded
+#                              ILOGMR_COMMAND / ILOGMR_STATUS records, wall >= since if given), math;
+#                              the seconds are a ceiling for a hung process, not the expected time
 #   lcmf <args>                tools/py/lcm_fault.py with the venv's python
 #   make_store <db> <tasks> <demos per task> <seed>   teacher --plan CSV imported into a store
 set -euo pipefail
@@ -98,6 +102,33 @@ wait_file() {  # <file> <seconds>
     sleep 0.05
   done
   return 1
+}
+
+wait_bus() {  # <jsonl> <seconds> <python expression> [since: wall time]
+  "$ILOGMR_PYTHON" - "$1" "$2" "$3" "${4:-0}" <<'PY'
+import json, math, sys, time
+path, secs, expr, since = sys.argv[1], float(sys.argv[2]), sys.argv[3], float(sys.argv[4])
+end = time.monotonic() + secs
+cmds, status, pos, rest = [], [], 0, ""
+while True:
+    try:
+        with open(path) as f:
+            f.seek(pos)
+            chunk = f.read()
+            pos = f.tell()
+    except FileNotFoundError:
+        chunk = ""
+    *lines, rest = (rest + chunk).split("\n")  # a line still being written waits for the next read
+    for r in map(json.loads, filter(None, lines)):
+        if r.get("undecodable") or r["wall"] < since:
+            continue
+        {"ILOGMR_COMMAND": cmds, "ILOGMR_STATUS": status}.get(r["channel"], []).append(r)
+    if eval(expr, {"math": math}, {"cmds": cmds, "status": status}):  # expressions come from our scripts
+        sys.exit(0)
+    if time.monotonic() > end:
+        sys.exit(f"wait_bus: not within {secs:.0f} s: {expr}")
+    time.sleep(0.05)
+PY
 }
 
 lcmf() { "$ILOGMR_PYTHON" "$ILOGMR_SOURCE/tools/py/lcm_fault.py" "$@"; }
