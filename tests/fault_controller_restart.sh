@@ -4,6 +4,7 @@
 # commands exactly as before: the same deterministic lockstep segment (ilogmr-sim --lockstep from
 # a fixed scene) gives the same commands, compared message by message (seq, velocity, flags).
 # While the controller is dead the simulator holds still (lockstep timeouts, zero velocity).
+# Each phase waits for its condition (ceilings of 60 s, for a hung process), not for a guessed time.
 source "$(dirname "${BASH_SOURCE[0]}")/fault_lib.sh"
 fault_init fault_controller_restart 7813
 db=$T/demos.db
@@ -24,26 +25,30 @@ start_controller() {  # <tag>
     || fail "$1: the controller did not report $n_demos demonstrations / $n_samples samples"
 }
 
-segment() {  # <tag>: one lockstep segment from a fixed scene; commands -> $T/<tag>.cmds
+segment() {  # <tag>: one lockstep segment from a fixed scene; commands -> $T/<tag>.jsonl
   local tag=$1 attempt rc
   for attempt in 1 2 3; do
-    start_bg "logger_$tag" lcm-logger -q -f --lcm-url="$URL" -c ILOGMR_COMMAND "$T/$tag.lcmlog"
+    rm -f "$T/$tag.ready"
+    start_bg "listen_$tag" "$ILOGMR_PYTHON" "$ILOGMR_SOURCE/tools/py/lcm_fault.py" listen --url "$URL" \
+      --channels ILOGMR_COMMAND --out "$T/$tag.jsonl" --ready "$T/$tag.ready"
     local lpid=$LAST_PID
-    sleep 0.3
+    wait_file "$T/$tag.ready" 60 || fail "$tag: the listener did not start"
     rc=0
     # A generous lockstep timeout: only a lost datagram (not a slow tick under a sanitizer or
     # a loaded machine) makes the simulator step without a command.
-    "$BIN/ilogmr-sim" --url "$URL" --lockstep --lockstep-timeout-ms 500 --max-steps "$STEPS" \
+    "$BIN/ilogmr-sim" --url "$URL" --lockstep --lockstep-timeout-ms 10000 --max-steps "$STEPS" \
       --object=0.28,1.03 --start=0.03,0.74 --quiet >"$T/sim_$tag.log" 2>&1 || rc=$?
-    sleep 0.3
-    stop_pid "$lpid" INT || true
     [[ $rc -eq 0 ]] || fail "$tag: ilogmr-sim failed: $(cat "$T/sim_$tag.log")"
     local timeouts
     timeouts=$(sed -n 's/.*lockstep timeouts \([0-9]*\).*/\1/p' "$T/sim_$tag.log")
     if [[ $timeouts -eq 0 ]]; then
-      lcmf logcat "$T/$tag.lcmlog" --channels ILOGMR_COMMAND --out "$T/$tag.jsonl"
+      # Every state the simulator waited for was answered; the listener has them all (or the
+      # comparison below says which are missing).
+      wait_bus "$T/$tag.jsonl" 60 "len({c['state_seq'] for c in cmds if 0 <= c['state_seq'] < $STEPS}) >= $STEPS" || true
+      stop_pid "$lpid" TERM || true
       return 0
     fi
+    stop_pid "$lpid" TERM || true
     echo "  $tag: $timeouts lockstep timeout(s) (a datagram lost on the bus); segment repeated"
     # The controller must see a fresh stream: wait past its resync timeout (the watchdog, 2 s).
     sleep 2.5
@@ -59,11 +64,17 @@ start_bg sim_kill "$BIN/ilogmr-sim" --url "$URL" --lockstep --lockstep-timeout-m
   --object=0.28,1.03 --start=0.03,0.74 --progress-s 0
 spid=$LAST_PID
 # A new simulator restarts its seq at 0: the controller follows it only after the resync
-# timeout (the widened 2 s watchdog) has passed since the previous segment's last state.
-sleep 3.5
+# timeout (the widened 2 s watchdog) has passed since the previous segment's last state. Killed
+# once it has answered 20 of the new simulator's states.
+lcmf wait --url "$URL" --channel ILOGMR_COMMAND --cond "flags & 1 and state_seq >= 20" --timeout 60 >/dev/null \
+  || fail "the controller did not command the new simulator"
 kill -KILL "$CTL"
 wait "$CTL" 2>/dev/null || true
-sleep 1.5
+# The simulator then steps on its lockstep timeouts: 5 more states without a controller.
+first=$(lcmf wait --url "$URL" --channel ILOGMR_STATE --timeout 60) || fail "the simulator stopped publishing"
+seq0=$("$ILOGMR_PYTHON" -c 'import json, sys; print(json.loads(sys.argv[1])["seq"])' "$first")
+lcmf wait --url "$URL" --channel ILOGMR_STATE --cond "seq >= $((seq0 + 5))" --timeout 60 >/dev/null \
+  || fail "the simulator did not step on without the controller"
 stop_pid "$spid" TERM || true
 timeouts=$(sed -n 's/.*lockstep timeouts \([0-9]*\).*/\1/p' "$T/sim_kill.log")
 applied=$(sed -n 's/.*commands applied \([0-9]*\).*/\1/p' "$T/sim_kill.log")
@@ -79,9 +90,10 @@ stop_pid "$CTL" TERM || fail "the restarted controller did not exit 0 on SIGTERM
 
 "$ILOGMR_PYTHON" - "$T/run1.jsonl" "$T/run2.jsonl" "$STEPS" <<'PY'
 import json, math, sys
-def load(p):
-    return [json.loads(l) for l in open(p) if json.loads(l).get("state_seq", -1) >= 0]
-a, b, steps = load(sys.argv[1]), load(sys.argv[2]), int(sys.argv[3])
+steps = int(sys.argv[3])
+def load(p):  # the answers to the states the simulator waited for (not its last, unanswered one)
+    return [r for r in map(json.loads, open(p)) if 0 <= r.get("state_seq", -1) < steps]
+a, b = load(sys.argv[1]), load(sys.argv[2])
 assert len(a) >= steps, f"run 1: {len(a)} commands for {steps} steps"
 assert len(a) == len(b), f"{len(a)} commands before the restart, {len(b)} after"
 worst = 0.0

@@ -18,15 +18,19 @@ head -c 65536 /dev/zero >"$T/disk/filler"   # freed later to give the recorder r
 start_bg sim "$BIN/ilogmr-sim" --url "$URL" --lockstep --progress-s 0
 start_bg rec "$BIN/ilogmr-recorder" --url "$URL" --store "$db" record --publish-rate 0
 REC=$LAST_PID
-wait_line "$T/rec.log" "recording into" 10 || fail "the recorder did not start"
+wait_line "$T/rec.log" "recording into" 60 || fail "the recorder did not start"
 
 commits() { grep -c "committed:" "$T/rec.log" || true; }
 failures() { grep -c "NOT stored" "$T/rec.log" || true; }
 full=0
 for i in $(seq 1 40); do
+  verdicts=$(( $(commits) + $(failures) ))
+  # The teacher's wait for the recorder's confirmation is not a check (none comes when the commit
+  # fails); the recorder's verdict on this demonstration is waited for (a ceiling of 60 s).
   "$BIN/ilogmr-teacher" --url "$URL" --tasks 4 --count 1 --seed "$i" --recorder-timeout 3 --quiet \
     >"$T/teacher_$i.log" 2>&1 || true
-  wait_line "$T/rec.log" "(NOT stored|committed:)" 5 || true
+  for _ in $(seq 600); do [[ $(( $(commits) + $(failures) )) -gt $verdicts ]] && break; sleep 0.1; done
+  [[ $(( $(commits) + $(failures) )) -gt $verdicts ]] || fail "no verdict from the recorder on demonstration $i"
   if [[ $(failures) -gt 0 ]]; then full=$i; break; fi
 done
 [[ $full -gt 0 ]] || fail "the disk never filled after 40 demonstrations ($(commits) committed; df: $(df -k "$T/disk" | tail -1))"
@@ -62,10 +66,10 @@ check_store "$n_commits" "after the import"
 # Space again: the same recorder process commits the next demonstration.
 rm -f "$T/disk/filler"
 before=$(commits)
-"$BIN/ilogmr-teacher" --url "$URL" --tasks 1 --count 1 --seed 77 --recorder-timeout 5 --quiet >"$T/teacher_after.log" 2>&1 \
+"$BIN/ilogmr-teacher" --url "$URL" --tasks 1 --count 1 --seed 77 --recorder-timeout 60 --quiet >"$T/teacher_after.log" 2>&1 \
   || fail "no commit after space was freed: $(tail -3 "$T/rec.log")"
 # The teacher returns on the first published sample; the recorder's log line may follow it.
-for _ in $(seq 50); do [[ $(commits) -ge $((before + 1)) ]] && break; sleep 0.1; done
+for _ in $(seq 600); do [[ $(commits) -ge $((before + 1)) ]] && break; sleep 0.1; done
 [[ $(commits) -eq $((before + 1)) ]] || fail "the recorder did not commit after space was freed"
 check_store "$((n_commits + 1))" "after space was freed"
 stop_pid "$REC" TERM || fail "the recorder did not exit 0 on SIGTERM"

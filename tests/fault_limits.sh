@@ -28,15 +28,17 @@ run() {  # <tag> <controller args...>: lockstep segment; commands and states -> 
   start_bg "ctl_$tag" "$BIN/ilogmr-controller" --url "$URL" --store "$db" --lockstep --mode reproduce "$@"
   local cpid=$LAST_PID
   lcmf wait --url "$URL" --cond "demos == 6" --timeout 60 >/dev/null || fail "$tag: the controller did not load the store"
-  start_bg "log_$tag" lcm-logger -q -f --lcm-url="$URL" -c 'ILOGMR_COMMAND|ILOGMR_STATE' "$T/$tag.lcmlog"
+  start_bg "log_$tag" "$ILOGMR_PYTHON" "$ILOGMR_SOURCE/tools/py/lcm_fault.py" listen --url "$URL" \
+    --channels ILOGMR_COMMAND,ILOGMR_STATE --out "$T/$tag.jsonl" --ready "$T/$tag.ready"
   local lpid=$LAST_PID
-  sleep 0.3
-  "$BIN/ilogmr-sim" --url "$URL" --lockstep --max-steps "$STEPS" --object=0.30,1.05 --start=0.0,0.75 --quiet \
-    >"$T/sim_$tag.log" 2>&1 || fail "$tag: ilogmr-sim failed"
-  sleep 0.3
-  stop_pid "$lpid" INT || true
+  wait_file "$T/$tag.ready" 60 || fail "$tag: the listener did not start"
+  # The simulator waits for each command (a slow tick is answered, not timed out).
+  "$BIN/ilogmr-sim" --url "$URL" --lockstep --lockstep-timeout-ms 10000 --max-steps "$STEPS" --object=0.30,1.05 \
+    --start=0.0,0.75 --quiet >"$T/sim_$tag.log" 2>&1 || fail "$tag: ilogmr-sim failed"
   stop_pid "$cpid" TERM || fail "$tag: the controller did not exit 0"
-  lcmf logcat "$T/$tag.lcmlog" --out "$T/$tag.jsonl"
+  # Its final zero command (FLAG_SHUTDOWN) is published after every other: the listener has them all.
+  wait_bus "$T/$tag.jsonl" 60 "any(c['flags'] & 32 for c in cmds)" || fail "$tag: no final command on the bus"
+  stop_pid "$lpid" TERM || true
 }
 
 run limited

@@ -4,7 +4,8 @@
 # plus a stream of bad messages on the controller's bus (garbage, truncated and extended
 # datagrams, NaN/Inf, wrong sizes, absurd counts, invalid modes). The controller keeps
 # commanding: every command is finite and within the speed limit, the hand stays in the
-# workspace, and every fault is counted by reason in its status.
+# workspace, and every fault is counted by reason in its status. Each phase waits for its
+# condition (ceilings of 60 s, for a hung process), not for a guessed time.
 source "$(dirname "${BASH_SOURCE[0]}")/fault_lib.sh"
 fault_init fault_message_faults 7815
 URL_SIM=$URL
@@ -25,19 +26,35 @@ L2=$LAST_PID
 start_bg relay "$ILOGMR_PYTHON" "$ILOGMR_SOURCE/tools/py/lcm_fault.py" relay --url "$URL_SIM" --to "$URL_CTL" \
   --loss 0.2 --dup 0.1 --reorder 0.1 --seed 7 --stats "$T/relay.json" --ready "$T/relay.ready"
 RELAY=$LAST_PID
-wait_file "$T/l1.ready" 10 && wait_file "$T/l2.ready" 10 && wait_file "$T/relay.ready" 10 || fail "helpers did not start"
+wait_file "$T/l1.ready" 60 && wait_file "$T/l2.ready" 60 && wait_file "$T/relay.ready" 60 || fail "helpers did not start"
 
 start_bg sim "$BIN/ilogmr-sim" --url "$URL_SIM" --object=0.31,1.06 --start=-0.02,0.74 --progress-s 0
 SIM=$LAST_PID
-sleep 1
+# Commands answering a state (a stale one answers none: state_seq -1).
+answers='sum(1 for c in cmds if c["state_seq"] >= 0)'
+wait_bus "$T/ctl.jsonl" 60 "$answers >= 20" || fail "the controller did not command through the relay"
 n_inject=$((SECS * 150))
 lcmf inject --url "$URL_CTL" --count "$n_inject" --rate 200 --seed 3 2>"$T/inject.log" \
   || fail "the injector failed: $(cat "$T/inject.log")"
-sleep 1
+wait_bus "$T/ctl.jsonl" 60 "$answers >= 300" || fail "fewer than 300 commands answered a state"
 stop_pid "$SIM" TERM || true
-sleep 0.3
+sleep 0.3  # the relay forwards the last states in flight
 stop_pid "$RELAY" TERM || true
-sleep 0.3
+# The status counts every fault once the controller has read it: wait for the counts the checks
+# below need (or for the ceiling; the checks then say which one is short).
+expect=$("$ILOGMR_PYTHON" - "$T/relay.json" "$T/inject.log" <<'PY'
+import json, sys
+relay = json.load(open(sys.argv[1]))
+inject = json.loads(open(sys.argv[2]).read().split("lcm_fault inject: ", 1)[1])
+n = lambda *k: sum(inject.get(x, 0) for x in k)
+print(f"status and status[-1]['rejected_repeated'] >= {0.7 * relay['duplicated']} and "
+      f"status[-1]['rejected_out_of_order'] >= {0.5 * relay['reordered']} and "
+      f"status[-1]['rejected_decode'] >= {0.7 * n('garbage', 'truncated', 'extended')} and "
+      f"status[-1]['rejected_nonfinite'] >= {0.7 * n('nan', 'inf', 'nan_sample')} and "
+      f"status[-1]['rejected_size'] >= {0.7 * n('badsize', 'huge_count', 'bad_mode')}")
+PY
+) || fail "no relay or injector counts"
+wait_bus "$T/ctl.jsonl" 60 "$expect" || true
 stop_pid "$L1" TERM || true
 stop_pid "$L2" TERM || true
 kill -0 "$CTL" 2>/dev/null || fail "the controller died"
@@ -51,13 +68,15 @@ relay = json.load(open(sys.argv[3]))
 inject = json.loads(open(sys.argv[4]).read().split("lcm_fault inject: ", 1)[1])
 cmds = [r for r in ctl if r["channel"] == "ILOGMR_COMMAND" and not r.get("undecodable")]
 status = [r for r in ctl if r["channel"] == "ILOGMR_STATUS" and not r.get("undecodable")]
-assert len(cmds) > 300, f"only {len(cmds)} commands"
+answers = [c for c in cmds if c["state_seq"] >= 0]
+assert len(answers) >= 300, f"only {len(answers)} commands answer a state"
 for c in cmds:
     v = c["velocity"]
     assert all(isinstance(x, float) and math.isfinite(x) for x in v + c["covariance"]), c
     assert math.hypot(*v) <= 0.6 + 1e-9, f"command above the speed limit: {c}"
-moving = sum(1 for c in cmds if c["flags"] & 1 and math.hypot(*c["velocity"]) > 1e-4)
-assert moving > 0.5 * len(cmds), f"only {moving} of {len(cmds)} commands are moving predictions"
+# Stale ticks (the relay held by a busy machine, or its losses) answer no state and are not counted.
+moving = sum(1 for c in answers if c["flags"] & 1 and math.hypot(*c["velocity"]) > 1e-4)
+assert moving > 0.5 * len(answers), f"only {moving} of {len(answers)} commands answering a state are moving predictions"
 lo, hi = (-0.75, 0.15), (0.75, 1.30)
 for s in states:
     h = s["hand"]

@@ -18,7 +18,7 @@ os.rename(sys.argv[1] + ".tmp", sys.argv[1])
 time.sleep(120)
 PY
 PIDS+=($!)
-wait_file "$T/port" 10 || fail "the port holder did not start"
+wait_file "$T/port" 60 || fail "the port holder did not start"
 port=$(cat "$T/port")
 busy="udpm://239.255.76.67:$port?ttl=0"
 echo "holding UDP port $port without SO_REUSEADDR"

@@ -24,14 +24,14 @@ check_store() {  # <expected count> <what>
 start_recorder() {  # <tag>
   start_bg "$1" "$BIN/ilogmr-recorder" --url "$URL" --store "$db" record --publish-rate 1000
   REC=$LAST_PID
-  wait_line "$T/$1.log" "recording into" 10 || fail "the recorder did not start"
+  wait_line "$T/$1.log" "recording into" 60 || fail "the recorder did not start"
 }
 
 start_bg sim "$BIN/ilogmr-sim" --url "$URL" --progress-s 0
 start_recorder rec1
 start_bg events "$ILOGMR_PYTHON" "$ILOGMR_SOURCE/tools/py/lcm_fault.py" listen --url "$URL" \
   --channels ILOGMR_DEMO_EVENT,ILOGMR_SAMPLE --out "$T/events.jsonl" --ready "$T/events.ready"
-wait_file "$T/events.ready" 10 || fail "the listener did not start"
+wait_file "$T/events.ready" 60 || fail "the listener did not start"
 
 # 1. Two demonstrations committed normally.
 "$BIN/ilogmr-teacher" --url "$URL" --tasks 1 --demos-per-task 2 --seed 1 --quiet >"$T/teacher1.log" 2>&1 \

@@ -32,9 +32,9 @@ starts() {  # <tag> <seconds> cmd...: runs cmd until it prints $URL (at most 10 
   "$@" >"$T/start_$tag.log" 2>&1 &
   pid=$!
   # at least <seconds>, so a program that prints the URL late is still running when it does;
-  # a slow start (sanitizers, a loaded machine) gets up to 10 s
+  # a slow start (sanitizers, a loaded machine) gets up to 60 s
   sleep "$secs"
-  for _ in $(seq 85); do grep -qF "$URL" "$T/start_$tag.log" && break; sleep 0.1; done
+  for _ in $(seq 600); do grep -qF "$URL" "$T/start_$tag.log" && break; sleep 0.1; done
   kill -INT "$pid" 2>/dev/null || true
   wait "$pid" 2>/dev/null || true
   grep -qF "$URL" "$T/start_$tag.log" || fail "$tag does not print the non-default URL $URL at start: $(head -3 "$T/start_$tag.log")"
@@ -53,7 +53,7 @@ rss_kb() { sed -n 's/^VmRSS:[[:space:]]*\([0-9]*\) kB/\1/p' "/proc/$1/status"; }
 # 3a. Recorder: a demonstration far beyond --max-samples is refused, not buffered.
 start_bg rec "$BIN/ilogmr-recorder" --url "$URL" --store "$T/cap.db" record --max-samples 200
 REC=$LAST_PID
-wait_line "$T/rec.log" "recording into" 10 || fail "the recorder did not start"
+wait_line "$T/rec.log" "recording into" 60 || fail "the recorder did not start"
 lcmf events --url "$URL" --states 2000 --first-seq 1 --rate 0   # warm-up: sockets, allocator
 sleep 0.5
 r0=$(rss_kb "$REC")
@@ -106,7 +106,7 @@ for i in range(n):
 PY
 sleep 2
 r1=$(rss_kb "$CTL")
-status=$(lcmf wait --url "$URL" --cond "True" --timeout 5) || fail "no status from the controller after the flood"
+status=$(lcmf wait --url "$URL" --cond "True" --timeout 60) || fail "no status from the controller after the flood"
 stop_pid "$CTL" TERM || fail "the controller did not exit 0 after the flood"
 "$ILOGMR_PYTHON" -c '
 import json, sys

@@ -17,7 +17,7 @@ size=$(stat -c %s "$good")
 # The good store loads (so a failure below is about the damage, not the setup).
 start_bg ctl_good "$BIN/ilogmr-controller" --url "$URL" --store "$good" --lockstep --mode reproduce
 pid=$LAST_PID
-lcmf wait --url "$URL" --cond "demos == $n_good and store_size > 0" --timeout 20 >/dev/null \
+lcmf wait --url "$URL" --cond "demos == $n_good and store_size > 0" --timeout 60 >/dev/null \
   || fail "the controller did not report $n_good demonstrations from the good store"
 stop_pid "$pid" TERM || fail "the controller did not exit 0 on SIGTERM"
 
@@ -72,7 +72,7 @@ for c in "${cases[@]}"; do
   start_bg "listen_$c" "$ILOGMR_PYTHON" "$ILOGMR_SOURCE/tools/py/lcm_fault.py" listen --url "$URL" \
     --channels ILOGMR_COMMAND,ILOGMR_STATUS --out "$T/$c.jsonl" --ready "$T/$c.ready"
   lpid=$LAST_PID
-  wait_file "$T/$c.ready" 10 || fail "the listener did not start"
+  wait_file "$T/$c.ready" 60 || fail "the listener did not start"
   rc=0
   timeout 30 "$BIN/ilogmr-controller" --url "$URL" --store "$f" --lockstep --mode reproduce >"$T/ctl_$c.log" 2>&1 || rc=$?
   sleep 0.3
