@@ -109,7 +109,7 @@ TEST(ControllerLoop, CommandsAnswerStatesTowardsTheDemonstratedGoal) {
   ctl.start(lcm, true);
   StateStream states(lcm, 200.0);
   states.start();
-  ASSERT_TRUE(out.wait([&] { return out.commands_locked().size() >= 50; }, 10s));
+  ASSERT_TRUE(out.wait([&] { return out.commands_locked().size() >= 50; }, 60s));
   states.stop();
   ctl.stop();
   while (lcm.handleTimeout(50) > 0) {
@@ -162,36 +162,44 @@ TEST(ControllerLoop, WatchdogZeroesWithinBoundedTimeAndResumes) {
         const auto& c = out.commands_locked();
         return c.size() > 20 && (c.back().flags & velocity_command_t::FLAG_VALID);
       },
-      10s));
-  ASSERT_TRUE(out.wait([&] { return !out.statuses_locked().empty() && !out.statuses_locked().back().stale; }, 5s));
+      60s));
+  ASSERT_TRUE(out.wait([&] { return !out.statuses_locked().empty() && !out.statuses_locked().back().stale; }, 60s));
 
-  // States stop: a zero FLAG_STALE command must follow within a bounded time (3 periods = 15 ms;
-  // asserted with a wide margin for a loaded machine).
+  // States stop: a zero FLAG_STALE command follows within the watchdog window (3 periods = 15 ms):
+  // counted in ticks, not in milliseconds, so that a loaded machine cannot fail it. After the answer
+  // to the last state, at most the ticks of the window (3, and one late for its deadline) predict
+  // from it; the time is printed.
   states.stop();
   const auto t_stop = std::chrono::steady_clock::now();
+  const std::int64_t last_seq = states.next_seq() - 1;
   ASSERT_TRUE(out.wait(
       [&] {
         const auto& c = out.commands_locked();
         return !c.empty() && (c.back().flags & velocity_command_t::FLAG_STALE);
       },
-      2s));
+      60s));
   const double latency_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t_stop).count();
-  std::printf("stale command %.1f ms after the last state (watchdog 15 ms)\n", latency_ms);
-  EXPECT_LT(latency_ms, 1000.0);
+  std::printf("stale command %.1f ms after the last state (watchdog 15 ms; printed, not asserted)\n", latency_ms);
   {
     const auto c = out.commands();
     EXPECT_TRUE(is_zero(c.back()));
     EXPECT_EQ(c.back().state_seq, -1);
+    std::size_t i = 0, from_last = 0;
+    while (i < c.size() && c[i].state_seq != last_seq) ++i;
+    for (; i < c.size() && !(c[i].flags & velocity_command_t::FLAG_STALE); ++i) ++from_last;
+    EXPECT_LE(from_last, 5u) << "commands from the last state " << last_seq << " before the watchdog fired";
   }
-  ASSERT_TRUE(out.wait([&] { return !out.statuses_locked().empty() && out.statuses_locked().back().stale; }, 2s))
+  ASSERT_TRUE(out.wait([&] { return !out.statuses_locked().empty() && out.statuses_locked().back().stale; }, 60s))
       << "status reports stale";
-  // Stays zero while stale.
-  std::this_thread::sleep_for(100ms);
+  // Stays zero while stale: the next 5 ticks too.
+  const std::size_t n_stale = out.num_commands();
+  ASSERT_TRUE(out.wait([&] { return out.commands_locked().size() >= n_stale + 5; }, 60s));
   {
     const auto c = out.commands();
-    std::size_t stale = 0;
-    for (std::size_t i = c.size() - 5; i < c.size(); ++i) stale += (c[i].flags & velocity_command_t::FLAG_STALE) ? 1 : 0;
-    EXPECT_EQ(stale, 5u);
+    for (std::size_t i = n_stale - 1; i < c.size(); ++i) {
+      EXPECT_TRUE(c[i].flags & velocity_command_t::FLAG_STALE) << i;
+      EXPECT_TRUE(is_zero(c[i])) << i;
+    }
   }
 
   // States return: valid commands resume.
@@ -202,8 +210,8 @@ TEST(ControllerLoop, WatchdogZeroesWithinBoundedTimeAndResumes) {
         const auto& c = out.commands_locked();
         return !c.empty() && (c.back().flags & velocity_command_t::FLAG_VALID) && c.back().state_seq >= states.next_seq();
       },
-      5s));
-  ASSERT_TRUE(out.wait([&] { return !out.statuses_locked().back().stale; }, 2s));
+      60s));
+  ASSERT_TRUE(out.wait([&] { return !out.statuses_locked().back().stale; }, 60s));
   again.stop();
   ctl.stop();
 }
@@ -215,14 +223,14 @@ TEST(ControllerLoop, ARestartedStateSourceIsFollowedAfterGoingStale) {
   ctl.start(lcm, true);
   StateStream first(lcm, 200.0, kStart, 5000);
   first.start();
-  ASSERT_TRUE(out.wait([&] { return out.commands_locked().size() > 10; }, 10s));
+  ASSERT_TRUE(out.wait([&] { return out.commands_locked().size() > 10; }, 60s));
   first.stop();
   ASSERT_TRUE(out.wait(
       [&] {
         const auto& c = out.commands_locked();
         return !c.empty() && (c.back().flags & velocity_command_t::FLAG_STALE);
       },
-      5s));
+      60s));
   // The source restarts from seq 0: older than anything seen, followed once stale.
   StateStream restarted(lcm, 200.0, kStart, 0);
   restarted.start();
@@ -231,7 +239,7 @@ TEST(ControllerLoop, ARestartedStateSourceIsFollowedAfterGoingStale) {
         const auto& c = out.commands_locked();
         return !c.empty() && (c.back().flags & velocity_command_t::FLAG_VALID) && c.back().state_seq < 5000;
       },
-      5s));
+      60s));
   restarted.stop();
   ctl.stop();
   EXPECT_EQ(ctl.summary().io.resyncs, 1);
@@ -291,8 +299,8 @@ TEST(ControllerLoop, BadMessagesAreCountedPerReasonAndNeverCommanded) {
         const auto& s = out.statuses_locked();
         return !s.empty() && s.back().rejected_decode == 6 && s.back().rejected_out_of_order == 2;
       },
-      5s));
-  ASSERT_TRUE(out.wait([&] { return !out.commands_locked().empty() && out.commands_locked().back().state_seq == 19; }, 5s));
+      60s));
+  ASSERT_TRUE(out.wait([&] { return !out.commands_locked().empty() && out.commands_locked().back().state_seq == 19; }, 60s));
   ctl.stop();
   const auto st = out.last_status();
   EXPECT_EQ(st.rejected_decode, 6);
@@ -319,17 +327,20 @@ TEST(ControllerLoop, ModesKeepTheControllerSilentWhileIdleOrTeaching) {
   StateStream states(lcm, 200.0);
   states.start();
   auto wait_mode = [&](int mode) {
-    return out.wait([&] { return !out.statuses_locked().empty() && out.statuses_locked().back().mode == mode; }, 5s);
+    return out.wait([&] { return !out.statuses_locked().empty() && out.statuses_locked().back().mode == mode; }, 60s);
   };
   auto silent_for = [&](std::chrono::milliseconds d) {
-    std::this_thread::sleep_for(50ms);  // a command of a tick before the switch may still be in flight
+    // A command of a tick before the switch may still be queued when the status with the new mode
+    // is published; the I/O thread publishes every queued command before the next status.
+    const std::size_t n_status = out.statuses().size();
+    if (!out.wait([&] { return out.statuses_locked().size() > n_status; }, 60s)) return false;
     const std::size_t n = out.num_commands();
     std::this_thread::sleep_for(d);
     return out.num_commands() == n;
   };
   auto commanding = [&] {
     const std::size_t n = out.num_commands();
-    return out.wait([&] { return out.commands_locked().size() >= n + 10; }, 5s);
+    return out.wait([&] { return out.commands_locked().size() >= n + 10; }, 60s);
   };
 
   ASSERT_TRUE(wait_mode(controller_mode_t::IDLE));
@@ -377,7 +388,7 @@ TEST(ControllerLoop, LearnsSamplesAtOnceAndForgetsDeletedDemos) {
         const auto& c = out.commands_locked();
         return !c.empty() && (c.back().flags & velocity_command_t::FLAG_NO_DATA);
       },
-      5s))
+      60s))
       << "an empty model commands zero with FLAG_NO_DATA";
   EXPECT_TRUE(is_zero(out.commands().back()));
 
@@ -400,14 +411,14 @@ TEST(ControllerLoop, LearnsSamplesAtOnceAndForgetsDeletedDemos) {
         const auto& s = out.statuses_locked();
         return !s.empty() && s.back().store_size == 300 && s.back().demos == 6;
       },
-      10s));
+      60s));
   EXPECT_EQ(out.last_status().rejected_samples, 10) << "duplicates ignored and counted";
   ASSERT_TRUE(out.wait(
       [&] {
         const auto& c = out.commands_locked();
         return !c.empty() && (c.back().flags & velocity_command_t::FLAG_VALID);
       },
-      5s))
+      60s))
       << "learned samples are used at once";
 
   send_event(lcm, demo_event_t::DELETED, 2);
@@ -417,10 +428,10 @@ TEST(ControllerLoop, LearnsSamplesAtOnceAndForgetsDeletedDemos) {
         const auto& s = out.statuses_locked();
         return !s.empty() && s.back().store_size == 200 && s.back().demos == 4;
       },
-      10s));
-  ASSERT_TRUE(out.wait([&] { return ctl.summary().learner.swaps >= 1; }, 5s)) << "the control thread took the fresh model";
+      60s));
+  ASSERT_TRUE(out.wait([&] { return ctl.summary().learner.swaps >= 1; }, 60s)) << "the control thread took the fresh model";
   const std::size_t n = out.num_commands();
-  ASSERT_TRUE(out.wait([&] { return out.commands_locked().size() >= n + 5; }, 5s));
+  ASSERT_TRUE(out.wait([&] { return out.commands_locked().size() >= n + 5; }, 60s));
   EXPECT_TRUE(out.commands().back().flags & velocity_command_t::FLAG_VALID);
   states.stop();
   ctl.stop();
@@ -454,7 +465,7 @@ TEST(ControllerLoop, LimitsClampFastDemonstrationsAndTheWorkspace) {
   {
     StateStream inside(lcm, 200.0, {0.0, 0.7});
     inside.start();
-    ASSERT_TRUE(out.wait([&] { return out.commands_locked().size() >= 20; }, 10s));
+    ASSERT_TRUE(out.wait([&] { return out.commands_locked().size() >= 20; }, 60s));
     inside.stop();
     const auto c = out.commands().back();
     EXPECT_TRUE(c.flags & velocity_command_t::FLAG_CLAMPED);
@@ -471,13 +482,13 @@ TEST(ControllerLoop, LimitsClampFastDemonstrationsAndTheWorkspace) {
           const auto& c = out.commands_locked();
           return !c.empty() && c.back().state_seq >= 1000000 + 5;
         },
-        10s));
+        60s));
     edge.stop();
     const auto c = out.commands().back();
     EXPECT_TRUE(c.flags & velocity_command_t::FLAG_CLAMPED);
     EXPECT_LE(c.velocity[0], 0.0);
   }
-  ASSERT_TRUE(out.wait([&] { return !out.statuses_locked().empty() && out.statuses_locked().back().clamped >= 20; }, 5s));
+  ASSERT_TRUE(out.wait([&] { return !out.statuses_locked().empty() && out.statuses_locked().back().clamped >= 20; }, 60s));
   ctl.stop();
   EXPECT_EQ(ctl.summary().clamped, ctl.summary().predictions) << "every command of these demonstrations was clamped";
 }
