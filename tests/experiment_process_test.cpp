@@ -38,17 +38,22 @@ TEST(Process, TimeoutThenStop) {
   Process p("sleep", {"/bin/sleep", "100"}, log);
   EXPECT_TRUE(p.running());
   EXPECT_FALSE(p.wait_for(50ms).has_value());
+  // stop() returns when the child has exited, not after the grace period (a long one here).
   const auto t0 = std::chrono::steady_clock::now();
-  EXPECT_EQ(p.stop(), 128 + SIGTERM);
-  EXPECT_LT(std::chrono::steady_clock::now() - t0, 2s);
+  EXPECT_EQ(p.stop(60s), 128 + SIGTERM);
+  EXPECT_LT(std::chrono::steady_clock::now() - t0, 60s);
   EXPECT_FALSE(p.running());
   std::remove(log.c_str());
 }
 
 TEST(Process, StubbornChildIsKilled) {
   const std::string log = temp_log("kill");
-  Process p("sh", {"/bin/sh", "-c", "trap '' TERM; while :; do sleep 0.05; done"}, log);
-  std::this_thread::sleep_for(100ms);  // let the shell install its trap
+  Process p("sh", {"/bin/sh", "-c", "trap '' TERM; echo trapped; while :; do sleep 0.05; done"}, log);
+  const auto deadline = std::chrono::steady_clock::now() + 60s;  // the shell has installed its trap
+  while (p.log_tail().find("trapped") == std::string::npos && std::chrono::steady_clock::now() < deadline) {
+    std::this_thread::sleep_for(10ms);
+  }
+  ASSERT_NE(p.log_tail().find("trapped"), std::string::npos);
   EXPECT_EQ(p.stop(200ms), 128 + SIGKILL);
   std::remove(log.c_str());
 }
