@@ -94,7 +94,7 @@ ControllerConfig lockstep_config() {
   c.lockstep = true;
   c.watchdog_ms = 10000;  // no watchdog tick may interleave on a loaded machine
   c.initial_mode = ilogmr::controller_mode_t::REPRODUCE;
-  c.neighbors = 100;
+  c.model.num_neighbors = 100;
   return c;
 }
 

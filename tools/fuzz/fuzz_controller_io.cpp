@@ -61,9 +61,9 @@ class Harness {
     config_.no_store = true;
     config_.lockstep = true;
     config_.initial_mode = ilogmr::controller_mode_t::REPRODUCE;
-    config_.neighbors = 16;  // small local sets keep the ticks fast; same code paths
-    config_.components = 2;
-    config_.capacity = 4096;
+    config_.model.num_neighbors = 16;  // small local sets keep the ticks fast; same code paths
+    config_.model.num_components = 2;
+    config_.model.capacity = 4096;
     config_.max_pending_samples = 1024;
     config_.max_samples_per_demo = 256;
     config_.status_hz = 100.0;
@@ -110,7 +110,7 @@ class Harness {
     FUZZ_CHECK(after.io.lcm_errors == 0, "LCM reported an error");
     FUZZ_CHECK(after.tick_allocations == 0, "the control tick allocated");
     FUZZ_CHECK(after.io.publish_failures == 0, "a publication failed");
-    FUZZ_CHECK(after.store_size <= config_.capacity, "the model holds more than its capacity");
+    FUZZ_CHECK(after.store_size <= static_cast<std::int64_t>(config_.model.capacity), "the model holds more than its capacity");
     messages_ += sent;
     states_ += after.io.states - before.io.states;
     samples_ += after.io.samples - before.io.samples;
@@ -187,7 +187,7 @@ class Harness {
     FUZZ_CHECK(st.rejected_decode >= 0 && st.rejected_nonfinite >= 0 && st.rejected_size >= 0 &&
                    st.rejected_out_of_order >= 0 && st.rejected_repeated >= 0 && st.rejected_samples >= 0,
                "negative rejection counter");
-    FUZZ_CHECK(st.store_size >= 0 && st.store_size <= config_.capacity, "status store_size out of range");
+    FUZZ_CHECK(st.store_size >= 0 && st.store_size <= static_cast<std::int64_t>(config_.model.capacity), "status store_size out of range");
     FUZZ_CHECK(st.clamped >= 0 && st.clamped <= st.ticks, "status clamped out of range");
     ++statuses_;
   }
