@@ -33,9 +33,10 @@ grep -q "out of reach" "$tmp/out" || fail "unreachable start not reported: $(cat
 # Signals end an unbounded run cleanly (exit 0, summary printed), in real time and in lockstep.
 for sig in TERM INT; do
   for mode in "" "--lockstep"; do
-    "$SIM" --url memq:// --quiet $mode >"$tmp/out" 2>&1 &
+    "$SIM" --url memq:// --progress-s 0 $mode >"$tmp/out" 2>&1 &
     pid=$!
-    sleep 0.5
+    # Its start line comes after the signal handlers are installed.
+    for _ in $(seq 600); do grep -q "ilogmr-sim: .* Hz" "$tmp/out" && break; sleep 0.1; done
     kill -s "$sig" "$pid"
     rc=0
     wait "$pid" || rc=$?

@@ -18,8 +18,9 @@ fi
 
 "$BIN/ilogmr-sim-bench" --respond "$URL" --steps $((STEPS + 1)) >"$tmp/peer" 2>&1 &
 peer=$!
-sleep 0.3   # the peer subscribes before the first state
-"$BIN/ilogmr-sim" --url "$URL" --lockstep --max-steps "$STEPS" --quiet >"$tmp/sim" 2>&1 \
+sleep 0.3   # the peer subscribes before the first state (a late one only costs one lockstep timeout)
+# The simulator waits for each answer up to 10 s: only a lost datagram, not a slow answer, times out.
+"$BIN/ilogmr-sim" --url "$URL" --lockstep --lockstep-timeout-ms 10000 --max-steps "$STEPS" --quiet >"$tmp/sim" 2>&1 \
   || { cat "$tmp/sim"; echo "FAIL: ilogmr-sim failed"; exit 1; }
 wait "$peer" || true
 peer=""

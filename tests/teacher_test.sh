@@ -24,11 +24,15 @@ port=$((7700 + $$ % 100))
 url="udpm://239.255.76.$((100 + $$ % 100)):$port?ttl=0"
 db="$tmp/demos.db"
 
-"$bin/ilogmr-sim" --url "$url" --lockstep --quiet >"$tmp/sim.log" 2>&1 &
+"$bin/ilogmr-sim" --url "$url" --lockstep --progress-s 0 >"$tmp/sim.log" 2>&1 &
 pids+=($!)
 "$bin/ilogmr-recorder" --url "$url" --store "$db" >"$tmp/recorder.log" 2>&1 &
 pids+=($!)
-sleep 0.5
+# Both print their start line once subscribed (a ceiling of 60 s, for a hung start).
+for _ in $(seq 600); do
+  grep -q "ilogmr-sim: lockstep" "$tmp/sim.log" && grep -q "recording into" "$tmp/recorder.log" && break
+  sleep 0.1
+done
 
 # 1. Scripted: two demonstrations of each task, shuffled.
 timeout 120 "$bin/ilogmr-teacher" --url "$url" --demos-per-task 2 --seed 5 >"$tmp/teacher.log" 2>&1 ||
