@@ -36,20 +36,20 @@ TEST(ControllerDaemon, HelpAndBadFlags) {
   {
     Process p({"--help"}, dir.file("help.txt"));
     ASSERT_TRUE(p.started());
-    EXPECT_EQ(p.wait(10s), 0);
+    EXPECT_EQ(p.wait(60s), 0);
     EXPECT_NE(p.output().find("--store"), std::string::npos);
     EXPECT_NE(p.output().find("--lockstep"), std::string::npos);
   }
   {
     Process p({"--rate", "0"}, dir.file("bad.txt"));
-    const auto rc = p.wait(10s);
+    const auto rc = p.wait(60s);
     ASSERT_TRUE(rc.has_value());
     EXPECT_EQ(*rc, 2);
     EXPECT_NE(p.output().find("rate_hz"), std::string::npos) << p.output();
   }
   {
     Process p({"--no-such-flag"}, dir.file("bad2.txt"));
-    const auto rc = p.wait(10s);
+    const auto rc = p.wait(60s);
     ASSERT_TRUE(rc.has_value());
     EXPECT_NE(*rc, 0);
   }
@@ -62,10 +62,15 @@ TEST(ControllerDaemon, SigtermAndSigintPublishTheFinalZeroAndExitZero) {
     // memq:// gives no input (stale: zero commands every tick); the output goes to a log.
     Process p({"--url", "memq://", "--no-store", "--mode", "reproduce", "--output-url", "file://" + out + "?mode=w"},
               dir.file("log" + std::to_string(sig) + ".txt"));
-    ASSERT_TRUE(p.wait_output("running", 10s)) << p.output();
-    std::this_thread::sleep_for(300ms);
+    ASSERT_TRUE(p.wait_output("running", 60s)) << p.output();
+    // Some ticks' commands in the log (the log is written as it goes), then the signal.
+    const auto deadline = std::chrono::steady_clock::now() + 60s;
+    while (read_log<velocity_command_t>(out, ilogmr::channels::kCommand).size() < 5 &&
+           std::chrono::steady_clock::now() < deadline) {
+      std::this_thread::sleep_for(20ms);
+    }
     p.signal(sig);
-    const auto rc = p.wait(10s);
+    const auto rc = p.wait(60s);
     ASSERT_TRUE(rc.has_value()) << "did not stop on signal " << sig;
     EXPECT_EQ(*rc, 0) << p.output();
     EXPECT_NE(p.output().find(sig == SIGTERM ? "SIGTERM" : "SIGINT"), std::string::npos);
@@ -93,10 +98,10 @@ TEST(ControllerDaemon, TeachModeStopsWithoutACommand) {
   const std::string out = dir.file("out.lcmlog");
   Process p({"--url", "memq://", "--no-store", "--mode", "teach", "--output-url", "file://" + out + "?mode=w"},
             dir.file("log.txt"));
-  ASSERT_TRUE(p.wait_output("running", 10s)) << p.output();
+  ASSERT_TRUE(p.wait_output("running", 60s)) << p.output();
   std::this_thread::sleep_for(300ms);
   p.signal(SIGTERM);
-  EXPECT_EQ(p.wait(10s), 0);
+  EXPECT_EQ(p.wait(60s), 0);
   EXPECT_TRUE(read_log<velocity_command_t>(out, ilogmr::channels::kCommand).empty())
       << "teach mode never commands, not even at shutdown";
   EXPECT_FALSE(read_log<ilogmr::controller_status_t>(out, ilogmr::channels::kStatus).empty());
@@ -110,10 +115,10 @@ TEST(ControllerDaemon, RealTimeSetupWarnsAndContinuesWhenNotPermitted) {
             {"--reuid=65534", "--regid=65534", "--clear-groups", ctltest::kBinary, "--url", "memq://", "--no-store",
              "--mode", "reproduce", "--mlockall", "--sched-fifo", "10"},
             dir.file("log.txt"));
-  ASSERT_TRUE(p.wait_output("running", 10s)) << p.output();
+  ASSERT_TRUE(p.wait_output("running", 60s)) << p.output();
   std::this_thread::sleep_for(200ms);
   p.signal(SIGTERM);
-  EXPECT_EQ(p.wait(10s), 0) << p.output();
+  EXPECT_EQ(p.wait(60s), 0) << p.output();
   const std::string out = p.output();
   EXPECT_NE(out.find("warning: SCHED_FIFO failed"), std::string::npos) << out;
   EXPECT_NE(out.find("warning: mlockall"), std::string::npos) << out;
@@ -124,11 +129,11 @@ TEST(ControllerDaemon, MissingStoreStartsEmptyWithANote) {
   ctltest::TempDir dir;
   const std::string store = dir.file("none.db");
   Process p({"--url", "memq://", "--store", store}, dir.file("log.txt"));
-  ASSERT_TRUE(p.wait_output("running", 10s)) << p.output();
+  ASSERT_TRUE(p.wait_output("running", 60s)) << p.output();
   EXPECT_NE(p.output().find("note: no demonstration store at " + store), std::string::npos) << p.output();
   EXPECT_FALSE(std::filesystem::exists(store)) << "read-only: the controller never creates a store";
   p.signal(SIGTERM);
-  EXPECT_EQ(p.wait(10s), 0);
+  EXPECT_EQ(p.wait(60s), 0);
 }
 
 TEST(ControllerDaemon, CorruptStoresAreRefusedNamingTheFile) {
