@@ -1,6 +1,7 @@
 # Tests of the experiment runner (tools/runner): metrics, orchestration, end-to-end.
 ilogmr_add_test(metrics_test SOURCES metrics_test.cpp LIBS ilogmr::runner_metrics LABELS experiment TIMEOUT 60)
 ilogmr_add_test(experiment_process_test SOURCES experiment_process_test.cpp LIBS ilogmr::runner LABELS experiment TIMEOUT 60)
+ilogmr_add_test(experiment_report_test SOURCES experiment_report_test.cpp LIBS ilogmr::runner LABELS experiment TIMEOUT 60)
 ilogmr_add_test(experiment_bus_test SOURCES experiment_bus_test.cpp LIBS ilogmr::runner_lcm LABELS experiment TIMEOUT 60)
 # End-to-end over udpm with the four programs (they must be built: tools/test builds everything).
 # Each takes 10-70 s (also under the sanitizers): the timeouts are margins, so that a hang fails

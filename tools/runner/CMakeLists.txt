@@ -8,7 +8,7 @@ target_include_directories(ilogmr_runner_metrics PUBLIC ${CMAKE_CURRENT_SOURCE_D
 ilogmr_target_defaults(ilogmr_runner_metrics)
 
 # Children, bus and writers (used by the orchestrator and its tests).
-add_library(ilogmr_runner STATIC process.cpp results.cpp)
+add_library(ilogmr_runner STATIC process.cpp results.cpp analysis.cpp report.cpp)
 add_library(ilogmr::runner ALIAS ilogmr_runner)
 target_include_directories(ilogmr_runner PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(ilogmr_runner PUBLIC ilogmr::runner_metrics)
