@@ -64,8 +64,9 @@ TEST(UdpmReservation, PortsArePrivateFreeAndOutsideTheEphemeralRange) {
     const UdpmReservation& r = *held.back();
     EXPECT_TRUE(ports.insert(r.port()).second) << "port " << r.port() << " handed out twice";
     EXPECT_GE(r.port(), 20000);
-    if (eph_lo > 20000 || eph_hi < 65535)  // there is room outside the range
+    if (eph_lo > 20000 || eph_hi < 65535) {  // there is room outside the range
       EXPECT_TRUE(r.port() < eph_lo || r.port() > eph_hi) << r.port() << " is in " << eph_lo << "-" << eph_hi;
+    }
     EXPECT_EQ(r.url(), "udpm://239.255.76.67:" + std::to_string(r.port()) + "?ttl=0");
     EXPECT_EQ(ilogmr::udpm_port_problem(r.url()), "");
     EXPECT_FALSE(lock_is_free(r.port())) << "port " << r.port() << " is not locked while reserved";
