@@ -8,6 +8,7 @@ function(ilogmr_add_test name)
   cmake_parse_arguments(T "" "TIMEOUT" "SOURCES;LIBS;LABELS" ${ARGN})
   add_executable(${name} ${T_SOURCES})
   ilogmr_target_defaults(${name})
+  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/src)  # white-box: internal headers too
   target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gtest GTest::gtest_main Threads::Threads)
   target_compile_definitions(${name} PRIVATE ILOGMR_SARCOS_DIR="${ILOGMR_SARCOS_DIR}"
                                              ILOGMR_BIN_DIR="${CMAKE_BINARY_DIR}/bin"

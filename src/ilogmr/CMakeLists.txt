@@ -9,7 +9,9 @@ add_library(ilogmr_core STATIC
   local_model.cpp
   model.cpp)
 add_library(ilogmr::core ALIAS ilogmr_core)
-target_include_directories(ilogmr_core PUBLIC ${PROJECT_SOURCE_DIR}/src)
+# Users include only the public headers (ilogmr/model.hpp, ilogmr/options.hpp); the internal
+# headers beside the sources are the library's own.
+target_include_directories(ilogmr_core PUBLIC ${PROJECT_SOURCE_DIR}/src/ilogmr/include PRIVATE ${PROJECT_SOURCE_DIR}/src)
 target_link_libraries(ilogmr_core PUBLIC Eigen3::Eigen nanoflann::nanoflann Threads::Threads)
 ilogmr_target_defaults(ilogmr_core)
 # Every search path must compute bit-identical distances (the kNN results are canonical):
