@@ -5,6 +5,8 @@
 
 #include <gtest/gtest.h>
 
+#include <atomic>
+#include <chrono>
 #include <cmath>
 #include <functional>
 #include <thread>
@@ -295,9 +297,17 @@ TEST(SimNode, StopsPromptlyFromAnotherThread) {
   o.lockstep_timeout_ms = 100000;  // nobody answers: only the stop flag can end the wait
   SimNode node(lcm, o);
   std::atomic<bool> stop{false};
+  std::atomic<bool> published{false};  // set on the node's thread, which handles its own state too
+  lcm.subscribeFunction(
+      ilogmr::channels::kState, +[](const lcm::ReceiveBuffer*, const std::string&, std::atomic<bool>* f) { *f = true; },
+      &published);
   SimNodeCounters c;
   std::thread t([&] { c = node.run(stop); });
-  std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  // Stopped once it waits for the answer to its first state (a ceiling of 60 s, for a hung node).
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+  while (!published && std::chrono::steady_clock::now() < deadline) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
   stop.store(true);
   t.join();
   EXPECT_EQ(c.published, 1);
