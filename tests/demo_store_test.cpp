@@ -18,6 +18,7 @@
 
 namespace fs = std::filesystem;
 using ilogmr::store::DemoStore;
+using ilogmr::store::PendingDemo;
 using ilogmr::store::Sample;
 using ilogmr::store::StoreError;
 
@@ -206,6 +207,31 @@ TEST(DemoStore, RefusesBadDemonstrationsAndStoresNothing) {
   bad[2].state[4] = INFINITY;
   EXPECT_NE(error_of([&] { store.commit(bad, "inf"); }).find("sample 2"), std::string::npos);
   EXPECT_EQ(store.list().size(), 1u);
+}
+
+TEST(DemoStore, CommitAllIsAllOrNothing) {
+  TempDir tmp;
+  const std::string path = tmp.file("demos.db");
+  std::mt19937_64 rng(7);
+  DemoStore store(path);
+  const auto a = make_demo(rng, 30);
+  store.commit(a, "a");
+  std::vector<PendingDemo> batch{{make_demo(rng, 10), "b1"}, {make_demo(rng, 12), "b2"}, {make_demo(rng, 14), "b3"}};
+  batch[2].samples[5].state[1] = std::nan("");
+  const std::string msg = error_of([&] { store.commit_all(batch); });
+  EXPECT_NE(msg.find("demonstration 3 of 3"), std::string::npos) << msg;
+  ASSERT_EQ(store.list().size(), 1u) << "nothing of a refused batch is stored";
+  // A batch that fails inside the transaction (the file full at its third demonstration) leaves nothing either.
+  batch[2].samples = make_demo(rng, 20000);
+  store.set_size_limit(256 * 1024);
+  EXPECT_NE(error_of([&] { store.commit_all(batch); }).find("full"), std::string::npos);
+  ASSERT_EQ(store.list().size(), 1u);
+  batch.pop_back();
+  const std::vector<std::int64_t> ids = store.commit_all(batch);
+  ASSERT_EQ(ids.size(), 2u);
+  EXPECT_LT(ids[0], ids[1]);
+  expect_same(store.load(ids[1]), batch[1].samples);
+  EXPECT_EQ(store.list().size(), 3u);
 }
 
 TEST(DemoStore, FullDiskCommitLeavesNothingPartialAndEarlierDemosIntact) {

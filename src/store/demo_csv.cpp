@@ -205,6 +205,32 @@ std::vector<CsvDemo> read_demo_csv(const std::string& path, const CsvOptions& op
   return parse_demo_csv(buf.str(), path, options);
 }
 
+void check_plausible(const CsvDemo& demo, const Plausibility& bounds, const std::string& name) {
+  const std::string label = "demo '" + excerpt(demo.label) + "': ";
+  auto line_of = [&](std::size_t k) { return k < demo.line.size() ? demo.line[k] : demo.first_line; };
+  auto bound = [&](const char* what, std::size_t k) {
+    std::ostringstream m;
+    m << label << what << " beyond +-" << bounds.max_coordinate_m << " m (the recorder's plausibility bound)";
+    throw CsvError(where(name, line_of(k)) + m.str());
+  };
+  if (!bounds.position(demo.start[0]) || !bounds.position(demo.start[1])) bound("start position", 0);
+  for (std::size_t k = 0; k < demo.t.size(); ++k) {
+    if (!(std::abs(demo.t[k]) <= 1e12)) {  // beyond the store's int64 microseconds (~2.9e5 years)
+      throw CsvError(where(name, line_of(k)) + label + "t beyond +-1e12 s");
+    }
+    if (!bounds.position(demo.hand[k][0]) || !bounds.position(demo.hand[k][1])) bound("hand position", k);
+    if (!bounds.position(demo.object[k][0]) || !bounds.position(demo.object[k][1])) bound("object position", k);
+    if (k == 0) continue;
+    const std::int64_t dt_us = std::llround(demo.t[k] * 1e6) - std::llround(demo.t[k - 1] * 1e6);
+    if (!bounds.step(dt_us)) {
+      std::ostringstream m;
+      m << label << "time step " << (demo.t[k] - demo.t[k - 1]) << " s from the previous row: outside [1e-6, "
+        << bounds.max_step_s << "] s (t is stored in microseconds)";
+      throw CsvError(where(name, line_of(k)) + m.str());
+    }
+  }
+}
+
 std::vector<Sample> demo_samples(const CsvDemo& demo) {
   std::vector<Sample> out;
   const std::size_t n = demo.t.size();

@@ -19,6 +19,7 @@
 
 #include "protocol/scene.hpp"
 #include "store/demo_store.hpp"
+#include "store/plausibility.hpp"
 
 namespace ilogmr::store {
 
@@ -52,6 +53,12 @@ std::vector<CsvDemo> parse_demo_csv(const std::string& text, const std::string& 
                                     const CsvOptions& options = {});
 //! Reads and parses a file; a file that cannot be read is a CsvError naming it.
 std::vector<CsvDemo> read_demo_csv(const std::string& path, const CsvOptions& options = {});
+
+//! Checks a parsed demonstration against the bounds the recorder applies to live states: every
+//! hand, object and start coordinate within them, and consecutive rows at least 1 us and at most
+//! max_step_s apart once t is rounded to the store's microseconds. Throws CsvError naming the file
+//! and the line of the first row that breaks a bound ("demos.csv:17: ...").
+void check_plausible(const CsvDemo& demo, const Plausibility& bounds, const std::string& name);
 
 //! Training samples of a demonstration: x = arm::make_state(hand, start, object) per row and
 //! y = the velocity column if given (all rows), else the forward difference

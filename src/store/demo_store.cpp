@@ -143,6 +143,24 @@ struct DemoStore::Impl {
     fail(what, rc);
   }
 
+  // One INSERT of a validated demonstration, inside the caller's transaction; returns its id.
+  std::int64_t insert_demo(const PendingDemo& demo, const std::vector<unsigned char>& blob) {
+    const std::uint64_t checksum = fnv1a64(blob.data(), blob.size());
+    Stmt ins(db,
+             "INSERT INTO demos(created_utime, num_samples, source, checksum, samples) "
+             "VALUES(?,?,?,?,?)");
+    if (!ins.ok()) fail("cannot commit demonstration", ins.prepare_rc());
+    sqlite3_bind_int64(ins.get(), 1, wall_utime());
+    sqlite3_bind_int64(ins.get(), 2, static_cast<std::int64_t>(demo.samples.size()));
+    sqlite3_bind_text(ins.get(), 3, demo.source.c_str(), -1, SQLITE_TRANSIENT);
+    sqlite3_bind_int64(ins.get(), 4, static_cast<std::int64_t>(checksum));
+    sqlite3_bind_blob64(ins.get(), 5, blob.data(), blob.size(), SQLITE_STATIC);
+    const int rc = ins.step();
+    if (rc != SQLITE_DONE) fail("cannot commit demonstration", rc);
+    const std::int64_t id = sqlite3_last_insert_rowid(db);
+    return id;
+  }
+
   void rollback_if_open() const {
     if (db != nullptr && sqlite3_get_autocommit(db) == 0) {
       sqlite3_exec(db, "ROLLBACK", nullptr, nullptr, nullptr);
@@ -308,38 +326,39 @@ void DemoStore::set_size_limit(std::int64_t max_bytes) {
 }
 
 std::int64_t DemoStore::commit(const std::vector<Sample>& samples, const std::string& source) {
+  return commit_all({PendingDemo{samples, source}}).front();
+}
+
+std::vector<std::int64_t> DemoStore::commit_all(const std::vector<PendingDemo>& demos) {
   Impl& s = *impl_;
   if (s.read_only) s.fail_msg("opened read-only; cannot commit a demonstration");
-  if (samples.empty()) s.fail_msg("refusing an empty demonstration");
-  if (static_cast<std::int64_t>(samples.size()) > kMaxSamples) {
-    s.fail_msg("refusing a demonstration of " + std::to_string(samples.size()) +
-               " samples (maximum " + std::to_string(kMaxSamples) + ")");
-  }
-  for (std::size_t i = 0; i < samples.size(); ++i) {
-    if (!finite_sample(samples[i])) {
-      s.fail_msg("refusing a demonstration: sample " + std::to_string(i) + " has a non-finite value");
+  std::vector<std::vector<unsigned char>> blobs;
+  blobs.reserve(demos.size());
+  for (std::size_t d = 0; d < demos.size(); ++d) {
+    const std::vector<Sample>& samples = demos[d].samples;
+    const std::string which = demos.size() > 1 ? " (demonstration " + std::to_string(d + 1) + " of " +
+                                                     std::to_string(demos.size()) + "; nothing was stored)"
+                                               : "";
+    if (samples.empty()) s.fail_msg("refusing an empty demonstration" + which);
+    if (static_cast<std::int64_t>(samples.size()) > kMaxSamples) {
+      s.fail_msg("refusing a demonstration of " + std::to_string(samples.size()) + " samples (maximum " +
+                 std::to_string(kMaxSamples) + ")" + which);
     }
+    for (std::size_t i = 0; i < samples.size(); ++i) {
+      if (!finite_sample(samples[i])) {
+        s.fail_msg("refusing a demonstration: sample " + std::to_string(i) + " has a non-finite value" + which);
+      }
+    }
+    blobs.push_back(encode_samples(samples));
   }
-  const std::vector<unsigned char> blob = encode_samples(samples);
-  const std::uint64_t checksum = fnv1a64(blob.data(), blob.size());
-
   std::lock_guard<std::mutex> lock(s.mu);
   try {
     s.exec("BEGIN IMMEDIATE", "cannot commit demonstration");
-    Stmt ins(s.db,
-             "INSERT INTO demos(created_utime, num_samples, source, checksum, samples) "
-             "VALUES(?,?,?,?,?)");
-    if (!ins.ok()) s.fail("cannot commit demonstration", ins.prepare_rc());
-    sqlite3_bind_int64(ins.get(), 1, wall_utime());
-    sqlite3_bind_int64(ins.get(), 2, static_cast<std::int64_t>(samples.size()));
-    sqlite3_bind_text(ins.get(), 3, source.c_str(), -1, SQLITE_TRANSIENT);
-    sqlite3_bind_int64(ins.get(), 4, static_cast<std::int64_t>(checksum));
-    sqlite3_bind_blob64(ins.get(), 5, blob.data(), blob.size(), SQLITE_STATIC);
-    const int rc = ins.step();
-    if (rc != SQLITE_DONE) s.fail("cannot commit demonstration", rc);
-    const std::int64_t id = sqlite3_last_insert_rowid(s.db);
+    std::vector<std::int64_t> ids;
+    ids.reserve(demos.size());
+    for (std::size_t d = 0; d < demos.size(); ++d) ids.push_back(s.insert_demo(demos[d], blobs[d]));
     s.exec("COMMIT", "cannot commit demonstration");
-    return id;
+    return ids;
   } catch (...) {
     s.rollback_if_open();
     throw;

@@ -32,6 +32,12 @@ class StoreError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+//! A demonstration to commit: its samples and its source text.
+struct PendingDemo {
+  std::vector<Sample> samples;
+  std::string source;  //!< free text: "teacher", "csv:<file>:<label>", ...
+};
+
 //! Thread-safe: every member may be called from any thread (calls are serialised). Several
 //! processes may open the same file (SQLite WAL: one writer at a time, readers never blocked).
 class DemoStore {
@@ -47,6 +53,9 @@ class DemoStore {
   //! Commits one demonstration atomically; returns its id. Throws StoreError (e.g. disk full),
   //! in which case nothing of it is stored and earlier demonstrations are untouched.
   std::int64_t commit(const std::vector<Sample>& samples, const std::string& source);
+  //! Commits several demonstrations in one transaction (an import): all of them or, on any
+  //! StoreError, none. Returns their ids in order.
+  std::vector<std::int64_t> commit_all(const std::vector<PendingDemo>& demos);
   std::vector<DemoInfo> list() const;
   //! Samples of one demonstration; throws StoreError if missing or its checksum fails.
   std::vector<Sample> load(std::int64_t id) const;

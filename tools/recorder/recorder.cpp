@@ -31,11 +31,11 @@ bool finite_state(const arm_state_t& s) {
   return true;
 }
 
-// Positions within +-limit [m] and a non-negative clock: anything else is not an arm's state.
-bool plausible_state(const arm_state_t& s, double limit) {
+// Positions within the bounds and a non-negative clock: anything else is not an arm's state.
+bool plausible_state(const arm_state_t& s, const store::Plausibility& bounds) {
   if (s.utime < 0) return false;
   for (int i = 0; i < 2; ++i) {
-    if (std::abs(s.hand[i]) > limit || std::abs(s.start[i]) > limit || std::abs(s.object[i]) > limit) return false;
+    if (!bounds.position(s.hand[i]) || !bounds.position(s.start[i]) || !bounds.position(s.object[i])) return false;
   }
   return true;
 }
@@ -164,7 +164,7 @@ void Recorder::on_state(const void* data, std::int64_t size) noexcept {
       ++stats_.rejected_nonfinite;
       return;
     }
-    if (!plausible_state(s, options_.max_coordinate_m)) {
+    if (!plausible_state(s, options_.bounds)) {
       std::lock_guard<std::mutex> lock(mu_);
       ++stats_.rejected_implausible;
       return;
@@ -197,7 +197,7 @@ void Recorder::on_state(const void* data, std::int64_t size) noexcept {
         return;
       }
       // Both utimes are >= 0 here, so the difference cannot overflow.
-      if (static_cast<double>(s.utime - current_.back().utime) * 1e-6 > options_.max_step_s) {
+      if (!options_.bounds.step(s.utime - current_.back().utime)) {
         std::lock_guard<std::mutex> lock(mu_);
         ++stats_.rejected_implausible;
         return;

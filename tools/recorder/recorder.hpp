@@ -28,6 +28,7 @@
 
 #include "protocol/scene.hpp"
 #include "store/demo_store.hpp"
+#include "store/plausibility.hpp"
 
 namespace ilogmr::recorder {
 
@@ -36,8 +37,7 @@ struct RecorderOptions {
   std::size_t max_samples = 100'000;  //!< [-] longer demonstrations are refused (1000 s at 100 Hz)
   std::string source = "lcm";         //!< stored as each demonstration's source
   bool publish = true;                //!< publish committed samples on ILOGMR_SAMPLE
-  double max_coordinate_m = 1000.0;   //!< [m] states with a position beyond +-this are implausible
-  double max_step_s = 60.0;           //!< [s] a demonstration's states more than this apart are implausible
+  store::Plausibility bounds;         //!< positions and steps of an arm's states (the CSV import uses the same)
   double publish_rate_hz = 10'000.0;  //!< [1/s] pacing of sample messages (0: no pacing), so receivers' socket buffers keep up
   std::function<void(const std::string&)> log;  //!< one line per commit, refusal or failure (any thread)
 };
@@ -57,8 +57,8 @@ struct RecorderStats {
   std::int64_t rejected_nonfinite = 0;    //!< [-] states with NaN or Inf
   std::int64_t rejected_size = 0;         //!< [-] states with bad num_joints, events of unknown type
   std::int64_t rejected_out_of_order = 0; //!< [-] states whose seq or utime does not increase
-  //! [-] finite states that cannot come from an arm: a position beyond max_coordinate_m, a
-  //! negative utime, or a step from the previous state over max_step_s (each would give a
+  //! [-] finite states that cannot come from an arm: a position beyond bounds.max_coordinate_m, a
+  //! negative utime, or a step from the previous state over bounds.max_step_s (each would give a
   //! velocity the store refuses, or overflow the time difference).
   std::int64_t rejected_implausible = 0;
 };

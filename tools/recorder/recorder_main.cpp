@@ -135,24 +135,31 @@ int cmd_export(const std::string& path, const std::string& csv, const std::vecto
   return 0;
 }
 
+// All or nothing: every demonstration of the file is checked (the CSV's syntax, then the bounds the
+// recorder applies to live states) before one transaction commits them all.
 int cmd_import(const std::string& url, const std::string& path, const std::string& csv, bool publish, double rate) {
   const auto demos = ilogmr::store::read_demo_csv(csv);
+  const ilogmr::store::Plausibility bounds;
+  std::vector<ilogmr::store::PendingDemo> pending;
+  for (const auto& d : demos) {
+    ilogmr::store::check_plausible(d, bounds, csv);
+    pending.push_back({ilogmr::store::demo_samples(d), "csv:" + csv + ":" + d.label});
+  }
   ilogmr::store::DemoStore store(path);
+  const std::vector<std::int64_t> ids = store.commit_all(pending);
   std::unique_ptr<lcm::LCM> lcm;
   if (publish) {
     lcm = std::make_unique<lcm::LCM>(url);
     if (!lcm->good()) {
-      std::fprintf(stderr, "recorder: warning: cannot open LCM on %s; importing without publishing\n", url.c_str());
+      std::fprintf(stderr, "recorder: warning: cannot open LCM on %s; imported without publishing\n", url.c_str());
       lcm.reset();
     }
   }
-  for (const auto& d : demos) {
-    const auto samples = ilogmr::store::demo_samples(d);
-    const std::int64_t id = store.commit(samples, "csv:" + csv + ":" + d.label);
-    if (lcm) ilogmr::recorder::publish_samples(*lcm, id, samples, rate);
+  for (std::size_t i = 0; i < ids.size(); ++i) {
+    if (lcm) ilogmr::recorder::publish_samples(*lcm, ids[i], pending[i].samples, rate);
     char line[256];
     std::snprintf(line, sizeof line, "recorder: demonstration %lld committed: %zu samples from %s demo '%s'%s",
-                  static_cast<long long>(id), samples.size(), csv.c_str(), d.label.c_str(),
+                  static_cast<long long>(ids[i]), pending[i].samples.size(), csv.c_str(), demos[i].label.c_str(),
                   lcm ? "; samples published on ILOGMR_SAMPLE" : "");
     println(line);
   }
