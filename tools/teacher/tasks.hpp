@@ -78,9 +78,7 @@ struct TaskOptions {
   //! rest): the demonstrator starts moving at once. Demonstrations that start at rest teach a
   //! velocity field that falls to zero where they start, and GMR's linear extrapolation makes it
   //! reverse beyond (a reproduction starting farther than the demonstrations stalls there).
-  //! Measured (ilogmr-example-rollout, task 1 with the hand-object framing alone, seed 2):
-  //! in-area success 75 % at 0, 90 % at 0.3; all framings blended (framing_weight_power 3), mean
-  //! over seeds 1-4: task 1 33 -> 44 %, task 2 95 -> 99 %, task 3 64 -> 63 %, task 4 96 -> 100 %.
+  //! Measured on the arm: tools/runner/EXPERIMENTS.md, "The teacher's onset".
   double onset = 0.3;
 };
 
