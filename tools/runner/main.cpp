@@ -27,24 +27,11 @@ std::string self_dir() {
   const auto slash = p.rfind('/');
   return slash == std::string::npos ? "." : p.substr(0, slash);
 }
-}  // namespace
 
-int main(int argc, char** argv) {
-  ilogmr::runner::Config cfg;
-  cfg.bin_dir = self_dir();
-  cfg.python = ILOGMR_DEFAULT_PYTHON;
-  cfg.plot_script = std::string(ILOGMR_SOURCE_DIR) + "/tools/py/experiment_plots.py";
-  const unsigned hw = std::thread::hardware_concurrency();
-  cfg.jobs = hw >= 2 ? 2 : 1;
-  bool no_plots = false;
+using ilogmr::runner::Config;
 
-  CLI::App app{
-      "ilogmr-experiment: the ILO-GMR paper's experiment (section III) with the real processes. Starts "
-      "ilogmr-sim and ilogmr-controller in lockstep, ilogmr-recorder and ilogmr-teacher, on a private udpm "
-      "URL (ttl=0); teaches 4 tasks x 5 demonstrations in shuffled order, unlabelled; then reproduces each "
-      "task from in-area and outside starts, with 1..4 tasks stored, with and without framings (task 2) and "
-      "from two demonstrations (task 2), evaluates, and writes results.json, results.md, CSVs and PNG "
-      "figures to --out."};
+// Every option of the experiment, bound to cfg (no_plots: --no-plots).
+void add_options(CLI::App& app, Config& cfg, bool& no_plots) {
   app.add_option("--out", cfg.out_dir, "output folder")->capture_default_str();
   app.add_option("--seed", cfg.seed, "seed of the teacher and of the scenes")->capture_default_str();
   app.add_option("--demos", cfg.demos_csv,
@@ -85,16 +72,39 @@ int main(int argc, char** argv) {
       ->capture_default_str()->check(CLI::Range(0.1, ilogmr::scene::kMaxSceneScale));
   app.add_option("--object-scale", cfg.object_scale, "scale each object square about its corner's centre, likewise")
       ->capture_default_str()->check(CLI::Range(0.1, ilogmr::scene::kMaxSceneScale));
+}
+
+// --quick sets the run counts the user did not give explicitly.
+void apply_quick(const CLI::App& app, Config& cfg) {
+  const Config given = cfg;
+  cfg.apply_quick();
+  if (app.count("--in-area-runs")) cfg.in_area_runs = given.in_area_runs;
+  if (app.count("--outside-runs")) cfg.outside_runs = given.outside_runs;
+  if (app.count("--degradation-runs")) cfg.degradation_runs = given.degradation_runs;
+  if (app.count("--framing-runs")) cfg.framing_runs = given.framing_runs;
+  if (app.count("--fig12-runs")) cfg.fig12_runs = given.fig12_runs;
+}
+}  // namespace
+
+int main(int argc, char** argv) {
+  Config cfg;
+  cfg.bin_dir = self_dir();
+  cfg.python = ILOGMR_DEFAULT_PYTHON;
+  cfg.plot_script = std::string(ILOGMR_SOURCE_DIR) + "/tools/py/experiment_plots.py";
+  const unsigned hw = std::thread::hardware_concurrency();
+  cfg.jobs = hw >= 2 ? 2 : 1;
+  bool no_plots = false;
+
+  CLI::App app{
+      "ilogmr-experiment: the ILO-GMR paper's experiment (section III) with the real processes. Starts "
+      "ilogmr-sim and ilogmr-controller in lockstep, ilogmr-recorder and ilogmr-teacher, on a private udpm "
+      "URL (ttl=0); teaches 4 tasks x 5 demonstrations in shuffled order, unlabelled; then reproduces each "
+      "task from in-area and outside starts, with 1..4 tasks stored, with and without framings (task 2) and "
+      "from two demonstrations (task 2), evaluates, and writes results.json, results.md, CSVs and PNG "
+      "figures to --out."};
+  add_options(app, cfg, no_plots);
   CLI11_PARSE(app, argc, argv);
-  {  // --quick sets the run counts the user did not give explicitly
-    const ilogmr::runner::Config given = cfg;
-    cfg.apply_quick();
-    if (app.count("--in-area-runs")) cfg.in_area_runs = given.in_area_runs;
-    if (app.count("--outside-runs")) cfg.outside_runs = given.outside_runs;
-    if (app.count("--degradation-runs")) cfg.degradation_runs = given.degradation_runs;
-    if (app.count("--framing-runs")) cfg.framing_runs = given.framing_runs;
-    if (app.count("--fig12-runs")) cfg.fig12_runs = given.fig12_runs;
-  }
+  apply_quick(app, cfg);
   if (no_plots) cfg.python.clear();
   ilogmr::runner::install_signal_handlers();
   return ilogmr::runner::run_experiment(cfg);

@@ -277,6 +277,33 @@ void Pipeline::wait_controller_demos(std::int64_t demos, std::chrono::millisecon
   }
 }
 
+namespace {
+// The controller's statuses (framing weights, tick figures) and commands that answer the
+// episode's first `steps` states, the first of which has sequence number first_seq.
+void add_controller_feedback(const Bus::Batch& b, std::int64_t first_seq, int steps, EpisodeData& ep) {
+  for (const StatusRecord& r : b.statuses) {
+    if (r.last_state_seq < first_seq || r.msg.mode != ilogmr::controller_mode_t::REPRODUCE) continue;
+    const int step = static_cast<int>(r.last_state_seq - first_seq);
+    if (step >= steps) continue;
+    std::array<double, 4> w{};
+    for (int f = 0; f < 4; ++f) w[static_cast<std::size_t>(f)] = r.msg.framing_weight[f];
+    ep.weight_step.push_back(step);
+    ep.weights.push_back(w);
+    ep.num_framings = r.msg.num_framings;
+    ep.tick_us.push_back(r.msg.tick_compute_us);
+    ep.tick_p99_us.push_back(r.msg.tick_compute_p99_us);
+    ep.tick_max_us.push_back(r.msg.tick_compute_max_us);
+  }
+  for (const CommandRecord& c : b.commands) {
+    if (c.state_seq < first_seq || c.state_seq >= first_seq + steps) continue;
+    ++ep.commands;
+    if (c.flags & ilogmr::velocity_command_t::FLAG_VALID) ++ep.commands_valid;
+    if (c.flags & ilogmr::velocity_command_t::FLAG_CLAMPED) ++ep.commands_clamped;
+    if (c.latency_us >= 0.0) ep.latency_us.push_back(c.latency_us);
+  }
+}
+}  // namespace
+
 EpisodeData Pipeline::run_episode(const Scene& scene, int steps) {
   EpisodeData ep;
   const auto t_begin = Clock::now();
@@ -305,26 +332,7 @@ EpisodeData Pipeline::run_episode(const Scene& scene, int steps) {
       last_progress = Clock::now();
     }
     if (episode >= 0) {
-      for (const StatusRecord& r : b.statuses) {
-        if (r.last_state_seq < first_seq || r.msg.mode != ilogmr::controller_mode_t::REPRODUCE) continue;
-        const int step = static_cast<int>(r.last_state_seq - first_seq);
-        if (step >= steps) continue;
-        std::array<double, 4> w{};
-        for (int f = 0; f < 4; ++f) w[static_cast<std::size_t>(f)] = r.msg.framing_weight[f];
-        ep.weight_step.push_back(step);
-        ep.weights.push_back(w);
-        ep.num_framings = r.msg.num_framings;
-        ep.tick_us.push_back(r.msg.tick_compute_us);
-        ep.tick_p99_us.push_back(r.msg.tick_compute_p99_us);
-        ep.tick_max_us.push_back(r.msg.tick_compute_max_us);
-      }
-      for (const CommandRecord& c : b.commands) {
-        if (c.state_seq < first_seq || c.state_seq >= first_seq + steps) continue;
-        ++ep.commands;
-        if (c.flags & ilogmr::velocity_command_t::FLAG_VALID) ++ep.commands_valid;
-        if (c.flags & ilogmr::velocity_command_t::FLAG_CLAMPED) ++ep.commands_clamped;
-        if (c.latency_us >= 0.0) ep.latency_us.push_back(c.latency_us);
-      }
+      add_controller_feedback(b, first_seq, steps, ep);
     } else if (Clock::now() > next_resend) {
       bus_->publish_reset(scene.object, scene.start);  // lost on the bus: ask again
       next_resend = Clock::now() + 1000ms;

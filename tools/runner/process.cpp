@@ -24,6 +24,31 @@ int decode_status(int st) {
   if (WIFSIGNALED(st)) return 128 + WTERMSIG(st);
   return -1;
 }
+// The child's side of the fork (async-signal-safe calls only): its own process group (a
+// terminal's Ctrl-C reaches only the experiment, which stops its children in order), death with
+// the parent, stdin from /dev/null, stdout and stderr to the log, then exec. If exec fails, its
+// errno goes to the parent through err_fd.
+[[noreturn]] void exec_child(char* const* argv, int log_fd, int err_fd, pid_t parent) {
+  setpgid(0, 0);
+  prctl(PR_SET_PDEATHSIG, SIGTERM);
+  if (getppid() != parent) _exit(127);
+  const int devnull = open("/dev/null", O_RDONLY);
+  if (devnull >= 0) dup2(devnull, 0);
+  dup2(log_fd, 1);
+  dup2(log_fd, 2);
+  for (int fd = 3; fd < 1024; ++fd)
+    if (fd != err_fd) close(fd);
+  struct sigaction sa {};
+  sa.sa_handler = SIG_DFL;
+  sigaction(SIGINT, &sa, nullptr);
+  sigaction(SIGTERM, &sa, nullptr);
+  sigaction(SIGPIPE, &sa, nullptr);
+  execv(argv[0], argv);
+  const int e = errno;
+  ssize_t w = write(err_fd, &e, sizeof e);
+  (void)w;
+  _exit(127);
+}
 }  // namespace
 
 void install_signal_handlers() {
@@ -64,29 +89,7 @@ Process::Process(std::string name, std::vector<std::string> argv, const std::str
     close(err_pipe[1]);
     throw std::runtime_error(name_ + ": fork: " + std::strerror(e));
   }
-  if (pid == 0) {
-    // Child: own process group (a terminal's Ctrl-C reaches only the experiment, which stops
-    // its children in order); die with the parent.
-    setpgid(0, 0);
-    prctl(PR_SET_PDEATHSIG, SIGTERM);
-    if (getppid() != parent) _exit(127);
-    const int devnull = open("/dev/null", O_RDONLY);
-    if (devnull >= 0) dup2(devnull, 0);
-    dup2(log_fd, 1);
-    dup2(log_fd, 2);
-    for (int fd = 3; fd < 1024; ++fd)
-      if (fd != err_pipe[1]) close(fd);
-    struct sigaction sa {};
-    sa.sa_handler = SIG_DFL;
-    sigaction(SIGINT, &sa, nullptr);
-    sigaction(SIGTERM, &sa, nullptr);
-    sigaction(SIGPIPE, &sa, nullptr);
-    execv(cargv[0], cargv.data());
-    const int e = errno;
-    ssize_t w = write(err_pipe[1], &e, sizeof e);
-    (void)w;
-    _exit(127);
-  }
+  if (pid == 0) exec_child(cargv.data(), log_fd, err_pipe[1], parent);
   close(log_fd);
   close(err_pipe[1]);
   int child_errno = 0;
