@@ -47,7 +47,8 @@ stop_pid "$LISTEN" TERM || true
 stop_pid "$CTL" TERM || fail "the controller did not exit 0 on SIGTERM"
 grep -q "source restarts followed 1" "$T/ctl.log" || fail "the controller did not report following the restarted source: $(grep 'source restarts' "$T/ctl.log")"
 
-"$ILOGMR_PYTHON" - "$bus" "$t_start" "$t_kill" "$t_restart" "$t_end" <<'PY' || fail "the bus does not show a clean stale-and-resume"
+"$ILOGMR_PYTHON" - "$bus" "$t_start" "$t_kill" "$t_restart" "$t_end" <<'PY' \
+  || fail "the bus does not show a clean stale-and-resume"
 import json, math, sys
 recs = [json.loads(l) for l in open(sys.argv[1])]
 t_start, t_kill, t_restart, t_end = map(float, sys.argv[2:6])
@@ -65,7 +66,8 @@ def moving(c):
 # Before the kill: every command that answers a state is a moving prediction (stale ticks while a
 # busy machine holds the simulator answer none, and are not counted).
 before = [c for c in window(cmds, t_start, t_kill) if c["state_seq"] >= 0]
-assert sum(map(moving, before)) > 0.9 * len(before), f"{sum(map(moving, before))}/{len(before)} moving predictions before the kill"
+assert sum(map(moving, before)) > 0.9 * len(before), \
+    f"{sum(map(moving, before))}/{len(before)} moving predictions before the kill"
 # The watchdog: after the last state of the first simulator, its answer and at most the ticks of
 # the 3-period window predict from it; then stale.
 stale = [c for c in cmds if c["wall"] >= t_kill and c["flags"] & STALE]
@@ -85,7 +87,8 @@ assert gap_status and all(s["stale"] for s in gap_status), "status does not stay
 # Resumed: the new stream's states (sequence numbers from 0 again, followed: see the grep above)
 # are answered by moving predictions.
 after = [c for c in window(cmds, t_restart, t_end + 1) if c["state_seq"] >= 0]
-assert sum(map(moving, after)) > 0.9 * len(after), f"{sum(map(moving, after))}/{len(after)} moving predictions after the restart"
+assert sum(map(moving, after)) > 0.9 * len(after), \
+    f"{sum(map(moving, after))}/{len(after)} moving predictions after the restart"
 first_valid = next(c["wall"] for c in after if c["flags"] & VALID)
 first_fresh = next(s["wall"] for s in status if s["wall"] >= t_restart and not s["stale"])
 print(f"  (times printed, not asserted) stale {1000 * (first_stale - t_kill):.0f} ms after kill -9, "
