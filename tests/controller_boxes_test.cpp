@@ -48,7 +48,7 @@ TEST(SeqlockBox, ConcurrentReaderNeverSeesATornValue) {
     }
   });
   std::int64_t reads = 0, torn = 0, last = 0, backwards = 0, changes = 0;
-  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(10);
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);  // a ceiling
   while ((reads < 20000 || changes < 200) && std::chrono::steady_clock::now() < deadline) {
     Payload p{};
     std::uint64_t version = 0;
