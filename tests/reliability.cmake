@@ -39,5 +39,6 @@ ilogmr_add_script_test(fault_limits fault_limits.sh LABELS reliability TIMEOUT 3
 ilogmr_add_script_test(fault_security fault_security.sh LABELS reliability TIMEOUT 300)
 ilogmr_add_script_test(fault_port_in_use fault_port_in_use.sh LABELS reliability TIMEOUT 120)
 
-# Soak: controller + sim at 100 Hz in real time, 60 s (tools/soak --seconds 3600 is the 1 h run).
+# Soak: controller + sim at 100 Hz in real time, 60 s; memory flat, every tick answered, the overrun
+# trend printed (tools/soak --seconds 3600 --rt --strict is the 1 h run, which asserts the trend too).
 ilogmr_add_script_test(soak_60s ../tools/soak LABELS "reliability;soak" TIMEOUT 300)
