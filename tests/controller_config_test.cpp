@@ -82,14 +82,14 @@ TEST(ControllerConfig, EachModelKeySetsItsOptionsField) {
     std::function<void(ilogmr::Options&)> expect;  // sets the field to the value the line should give
   };
   const std::vector<Case> cases = {
-      {"neighbors = 120", [](ilogmr::Options& o) { o.num_neighbors = 120; }},
-      {"components = 3", [](ilogmr::Options& o) { o.num_components = 3; }},
+      {"num-neighbors = 120", [](ilogmr::Options& o) { o.num_neighbors = 120; }},
+      {"num-components = 3", [](ilogmr::Options& o) { o.num_components = 3; }},
       {"covariance-regularization = 0.002", [](ilogmr::Options& o) { o.covariance_regularization = 0.002; }},
       {"conditioning = \"all\"", [](ilogmr::Options& o) { o.conditioning = ilogmr::Conditioning::kAllDims; }},
-      {"error-memory = 0", [](ilogmr::Options& o) { o.framing_error_memory = 0; }},
-      {"weight-power = 1", [](ilogmr::Options& o) { o.framing_weight_power = 1.0; }},
-      {"em-iterations = 7", [](ilogmr::Options& o) { o.em_max_iterations = 7; }},
-      {"em-iterations-warm = 4", [](ilogmr::Options& o) { o.em_max_iterations_warm = 4; }},
+      {"framing-error-memory = 0", [](ilogmr::Options& o) { o.framing_error_memory = 0; }},
+      {"framing-weight-power = 1", [](ilogmr::Options& o) { o.framing_weight_power = 1.0; }},
+      {"em-max-iterations = 7", [](ilogmr::Options& o) { o.em_max_iterations = 7; }},
+      {"em-max-iterations-warm = 4", [](ilogmr::Options& o) { o.em_max_iterations_warm = 4; }},
       {"em-tolerance = 0.01", [](ilogmr::Options& o) { o.em_tolerance = 0.01; }},
       {"warm-start = false", [](ilogmr::Options& o) { o.warm_start = false; }},
       {"framings = \"all\"", [](ilogmr::Options& o) { o.framings = ilogmr::arm::all_dims_framing(); }},
@@ -117,14 +117,14 @@ TEST(ControllerConfig, FileThenFlagsOverride) {
         "rate = 250\n"
         "mode = \"reproduce\"\n"
         "framings = \"all\"\n"
-        "neighbors = 120\n"
-        "error-memory = 0\n"
-        "weight-power = 1\n"
+        "num-neighbors = 120\n"
+        "framing-error-memory = 0\n"
+        "framing-weight-power = 1\n"
         "lockstep = true\n"
         "workspace = [-0.5, 0.2, 0.5, 1.1]\n"
         "url = \"memq://\"\n");
   ControllerConfig c;
-  const auto r = parse({"--config", file, "--neighbors", "150", "--max-speed", "0.4"}, c);
+  const auto r = parse({"--config", file, "--num-neighbors", "150", "--max-speed", "0.4"}, c);
   ASSERT_TRUE(r.run) << r.message;
   EXPECT_EQ(c.config_file, file);
   EXPECT_EQ(c.rate_hz, 250.0);
@@ -186,12 +186,12 @@ TEST(ControllerConfig, InvalidValuesNameTheField) {
   }
   // The model's constraints are Options::validate()'s, with its message.
   const std::vector<Case> model_cases = {
-      {{"--components", "0"}, "Options::num_components"},
-      {{"--components", "3", "--neighbors", "2"}, "Options::num_neighbors"},
-      {{"--error-memory", "-1"}, "Options::framing_error_memory"},
-      {{"--weight-power", "0"}, "Options::framing_weight_power"},
+      {{"--num-components", "0"}, "Options::num_components"},
+      {{"--num-components", "3", "--num-neighbors", "2"}, "Options::num_neighbors"},
+      {{"--framing-error-memory", "-1"}, "Options::framing_error_memory"},
+      {{"--framing-weight-power", "0"}, "Options::framing_weight_power"},
       {{"--covariance-regularization", "-1"}, "Options::covariance_regularization"},
-      {{"--em-iterations", "0"}, "Options::em_max_iterations"},
+      {{"--em-max-iterations", "0"}, "Options::em_max_iterations"},
       {{"--capacity", "0"}, "Options::capacity"},
   };
   for (const auto& k : model_cases) {
@@ -216,9 +216,9 @@ TEST(ControllerConfig, HelpExitsZeroWithText) {
   const auto r = parse({"--help"}, c);
   EXPECT_FALSE(r.run);
   EXPECT_EQ(r.exit_code, 0);
-  for (const char* flag : {"--url", "--store", "--rate", "--lockstep", "--mode", "--framings", "--neighbors",
-                           "--components", "--covariance-regularization", "--conditioning", "--error-memory",
-                           "--weight-power", "--em-iterations", "--warm-start", "--capacity", "--mlockall", "--sched-fifo", "--debug-allocate-in-tick", "--config",
+  for (const char* flag : {"--url", "--store", "--rate", "--lockstep", "--mode", "--framings", "--num-neighbors",
+                           "--num-components", "--covariance-regularization", "--conditioning", "--framing-error-memory",
+                           "--framing-weight-power", "--em-max-iterations", "--warm-start", "--capacity", "--mlockall", "--sched-fifo", "--debug-allocate-in-tick", "--config",
                            "--watchdog-ms", "--output-url"}) {
     EXPECT_NE(r.message.find(flag), std::string::npos) << flag;
   }

@@ -95,7 +95,7 @@ TEST(ControllerRate, LockstepAnswersEveryStateInOrderWithoutAllocating) {
   // wide: in lockstep a state is fresh when its tick runs, and a descheduled daemon must not go
   // stale between two states of the log.
   Process p({"--url", "file://" + states + "?speed=0", "--lockstep", "--watchdog-ms", "10000", "--mode", "reproduce",
-             "--store", store, "--neighbors", "200", "--components", "2", "--framings", "paper", "--output-url",
+             "--store", store, "--num-neighbors", "200", "--num-components", "2", "--framings", "paper", "--output-url",
              "file://" + out + "?mode=w"},
             dir.file("log.txt"));
   const auto rc = p.wait(240s);

@@ -10,14 +10,14 @@ if [[ ! -f $data ]]; then echo "SKIP: SARCOS data not found at $data"; exit 77; 
 tmp=$(mktemp -d); trap 'rm -rf "$tmp"' EXIT
 
 "$bin" --help > "$tmp/help"
-for flag in --peers --neighbors --components --covariance-regularization --em-tolerance --em-iterations; do
+for flag in --peers --num-neighbors --num-components --covariance-regularization --em-tolerance --em-max-iterations; do
   grep -q -- "$flag" "$tmp/help" || { echo "FAIL: --help lacks $flag"; exit 1; }
 done
 if "$bin" --reg 1e-3 --out "$tmp/bad" --no-plots 2> "$tmp/err"; then
   echo "FAIL: the old --reg was accepted"; exit 1
 fi
-if "$bin" --components 0 --out "$tmp/bad" --no-plots 2> "$tmp/err"; then
-  echo "FAIL: --components 0 was accepted"; exit 1
+if "$bin" --num-components 0 --out "$tmp/bad" --no-plots 2> "$tmp/err"; then
+  echo "FAIL: --num-components 0 was accepted"; exit 1
 fi
 grep -q "Options::num_components" "$tmp/err" || { echo "FAIL: unclear error:"; cat "$tmp/err"; exit 1; }
 printf '1,2,3\n' > "$tmp/bad.csv"

@@ -17,8 +17,8 @@ std::string arm_framings_name(const Options& o) {
 }
 
 void add_model_flags(CLI::App& app, Options& o) {
-  app.add_option("--neighbors", o.num_neighbors, "N, local points per framing")->capture_default_str();
-  app.add_option("--components", o.num_components, "M, Gaussians per local mixture")->capture_default_str();
+  app.add_option("--num-neighbors", o.num_neighbors, "N, local points per framing")->capture_default_str();
+  app.add_option("--num-components", o.num_components, "M, Gaussians per local mixture")->capture_default_str();
   app.add_option("--covariance-regularization", o.covariance_regularization,
                  "Ridge added to the local covariances' diagonals [standardized units]")
       ->capture_default_str();
@@ -29,15 +29,15 @@ void add_model_flags(CLI::App& app, Options& o) {
          "not the object's), all = every state dimension (the paper-literal reading)")
       ->check(CLI::IsMember({"own", "all"}))
       ->default_str(conditioning_name(o.conditioning));
-  app.add_option("--error-memory", o.framing_error_memory,
+  app.add_option("--framing-error-memory", o.framing_error_memory,
                  "Framing weights from the running mean of each framing's E_f over this many predictions of the "
                  "episode (0: each prediction's own E_f, the paper's)")
       ->capture_default_str();
-  app.add_option("--weight-power", o.framing_weight_power, "w_f = (1 / (0.001 + E_f))^power (1: the paper's formula)")
+  app.add_option("--framing-weight-power", o.framing_weight_power, "w_f = (1 / (0.001 + E_f))^power (1: the paper's formula)")
       ->capture_default_str();
-  app.add_option("--em-iterations", o.em_max_iterations, "EM iteration cap when EM starts from k-means++")
+  app.add_option("--em-max-iterations", o.em_max_iterations, "EM iteration cap when EM starts from k-means++")
       ->capture_default_str();
-  app.add_option("--em-iterations-warm", o.em_max_iterations_warm,
+  app.add_option("--em-max-iterations-warm", o.em_max_iterations_warm,
                  "EM iteration cap when EM starts from the previous prediction's mixture")
       ->capture_default_str();
   app.add_option("--em-tolerance", o.em_tolerance, "EM stops when the mean log-likelihood per point gains less")

@@ -15,16 +15,16 @@ namespace ilogmr::cli {
 //! Adds the flags that change the model and binds them to `o`; the current values of `o` are the
 //! defaults shown by --help. The flags (a configuration file read by CLI11 uses the same names
 //! without the dashes):
-//!   --neighbors                  num_neighbors
-//!   --components                 num_components
-//!   --covariance-regularization  covariance_regularization
-//!   --conditioning own|all       conditioning (kFramingOwnDims, kAllDims)
-//!   --error-memory               framing_error_memory
-//!   --weight-power               framing_weight_power
-//!   --em-iterations              em_max_iterations
-//!   --em-iterations-warm         em_max_iterations_warm
-//!   --em-tolerance               em_tolerance
-//!   --warm-start, --no-warm-start  warm_start
+//!   --num-neighbors                  num_neighbors
+//!   --num-components                 num_components
+//!   --covariance-regularization      covariance_regularization
+//!   --conditioning own|all           conditioning (kFramingOwnDims, kAllDims)
+//!   --framing-error-memory           framing_error_memory
+//!   --framing-weight-power           framing_weight_power
+//!   --em-max-iterations              em_max_iterations
+//!   --em-max-iterations-warm         em_max_iterations_warm
+//!   --em-tolerance                   em_tolerance
+//!   --warm-start, --no-warm-start    warm_start
 //! After parsing, `o.validate()` runs (as the app's final callback, which the caller must not
 //! replace); a broken constraint fails the parse with Options::validate()'s message. `o` must
 //! outlive the parse.

@@ -9,7 +9,7 @@
 //
 //   ilogmr-rollout                                          # the arm's model options
 //   ilogmr-rollout --covariance-regularization 1e-3 --conditioning all
-//   ilogmr-rollout --weight-power 1 --error-memory 0         # the paper's framing weights
+//   ilogmr-rollout --framing-weight-power 1 --framing-error-memory 0         # the paper's framing weights
 //   ilogmr-rollout --only-framing 2                          # hand-object framing alone (an oracle)
 //   ilogmr-rollout --verbose --trace-task 1 --trace-run 3    # per run; framings along one run
 //   ilogmr-rollout --start-scale 1.5 --object-scale 2        # wider start and object squares
@@ -176,7 +176,7 @@ int main(int argc, char** argv) {
   Model all(s.model);
   for (const auto& d : demos) all.insert_batch(d.xs.data(), d.ys.data(), d.ys.size() / 2);
   const ilogmr::Options& o = s.model;
-  std::printf("store %zu samples; N=%d M=%d reg=%g conditioning=%s framings=%s error-memory=%d weight-power=%g\n",
+  std::printf("store %zu samples; N=%d M=%d reg=%g conditioning=%s framings=%s framing-error-memory=%d framing-weight-power=%g\n",
               all.size(), o.num_neighbors, o.num_components, o.covariance_regularization,
               ilogmr::cli::conditioning_name(o.conditioning).c_str(), ilogmr::cli::arm_framings_name(o).c_str(),
               o.framing_error_memory, o.framing_weight_power);

@@ -63,7 +63,7 @@ void add_options(CLI::App& app, Config& cfg, bool& no_plots) {
                  "reproduction duration / the task's mean demonstration duration")
       ->capture_default_str()->check(CLI::Range(0.2, 10.0));
   app.add_option("--controller-arg", cfg.controller_args,
-                 "extra argument for every ilogmr-controller, repeatable (e.g. --controller-arg=--neighbors=100)")
+                 "extra argument for every ilogmr-controller, repeatable (e.g. --controller-arg=--num-neighbors=100)")
       ->allow_extra_args(false);
   app.add_option("--rate-hz", cfg.rate_hz, "[Hz] sim step rate")->capture_default_str()->check(CLI::Range(10.0, 1000.0));
   app.add_option("--start-scale", cfg.start_scale,

@@ -172,7 +172,7 @@ int main(int argc, char** argv) {
                  "the folds and --quick must match")
       ->check(CLI::ExistingDirectory);
   app.add_option("--protocols", protocols, "which protocols to run, any of A, B, C")->capture_default_str();
-  app.add_flag("--no-grid", no_grid, "skip the N x M grid (A runs --neighbors, --components only: the paper's N=200, M=2)");
+  app.add_flag("--no-grid", no_grid, "skip the N x M grid (A runs --num-neighbors, --num-components only: the paper's N=200, M=2)");
   app.add_flag("--no-plots", no_plots, "do not run tools/py/sarcos_plots.py");
   app.add_option("--folds", n_folds, "number of contiguous folds")->capture_default_str()->check(CLI::Range(2, 100));
   app.add_option("--replicas", replicas, "protocol C: copies of the data")->capture_default_str()->check(CLI::Range(1, 100));
