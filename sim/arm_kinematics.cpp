@@ -78,9 +78,17 @@ bool solve_exact(const Vec2& p, const JointLimits& limits, Joints& best_q) {
   double f1 = phi_cost(p, x1, limits, q), f2 = phi_cost(p, x2, limits, q);
   for (int it = 0; it < 40; ++it) {
     if (f1 < f2) {
-      b = x2; x2 = x1; f2 = f1; x1 = b - g * (b - a); f1 = phi_cost(p, x1, limits, q);
+      b = x2;
+      x2 = x1;
+      f2 = f1;
+      x1 = b - g * (b - a);
+      f1 = phi_cost(p, x1, limits, q);
     } else {
-      a = x1; x1 = x2; f1 = f2; x2 = a + g * (b - a); f2 = phi_cost(p, x2, limits, q);
+      a = x1;
+      x1 = x2;
+      f1 = f2;
+      x2 = a + g * (b - a);
+      f2 = phi_cost(p, x2, limits, q);
     }
   }
   const double phi = 0.5 * (a + b);

@@ -16,20 +16,19 @@
 namespace ilogmr::sim {
 
 using Vec2 = scene::Vec2;
-inline constexpr int kNumJoints = 3;             //!< joints (= links) of the arm
-using Joints = std::array<double, kNumJoints>;  //!< one value per joint, base first
+inline constexpr int kNumJoints = 3;                             //!< joints (= links) of the arm
+using Joints = std::array<double, kNumJoints>;                   //!< one value per joint, base first
 using Jacobian = std::array<std::array<double, kNumJoints>, 2>;  //!< d hand / d q, [m/rad], 2x3 row-major
 
 inline constexpr double kPi = 3.14159265358979323846;
 
 //! Sum of the link lengths [m]: the arm's reach.
-inline constexpr double kReach =
-    scene::kLinkLengths[0] + scene::kLinkLengths[1] + scene::kLinkLengths[2];
+inline constexpr double kReach = scene::kLinkLengths[0] + scene::kLinkLengths[1] + scene::kLinkLengths[2];
 
 //! Joint limits [rad] and the preferred posture that resolves the arm's redundancy.
 struct JointLimits {
-  Joints lower{-1.2, -2.8, -2.8};            //!< [rad] lower limit per joint
-  Joints upper{kPi + 1.2, 0.05, 0.05};       //!< [rad] upper limit per joint
+  Joints lower{-1.2, -2.8, -2.8};               //!< [rad] lower limit per joint
+  Joints upper{kPi + 1.2, 0.05, 0.05};          //!< [rad] upper limit per joint
   Joints preferred{kPi / 2 + 0.4, -1.0, -1.0};  //!< [rad] posture the redundancy is pulled toward
   //! Throws std::invalid_argument naming the broken constraint (lower < preferred < upper).
   void validate() const;
@@ -55,7 +54,7 @@ struct DlsOptions {
   double max_damping = 0.05;         //!< [m] damping factor lambda at a singular posture
   //! Null-space pull toward JointLimits::preferred, proportional to the commanded hand speed so
   //! a zero command holds every joint still: qdot0 = gain * |v| * w .* (preferred - q).
-  double posture_gain = 3.0;  //!< [1/m] posture correction per metre travelled
+  double posture_gain = 3.0;     //!< [1/m] posture correction per metre travelled
   double max_joint_speed = 6.0;  //!< [rad/s] joint speeds are scaled down uniformly above this
   //! Throws std::invalid_argument naming the broken constraint.
   void validate() const;
@@ -63,11 +62,11 @@ struct DlsOptions {
 
 //! Outcome of one velocity resolution.
 struct DlsResult {
-  Joints qdot{};                 //!< [rad/s] joint speeds to command
-  double sigma_min = 0.0;        //!< [m] smallest singular value of J at q
-  double damping = 0.0;          //!< [m] damping lambda used (0 away from singularities)
-  int limited_joints = 0;        //!< [-] joints held at a limit (removed from the solution)
-  bool speed_scaled = false;     //!< joint speeds were scaled down to max_joint_speed
+  Joints qdot{};              //!< [rad/s] joint speeds to command
+  double sigma_min = 0.0;     //!< [m] smallest singular value of J at q
+  double damping = 0.0;       //!< [m] damping lambda used (0 away from singularities)
+  int limited_joints = 0;     //!< [-] joints held at a limit (removed from the solution)
+  bool speed_scaled = false;  //!< joint speeds were scaled down to max_joint_speed
 };
 
 //! Joint speeds that move the hand at v [m/s] from q over one step of dt [s], never driving a
@@ -89,7 +88,6 @@ struct IkResult {
 //! to JointLimits::preferred (the same cost the null-space pull of resolve_velocity descends), so
 //! resets and motion agree on the elbow configuration. Targets beyond max_radius [m] from the base
 //! are first moved radially onto it (clamped = true).
-IkResult inverse_kinematics(const Vec2& target, const JointLimits& limits,
-                            double max_radius = kReach - 0.005);
+IkResult inverse_kinematics(const Vec2& target, const JointLimits& limits, double max_radius = kReach - 0.005);
 
 }  // namespace ilogmr::sim

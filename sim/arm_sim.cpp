@@ -155,8 +155,8 @@ Vec2 ArmSim::hand() const {
 }
 
 Vec2 ArmSim::hand_velocity() const {
-  const b2Vec2 v = links_[kNumJoints - 1]->GetLinearVelocityFromLocalPoint(
-      b2Vec2(static_cast<float>(kL[kNumJoints - 1]), 0.0f));
+  const b2Vec2 v =
+      links_[kNumJoints - 1]->GetLinearVelocityFromLocalPoint(b2Vec2(static_cast<float>(kL[kNumJoints - 1]), 0.0f));
   return {v.x, v.y};
 }
 

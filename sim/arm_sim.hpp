@@ -19,28 +19,28 @@ namespace ilogmr::sim {
 
 //! Configuration of the simulated arm.
 struct ArmSimOptions {
-  double dt = 0.01;                  //!< [s] fixed physics step
-  int velocity_iterations = 300;     //!< [-] Box2D velocity solver iterations per step (the
-                                     //!< motor chain converges slowly: 30 leaves ~20 % speed error)
-  int position_iterations = 10;      //!< [-] Box2D position solver iterations per step
-  double max_motor_torque = 1.0e4;   //!< [N m] high, so the motors track their speeds
-  double link_width = 0.04;          //!< [m] width of each link box
-  double link_density = 5.0;         //!< [kg/m^2] density of the link boxes
-  double max_hand_speed = 2.0;       //!< [m/s] faster commands are scaled down (reported)
-  JointLimits limits;                //!< joint limits and preferred posture
-  DlsOptions dls;                    //!< velocity resolution
+  double dt = 0.01;                 //!< [s] fixed physics step
+  int velocity_iterations = 300;    //!< [-] Box2D velocity solver iterations per step (the
+                                    //!< motor chain converges slowly: 30 leaves ~20 % speed error)
+  int position_iterations = 10;     //!< [-] Box2D position solver iterations per step
+  double max_motor_torque = 1.0e4;  //!< [N m] high, so the motors track their speeds
+  double link_width = 0.04;         //!< [m] width of each link box
+  double link_density = 5.0;        //!< [kg/m^2] density of the link boxes
+  double max_hand_speed = 2.0;      //!< [m/s] faster commands are scaled down (reported)
+  JointLimits limits;               //!< joint limits and preferred posture
+  DlsOptions dls;                   //!< velocity resolution
   //! Throws std::invalid_argument naming the field and the broken constraint.
   void validate() const;
 };
 
 //! What happened in one step.
 struct StepReport {
-  bool command_rejected = false;   //!< the command was not finite: treated as zero
-  bool hand_speed_clamped = false; //!< the command exceeded max_hand_speed and was scaled down
-  int limited_joints = 0;          //!< [-] joints stopped at a limit during the step
-  bool joint_speed_scaled = false; //!< joint speeds were scaled down to max_joint_speed
-  double sigma_min = 0.0;          //!< [m] smallest singular value of the Jacobian
-  double damping = 0.0;            //!< [m] DLS damping used
+  bool command_rejected = false;    //!< the command was not finite: treated as zero
+  bool hand_speed_clamped = false;  //!< the command exceeded max_hand_speed and was scaled down
+  int limited_joints = 0;           //!< [-] joints stopped at a limit during the step
+  bool joint_speed_scaled = false;  //!< joint speeds were scaled down to max_joint_speed
+  double sigma_min = 0.0;           //!< [m] smallest singular value of the Jacobian
+  double damping = 0.0;             //!< [m] DLS damping used
 };
 
 //! What a reset did.

@@ -26,8 +26,7 @@ ilogmr::sim::Vec2 parse_point(const std::string& text, const std::string& name) 
   std::istringstream in(text);
   double x = 0, y = 0;
   char comma = 0;
-  if (!(in >> x >> comma >> y) || comma != ',' || !(in >> std::ws).eof() || !std::isfinite(x) ||
-      !std::isfinite(y)) {
+  if (!(in >> x >> comma >> y) || comma != ',' || !(in >> std::ws).eof() || !std::isfinite(x) || !std::isfinite(y)) {
     throw CLI::ValidationError(name, "expected two finite numbers 'x,y' in metres, got '" + text + "'");
   }
   return {x, y};
@@ -49,9 +48,9 @@ int main(int argc, char** argv) {
 
   CLI::App app{
       "ilogmr-sim: Box2D planar 3-link arm (zero gravity, motor joints with limits). Publishes "
-      "arm_state_t on " + std::string(ch::kState) + " every step; applies velocity_command_t from " +
-      ch::kCommand + " (hand velocity, resolved by damped least squares) and scene_reset_t from " +
-      ch::kReset + "."};
+      "arm_state_t on " +
+      std::string(ch::kState) + " every step; applies velocity_command_t from " + ch::kCommand +
+      " (hand velocity, resolved by damped least squares) and scene_reset_t from " + ch::kReset + "."};
   app.add_option("--url", url, "LCM URL")->capture_default_str();
   app.add_option("--rate-hz", opt.rate_hz, "step rate [Hz]; physics dt = 1/rate (real time unless --lockstep)")
       ->capture_default_str()
@@ -67,7 +66,8 @@ int main(int argc, char** argv) {
                  "[ms] real time: a command older than this counts as zero (the arm holds still)")
       ->capture_default_str()
       ->check(CLI::Range(1, 600000));
-  app.add_option("--max-steps", opt.max_steps, "stop after this many steps, a reset counting as one (0: run until SIGINT/SIGTERM)")
+  app.add_option("--max-steps", opt.max_steps,
+                 "stop after this many steps, a reset counting as one (0: run until SIGINT/SIGTERM)")
       ->capture_default_str()
       ->check(CLI::NonNegativeNumber);
   app.add_option("--object", object_text, "initial object position 'x,y' [m], robot frame")
@@ -77,7 +77,8 @@ int main(int argc, char** argv) {
   app.add_option("--progress-s", opt.progress_period_s, "[s] wall time between progress lines (0: none)")
       ->capture_default_str()
       ->check(CLI::NonNegativeNumber);
-  app.add_flag("--quiet", opt.quiet, "no start-up or progress lines (a non-default URL and the exit summary are still printed)");
+  app.add_flag("--quiet", opt.quiet,
+               "no start-up or progress lines (a non-default URL and the exit summary are still printed)");
   try {
     app.parse(argc, argv);
     if (!object_text.empty()) opt.object = parse_point(object_text, "--object");
@@ -98,16 +99,18 @@ int main(int argc, char** argv) {
     }
     lcm::LCM lcm(url);
     if (!lcm.good()) {
-      std::fprintf(stderr, "ilogmr-sim: cannot open LCM URL '%s' (for udpm: is there a multicast route? "
-                           "e.g. 'ip route add 224.0.0.0/4 dev lo')\n", url.c_str());
+      std::fprintf(stderr,
+                   "ilogmr-sim: cannot open LCM URL '%s' (for udpm: is there a multicast route? "
+                   "e.g. 'ip route add 224.0.0.0/4 dev lo')\n",
+                   url.c_str());
       return 2;
     }
     ilogmr::sim::SimNode node(lcm, opt);
     if (!opt.quiet) {
       const auto h = node.arm().hand();
       std::printf("ilogmr-sim: %s at %.0f Hz (dt %.4f s), hand (%.3f, %.3f), object (%.3f, %.3f)%s\n",
-                  opt.lockstep ? "lockstep" : "real time", opt.rate_hz, 1.0 / opt.rate_hz, h[0], h[1],
-                  opt.object[0], opt.object[1],
+                  opt.lockstep ? "lockstep" : "real time", opt.rate_hz, 1.0 / opt.rate_hz, h[0], h[1], opt.object[0],
+                  opt.object[1],
                   opt.max_steps > 0 ? (", max " + std::to_string(opt.max_steps) + " steps").c_str() : "");
       std::fflush(stdout);
     }

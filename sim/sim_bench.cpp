@@ -9,8 +9,8 @@
 #include <algorithm>
 #include <atomic>
 #include <chrono>
-#include <csignal>
 #include <cmath>
+#include <csignal>
 #include <cstdio>
 #include <thread>
 #include <vector>
@@ -130,8 +130,7 @@ int main(int argc, char** argv) {
       us.push_back(std::chrono::duration<double, std::micro>(Clock::now() - t0).count());
     }
     print_stats("ArmSim::step compute", us);
-    std::printf("  hand after %lld steps: (%.4f, %.4f)\n", static_cast<long long>(steps), arm.hand()[0],
-                arm.hand()[1]);
+    std::printf("  hand after %lld steps: (%.4f, %.4f)\n", static_cast<long long>(steps), arm.hand()[0], arm.hand()[1]);
   }
 
   sim::SimNodeOptions opt;

@@ -197,13 +197,13 @@ void SimNode::progress(Clock::time_point now) {
   if (now - last_progress_ < std::chrono::duration<double>(options_.progress_period_s)) return;
   last_progress_ = now;
   const Vec2 h = arm_.hand();
-  std::printf("ilogmr-sim: sim t=%.2f s, step %lld, episode %lld, hand (%.3f, %.3f), commands %lld, "
-              "held %lld, rejected %lld\n",
-              static_cast<double>(sim_ticks_) * dt_, static_cast<long long>(next_seq_ - 1),
-              static_cast<long long>(episode_id_), h[0], h[1],
-              static_cast<long long>(counters_.commands_applied),
-              static_cast<long long>(counters_.command_timeouts + counters_.lockstep_timeouts),
-              static_cast<long long>(counters_.rejected()));
+  std::printf(
+      "ilogmr-sim: sim t=%.2f s, step %lld, episode %lld, hand (%.3f, %.3f), commands %lld, "
+      "held %lld, rejected %lld\n",
+      static_cast<double>(sim_ticks_) * dt_, static_cast<long long>(next_seq_ - 1), static_cast<long long>(episode_id_),
+      h[0], h[1], static_cast<long long>(counters_.commands_applied),
+      static_cast<long long>(counters_.command_timeouts + counters_.lockstep_timeouts),
+      static_cast<long long>(counters_.rejected()));
   std::fflush(stdout);
 }
 
@@ -262,21 +262,21 @@ std::string SimNode::summary() const {
   const SimNodeCounters& c = counters_;
   const std::int64_t iterations = c.steps + c.resets;
   char buf[768];
-  std::snprintf(buf, sizeof buf,
-                "ilogmr-sim: %lld steps (%lld resets, %lld out of reach) in %.3f s wall = %.0f steps/s, sim time %.3f s; "
-                "published %lld (failures %lld); commands applied %lld, held still %lld (timeouts), "
-                "lockstep timeouts %lld, overruns %lld, clamped steps %lld; rejected %lld "
-                "(command decode %lld, command NaN/Inf %lld, stale %lld, reset decode %lld, reset NaN/Inf %lld)",
-                static_cast<long long>(iterations), static_cast<long long>(c.resets),
-                static_cast<long long>(c.resets_clamped), c.wall_s,
-                c.wall_s > 0 ? static_cast<double>(iterations) / c.wall_s : 0.0,
-                static_cast<double>(sim_ticks_) * dt_, static_cast<long long>(c.published),
-                static_cast<long long>(c.publish_failures), static_cast<long long>(c.commands_applied),
-                static_cast<long long>(c.command_timeouts), static_cast<long long>(c.lockstep_timeouts),
-                static_cast<long long>(c.overruns), static_cast<long long>(c.clamped_steps),
-                static_cast<long long>(c.rejected()), static_cast<long long>(c.bad_command_decode),
-                static_cast<long long>(c.bad_command_value), static_cast<long long>(c.stale_commands),
-                static_cast<long long>(c.bad_reset_decode), static_cast<long long>(c.bad_reset_value));
+  std::snprintf(
+      buf, sizeof buf,
+      "ilogmr-sim: %lld steps (%lld resets, %lld out of reach) in %.3f s wall = %.0f steps/s, sim time %.3f s; "
+      "published %lld (failures %lld); commands applied %lld, held still %lld (timeouts), "
+      "lockstep timeouts %lld, overruns %lld, clamped steps %lld; rejected %lld "
+      "(command decode %lld, command NaN/Inf %lld, stale %lld, reset decode %lld, reset NaN/Inf %lld)",
+      static_cast<long long>(iterations), static_cast<long long>(c.resets), static_cast<long long>(c.resets_clamped),
+      c.wall_s, c.wall_s > 0 ? static_cast<double>(iterations) / c.wall_s : 0.0, static_cast<double>(sim_ticks_) * dt_,
+      static_cast<long long>(c.published), static_cast<long long>(c.publish_failures),
+      static_cast<long long>(c.commands_applied), static_cast<long long>(c.command_timeouts),
+      static_cast<long long>(c.lockstep_timeouts), static_cast<long long>(c.overruns),
+      static_cast<long long>(c.clamped_steps), static_cast<long long>(c.rejected()),
+      static_cast<long long>(c.bad_command_decode), static_cast<long long>(c.bad_command_value),
+      static_cast<long long>(c.stale_commands), static_cast<long long>(c.bad_reset_decode),
+      static_cast<long long>(c.bad_reset_value));
   return buf;
 }
 

@@ -31,39 +31,39 @@ namespace ilogmr::sim {
 
 //! Configuration of the node.
 struct SimNodeOptions {
-  double rate_hz = 100.0;            //!< [Hz] step rate; the physics dt is 1 / rate_hz
-  bool lockstep = false;             //!< step only when the state's command arrives (or timeout)
-  int lockstep_timeout_ms = 200;     //!< [ms] wall time to wait for a command in lockstep
-  int command_timeout_ms = 100;      //!< [ms] real time: an older command counts as zero
-  std::int64_t max_steps = 0;        //!< [-] stop after this many steps (0: until stopped)
+  double rate_hz = 100.0;         //!< [Hz] step rate; the physics dt is 1 / rate_hz
+  bool lockstep = false;          //!< step only when the state's command arrives (or timeout)
+  int lockstep_timeout_ms = 200;  //!< [ms] wall time to wait for a command in lockstep
+  int command_timeout_ms = 100;   //!< [ms] real time: an older command counts as zero
+  std::int64_t max_steps = 0;     //!< [-] stop after this many steps (0: until stopped)
   Vec2 object = scene::corner_center(scene::Corner::kUpperLeft);  //!< [m] initial object
-  Vec2 start = scene::kCenter;       //!< [m] initial hand start
-  double progress_period_s = 5.0;    //!< [s] wall time between progress lines (0: none)
-  bool quiet = false;                //!< no progress lines
-  ArmSimOptions arm;                 //!< arm model (its dt is overwritten by 1 / rate_hz)
+  Vec2 start = scene::kCenter;                                    //!< [m] initial hand start
+  double progress_period_s = 5.0;                                 //!< [s] wall time between progress lines (0: none)
+  bool quiet = false;                                             //!< no progress lines
+  ArmSimOptions arm;                                              //!< arm model (its dt is overwritten by 1 / rate_hz)
   //! Throws std::invalid_argument naming the field and the broken constraint.
   void validate() const;
 };
 
 //! What the node did; every rejected message is counted by reason.
 struct SimNodeCounters {
-  std::int64_t steps = 0;              //!< [-] physics steps taken (resets excluded)
-  std::int64_t published = 0;          //!< [-] states published
-  std::int64_t publish_failures = 0;   //!< [-] encode or publish errors
-  std::int64_t commands_received = 0;  //!< [-] commands decoded and accepted
-  std::int64_t commands_applied = 0;   //!< [-] steps driven by a received command
-  std::int64_t resets = 0;             //!< [-] resets applied
-  std::int64_t resets_clamped = 0;     //!< [-] resets whose start was unreachable and moved
-  std::int64_t bad_command_decode = 0; //!< [-] commands that did not decode exactly
-  std::int64_t bad_command_value = 0;  //!< [-] commands with NaN/Inf fields
-  std::int64_t stale_commands = 0;     //!< [-] commands answering a pre-reset or unknown state
-  std::int64_t bad_reset_decode = 0;   //!< [-] resets that did not decode exactly
-  std::int64_t bad_reset_value = 0;    //!< [-] resets with NaN/Inf fields
-  std::int64_t command_timeouts = 0;   //!< [-] steps held still because no fresh command
-  std::int64_t lockstep_timeouts = 0;  //!< [-] lockstep waits that expired
-  std::int64_t overruns = 0;           //!< [-] real time: deadlines missed
-  std::int64_t clamped_steps = 0;      //!< [-] steps with a speed scaled down or a joint at a limit
-  double wall_s = 0.0;                 //!< [s] wall time spent in run()
+  std::int64_t steps = 0;               //!< [-] physics steps taken (resets excluded)
+  std::int64_t published = 0;           //!< [-] states published
+  std::int64_t publish_failures = 0;    //!< [-] encode or publish errors
+  std::int64_t commands_received = 0;   //!< [-] commands decoded and accepted
+  std::int64_t commands_applied = 0;    //!< [-] steps driven by a received command
+  std::int64_t resets = 0;              //!< [-] resets applied
+  std::int64_t resets_clamped = 0;      //!< [-] resets whose start was unreachable and moved
+  std::int64_t bad_command_decode = 0;  //!< [-] commands that did not decode exactly
+  std::int64_t bad_command_value = 0;   //!< [-] commands with NaN/Inf fields
+  std::int64_t stale_commands = 0;      //!< [-] commands answering a pre-reset or unknown state
+  std::int64_t bad_reset_decode = 0;    //!< [-] resets that did not decode exactly
+  std::int64_t bad_reset_value = 0;     //!< [-] resets with NaN/Inf fields
+  std::int64_t command_timeouts = 0;    //!< [-] steps held still because no fresh command
+  std::int64_t lockstep_timeouts = 0;   //!< [-] lockstep waits that expired
+  std::int64_t overruns = 0;            //!< [-] real time: deadlines missed
+  std::int64_t clamped_steps = 0;       //!< [-] steps with a speed scaled down or a joint at a limit
+  double wall_s = 0.0;                  //!< [s] wall time spent in run()
   //! Rejected messages of all kinds.
   std::int64_t rejected() const {
     return bad_command_decode + bad_command_value + stale_commands + bad_reset_decode + bad_reset_value;
@@ -117,10 +117,10 @@ class SimNode {
   EncodeBuffer<512> out_;
 
   // Scene and sequence bookkeeping.
-  std::int64_t next_seq_ = 0;         // seq of the next state to publish
+  std::int64_t next_seq_ = 0;  // seq of the next state to publish
   std::int64_t episode_id_ = 0;
   std::int64_t episode_first_seq_ = 0;  // first seq published in the current episode
-  std::int64_t sim_ticks_ = 0;        // sim clock in steps (resets advance it too)
+  std::int64_t sim_ticks_ = 0;          // sim clock in steps (resets advance it too)
   double dt_ = 0.01;
 
   // Latest accepted command.

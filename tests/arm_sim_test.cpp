@@ -91,8 +91,8 @@ TEST(ArmSim, ResetClampsUnreachableStart) {
 
 TEST(ArmSim, ConstantCommandMovesTheHandAtThatVelocityAcrossTheWorkspace) {
   ArmSim arm;
-  const double speed = 0.25;   // [m/s]
-  const int steps = 20;        // 0.2 s -> 5 cm
+  const double speed = 0.25;  // [m/s]
+  const int steps = 20;       // 0.2 s -> 5 cm
   const double t = steps * arm.options().dt;
   int cases = 0;
   for (const Vec2& p : workspace_grid(13, 10, 1.22)) {

@@ -38,7 +38,7 @@ TEST(AllocCounter, CountsOnlyInsideTheTickScope) {
 }
 
 TEST(AllocCounter, OtherThreadsAreNotCounted) {
-  std::atomic<int> phase{0};  // 1: this thread is in a tick, 2: the other thread has allocated
+  std::atomic<int> phase{0};    // 1: this thread is in a tick, 2: the other thread has allocated
   std::thread other([&phase] {  // started outside the tick (starting a thread allocates)
     while (phase.load() == 0) std::this_thread::yield();
     std::vector<int> v(1000);  // ... another thread allocating is not counted

@@ -216,10 +216,27 @@ TEST(ControllerConfig, HelpExitsZeroWithText) {
   const auto r = parse({"--help"}, c);
   EXPECT_FALSE(r.run);
   EXPECT_EQ(r.exit_code, 0);
-  for (const char* flag : {"--url", "--store", "--rate", "--lockstep", "--mode", "--framings", "--num-neighbors",
-                           "--num-components", "--covariance-regularization", "--conditioning", "--framing-error-memory",
-                           "--framing-weight-power", "--em-max-iterations", "--warm-start", "--capacity", "--mlockall", "--sched-fifo", "--debug-allocate-in-tick", "--config",
-                           "--watchdog-ms", "--output-url"}) {
+  for (const char* flag : {"--url",
+                           "--store",
+                           "--rate",
+                           "--lockstep",
+                           "--mode",
+                           "--framings",
+                           "--num-neighbors",
+                           "--num-components",
+                           "--covariance-regularization",
+                           "--conditioning",
+                           "--framing-error-memory",
+                           "--framing-weight-power",
+                           "--em-max-iterations",
+                           "--warm-start",
+                           "--capacity",
+                           "--mlockall",
+                           "--sched-fifo",
+                           "--debug-allocate-in-tick",
+                           "--config",
+                           "--watchdog-ms",
+                           "--output-url"}) {
     EXPECT_NE(r.message.find(flag), std::string::npos) << flag;
   }
 }

@@ -184,10 +184,10 @@ TEST(ControllerDaemon, TheAllocationGuardFiresInTheDaemon) {
   write_store(store, 4, 100);
   const std::string states = dir.file("states.lcmlog");
   write_state_log(states, 300, 10000);
-  Process p({"--url", "file://" + states + "?speed=0", "--lockstep", "--watchdog-ms", "10000", "--mode", "reproduce",
-             "--store", store, "--output-url", "file://" + dir.file("out.lcmlog") + "?mode=w",
-             "--debug-allocate-in-tick"},
-            dir.file("log.txt"));
+  Process p(
+      {"--url", "file://" + states + "?speed=0", "--lockstep", "--watchdog-ms", "10000", "--mode", "reproduce",
+       "--store", store, "--output-url", "file://" + dir.file("out.lcmlog") + "?mode=w", "--debug-allocate-in-tick"},
+      dir.file("log.txt"));
   const auto rc = p.wait(60s);
   ASSERT_TRUE(rc.has_value());
   EXPECT_EQ(*rc, 0) << p.output();

@@ -178,7 +178,8 @@ TEST(ControllerLoop, WatchdogZeroesWithinBoundedTimeAndResumes) {
         return !c.empty() && (c.back().flags & velocity_command_t::FLAG_STALE);
       },
       60s));
-  const double latency_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t_stop).count();
+  const double latency_ms =
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t_stop).count();
   std::printf("stale command %.1f ms after the last state (watchdog 15 ms; printed, not asserted)\n", latency_ms);
   {
     const auto c = out.commands();
@@ -208,7 +209,8 @@ TEST(ControllerLoop, WatchdogZeroesWithinBoundedTimeAndResumes) {
   ASSERT_TRUE(out.wait(
       [&] {
         const auto& c = out.commands_locked();
-        return !c.empty() && (c.back().flags & velocity_command_t::FLAG_VALID) && c.back().state_seq >= states.next_seq();
+        return !c.empty() && (c.back().flags & velocity_command_t::FLAG_VALID) &&
+               c.back().state_seq >= states.next_seq();
       },
       60s));
   ASSERT_TRUE(out.wait([&] { return !out.statuses_locked().back().stale; }, 60s));
@@ -264,10 +266,10 @@ TEST(ControllerLoop, BadMessagesAreCountedPerReasonAndNeverCommanded) {
   auto joint_nan = ctltest::make_state(1003, kStart, kStart, kObject);
   joint_nan.joint_velocity[1] = kNaN;
   for (const auto& s : {nan_state, inf_state, joint_nan}) ctltest::publish(lcm, channels::kState, s);  // 3 nonfinite
-  ctltest::publish(lcm, channels::kState, joints_state);                                              // 1 size
-  ctltest::publish(lcm, channels::kState, ctltest::make_state(9, kStart, kStart, kObject));          // repeated
-  ctltest::publish(lcm, channels::kState, ctltest::make_state(3, kStart, kStart, kObject));          // out of order
-  ctltest::publish(lcm, channels::kState, ctltest::make_state(5, kStart, kStart, kObject));          // out of order
+  ctltest::publish(lcm, channels::kState, joints_state);                                               // 1 size
+  ctltest::publish(lcm, channels::kState, ctltest::make_state(9, kStart, kStart, kObject));            // repeated
+  ctltest::publish(lcm, channels::kState, ctltest::make_state(3, kStart, kStart, kObject));            // out of order
+  ctltest::publish(lcm, channels::kState, ctltest::make_state(5, kStart, kStart, kObject));            // out of order
   auto bytes = ctltest::encode(ctltest::make_state(1004, kStart, kStart, kObject));
   std::vector<std::uint8_t> longer = bytes;
   longer.push_back(7);
@@ -279,20 +281,21 @@ TEST(ControllerLoop, BadMessagesAreCountedPerReasonAndNeverCommanded) {
   }
   lcm.publish(channels::kState, "x", 1);  // 1 decode
   // Bad messages on the other channels.
-  lcm.publish(channels::kMode, garbage.data(), 50);                         // decode
-  send_mode(lcm, 17);                                                        // size (no such mode)
-  send_event(lcm, 99, 1);                                                    // size (no such event)
+  lcm.publish(channels::kMode, garbage.data(), 50);  // decode
+  send_mode(lcm, 17);                                // size (no such mode)
+  send_event(lcm, 99, 1);                            // size (no such event)
   ilogmr::demo_sample_t sample{};
   sample.demo_id = 50;
   sample.index = 3;
-  sample.count = 2;  // index beyond count
-  ctltest::publish(lcm, channels::kSample, sample);                          // size
+  sample.count = 2;                                  // index beyond count
+  ctltest::publish(lcm, channels::kSample, sample);  // size
   sample.index = 0;
   sample.state[2] = kInf;
-  ctltest::publish(lcm, channels::kSample, sample);                          // nonfinite
-  lcm.publish(channels::kSample, garbage.data(), 120);                       // decode
+  ctltest::publish(lcm, channels::kSample, sample);     // nonfinite
+  lcm.publish(channels::kSample, garbage.data(), 120);  // decode
   // Then good states again.
-  for (int i = 10; i < 20; ++i) ctltest::publish(lcm, channels::kState, ctltest::make_state(i, kStart, kStart, kObject));
+  for (int i = 10; i < 20; ++i)
+    ctltest::publish(lcm, channels::kState, ctltest::make_state(i, kStart, kStart, kObject));
 
   ASSERT_TRUE(out.wait(
       [&] {
@@ -300,7 +303,8 @@ TEST(ControllerLoop, BadMessagesAreCountedPerReasonAndNeverCommanded) {
         return !s.empty() && s.back().rejected_decode == 6 && s.back().rejected_out_of_order == 2;
       },
       60s));
-  ASSERT_TRUE(out.wait([&] { return !out.commands_locked().empty() && out.commands_locked().back().state_seq == 19; }, 60s));
+  ASSERT_TRUE(
+      out.wait([&] { return !out.commands_locked().empty() && out.commands_locked().back().state_seq == 19; }, 60s));
   ctl.stop();
   const auto st = out.last_status();
   EXPECT_EQ(st.rejected_decode, 6);
@@ -399,7 +403,8 @@ TEST(ControllerLoop, LearnsSamplesAtOnceAndForgetsDeletedDemos) {
       m.demo_id = d.id;
       m.index = i;
       m.count = 50;
-      for (int k = 0; k < 8; ++k) m.state[k] = d.samples[static_cast<std::size_t>(i)].state[static_cast<std::size_t>(k)];
+      for (int k = 0; k < 8; ++k)
+        m.state[k] = d.samples[static_cast<std::size_t>(i)].state[static_cast<std::size_t>(k)];
       m.velocity[0] = d.samples[static_cast<std::size_t>(i)].velocity[0];
       m.velocity[1] = d.samples[static_cast<std::size_t>(i)].velocity[1];
       ctltest::publish(lcm, channels::kSample, m);
@@ -429,7 +434,8 @@ TEST(ControllerLoop, LearnsSamplesAtOnceAndForgetsDeletedDemos) {
         return !s.empty() && s.back().store_size == 200 && s.back().demos == 4;
       },
       60s));
-  ASSERT_TRUE(out.wait([&] { return ctl.summary().learner.swaps >= 1; }, 60s)) << "the control thread took the fresh model";
+  ASSERT_TRUE(out.wait([&] { return ctl.summary().learner.swaps >= 1; }, 60s))
+      << "the control thread took the fresh model";
   const std::size_t n = out.num_commands();
   ASSERT_TRUE(out.wait([&] { return out.commands_locked().size() >= n + 5; }, 60s));
   EXPECT_TRUE(out.commands().back().flags & velocity_command_t::FLAG_VALID);
@@ -488,7 +494,8 @@ TEST(ControllerLoop, LimitsClampFastDemonstrationsAndTheWorkspace) {
     EXPECT_TRUE(c.flags & velocity_command_t::FLAG_CLAMPED);
     EXPECT_LE(c.velocity[0], 0.0);
   }
-  ASSERT_TRUE(out.wait([&] { return !out.statuses_locked().empty() && out.statuses_locked().back().clamped >= 20; }, 60s));
+  ASSERT_TRUE(
+      out.wait([&] { return !out.statuses_locked().empty() && out.statuses_locked().back().clamped >= 20; }, 60s));
   ctl.stop();
   EXPECT_EQ(ctl.summary().clamped, ctl.summary().predictions) << "every command of these demonstrations was clamped";
 }

@@ -143,8 +143,8 @@ inline Figures parse_figures(const std::string& out) {
   Figures f;
   const auto at = out.find("tick compute [us]: p50 ");
   if (at != std::string::npos) {
-    std::sscanf(out.c_str() + at, "tick compute [us]: p50 %lf, p99 %lf, max %lf over %ld ticks", &f.p50, &f.p99,
-                &f.max, &f.ticks);
+    std::sscanf(out.c_str() + at, "tick compute [us]: p50 %lf, p99 %lf, max %lf over %ld ticks", &f.p50, &f.p99, &f.max,
+                &f.ticks);
   }
   const auto a = out.find("tick_allocations ");
   if (a != std::string::npos) std::sscanf(out.c_str() + a, "tick_allocations %ld", &f.allocations);

@@ -43,9 +43,10 @@ long summary_count(const std::string& text, const std::string& key) {
 }
 
 void print_figures(const char* what, const Figures& f, long overruns) {
-  std::printf("%s: %ld ticks, %ld overruns, tick compute p50 %.0f us, p99 %.0f us, max %.0f us (printed, not "
-              "asserted); tick_allocations %ld\n",
-              what, f.ticks, overruns, f.p50, f.p99, f.max, f.allocations);
+  std::printf(
+      "%s: %ld ticks, %ld overruns, tick compute p50 %.0f us, p99 %.0f us, max %.0f us (printed, not "
+      "asserted); tick_allocations %ld\n",
+      what, f.ticks, overruns, f.p50, f.p99, f.max, f.allocations);
 }
 
 void expect_within_limits(const velocity_command_t& c) {
@@ -167,9 +168,9 @@ TEST(ControllerRate, FixedRateCountsEveryDeadlineAsATickOrAnOverrun) {
   long published = -1, queued = -1, dropped = -1;
   const auto at = text.find("commands published ");
   ASSERT_NE(at, std::string::npos) << text;
-  ASSERT_EQ(std::sscanf(text.c_str() + at, "commands published %ld (queued %ld, dropped %ld", &published, &queued,
-                        &dropped),
-            3);
+  ASSERT_EQ(
+      std::sscanf(text.c_str() + at, "commands published %ld (queued %ld, dropped %ld", &published, &queued, &dropped),
+      3);
   std::printf("  commands published %ld, dropped %ld\n", published, dropped);
   ASSERT_EQ(static_cast<long>(commands.size()), published);
   EXPECT_EQ(queued, published);
@@ -215,9 +216,10 @@ TEST(ControllerRate, LockstepAgainstTheSimulatorOverUdpm) {
   ASSERT_TRUE(ctl.wait_output("running", 60s)) << ctl.output();
   std::this_thread::sleep_for(200ms);  // a lost first state only costs one lockstep timeout
   // The simulator waits for each command up to 10 s, so a slow tick is answered, not timed out.
-  Process arm(sim, {"--url", url, "--lockstep", "--lockstep-timeout-ms", "10000", "--max-steps",
-                    std::to_string(kSteps), "--quiet"},
-              dir.file("sim.txt"));
+  Process arm(
+      sim,
+      {"--url", url, "--lockstep", "--lockstep-timeout-ms", "10000", "--max-steps", std::to_string(kSteps), "--quiet"},
+      dir.file("sim.txt"));
   const auto sim_rc = arm.wait(600s);
   ASSERT_TRUE(sim_rc.has_value());
   EXPECT_EQ(*sim_rc, 0) << arm.output();

@@ -163,8 +163,8 @@ TEST(ControllerReplay, ReplaysGiveTheRecordedCommandsBitForBit) {
     ++compared;
   }
   EXPECT_GE(compared, static_cast<std::size_t>(kSteps));
-  std::printf("%zu states, %zu recorded commands compared, replays identical (%zu commands)\n", states.size(),
-              compared, first.size());
+  std::printf("%zu states, %zu recorded commands compared, replays identical (%zu commands)\n", states.size(), compared,
+              first.size());
 }
 
 TEST(ControllerReplay, ANewEpisodeStartsFromAFreshModelState) {

@@ -61,8 +61,8 @@ TEST(ControllerWithSim, LockstepReproductionReachesTheObject) {
   const auto hand = sim.arm().hand();
   const double d0 = std::hypot(start[0] - object[0], start[1] - object[1]);
   const double d1 = std::hypot(hand[0] - object[0], hand[1] - object[1]);
-  std::printf("hand %.3f %.3f, object %.3f %.3f: distance %.3f -> %.3f m; %s\n", hand[0], hand[1], object[0],
-              object[1], d0, d1, sim.summary().c_str());
+  std::printf("hand %.3f %.3f, object %.3f %.3f: distance %.3f -> %.3f m; %s\n", hand[0], hand[1], object[0], object[1],
+              d0, d1, sim.summary().c_str());
   EXPECT_EQ(counters.lockstep_timeouts, 0);
   EXPECT_EQ(counters.commands_applied, 300);
   EXPECT_LT(d1, 0.3 * d0) << "the reproduction moves the hand to the object";
@@ -79,9 +79,9 @@ TEST(ControllerWithSim, LockstepReproductionReachesTheObject) {
   const auto s = ctl.summary();
   std::printf("%s\n", s.to_string().c_str());
   EXPECT_EQ(s.tick_allocations - allocations_before, 0);
-  EXPECT_EQ(s.io.rejected[0] + s.io.rejected[1] + s.io.rejected[2] + s.io.rejected[3] + s.io.rejected[4] +
-                s.io.rejected[5],
-            0);
+  EXPECT_EQ(
+      s.io.rejected[0] + s.io.rejected[1] + s.io.rejected[2] + s.io.rejected[3] + s.io.rejected[4] + s.io.rejected[5],
+      0);
 }
 
 }  // namespace

@@ -29,8 +29,8 @@ TEST(StateValues, NonFiniteFieldsRejected) {
   for (int field = 0; field < 8; ++field) {
     for (double bad : {kNaN, kInf, -kInf, 1e9}) {
       auto s = ctltest::make_state(0, {0.1, 0.7});
-      double* targets[8] = {&s.hand[0], &s.hand[1], &s.hand_velocity[0], &s.hand_velocity[1],
-                            &s.start[0], &s.object[1], &s.joint_angle[0], &s.joint_velocity[2]};
+      double* targets[8] = {&s.hand[0],  &s.hand[1],   &s.hand_velocity[0], &s.hand_velocity[1],
+                            &s.start[0], &s.object[1], &s.joint_angle[0],   &s.joint_velocity[2]};
       *targets[field] = bad;
       if (field >= 6 && std::isfinite(bad)) continue;  // joints have no magnitude bound
       EXPECT_EQ(check_state_values(s), Rejection::kNonFinite) << "field " << field << " = " << bad;

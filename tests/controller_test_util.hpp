@@ -85,10 +85,9 @@ inline std::vector<Demo> reach_demos(int count, int n, std::uint64_t seed = 7) {
 }
 
 //! A valid arm state.
-inline arm_state_t make_state(std::int64_t seq, std::array<double, 2> hand,
-                              std::array<double, 2> start = ilogmr::scene::kCenter,
-                              std::array<double, 2> object = ilogmr::scene::corner_center(
-                                  ilogmr::scene::Corner::kUpperLeft)) {
+inline arm_state_t make_state(
+    std::int64_t seq, std::array<double, 2> hand, std::array<double, 2> start = ilogmr::scene::kCenter,
+    std::array<double, 2> object = ilogmr::scene::corner_center(ilogmr::scene::Corner::kUpperLeft)) {
   arm_state_t s{};
   s.utime = 1000000 + seq * 10000;
   s.seq = seq;
@@ -206,9 +205,10 @@ class Collector {
 //! Runs lcm.handleTimeout() on its own thread until destroyed (the owner of a memq:// instance).
 class Handler {
  public:
-  explicit Handler(lcm::LCM& lcm) : thread_([this, &lcm] {
-    while (!stop_) lcm.handleTimeout(5);
-  }) {}
+  explicit Handler(lcm::LCM& lcm)
+      : thread_([this, &lcm] {
+          while (!stop_) lcm.handleTimeout(5);
+        }) {}
   ~Handler() {
     stop_ = true;
     thread_.join();

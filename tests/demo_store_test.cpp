@@ -245,7 +245,7 @@ TEST(DemoStore, FullDiskCommitLeavesNothingPartialAndEarlierDemosIntact) {
     DemoStore store(path);
     ida = store.commit(a, "a");
     idb = store.commit(b, "b");
-    store.set_size_limit(256 * 1024);  // room for a few more small demonstrations, not a big one
+    store.set_size_limit(256 * 1024);        // room for a few more small demonstrations, not a big one
     const auto big = make_demo(rng, 20000);  // 1.7 MB
     const std::string msg = error_of([&] { store.commit(big, "big"); });
     EXPECT_NE(msg.find(path), std::string::npos) << msg;

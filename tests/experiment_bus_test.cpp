@@ -1,9 +1,9 @@
 // Tests of the experiment's LCM side (tools/runner/bus.cpp, UdpmReservation in pipeline.cpp):
 // a taken port is refused up front (LCM 1.3.1 would open it deaf, and the Bus's receive thread
 // would then never return), and reserved ports are private, free and outside the ephemeral range.
+#include <fcntl.h>
 #include <gtest/gtest.h>
 #include <sys/file.h>
-#include <fcntl.h>
 #include <unistd.h>
 
 #include <cstdlib>

@@ -46,7 +46,7 @@ rn::ExperimentRecord record() {
   add_runs(rec, "in_area", 1, 2, 20, 19, 0.105);
   add_runs(rec, "outside", 1, 0, 10, 8, 0.3);
   add_runs(rec, "degradation", 1, 1, 4, 4, 0.100);
-  add_runs(rec, "in_area", 2, 2, 20, 18, 0.24);   // 0.90
+  add_runs(rec, "in_area", 2, 2, 20, 18, 0.24);    // 0.90
   add_runs(rec, "degradation", 2, 1, 4, 4, 0.20);  // ratio 1.2
   add_runs(rec, "framings", 2, 0, 3, 3, 0.05);
   add_runs(rec, "no_framings", 2, 0, 3, 0, 0.15);
@@ -79,11 +79,11 @@ const rn::Json& at(const rn::Json& j, const std::string& key) {
 TEST(ExperimentAnalysis, TargetsAtTheirThresholds) {
   const rn::ExperimentRecord rec = record();
   const rn::Results r = rn::analyse(rec);
-  EXPECT_TRUE(target(r, "in_area_success_task1").met);   // 0.95 >= 0.95
-  EXPECT_FALSE(target(r, "in_area_success_task2").met);  // 0.90
-  EXPECT_TRUE(target(r, "outside_success_task1").met);   // 0.80 >= 0.80
-  EXPECT_FALSE(has_target(r, "outside_success_task2"));  // no outside runs of task 2
-  EXPECT_TRUE(target(r, "degradation_ratio_task1").met);  // 1.05
+  EXPECT_TRUE(target(r, "in_area_success_task1").met);     // 0.95 >= 0.95
+  EXPECT_FALSE(target(r, "in_area_success_task2").met);    // 0.90
+  EXPECT_TRUE(target(r, "outside_success_task1").met);     // 0.80 >= 0.80
+  EXPECT_FALSE(has_target(r, "outside_success_task2"));    // no outside runs of task 2
+  EXPECT_TRUE(target(r, "degradation_ratio_task1").met);   // 1.05
   EXPECT_FALSE(target(r, "degradation_ratio_task2").met);  // 1.2
   EXPECT_TRUE(target(r, "framings_beat_none_task2").met);
   EXPECT_EQ(target(r, "in_area_success_task1").target, ">= 0.95");

@@ -71,7 +71,8 @@ TEST(Gmm, EmRecoversAKnownThreeComponentMixture) {
     }
     const auto b = static_cast<std::size_t>(best);
     // within 4 standard errors of the mean estimate
-    const double se = std::sqrt(t.cov[static_cast<std::size_t>(c)].diagonal().maxCoeff() / (n * t.w[static_cast<std::size_t>(c)]));
+    const double se =
+        std::sqrt(t.cov[static_cast<std::size_t>(c)].diagonal().maxCoeff() / (n * t.w[static_cast<std::size_t>(c)]));
     EXPECT_LT(bd, 4.0 * se) << "component " << c;
     EXPECT_NEAR(g.weight[b], t.w[static_cast<std::size_t>(c)], 0.03) << c;
     EXPECT_LT((g.cov[b] - t.cov[static_cast<std::size_t>(c)]).cwiseAbs().maxCoeff(), 0.15) << c;
@@ -128,7 +129,8 @@ TEST(Gmm, DeterministicAndWarmStartConvergesFaster) {
   EXPECT_TRUE(sw.warm_started);
   EXPECT_LE(sw.iterations, 2);
   EXPECT_LT(sw.iterations, sa.iterations);
-  for (int k = 0; k < 2; ++k) EXPECT_LT((a.mean[static_cast<std::size_t>(k)] - b.mean[static_cast<std::size_t>(k)]).norm(), 1e-3);
+  for (int k = 0; k < 2; ++k)
+    EXPECT_LT((a.mean[static_cast<std::size_t>(k)] - b.mean[static_cast<std::size_t>(k)]).norm(), 1e-3);
 }
 
 TEST(Gmm, WarmStartFallsBackWhenTheOldMixtureDoesNotFit) {

@@ -175,7 +175,8 @@ Gmm marginal(const Gmm& gm, const std::vector<int>& keep) {
     mg.weight[u] = gm.weight[u];
     for (int i = 0; i < d; ++i) {
       mg.mean[u][i] = gm.mean[u][keep[static_cast<std::size_t>(i)]];
-      for (int j = 0; j < d; ++j) mg.cov[u](i, j) = gm.cov[u](keep[static_cast<std::size_t>(i)], keep[static_cast<std::size_t>(j)]);
+      for (int j = 0; j < d; ++j)
+        mg.cov[u](i, j) = gm.cov[u](keep[static_cast<std::size_t>(i)], keep[static_cast<std::size_t>(j)]);
     }
     EXPECT_TRUE(mg.factorize(k, 0.0));
   }

@@ -11,7 +11,8 @@ TEST(MeanAngleError, AnglesAndSkippedZeroTargets) {
   const double pred[] = {1, 0, 0, 1, -2, 0, 1, 1};
   const double targ[] = {3, 0, 1, 0, 1, 0, 0, 0};
   int used = 0;
-  const double e = ilogmr::mean_angle_error(ilogmr::ConstMatrixMap(pred, 2, 4), ilogmr::ConstMatrixMap(targ, 2, 4), 1e-9, &used);
+  const double e =
+      ilogmr::mean_angle_error(ilogmr::ConstMatrixMap(pred, 2, 4), ilogmr::ConstMatrixMap(targ, 2, 4), 1e-9, &used);
   EXPECT_EQ(used, 3);
   EXPECT_NEAR(e, (0.0 + M_PI / 2 + M_PI) / 3.0, 1e-12);
 }
@@ -20,18 +21,21 @@ TEST(MeanAngleError, SmallAnglesAreAccurate) {
   const double a = 1e-7;
   const double pred[] = {std::cos(a), std::sin(a)};
   const double targ[] = {2, 0};
-  EXPECT_NEAR(ilogmr::mean_angle_error(ilogmr::ConstMatrixMap(pred, 2, 1), ilogmr::ConstMatrixMap(targ, 2, 1), 0, nullptr), a,
-              1e-15);
+  EXPECT_NEAR(
+      ilogmr::mean_angle_error(ilogmr::ConstMatrixMap(pred, 2, 1), ilogmr::ConstMatrixMap(targ, 2, 1), 0, nullptr), a,
+      1e-15);
 }
 
 TEST(MeanAngleError, ZeroPredictionCountsHalfPiAndAllSkippedIsHalfPi) {
   const double pred[] = {0, 0};
   const double targ[] = {1, 1};
-  EXPECT_NEAR(ilogmr::mean_angle_error(ilogmr::ConstMatrixMap(pred, 2, 1), ilogmr::ConstMatrixMap(targ, 2, 1), 0, nullptr),
-              M_PI / 2, 1e-15);
+  EXPECT_NEAR(
+      ilogmr::mean_angle_error(ilogmr::ConstMatrixMap(pred, 2, 1), ilogmr::ConstMatrixMap(targ, 2, 1), 0, nullptr),
+      M_PI / 2, 1e-15);
   const double zero[] = {0, 0};
-  EXPECT_NEAR(ilogmr::mean_angle_error(ilogmr::ConstMatrixMap(targ, 2, 1), ilogmr::ConstMatrixMap(zero, 2, 1), 1e-6, nullptr),
-              M_PI / 2, 1e-15);
+  EXPECT_NEAR(
+      ilogmr::mean_angle_error(ilogmr::ConstMatrixMap(targ, 2, 1), ilogmr::ConstMatrixMap(zero, 2, 1), 1e-6, nullptr),
+      M_PI / 2, 1e-15);
 }
 
 TEST(FramingWeight, PaperFormula) {

@@ -34,8 +34,8 @@ m::Path circle(m::Point c, double r, double from_rad, double to_rad, int n) {
 
 // Every monotone warping path from (0,0) to (n-1,m-1): minimal total cost, and among those the
 // shortest path; returns total / length.
-void brute(const m::Path& a, const m::Path& b, std::size_t i, std::size_t j, double cost, long len,
-           double& best_cost, long& best_len) {
+void brute(const m::Path& a, const m::Path& b, std::size_t i, std::size_t j, double cost, long len, double& best_cost,
+           long& best_len) {
   cost += std::hypot(a[i][0] - b[j][0], a[i][1] - b[j][1]);
   len += 1;
   if (i + 1 == a.size() && j + 1 == b.size()) {
@@ -198,9 +198,9 @@ TEST(Success, EncircleTask) {
   };
   EXPECT_TRUE(run(0.16, 2 * kPi).success);
   EXPECT_TRUE(run(0.13, 310.0 * kPi / 180).success);
-  EXPECT_FALSE(run(0.16, 290.0 * kPi / 180).success);  // not far enough round
-  EXPECT_FALSE(run(0.30, 2 * kPi).success);            // too wide
-  EXPECT_FALSE(run(0.05, 2 * kPi).success);            // too tight
+  EXPECT_FALSE(run(0.16, 290.0 * kPi / 180).success);       // not far enough round
+  EXPECT_FALSE(run(0.30, 2 * kPi).success);                 // too wide
+  EXPECT_FALSE(run(0.05, 2 * kPi).success);                 // too tight
   EXPECT_NEAR(run(0.16, -2 * kPi).swept_deg, 360.0, 1e-6);  // either direction counts
 }
 
@@ -230,7 +230,8 @@ TEST(Success, ShapeTaskInStartFrame) {
   const m::Evaluation wrong = m::evaluate(ref, traj(s_shape({-0.05, 0.7}, 1.0), far_start, obj));
   EXPECT_FALSE(wrong.success);
   // A straight line of the same length fails too.
-  const m::Evaluation straight = m::evaluate(ref, traj(line(far_start, {far_start[0], far_start[1] + 0.3}, 200), far_start, obj));
+  const m::Evaluation straight =
+      m::evaluate(ref, traj(line(far_start, {far_start[0], far_start[1] + 0.3}, 200), far_start, obj));
   EXPECT_FALSE(straight.success);
   EXPECT_GT(straight.error, 3 * good.error);
 }

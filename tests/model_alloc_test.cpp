@@ -1,9 +1,9 @@
-// predict() must not allocate. The malloc family is replaced in this binary (ilogmr::counting_malloc, via alloc_guard.hpp),
-// which also sees operator new, Eigen's aligned_malloc and nanoflann's containers.
+// predict() must not allocate. The malloc family is replaced in this binary (ilogmr::counting_malloc, via
+// alloc_guard.hpp), which also sees operator new, Eigen's aligned_malloc and nanoflann's containers.
 #define EIGEN_RUNTIME_NO_MALLOC
 #include <cstdlib>
-#define eigen_assert(x) \
-  do {                  \
+#define eigen_assert(x)     \
+  do {                      \
     if (!(x)) std::abort(); \
   } while (false)
 #include <Eigen/Core>
@@ -137,7 +137,9 @@ TEST(ModelAlloc, PredictNeverAllocatesInHighDimensions) {
   std::vector<double> x(21), y(7);
   for (int i = 0; i < 5000; ++i) {
     for (auto& v : x) v = g(rng);
-    for (int j = 0; j < 7; ++j) y[static_cast<std::size_t>(j)] = x[static_cast<std::size_t>(j)] * x[static_cast<std::size_t>(j + 7)] + x[static_cast<std::size_t>(j + 14)];
+    for (int j = 0; j < 7; ++j)
+      y[static_cast<std::size_t>(j)] =
+          x[static_cast<std::size_t>(j)] * x[static_cast<std::size_t>(j + 7)] + x[static_cast<std::size_t>(j + 14)];
     ASSERT_EQ(m.insert(x.data(), y.data()), Status::kOk);
   }
   Prediction p;

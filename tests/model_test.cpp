@@ -2,12 +2,12 @@
 
 #include <gtest/gtest.h>
 
+#include <Eigen/Core>
 #include <algorithm>
 #include <atomic>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
-#include <Eigen/Core>
 #include <limits>
 #include <random>
 #include <thread>
@@ -129,7 +129,8 @@ TEST(Model, OneSampleFewSamplesDuplicatesAndConstantDimensions) {
 }
 
 // y = sin(x0) * x1 + noise: nonlinear, 2-D input, 1-D output.
-void fill_nonlinear(Model& m, int n, std::uint64_t seed, std::vector<double>* xs = nullptr, std::vector<double>* ys = nullptr) {
+void fill_nonlinear(Model& m, int n, std::uint64_t seed, std::vector<double>* xs = nullptr,
+                    std::vector<double>* ys = nullptr) {
   std::mt19937_64 rng(seed);
   std::uniform_real_distribution<double> u(-3.0, 3.0);
   std::normal_distribution<double> g(0.0, 0.05);
@@ -160,7 +161,8 @@ TEST(Model, LocalWithAllSamplesEqualsGlobalGmr) {
   double scale[3];
   for (int k = 0; k < d; ++k) scale[k] = ilogmr::standardization_scale(mean[k], sd[k] * sd[k]);
   for (int i = 0; i < n; ++i) {
-    for (int k = 0; k < 2; ++k) z[static_cast<std::size_t>(d * i + k)] = (xs[static_cast<std::size_t>(2 * i + k)] - mean[k]) / scale[k];
+    for (int k = 0; k < 2; ++k)
+      z[static_cast<std::size_t>(d * i + k)] = (xs[static_cast<std::size_t>(2 * i + k)] - mean[k]) / scale[k];
     z[static_cast<std::size_t>(d * i + 2)] = (ys[static_cast<std::size_t>(i)] - mean[2]) / scale[2];
   }
   ilogmr::EmWorkspace ws(d, n, 3);
@@ -235,7 +237,8 @@ void check_conditioning(ilogmr::Conditioning conditioning, const std::vector<std
     const int dx = dxs[static_cast<std::size_t>(f)];
     Eigen::MatrixXd z(jd, n);
     for (int j = 0; j < n; ++j)
-      for (int r = 0; r < jd; ++r) z(r, j) = (rows[static_cast<std::size_t>(jd * j + perm[r])] - mean[perm[r]]) / scale[perm[r]];
+      for (int r = 0; r < jd; ++r)
+        z(r, j) = (rows[static_cast<std::size_t>(jd * j + perm[r])] - mean[perm[r]]) / scale[perm[r]];
     ilogmr::EmWorkspace ws(jd, n, 2);
     ilogmr::Gmm full;
     ASSERT_TRUE(ilogmr::fit_gmm(ilogmr::ConstMatrixMap(z.data(), jd, n), 2, eo, false, full, ws).ok);
@@ -254,7 +257,8 @@ void check_conditioning(ilogmr::Conditioning conditioning, const std::vector<std
       if (!mg.active[c]) continue;
       for (int i = 0; i < dm; ++i) {
         mg.mean[c][i] = full.mean[c][keep[static_cast<std::size_t>(i)]];
-        for (int j = 0; j < dm; ++j) mg.cov[c](i, j) = full.cov[c](keep[static_cast<std::size_t>(i)], keep[static_cast<std::size_t>(j)]);
+        for (int j = 0; j < dm; ++j)
+          mg.cov[c](i, j) = full.cov[c](keep[static_cast<std::size_t>(i)], keep[static_cast<std::size_t>(j)]);
       }
       ASSERT_TRUE(mg.factorize(k, 0.0));
     }
@@ -265,7 +269,8 @@ void check_conditioning(ilogmr::Conditioning conditioning, const std::vector<std
     ASSERT_TRUE(ilogmr::gmr_predict(mg, dx, od, zq, zm, nullptr));
     const auto& fr = p.framings[static_cast<std::size_t>(f)];
     EXPECT_EQ(fr.neighbors, n);
-    for (int i = 0; i < od; ++i) EXPECT_NEAR(fr.prediction[static_cast<std::size_t>(i)], mean[sd + i] + scale[sd + i] * zm[i], 1e-8);
+    for (int i = 0; i < od; ++i)
+      EXPECT_NEAR(fr.prediction[static_cast<std::size_t>(i)], mean[sd + i] + scale[sd + i] * zm[i], 1e-8);
     // E_f: the same marginal GMR at the local points against their outputs.
     Eigen::MatrixXd pred(od, n), targ(od, n);
     ilogmr::GmrWorkspace gws(jd, n, 2);
@@ -275,8 +280,9 @@ void check_conditioning(ilogmr::Conditioning conditioning, const std::vector<std
         pred(i, j) = mean[sd + i] + scale[sd + i] * pred(i, j);
         targ(i, j) = rows[static_cast<std::size_t>(jd * j + sd + i)];
       }
-    const double e = ilogmr::mean_angle_error(ilogmr::ConstMatrixMap(pred.data(), od, n),
-                                              ilogmr::ConstMatrixMap(targ.data(), od, n), 1e-3 * std::sqrt(rms2), nullptr);
+    const double e =
+        ilogmr::mean_angle_error(ilogmr::ConstMatrixMap(pred.data(), od, n), ilogmr::ConstMatrixMap(targ.data(), od, n),
+                                 1e-3 * std::sqrt(rms2), nullptr);
     if (framings.size() > 1)
       EXPECT_NEAR(fr.error, e, 1e-9);
     else
@@ -420,10 +426,11 @@ SShapeScore score_s_shape(ilogmr::Conditioning conditioning, double power = 1.0)
     sc.f0_err += angle(pr.framings[0].prediction.data(), v) / total;
     sc.f1_err += angle(pr.framings[1].prediction.data(), v) / total;
   }
-  std::printf("conditioning %s: hand-start framing wins %d/%d, mean weight %.3f; angle error [rad] blended %.4f, "
-              "hand-start %.4f, hand-robot %.4f\n",
-              conditioning == ilogmr::Conditioning::kFramingOwnDims ? "own" : "all", sc.wins, total, sc.w0,
-              sc.blended_err, sc.f0_err, sc.f1_err);
+  std::printf(
+      "conditioning %s: hand-start framing wins %d/%d, mean weight %.3f; angle error [rad] blended %.4f, "
+      "hand-start %.4f, hand-robot %.4f\n",
+      conditioning == ilogmr::Conditioning::kFramingOwnDims ? "own" : "all", sc.wins, total, sc.w0, sc.blended_err,
+      sc.f0_err, sc.f1_err);
   return sc;
 }
 
@@ -456,7 +463,8 @@ void fill_random(Model& m, int n, std::uint64_t seed) {
   std::vector<double> x(static_cast<std::size_t>(sd)), y(static_cast<std::size_t>(od));
   for (int i = 0; i < n; ++i) {
     for (auto& v : x) v = g(rng);
-    for (int k = 0; k < od; ++k) y[static_cast<std::size_t>(k)] = std::sin(x[static_cast<std::size_t>(k % sd)]) + 0.1 * g(rng);
+    for (int k = 0; k < od; ++k)
+      y[static_cast<std::size_t>(k)] = std::sin(x[static_cast<std::size_t>(k % sd)]) + 0.1 * g(rng);
     ASSERT_EQ(m.insert(x.data(), y.data()), Status::kOk);
   }
 }
@@ -558,8 +566,8 @@ TEST(Model, TreeRebuildsDoNotChangeResults) {
   o.num_neighbors = 40;
   o.warm_start = false;
   Options o2 = o;
-  o.brute_force_tail = 0;       // a tree after every sample
-  o2.brute_force_tail = 100000; // brute force only
+  o.brute_force_tail = 0;        // a tree after every sample
+  o2.brute_force_tail = 100000;  // brute force only
   Model a(o), b(o2);
   fill_random(a, 1500, 4);
   fill_random(b, 1500, 4);
@@ -593,7 +601,8 @@ TEST(Model, PredictSingleFramingFillsOnlyThatFraming) {
 }
 
 // Brute-force kNN in standardized units over the first n stored samples (two-pass statistics).
-std::vector<std::size_t> reference_knn(const Model& m, std::size_t n, const double* q, const std::vector<int>& dims, int k) {
+std::vector<std::size_t> reference_knn(const Model& m, std::size_t n, const double* q, const std::vector<int>& dims,
+                                       int k) {
   const int sd = m.options().state_dim;
   std::vector<std::vector<double>> xs(n, std::vector<double>(static_cast<std::size_t>(sd)));
   for (std::size_t i = 0; i < n; ++i) m.sample(i, xs[i].data(), nullptr);
@@ -610,7 +619,8 @@ std::vector<std::size_t> reference_knn(const Model& m, std::size_t n, const doub
   std::vector<std::pair<double, std::size_t>> all;
   for (std::size_t i = 0; i < n; ++i) {
     double d = 0.0;
-    for (std::size_t j = 0; j < dims.size(); ++j) d += w[j] * std::pow(q[dims[j]] - xs[i][static_cast<std::size_t>(dims[j])], 2);
+    for (std::size_t j = 0; j < dims.size(); ++j)
+      d += w[j] * std::pow(q[dims[j]] - xs[i][static_cast<std::size_t>(dims[j])], 2);
     all.emplace_back(d, i);
   }
   std::sort(all.begin(), all.end());
@@ -656,7 +666,8 @@ TEST(Model, ConcurrentInsertAndPredictMatchBruteForceOnTheVisiblePrefix) {
     ASSERT_EQ(cnt, static_cast<int>(std::min<std::size_t>(50, visible)));
     std::vector<std::size_t> got(idx, idx + cnt);
     std::sort(got.begin(), got.end());
-    ASSERT_EQ(got, reference_knn(m, visible, q, m.framings()[static_cast<std::size_t>(f)], 50)) << "visible " << visible;
+    ASSERT_EQ(got, reference_knn(m, visible, q, m.framings()[static_cast<std::size_t>(f)], 50))
+        << "visible " << visible;
     ++checks;
     for (int r = 0; r < 5; ++r) {
       Prediction p;

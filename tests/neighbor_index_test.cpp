@@ -3,9 +3,9 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <limits>
-#include <atomic>
 #include <numeric>
 #include <random>
 #include <thread>
@@ -20,8 +20,9 @@ using ilogmr::NeighborIndex;
 using ilogmr::SampleStore;
 
 // Reference: all distances, sorted by (distance, index), first k.
-std::vector<std::pair<double, std::uint32_t>> brute_force(const SampleStore& s, std::size_t n, const std::vector<int>& dims,
-                                                          const double* q, const double* w, int k) {
+std::vector<std::pair<double, std::uint32_t>> brute_force(const SampleStore& s, std::size_t n,
+                                                          const std::vector<int>& dims, const double* q,
+                                                          const double* w, int k) {
   std::vector<std::pair<double, std::uint32_t>> all;
   for (std::size_t i = 0; i < n; ++i)
     all.emplace_back(ilogmr::weighted_sq_distance(q, s.row(i), dims.data(), w, static_cast<int>(dims.size())),
@@ -31,8 +32,8 @@ std::vector<std::pair<double, std::uint32_t>> brute_force(const SampleStore& s, 
   return all;
 }
 
-void check_query(const NeighborIndex& index, const SampleStore& store, int f, std::size_t n, int k, std::mt19937_64& rng,
-                 int slot) {
+void check_query(const NeighborIndex& index, const SampleStore& store, int f, std::size_t n, int k,
+                 std::mt19937_64& rng, int slot) {
   const auto& dims = index.framing(f);
   std::normal_distribution<double> g(0.0, 1.0);
   std::uniform_real_distribution<double> u(0.1, 10.0);
@@ -53,8 +54,8 @@ void check_query(const NeighborIndex& index, const SampleStore& store, int f, st
     std::shuffle(rows.begin(), rows.end(), rng);
     seed = 0.0;
     for (int j = 0; j < k; ++j)
-      seed = std::max(seed, ilogmr::weighted_sq_distance(q.data(), store.row(rows[static_cast<std::size_t>(j)]), dims.data(),
-                                                         w.data(), static_cast<int>(dims.size())));
+      seed = std::max(seed, ilogmr::weighted_sq_distance(q.data(), store.row(rows[static_cast<std::size_t>(j)]),
+                                                         dims.data(), w.data(), static_cast<int>(dims.size())));
   }
   const int got = index.search(slot, f, q.data(), w.data(), n, k, idx.data(), dist.data(), scratch, true, seed);
   const auto ref = brute_force(store, n, dims, q.data(), w.data(), k);

@@ -140,7 +140,8 @@ TEST(Options, ErrorsNameFieldAndConstraint) {
   o = base;  // kFramingOwnDims: {6, 7} is in every framing, so framings[1] would have no GMR input
   o.framings = {{0, 1, 6, 7}, {6, 7}};
   o.conditioning = ilogmr::Conditioning::kFramingOwnDims;
-  EXPECT_NE(error_of(o).find("Options::framings[1] must be a framing with a dimension that not every framing has"), std::string::npos);
+  EXPECT_NE(error_of(o).find("Options::framings[1] must be a framing with a dimension that not every framing has"),
+            std::string::npos);
   o.conditioning = ilogmr::Conditioning::kAllDims;  // every framing conditions on all dimensions
   EXPECT_NO_THROW(o.validate());
   o.framings = {{6, 7}};  // a single framing keeps all its dimensions

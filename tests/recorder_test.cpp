@@ -129,8 +129,10 @@ TEST(Recorder, SeparateMemqInstancesDoNotSeeEachOther) {
   // Why the tests share one lcm::LCM("memq://"): each instance is its own in-process bus.
   lcm::LCM a("memq://"), b("memq://");
   int got = 0;
-  b.subscribeFunction("X", +[](const lcm::ReceiveBuffer*, const std::string&, int* n) { ++*n; }, &got);
-  a.subscribeFunction("X", +[](const lcm::ReceiveBuffer*, const std::string&, int*) {}, &got);
+  b.subscribeFunction(
+      "X", +[](const lcm::ReceiveBuffer*, const std::string&, int* n) { ++*n; }, &got);
+  a.subscribeFunction(
+      "X", +[](const lcm::ReceiveBuffer*, const std::string&, int*) {}, &got);
   const char byte = 1;
   a.publish("X", &byte, 1);
   b.handleTimeout(20);
@@ -186,7 +188,8 @@ TEST(Recorder, CommitsTheStatesBetweenBeginAndEndAndPublishesTheirSamples) {
   EXPECT_EQ(st.samples_published, 49);
   EXPECT_EQ(st.states, 60);
   ASSERT_FALSE(rig.logs.empty());
-  EXPECT_NE(rig.logs.back().find("demonstration " + std::to_string(info.id) + " committed: 49 samples"), std::string::npos)
+  EXPECT_NE(rig.logs.back().find("demonstration " + std::to_string(info.id) + " committed: 49 samples"),
+            std::string::npos)
       << rig.logs.back();
 
   // A second demonstration gets the next id.

@@ -33,12 +33,11 @@ std::string data_file() {
   return dir + "/sarcos_inv_test.csv.gz";
 }
 
-#define SKIP_WITHOUT_DATA()                                                              \
-  do {                                                                                   \
-    if (!fs::exists(data_file())) {                                                      \
-      GTEST_SKIP() << "SARCOS data not found at " << data_file()                         \
-                   << " (set ILOGMR_SARCOS_DIR); skipping";                               \
-    }                                                                                    \
+#define SKIP_WITHOUT_DATA()                                                                               \
+  do {                                                                                                    \
+    if (!fs::exists(data_file())) {                                                                       \
+      GTEST_SKIP() << "SARCOS data not found at " << data_file() << " (set ILOGMR_SARCOS_DIR); skipping"; \
+    }                                                                                                     \
   } while (0)
 
 const Dataset& sarcos() {
@@ -55,13 +54,12 @@ fs::path temp_dir() {
 std::string quote(const std::string& s) { return "'" + s + "'"; }
 
 // Runs tools/py/local_gmr.py on one fold slice; returns its predictions (raw units).
-std::vector<double> python_local_gmr(int fold, std::size_t queries, int n, int m,
-                                     const std::string& init = "kmeans") {
+std::vector<double> python_local_gmr(int fold, std::size_t queries, int n, int m, const std::string& init = "kmeans") {
   const fs::path out = temp_dir() / ("py_f" + std::to_string(fold) + "_M" + std::to_string(m) + init + ".csv");
-  const std::string cmd = quote(ILOGMR_PYTHON) + " " + quote(std::string(ILOGMR_SOURCE_DIR) + "/tools/py/local_gmr.py") +
-                          " --data " + quote(data_file()) + " --fold " + std::to_string(fold) + " --max-queries " +
-                          std::to_string(queries) + " --N " + std::to_string(n) + " --M " + std::to_string(m) +
-                          " --init " + init + " --out " + quote(out.string());
+  const std::string cmd =
+      quote(ILOGMR_PYTHON) + " " + quote(std::string(ILOGMR_SOURCE_DIR) + "/tools/py/local_gmr.py") + " --data " +
+      quote(data_file()) + " --fold " + std::to_string(fold) + " --max-queries " + std::to_string(queries) + " --N " +
+      std::to_string(n) + " --M " + std::to_string(m) + " --init " + init + " --out " + quote(out.string());
   const int rc = std::system(cmd.c_str());
   EXPECT_EQ(rc, 0) << "python reference failed: " << cmd;
   if (rc != 0) return {};

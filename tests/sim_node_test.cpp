@@ -238,7 +238,7 @@ TEST(SimNode, BadMessagesAreCountedAndIgnored) {
     peer.raw(ch::kReset, garbage, sizeof garbage);
     peer.reset({0.0, std::nan("")}, {0.0, 0.8});
     peer.raw(ch::kCommand, buf.data(), 0);  // empty
-    peer.command(s.seq, {0.0, 0.0});  // the only valid command: hold
+    peer.command(s.seq, {0.0, 0.0});        // the only valid command: hold
   };
   SimNode node(lcm, lockstep_options(30));
   std::atomic<bool> stop{false};

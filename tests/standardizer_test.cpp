@@ -81,7 +81,8 @@ TEST(PublishedStatistics, ReaderAlwaysSeesAConsistentSnapshot) {
     ++reads;
     ASSERT_GE(snap.count, last);
     last = snap.count;
-    for (int k = 0; k < d; ++k) ASSERT_NEAR(snap.mean[static_cast<std::size_t>(k)], static_cast<double>(snap.count), 1e-6 * (1.0 + snap.count));
+    for (int k = 0; k < d; ++k)
+      ASSERT_NEAR(snap.mean[static_cast<std::size_t>(k)], static_cast<double>(snap.count), 1e-6 * (1.0 + snap.count));
   }
   writer.join();
   pub.read(snap);

@@ -177,7 +177,8 @@ TEST(TeacherTasks, Task1ReachesTheObjectAlongASlightlyCurvedBellProfile) {
     const double L = dist(s.start, s.object);
     double dev = 0.0;
     for (const Vec2& q : p.pos) {
-      const double cross = (s.object[0] - s.start[0]) * (q[1] - s.start[1]) - (s.object[1] - s.start[1]) * (q[0] - s.start[0]);
+      const double cross =
+          (s.object[0] - s.start[0]) * (q[1] - s.start[1]) - (s.object[1] - s.start[1]) * (q[0] - s.start[0]);
       dev = std::max(dev, std::abs(cross) / L);
     }
     EXPECT_GT(dev, 0.005) << what;
@@ -422,11 +423,11 @@ TEST(TeacherTasks, TrackPathResamplesRecordedPositions) {
   const RefPath p = track_path(t, q, 0.01);
   ASSERT_EQ(p.pos.size(), 26u);
   EXPECT_EQ(p.pos.front(), q.front());
-  EXPECT_NEAR(p.pos[5][0], 0.01, 1e-12);       // t = 1.05
-  EXPECT_NEAR(p.pos[20][0], 0.04, 1e-12);      // t = 1.20
-  EXPECT_NEAR(p.pos[10][1], 0.71, 1e-12);      // t = 1.10: a third of the way to 0.73
+  EXPECT_NEAR(p.pos[5][0], 0.01, 1e-12);   // t = 1.05
+  EXPECT_NEAR(p.pos[20][0], 0.04, 1e-12);  // t = 1.20
+  EXPECT_NEAR(p.pos[10][1], 0.71, 1e-12);  // t = 1.10: a third of the way to 0.73
   EXPECT_NEAR(p.pos.back()[1], 0.74, 1e-12);
-  EXPECT_NEAR(p.vel[0][0], 0.2, 1e-9);         // 0.01 m in 0.05 s
+  EXPECT_NEAR(p.vel[0][0], 0.2, 1e-9);  // 0.01 m in 0.05 s
   EXPECT_EQ(norm_of(p.velocity_at(10.0)), 0.0);
   EXPECT_THROW(track_path({0.0}, {{0.0, 0.0}}, 0.01), std::invalid_argument);
   EXPECT_THROW(track_path({0.0, 0.0}, {{0.0, 0.0}, {1.0, 0.0}}, 0.01), std::invalid_argument);

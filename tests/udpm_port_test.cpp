@@ -49,8 +49,8 @@ TEST(UdpmEndpoint, ParsesAddressPortAndOptions) {
   EXPECT_EQ(e->port, 7667);  // LCM's default port
   EXPECT_FALSE(ilogmr::udpm_endpoint("memq://").has_value());
   EXPECT_FALSE(ilogmr::udpm_endpoint("file:///tmp/x.log?speed=0").has_value());
-  for (const char* bad : {"udpm://239.255.76.67:", "udpm://239.255.76.67:0", "udpm://239.255.76.67:70000",
-                          "udpm://239.255.76.67:12ab"})
+  for (const char* bad :
+       {"udpm://239.255.76.67:", "udpm://239.255.76.67:0", "udpm://239.255.76.67:70000", "udpm://239.255.76.67:12ab"})
     EXPECT_THROW(ilogmr::udpm_endpoint(bad), std::invalid_argument) << bad;
   EXPECT_NE(ilogmr::udpm_port_problem("udpm://239.255.76.67:70000").find("not a number"), std::string::npos);
 }

@@ -7,8 +7,8 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <ctime>
 #include <cstdio>
+#include <ctime>
 #include <numeric>
 #include <random>
 #include <string>
@@ -101,11 +101,13 @@ void run_arm(int calls, int warmup, bool warm_start) {
     for (std::size_t i = 0; i < held.size(); ++i) {
       m.predict(&held.x[i * 8], p);
       const double* v = &held.y[i * 2];
-      const double c = (p.mean[0] * v[0] + p.mean[1] * v[1]) / (std::hypot(p.mean[0], p.mean[1]) * std::hypot(v[0], v[1]) + 1e-300);
+      const double c =
+          (p.mean[0] * v[0] + p.mean[1] * v[1]) / (std::hypot(p.mean[0], p.mean[1]) * std::hypot(v[0], v[1]) + 1e-300);
       err += std::acos(std::max(-1.0, std::min(1.0, c)));
     }
     m.reset_warm_start();
-    std::fprintf(stderr, "arm: held-out open-loop mean angle error %.4f rad over %zu states\n", err / static_cast<double>(held.size()), held.size());
+    std::fprintf(stderr, "arm: held-out open-loop mean angle error %.4f rad over %zu states\n",
+                 err / static_cast<double>(held.size()), held.size());
   }
   std::mt19937_64 rng(7);
   std::uniform_real_distribution<double> u(-0.2, 0.2);
@@ -153,9 +155,11 @@ void run_arm(int calls, int warmup, bool warm_start) {
   t.allocs = static_cast<std::size_t>(alloc::thread_tick_allocations());
   double cold_mean = 0.0;
   for (double v : t.cold_us) cold_mean += v / static_cast<double>(std::max<std::size_t>(1, t.cold_us.size()));
-  std::fprintf(stderr, "arm: %d calls, %zu failures, EM iterations per framing: mean %.2f, p99 %d; "
-               "%zu calls with a k-means++ start (mean %.0f us)\n", calls, t.failures,
-               static_cast<double>(iters) / (3.0 * calls), t.iterations_p99(), t.cold_us.size(), cold_mean);
+  std::fprintf(stderr,
+               "arm: %d calls, %zu failures, EM iterations per framing: mean %.2f, p99 %d; "
+               "%zu calls with a k-means++ start (mean %.0f us)\n",
+               calls, t.failures, static_cast<double>(iters) / (3.0 * calls), t.iterations_p99(), t.cold_us.size(),
+               cold_mean);
   report("arm", t);
 }
 
@@ -173,8 +177,11 @@ void run_sarcos(int calls, int warmup, bool warm_start) {
   Model m(o);
   const double tl = now_us();
   load(m, train);
-  std::fprintf(stderr, "sarcos44k: %zu samples loaded in %.0f ms, 1 framing x 21 dims, N=200, M=2, EM cap %d (warm %d) tol %g, warm start %s\n",
-               m.size(), (now_us() - tl) / 1000.0, o.em_max_iterations, o.em_max_iterations_warm, o.em_tolerance, warm_start ? "on" : "off");
+  std::fprintf(stderr,
+               "sarcos44k: %zu samples loaded in %.0f ms, 1 framing x 21 dims, N=200, M=2, EM cap %d (warm %d) tol %g, "
+               "warm start %s\n",
+               m.size(), (now_us() - tl) / 1000.0, o.em_max_iterations, o.em_max_iterations_warm, o.em_tolerance,
+               warm_start ? "on" : "off");
   std::vector<std::size_t> order(test.size());
   std::iota(order.begin(), order.end(), 0);
   std::mt19937_64 rng(3);
@@ -182,9 +189,14 @@ void run_sarcos(int calls, int warmup, bool warm_start) {
   // target variance per joint for the nMSE
   std::vector<double> mean(7, 0.0), var(7, 0.0), se(7, 0.0);
   for (std::size_t i = 0; i < test.size(); ++i)
-    for (int j = 0; j < 7; ++j) mean[static_cast<std::size_t>(j)] += test.y[i * 7 + static_cast<std::size_t>(j)] / static_cast<double>(test.size());
+    for (int j = 0; j < 7; ++j)
+      mean[static_cast<std::size_t>(j)] +=
+          test.y[i * 7 + static_cast<std::size_t>(j)] / static_cast<double>(test.size());
   for (std::size_t i = 0; i < test.size(); ++i)
-    for (int j = 0; j < 7; ++j) var[static_cast<std::size_t>(j)] += std::pow(test.y[i * 7 + static_cast<std::size_t>(j)] - mean[static_cast<std::size_t>(j)], 2) / static_cast<double>(test.size());
+    for (int j = 0; j < 7; ++j)
+      var[static_cast<std::size_t>(j)] +=
+          std::pow(test.y[i * 7 + static_cast<std::size_t>(j)] - mean[static_cast<std::size_t>(j)], 2) /
+          static_cast<double>(test.size());
   Timing t;
   t.us.reserve(static_cast<std::size_t>(calls));
   t.iterations.reserve(static_cast<std::size_t>(calls));
@@ -204,15 +216,20 @@ void run_sarcos(int calls, int warmup, bool warm_start) {
       t.iterations.push_back(p.framings[0].em_iterations);
     }
     if (static_cast<std::size_t>(c + warmup) < order.size()) {
-      for (int j = 0; j < 7; ++j) se[static_cast<std::size_t>(j)] += std::pow(p.mean[static_cast<std::size_t>(j)] - test.y[q * 7 + static_cast<std::size_t>(j)], 2);
+      for (int j = 0; j < 7; ++j)
+        se[static_cast<std::size_t>(j)] +=
+            std::pow(p.mean[static_cast<std::size_t>(j)] - test.y[q * 7 + static_cast<std::size_t>(j)], 2);
       ++scored;
     }
   }
   alloc::set_in_tick(false);
   t.allocs = static_cast<std::size_t>(alloc::thread_tick_allocations());
   double nmse = 0.0;
-  for (int j = 0; j < 7; ++j) nmse += se[static_cast<std::size_t>(j)] / static_cast<double>(scored) / var[static_cast<std::size_t>(j)] / 7.0;
-  std::fprintf(stderr, "sarcos44k: %d calls, %zu failures, EM iterations: mean %.2f, p99 %d; nMSE (mean of 7 joints, %zu test points) %.4f\n",
+  for (int j = 0; j < 7; ++j)
+    nmse += se[static_cast<std::size_t>(j)] / static_cast<double>(scored) / var[static_cast<std::size_t>(j)] / 7.0;
+  std::fprintf(stderr,
+               "sarcos44k: %d calls, %zu failures, EM iterations: mean %.2f, p99 %d; nMSE (mean of 7 joints, %zu test "
+               "points) %.4f\n",
                calls, t.failures, static_cast<double>(iters) / calls, t.iterations_p99(), scored, nmse);
   report("sarcos44k", t);
 }
@@ -220,9 +237,10 @@ void run_sarcos(int calls, int warmup, bool warm_start) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  CLI::App app{"ilogmr-bench: latency of Model::predict (p50/p99/max over many calls after warm-up, and heap "
-               "allocations per call) for the paper's arm configuration and a SARCOS-sized regression. "
-               "Prints one line per case: case=<name> p50_us=<x> p99_us=<x> max_us=<x> allocs_per_call=<n>"};
+  CLI::App app{
+      "ilogmr-bench: latency of Model::predict (p50/p99/max over many calls after warm-up, and heap "
+      "allocations per call) for the paper's arm configuration and a SARCOS-sized regression. "
+      "Prints one line per case: case=<name> p50_us=<x> p99_us=<x> max_us=<x> allocs_per_call=<n>"};
   int calls = 10000;
   int warmup = 500;
   bool quick = false;

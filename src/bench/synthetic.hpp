@@ -109,7 +109,8 @@ inline Dataset sarcos_like(std::size_t samples, std::uint64_t seed) {
   for (int b = 0; b < kBases; ++b) {
     const double omega = 2.0 * freq(base_rng);
     for (int j = 0; j < J; ++j)
-      for (int h = 0; h < H; ++h) BA[b][j][h] = amp(base_rng) / (h + 1), BW[b][j][h] = omega * (h + 1), BP[b][j][h] = ph(base_rng);
+      for (int h = 0; h < H; ++h)
+        BA[b][j][h] = amp(base_rng) / (h + 1), BW[b][j][h] = omega * (h + 1), BP[b][j][h] = ph(base_rng);
   }
   std::mt19937_64 rng(seed);
   std::uniform_real_distribution<double> var(0.95, 1.05), fvar(0.98, 1.02), shift(-0.1, 0.1), t0d(0.0, 100.0);
@@ -119,7 +120,8 @@ inline Dataset sarcos_like(std::size_t samples, std::uint64_t seed) {
     const int b = traj++ % kBases;
     double A[J][H], W[J][H], P[J][H];
     for (int j = 0; j < J; ++j)
-      for (int h = 0; h < H; ++h) A[j][h] = BA[b][j][h] * var(rng), W[j][h] = BW[b][j][h] * fvar(rng), P[j][h] = BP[b][j][h] + shift(rng);
+      for (int h = 0; h < H; ++h)
+        A[j][h] = BA[b][j][h] * var(rng), W[j][h] = BW[b][j][h] * fvar(rng), P[j][h] = BP[b][j][h] + shift(rng);
     const double start = t0d(rng);
     for (std::size_t s = 0; s < per_traj && d.size() < samples; ++s) {
       const double t = start + 0.01 * static_cast<double>(s);
@@ -139,7 +141,8 @@ inline Dataset sarcos_like(std::size_t samples, std::uint64_t seed) {
       for (int i = 0; i < J; ++i) {
         double tau = 9.81 * (1.5 - 0.2 * i) * std::sin(q[i] + (i > 0 ? q[i - 1] : 0.0));  // gravity
         for (int j = 0; j < J; ++j) {
-          const double mij = (i == j ? 1.0 + 0.3 * std::cos(q[i]) : 0.15 * std::cos(q[i] - q[j])) / (1 + 0.2 * std::max(i, j));
+          const double mij =
+              (i == j ? 1.0 + 0.3 * std::cos(q[i]) : 0.15 * std::cos(q[i] - q[j])) / (1 + 0.2 * std::max(i, j));
           tau += mij * qdd[j];
         }
         tau += 0.2 * qd[i] * std::abs(qd[i]) + 0.05 * std::sin(q[i]) * qd[(i + 1) % J] * qd[i];  // friction, coupling

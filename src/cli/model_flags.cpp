@@ -24,7 +24,9 @@ void add_model_flags(CLI::App& app, Options& o) {
       ->capture_default_str();
   app.add_option_function<std::string>(
          "--conditioning",
-         [&o](const std::string& v) { o.conditioning = v == "all" ? Conditioning::kAllDims : Conditioning::kFramingOwnDims; },
+         [&o](const std::string& v) {
+           o.conditioning = v == "all" ? Conditioning::kAllDims : Conditioning::kFramingOwnDims;
+         },
          "What each framing's GMR conditions on: own = its dimensions that not every framing has (on the arm: "
          "not the object's), all = every state dimension (the paper-literal reading)")
       ->check(CLI::IsMember({"own", "all"}))
@@ -33,7 +35,8 @@ void add_model_flags(CLI::App& app, Options& o) {
                  "Framing weights from the running mean of each framing's E_f over this many predictions of the "
                  "episode (0: each prediction's own E_f, the paper's)")
       ->capture_default_str();
-  app.add_option("--framing-weight-power", o.framing_weight_power, "w_f = (1 / (0.001 + E_f))^power (1: the paper's formula)")
+  app.add_option("--framing-weight-power", o.framing_weight_power,
+                 "w_f = (1 / (0.001 + E_f))^power (1: the paper's formula)")
       ->capture_default_str();
   app.add_option("--em-max-iterations", o.em_max_iterations, "EM iteration cap when EM starts from k-means++")
       ->capture_default_str();

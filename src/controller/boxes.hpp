@@ -95,17 +95,15 @@ class SpscRing {
   }
 
   //! Values currently queued (approximate when called concurrently; any thread).
-  std::size_t size() const {
-    return head_.load(std::memory_order_acquire) - tail_.load(std::memory_order_acquire);
-  }
+  std::size_t size() const { return head_.load(std::memory_order_acquire) - tail_.load(std::memory_order_acquire); }
   //! Maximum number of queued values.
   static constexpr std::size_t capacity() { return Capacity; }
 
  private:
   alignas(64) std::atomic<std::size_t> head_{0};  // next slot to write (producer)
-  std::size_t tail_cache_ = 0;                     // producer's view of tail_
+  std::size_t tail_cache_ = 0;                    // producer's view of tail_
   alignas(64) std::atomic<std::size_t> tail_{0};  // next slot to read (consumer)
-  std::size_t head_cache_ = 0;                     // consumer's view of head_
+  std::size_t head_cache_ = 0;                    // consumer's view of head_
   alignas(64) std::array<T, Capacity> slots_{};
 };
 

@@ -91,12 +91,12 @@ ParseResult parse_command_line(int argc, const char* const* argv, ControllerConf
   std::vector<double> workspace{c.limits.workspace_min[0], c.limits.workspace_min[1], c.limits.workspace_max[0],
                                 c.limits.workspace_max[1]};
 
-  app.add_option("--url", c.url, "LCM URL to subscribe to (and publish on unless --output-url)")
-      ->capture_default_str();
+  app.add_option("--url", c.url, "LCM URL to subscribe to (and publish on unless --output-url)")->capture_default_str();
   app.add_option("--output-url", c.output_url,
                  "LCM URL for the command and status (default: --url); e.g. file://out.log?mode=w on replay");
-  app.add_option("--store", c.store_path, "Demonstration store (SQLite) loaded read-only at start; "
-                                          "a missing file starts empty")
+  app.add_option("--store", c.store_path,
+                 "Demonstration store (SQLite) loaded read-only at start; "
+                 "a missing file starts empty")
       ->capture_default_str();
   app.add_flag("--no-store", c.no_store, "Start with no demonstrations, without opening a store");
   app.add_option("--rate", c.rate_hz, "Control rate [Hz], 1..1000")->capture_default_str();

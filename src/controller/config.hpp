@@ -17,7 +17,7 @@ namespace ilogmr::controller {
 struct ControllerConfig {
   std::string url = channels::kDefaultUrl;  //!< LCM URL subscribed to (and published on, unless output_url)
   std::string output_url;                   //!< LCM URL the command and status go to (empty: url)
-  std::string store_path = "ilogmr.db";      //!< demonstration store loaded at start (read-only)
+  std::string store_path = "ilogmr.db";     //!< demonstration store loaded at start (read-only)
   bool no_store = false;                    //!< start empty without opening any store
   double rate_hz = 100.0;                   //!< [Hz] control rate (1..1000); also sets the limits' lookahead
   bool lockstep = false;                    //!< tick once per new state instead of on the clock
@@ -26,15 +26,15 @@ struct ControllerConfig {
   //! The model: the arm's (arm::model_options()); flags and configuration keys from
   //! cli::add_model_flags, cli::add_arm_framings_flag and --capacity.
   Options model = arm::model_options();
-  Limits limits;                            //!< speed and workspace limits
-  double status_hz = 10.0;                  //!< [Hz] status message rate
-  bool mlockall = false;                    //!< try mlockall(MCL_CURRENT | MCL_FUTURE)
-  int sched_fifo = 0;                       //!< SCHED_FIFO priority of the control thread (0: off)
-  bool debug_allocate_in_tick = false;      //!< allocate inside every tick (proves the counter fires)
-  std::int64_t max_pending_samples = 1 << 16;  //!< [-] samples queued for the learner before refusing
-  std::int32_t max_samples_per_demo = 1 << 17; //!< [-] largest demo_sample_t::count accepted
-  bool quiet = false;                       //!< no progress lines (errors and the exit summary stay)
-  std::string config_file;                  //!< the configuration file read (empty: none)
+  Limits limits;                                //!< speed and workspace limits
+  double status_hz = 10.0;                      //!< [Hz] status message rate
+  bool mlockall = false;                        //!< try mlockall(MCL_CURRENT | MCL_FUTURE)
+  int sched_fifo = 0;                           //!< SCHED_FIFO priority of the control thread (0: off)
+  bool debug_allocate_in_tick = false;          //!< allocate inside every tick (proves the counter fires)
+  std::int64_t max_pending_samples = 1 << 16;   //!< [-] samples queued for the learner before refusing
+  std::int32_t max_samples_per_demo = 1 << 17;  //!< [-] largest demo_sample_t::count accepted
+  bool quiet = false;                           //!< no progress lines (errors and the exit summary stay)
+  std::string config_file;                      //!< the configuration file read (empty: none)
 
   //! Throws std::invalid_argument naming the field and the broken constraint (the model's by
   //! Options::validate()).

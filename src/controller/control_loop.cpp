@@ -54,9 +54,9 @@ std::string RunSummary::to_string() const {
   os << "tick_allocations " << tick_allocations << "\n";
   os << "commands published " << io.commands_published << " (queued " << commands_queued << ", dropped "
      << commands_dropped << ", publish failures " << io.publish_failures << "), clamped " << clamped << "\n";
-  os << "states admitted " << io.states << "; rejected: decode " << io.rejected[1] << ", nonfinite "
-     << io.rejected[2] << ", size " << io.rejected[3] << ", out_of_order " << io.rejected[4] << ", repeated "
-     << io.rejected[5] << "; source restarts followed " << io.resyncs << "\n";
+  os << "states admitted " << io.states << "; rejected: decode " << io.rejected[1] << ", nonfinite " << io.rejected[2]
+     << ", size " << io.rejected[3] << ", out_of_order " << io.rejected[4] << ", repeated " << io.rejected[5]
+     << "; source restarts followed " << io.resyncs << "\n";
   os << "samples: inserted " << learner.inserted << ", duplicates " << learner.duplicates << ", count mismatch "
      << learner.count_mismatch << ", late " << learner.late << ", refused by model " << learner.model_refused
      << ", queue full " << learner.queue_full << "; deletions " << learner.deletions << " (unknown "
@@ -282,7 +282,8 @@ void Controller::tick(const StateSlot* fresh, std::int64_t now_us, std::int32_t 
         v[1] = prediction_.mean[1];
         // output_dim is 2: the first four entries are the row-major 2x2 covariance.
         static_assert(std::extent_v<decltype(cmd.covariance)> == arm::kOutputDim * arm::kOutputDim &&
-                      arm::kOutputDim <= kMaxOutputDim, "the command holds the arm's velocity and its covariance");
+                          arm::kOutputDim <= kMaxOutputDim,
+                      "the command holds the arm's velocity and its covariance");
         for (int i = 0; i < 4; ++i) cmd.covariance[i] = prediction_.covariance[static_cast<std::size_t>(i)];
         cmd.flags = velocity_command_t::FLAG_VALID;
         last_num_framings_ = std::min(prediction_.num_framings, kMaxFramings);
@@ -343,7 +344,8 @@ void Controller::maybe_snapshot_status(std::int64_t now_ns, bool force) {
   st.tick_allocations = alloc::tick_allocations();
   st.num_framings = last_num_framings_;
   static_assert(std::extent_v<decltype(st.framing_weight)> == kMaxFramings &&
-                std::extent_v<decltype(st.framing_error)> == kMaxFramings, "one status entry per framing");
+                    std::extent_v<decltype(st.framing_error)> == kMaxFramings,
+                "one status entry per framing");
   for (int f = 0; f < kMaxFramings; ++f) {
     st.framing_weight[f] = f < last_num_framings_ ? last_weight_[f] : 0.0;
     st.framing_error[f] = f < last_num_framings_ ? last_error_[f] : 0.0;

@@ -32,22 +32,22 @@ namespace ilogmr::controller {
 
 //! Everything the controller counted, for the exit report and for tests.
 struct RunSummary {
-  std::int64_t ticks = 0;               //!< [-] control ticks run
-  std::int64_t overruns = 0;            //!< [-] deadlines missed (fixed rate)
-  std::int64_t predictions = 0;         //!< [-] ticks that ran the model
-  std::int64_t prediction_failures = 0; //!< [-] predictions that gave no usable command (zero sent)
-  std::int64_t commands_queued = 0;     //!< [-] commands handed to the I/O thread
-  std::int64_t commands_dropped = 0;    //!< [-] commands lost because the I/O queue was full
-  std::int64_t clamped = 0;             //!< [-] commands clamped by the limits
-  std::int64_t stale_ticks = 0;         //!< [-] ticks with no fresh state (zero sent in reproduce)
-  std::int64_t tick_allocations = 0;    //!< [-] heap allocations inside ticks (must be 0)
-  TickSummary compute;                  //!< [us] whole-run tick compute time (complete after stop())
-  double control_cpu_s = 0.0;           //!< [s] CPU time of the control thread (complete after stop())
-  IoCounts io;                          //!< I/O side
-  LearnerCounts learner;                //!< learner side
-  std::int64_t store_size = 0;          //!< [-] samples in the newest model
-  std::int64_t demos = 0;               //!< [-] demonstrations held
-  bool shutdown_command = false;        //!< the final FLAG_SHUTDOWN zero command was queued
+  std::int64_t ticks = 0;                //!< [-] control ticks run
+  std::int64_t overruns = 0;             //!< [-] deadlines missed (fixed rate)
+  std::int64_t predictions = 0;          //!< [-] ticks that ran the model
+  std::int64_t prediction_failures = 0;  //!< [-] predictions that gave no usable command (zero sent)
+  std::int64_t commands_queued = 0;      //!< [-] commands handed to the I/O thread
+  std::int64_t commands_dropped = 0;     //!< [-] commands lost because the I/O queue was full
+  std::int64_t clamped = 0;              //!< [-] commands clamped by the limits
+  std::int64_t stale_ticks = 0;          //!< [-] ticks with no fresh state (zero sent in reproduce)
+  std::int64_t tick_allocations = 0;     //!< [-] heap allocations inside ticks (must be 0)
+  TickSummary compute;                   //!< [us] whole-run tick compute time (complete after stop())
+  double control_cpu_s = 0.0;            //!< [s] CPU time of the control thread (complete after stop())
+  IoCounts io;                           //!< I/O side
+  LearnerCounts learner;                 //!< learner side
+  std::int64_t store_size = 0;           //!< [-] samples in the newest model
+  std::int64_t demos = 0;                //!< [-] demonstrations held
+  bool shutdown_command = false;         //!< the final FLAG_SHUTDOWN zero command was queued
   //! Multi-line human-readable report.
   std::string to_string() const;
 };

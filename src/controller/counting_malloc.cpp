@@ -25,7 +25,7 @@ using ilogmr::controller::alloc::detail::note_allocation;
 // The sanitizer runtimes' (ASan, TSan; gcc and clang) public hook; declared here because
 // gcc does not ship <sanitizer/allocator_interface.h>.
 extern "C" int __sanitizer_install_malloc_and_free_hooks(void (*malloc_hook)(const volatile void*, std::size_t),
-                                                        void (*free_hook)(const volatile void*));
+                                                         void (*free_hook)(const volatile void*));
 
 namespace {
 void on_malloc(const volatile void*, std::size_t) { note_allocation(); }

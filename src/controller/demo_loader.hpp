@@ -10,9 +10,9 @@ namespace ilogmr::controller {
 
 //! What load_demos() found.
 struct LoadedDemos {
-  std::vector<Demo> demos;  //!< in id order
-  std::int64_t samples = 0; //!< [-] total samples
-  std::string note;         //!< non-empty when the store was missing (start empty)
+  std::vector<Demo> demos;   //!< in id order
+  std::int64_t samples = 0;  //!< [-] total samples
+  std::string note;          //!< non-empty when the store was missing (start empty)
 };
 
 //! Reads the store at path with DemoStore::load_all (read-only; every demonstration's checksum

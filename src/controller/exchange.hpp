@@ -27,12 +27,12 @@ struct StateSlot {
 //! it never blocks and never allocates.
 class Wakeup {
  public:
-  Wakeup();   //!< throws std::runtime_error if the eventfd cannot be created
+  Wakeup();  //!< throws std::runtime_error if the eventfd cannot be created
   ~Wakeup();
   Wakeup(const Wakeup&) = delete;
   Wakeup& operator=(const Wakeup&) = delete;
-  void notify();          //!< any thread
-  void drain();           //!< the waiting thread, after poll() reported it readable
+  void notify();                  //!< any thread
+  void drain();                   //!< the waiting thread, after poll() reported it readable
   int fd() const { return fd_; }  //!< for poll()
 
  private:
@@ -67,15 +67,15 @@ struct Exchange {
   static constexpr std::size_t kStateQueue = 1024;   //!< lockstep states in flight
   static constexpr std::size_t kCommandQueue = 256;  //!< commands awaiting publication
 
-  SeqlockBox<StateSlot> latest_state;                       //!< I/O -> control (fixed rate)
-  SpscRing<StateSlot, kStateQueue> state_queue;             //!< I/O -> control (lockstep)
-  SpscRing<velocity_command_t, kCommandQueue> commands;     //!< control -> I/O
-  SeqlockBox<controller_status_t> status;                   //!< control -> I/O, tick fields
-  std::atomic<std::int32_t> mode{0};                        //!< current mode (I/O writes)
-  std::atomic<bool> input_ended{false};                     //!< file:// input reached its end
-  std::atomic<bool> control_done{false};                    //!< control thread queued its last output
-  Wakeup io_wakeup;                                         //!< control -> I/O: something to publish
-  Semaphore control_wakeup;                                 //!< I/O -> control: a state arrived (lockstep)
+  SeqlockBox<StateSlot> latest_state;                    //!< I/O -> control (fixed rate)
+  SpscRing<StateSlot, kStateQueue> state_queue;          //!< I/O -> control (lockstep)
+  SpscRing<velocity_command_t, kCommandQueue> commands;  //!< control -> I/O
+  SeqlockBox<controller_status_t> status;                //!< control -> I/O, tick fields
+  std::atomic<std::int32_t> mode{0};                     //!< current mode (I/O writes)
+  std::atomic<bool> input_ended{false};                  //!< file:// input reached its end
+  std::atomic<bool> control_done{false};                 //!< control thread queued its last output
+  Wakeup io_wakeup;                                      //!< control -> I/O: something to publish
+  Semaphore control_wakeup;                              //!< I/O -> control: a state arrived (lockstep)
 };
 
 }  // namespace ilogmr::controller

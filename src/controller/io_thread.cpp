@@ -232,8 +232,7 @@ void IoThread::on_event(const lcm::ReceiveBuffer* rbuf, const std::string&) {
         if (event_in_.demo_id < 0) return reject(Rejection::kSize);
         learner_.submit_delete(event_in_.demo_id);
         break;
-      default:
-        return reject(Rejection::kSize);
+      default: return reject(Rejection::kSize);
     }
     bump(events_);
   } catch (...) {

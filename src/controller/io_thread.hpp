@@ -23,19 +23,19 @@ namespace ilogmr::controller {
 
 //! What the I/O side saw and did (monotonic counters).
 struct IoCounts {
-  RejectionCounts rejected{};            //!< refused messages of every channel, per reason
-  std::int64_t states = 0;               //!< [-] states admitted
-  std::int64_t samples = 0;              //!< [-] samples passed to the learner
-  std::int64_t modes = 0;                //!< [-] mode requests applied
-  std::int64_t events = 0;               //!< [-] demonstration events applied
-  std::int64_t commands_published = 0;   //!< [-] commands published
-  std::int64_t status_published = 0;     //!< [-] status messages published
-  std::int64_t publish_failures = 0;     //!< [-] encode or publish errors
-  std::int64_t callback_errors = 0;      //!< [-] exceptions caught in callbacks
-  std::int64_t lcm_errors = 0;           //!< [-] handle() errors (other than a file's end)
-  std::int64_t backpressure_waits = 0;   //!< [-] lockstep states that waited for queue space
-  std::int64_t states_dropped = 0;       //!< [-] lockstep states dropped while stopping
-  std::int64_t resyncs = 0;              //!< [-] restarted state sources followed
+  RejectionCounts rejected{};           //!< refused messages of every channel, per reason
+  std::int64_t states = 0;              //!< [-] states admitted
+  std::int64_t samples = 0;             //!< [-] samples passed to the learner
+  std::int64_t modes = 0;               //!< [-] mode requests applied
+  std::int64_t events = 0;              //!< [-] demonstration events applied
+  std::int64_t commands_published = 0;  //!< [-] commands published
+  std::int64_t status_published = 0;    //!< [-] status messages published
+  std::int64_t publish_failures = 0;    //!< [-] encode or publish errors
+  std::int64_t callback_errors = 0;     //!< [-] exceptions caught in callbacks
+  std::int64_t lcm_errors = 0;          //!< [-] handle() errors (other than a file's end)
+  std::int64_t backpressure_waits = 0;  //!< [-] lockstep states that waited for queue space
+  std::int64_t states_dropped = 0;      //!< [-] lockstep states dropped while stopping
+  std::int64_t resyncs = 0;             //!< [-] restarted state sources followed
 };
 
 class IoThread {
@@ -90,7 +90,7 @@ class IoThread {
   controller_mode_t mode_in_{};
   demo_event_t event_in_{};
   demo_sample_t sample_in_{};
-  bool teaching_ = false;             // TEACH entered by a BEGIN event
+  bool teaching_ = false;  // TEACH entered by a BEGIN event
   std::int32_t mode_before_teach_ = 0;
 
   // Publisher-thread state.

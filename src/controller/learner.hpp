@@ -26,23 +26,23 @@ namespace ilogmr::controller {
 
 //! One stored demonstration, as loaded at start-up.
 struct Demo {
-  std::int64_t id = 0;                  //!< [-] demonstration id (the store's)
-  std::vector<store::Sample> samples;   //!< in index order
+  std::int64_t id = 0;                 //!< [-] demonstration id (the store's)
+  std::vector<store::Sample> samples;  //!< in index order
 };
 
 //! What the learner did with the samples and deletions it was given (monotonic counters).
 struct LearnerCounts {
-  std::int64_t inserted = 0;         //!< [-] samples inserted into the model (start-up included)
-  std::int64_t duplicates = 0;       //!< [-] samples whose (demo_id, index) was already held: ignored
-  std::int64_t count_mismatch = 0;   //!< [-] samples whose count differs from their demonstration's
-  std::int64_t late = 0;             //!< [-] samples of an already deleted demonstration
-  std::int64_t model_refused = 0;    //!< [-] samples the model refused (store full, invalid)
-  std::int64_t queue_full = 0;       //!< [-] samples refused because too many were pending
-  std::int64_t deletions = 0;        //!< [-] demonstrations forgotten
-  std::int64_t unknown_deletions = 0;//!< [-] deletions of a demonstration not held
-  std::int64_t rebuilds = 0;         //!< [-] fresh models built after deletions
-  std::int64_t swaps = 0;            //!< [-] fresh models taken over by the control thread
-  std::int64_t errors = 0;           //!< [-] batches abandoned on an exception (e.g. out of memory)
+  std::int64_t inserted = 0;           //!< [-] samples inserted into the model (start-up included)
+  std::int64_t duplicates = 0;         //!< [-] samples whose (demo_id, index) was already held: ignored
+  std::int64_t count_mismatch = 0;     //!< [-] samples whose count differs from their demonstration's
+  std::int64_t late = 0;               //!< [-] samples of an already deleted demonstration
+  std::int64_t model_refused = 0;      //!< [-] samples the model refused (store full, invalid)
+  std::int64_t queue_full = 0;         //!< [-] samples refused because too many were pending
+  std::int64_t deletions = 0;          //!< [-] demonstrations forgotten
+  std::int64_t unknown_deletions = 0;  //!< [-] deletions of a demonstration not held
+  std::int64_t rebuilds = 0;           //!< [-] fresh models built after deletions
+  std::int64_t swaps = 0;              //!< [-] fresh models taken over by the control thread
+  std::int64_t errors = 0;             //!< [-] batches abandoned on an exception (e.g. out of memory)
   //! Samples refused for any reason (the status's rejected_samples).
   std::int64_t refused() const { return duplicates + count_mismatch + late + model_refused + queue_full; }
 };
@@ -112,15 +112,15 @@ class Learner {
   mutable std::condition_variable cv_;
   std::vector<Item> queue_;
   bool stop_requested_ = false;
-  std::int64_t submitted_ = 0;   // guarded by mu_
-  std::int64_t processed_ = 0;   // guarded by mu_
+  std::int64_t submitted_ = 0;  // guarded by mu_
+  std::int64_t processed_ = 0;  // guarded by mu_
   std::thread thread_;
 
   // Learner-thread state.
   std::vector<std::unique_ptr<Model>> models_;  // every live model (at most 3)
   Model* writer_ = nullptr;                     // newest model; samples go here
   std::map<std::int64_t, DemoEntry> demos_map_;
-  std::set<std::int64_t> deleted_;               // forgotten ids (bounded, oldest dropped)
+  std::set<std::int64_t> deleted_;  // forgotten ids (bounded, oldest dropped)
   std::deque<std::int64_t> deleted_order_;
 
   // Hand-over to the control thread.

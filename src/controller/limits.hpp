@@ -11,7 +11,7 @@ namespace ilogmr::controller {
 
 //! The limits. Defaults are the experiment's (protocol/scene.hpp).
 struct Limits {
-  double max_speed = scene::kMaxHandSpeed;                  //!< [m/s] largest hand speed commanded
+  double max_speed = scene::kMaxHandSpeed;                     //!< [m/s] largest hand speed commanded
   std::array<double, 2> workspace_min = scene::kWorkspaceMin;  //!< [m] lower-left corner of the box
   std::array<double, 2> workspace_max = scene::kWorkspaceMax;  //!< [m] upper-right corner of the box
   //! [s] horizon over which a command must keep the hand in the box (the control period).

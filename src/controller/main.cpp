@@ -23,9 +23,9 @@ namespace {
 constexpr const char* kName = "ilogmr-controller";
 
 // Exit codes.
-constexpr int kExitUsage = 2;   // bad flags or configuration
-constexpr int kExitStore = 3;   // the store cannot be used
-constexpr int kExitLcm = 4;     // an LCM URL cannot be opened
+constexpr int kExitUsage = 2;  // bad flags or configuration
+constexpr int kExitStore = 3;  // the store cannot be used
+constexpr int kExitLcm = 4;    // an LCM URL cannot be opened
 
 double elapsed_s(const std::timespec& t0) {
   std::timespec t{};
@@ -43,8 +43,7 @@ int main(int argc, char** argv) {
     return parsed.exit_code;
   }
   if (config.url != ilogmr::channels::kDefaultUrl) {
-    std::cerr << kName << ": LCM URL " << config.url << " (not the default " << ilogmr::channels::kDefaultUrl
-              << ")\n";
+    std::cerr << kName << ": LCM URL " << config.url << " (not the default " << ilogmr::channels::kDefaultUrl << ")\n";
   }
   if (!config.output_url.empty()) std::cerr << kName << ": publishing on LCM URL " << config.output_url << "\n";
   if (config.output_url.empty() && config.url.rfind("file://", 0) == 0) {
@@ -128,7 +127,8 @@ int main(int argc, char** argv) {
     if (!config.quiet && elapsed_s(t0) >= next_progress) {
       next_progress += 10.0;
       const ctl::RunSummary s = controller->summary();
-      std::fprintf(stderr, "%s: ticks %lld, commands %lld, stale ticks %lld, model %lld samples, tick_allocations %lld\n",
+      std::fprintf(stderr,
+                   "%s: ticks %lld, commands %lld, stale ticks %lld, model %lld samples, tick_allocations %lld\n",
                    kName, static_cast<long long>(s.ticks), static_cast<long long>(s.io.commands_published),
                    static_cast<long long>(s.stale_ticks), static_cast<long long>(s.store_size),
                    static_cast<long long>(s.tick_allocations));

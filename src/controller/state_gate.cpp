@@ -33,8 +33,7 @@ const char* to_string(Rejection r) {
 Rejection check_state_values(const arm_state_t& s) {
   if (s.num_joints < 1 || s.num_joints > kMaxJoints) return Rejection::kSize;
   if (s.seq < 0) return Rejection::kSize;
-  if (!plausible(s.hand, 2) || !plausible(s.hand_velocity, 2) || !plausible(s.start, 2) ||
-      !plausible(s.object, 2)) {
+  if (!plausible(s.hand, 2) || !plausible(s.hand_velocity, 2) || !plausible(s.start, 2) || !plausible(s.object, 2)) {
     return Rejection::kNonFinite;
   }
   // Only the joints in use must be valid; unused slots may hold anything finite or not.

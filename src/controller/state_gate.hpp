@@ -12,13 +12,13 @@ namespace ilogmr::controller {
 
 //! Why a message was refused (one reason per message). Indexes RejectionCounts.
 enum class Rejection : int {
-  kNone = 0,     //!< accepted
-  kDecode,       //!< did not decode, or decoded from fewer/more bytes than received
-  kNonFinite,    //!< NaN, Inf, or a magnitude beyond kMaxAbsValue
-  kSize,         //!< array size or count out of range (num_joints, sample index/count, mode)
-  kOutOfOrder,   //!< state older than the newest accepted one
-  kRepeated,     //!< state whose sequence number was already accepted
-  kCount_,       //!< number of values (not a reason)
+  kNone = 0,    //!< accepted
+  kDecode,      //!< did not decode, or decoded from fewer/more bytes than received
+  kNonFinite,   //!< NaN, Inf, or a magnitude beyond kMaxAbsValue
+  kSize,        //!< array size or count out of range (num_joints, sample index/count, mode)
+  kOutOfOrder,  //!< state older than the newest accepted one
+  kRepeated,    //!< state whose sequence number was already accepted
+  kCount_,      //!< number of values (not a reason)
 };
 //! Short name of a reason ("decode", "nonfinite", ...).
 const char* to_string(Rejection r);

@@ -81,9 +81,10 @@ int main() {
       hand[0] += p.mean[0] / kSteps;
       hand[1] += p.mean[1] / kSteps;
     }
-    std::printf("%-5s from a new scene: end (%+.3f, %+.3f) m, demonstrated end (%+.3f, %+.3f) m, "
-                "mean framing weights start/robot/object %.2f/%.2f/%.2f, mean predict %.0f us\n",
-                names[task], hand[0], hand[1], ideal[0], ideal[1], weight[0], weight[1], weight[2], mean_us);
+    std::printf(
+        "%-5s from a new scene: end (%+.3f, %+.3f) m, demonstrated end (%+.3f, %+.3f) m, "
+        "mean framing weights start/robot/object %.2f/%.2f/%.2f, mean predict %.0f us\n",
+        names[task], hand[0], hand[1], ideal[0], ideal[1], weight[0], weight[1], weight[2], mean_us);
   }
   return 0;
 }

@@ -333,7 +333,8 @@ bool factorize_all(Gmm& gmm, double reg) {
   }
   if (!any) return false;
   double total = 0.0;
-  for (int c = 0; c < gmm.components; ++c) total += gmm.active[static_cast<std::size_t>(c)] ? gmm.weight[static_cast<std::size_t>(c)] : 0.0;
+  for (int c = 0; c < gmm.components; ++c)
+    total += gmm.active[static_cast<std::size_t>(c)] ? gmm.weight[static_cast<std::size_t>(c)] : 0.0;
   if (!(total > 0.0)) return false;
   for (int c = 0; c < gmm.components; ++c) gmm.weight[static_cast<std::size_t>(c)] /= total;
   return true;

@@ -22,15 +22,15 @@ using ConstMatrixMap = Eigen::Map<const Eigen::MatrixXd>;
 
 //! A mixture of `components` Gaussians in `dim` dimensions.
 struct Gmm {
-  int dim = 0;         //!< [-]
-  int components = 0;  //!< [-]
-  bool valid = false;  //!< parameters and factors are set and finite
-  std::array<double, kMaxComponents> weight{};  //!< alpha_k (sum 1 over active components)
-  std::array<bool, kMaxComponents> active{};    //!< false: component carries no mass, ignored
-  std::array<VectorMax, kMaxComponents> mean;   //!< mu_k (dim)
-  std::array<MatrixMax, kMaxComponents> cov;    //!< Sigma_k (dim x dim, symmetric)
-  std::array<MatrixMax, kMaxComponents> chol;   //!< lower L_k, Sigma_k = L_k L_k^T
-  std::array<MatrixMax, kMaxComponents> chol_inv;  //!< lower L_k^-1 (whitens: u = L^-1 (z - mu))
+  int dim = 0;                                        //!< [-]
+  int components = 0;                                 //!< [-]
+  bool valid = false;                                 //!< parameters and factors are set and finite
+  std::array<double, kMaxComponents> weight{};        //!< alpha_k (sum 1 over active components)
+  std::array<bool, kMaxComponents> active{};          //!< false: component carries no mass, ignored
+  std::array<VectorMax, kMaxComponents> mean;         //!< mu_k (dim)
+  std::array<MatrixMax, kMaxComponents> cov;          //!< Sigma_k (dim x dim, symmetric)
+  std::array<MatrixMax, kMaxComponents> chol;         //!< lower L_k, Sigma_k = L_k L_k^T
+  std::array<MatrixMax, kMaxComponents> chol_inv;     //!< lower L_k^-1 (whitens: u = L^-1 (z - mu))
   std::array<double, kMaxComponents> half_log_det{};  //!< 0.5 log|Sigma_k| = sum log diag L_k
 
   //! Sizes every member (no allocation: fixed ceilings); marks the mixture invalid.
@@ -45,36 +45,36 @@ struct Gmm {
 
 //! EM settings (from Options).
 struct EmOptions {
-  int max_iterations = 10;        //!< [-] M-steps at most from k-means++
-  int max_iterations_warm = 2;    //!< [-] M-steps at most from a warm start
-  double tolerance = 1e-3;        //!< [-] stop when the mean log-likelihood gains less
-  int kmeans_iterations = 5;      //!< [-] Lloyd iterations after k-means++ seeding
-  double regularization = 1e-4;   //!< [-] added to covariance diagonals
+  int max_iterations = 10;            //!< [-] M-steps at most from k-means++
+  int max_iterations_warm = 2;        //!< [-] M-steps at most from a warm start
+  double tolerance = 1e-3;            //!< [-] stop when the mean log-likelihood gains less
+  int kmeans_iterations = 5;          //!< [-] Lloyd iterations after k-means++ seeding
+  double regularization = 1e-4;       //!< [-] added to covariance diagonals
   std::uint64_t seed = 0x1105eedULL;  //!< k-means++ seed (re-seeded on every fit)
 };
 
 //! What a fit did.
 struct EmStats {
-  bool ok = false;                  //!< the mixture is valid
-  int iterations = 0;               //!< [-] M-steps run
-  bool warm_started = false;        //!< started from the given mixture
-  double mean_log_likelihood = 0.0; //!< [-] per point, of the last E-step
+  bool ok = false;                   //!< the mixture is valid
+  int iterations = 0;                //!< [-] M-steps run
+  bool warm_started = false;         //!< started from the given mixture
+  double mean_log_likelihood = 0.0;  //!< [-] per point, of the last E-step
 };
 
 //! Buffers for one fit, sized once for dim <= max_dim, n <= max_points, M <= max_components.
 struct EmWorkspace {
   EmWorkspace(int max_dim, int max_points, int max_components);
   int max_dim, max_points, max_components;
-  std::vector<double> centered;  //!< max_dim x max_points
-  std::vector<double> whitened;  //!< (max_components x max_dim) x max_points: u_kn = L_k^-1 (z_n - mu_k)
-  std::vector<double> stacked;   //!< (max_components x max_dim) x max_dim: the L_k^-1 stacked
-  bool whitened_current = false; //!< `whitened` belongs to the mixture's current parameters
-  std::vector<double> logp;      //!< max_points x max_components
-  std::vector<double> resp;      //!< max_points x max_components
-  std::vector<double> lse;       //!< max_points
-  std::vector<double> scratch;   //!< max_points
-  std::vector<double> centers;   //!< max_dim x max_components (k-means)
-  std::vector<int> assign;       //!< max_points (k-means)
+  std::vector<double> centered;   //!< max_dim x max_points
+  std::vector<double> whitened;   //!< (max_components x max_dim) x max_points: u_kn = L_k^-1 (z_n - mu_k)
+  std::vector<double> stacked;    //!< (max_components x max_dim) x max_dim: the L_k^-1 stacked
+  bool whitened_current = false;  //!< `whitened` belongs to the mixture's current parameters
+  std::vector<double> logp;       //!< max_points x max_components
+  std::vector<double> resp;       //!< max_points x max_components
+  std::vector<double> lse;        //!< max_points
+  std::vector<double> scratch;    //!< max_points
+  std::vector<double> centers;    //!< max_dim x max_components (k-means)
+  std::vector<int> assign;        //!< max_points (k-means)
 };
 
 //! Fits gmm to the columns of data (dim x n). With warm_start and a valid gmm of the same

@@ -114,7 +114,8 @@ bool gmr_predict_batch(const Gmm& gmm, int dx, int dy,
     double hld = 0.0;
     for (int i = 0; i < dx; ++i) hld += std::log(L(i, i));
     logh.col(c).array() = (std::log(gmm.weight[k]) - hld) - 0.5 * u.colwise().squaredNorm().transpose().array();
-    MatrixMap p(ws.pk.data() + static_cast<std::size_t>(c) * static_cast<std::size_t>(dy) * static_cast<std::size_t>(n), dy, n);
+    MatrixMap p(ws.pk.data() + static_cast<std::size_t>(c) * static_cast<std::size_t>(dy) * static_cast<std::size_t>(n),
+                dy, n);
     p.noalias() = L.block(y0, 0, dy, dx) * u;
     p.colwise() += gmm.mean[k].tail(dy);
   }
@@ -125,7 +126,8 @@ bool gmr_predict_batch(const Gmm& gmm, int dx, int dy,
   out.setZero();
   for (int c = 0; c < m; ++c) {
     if (!gmm.active[static_cast<std::size_t>(c)]) continue;
-    MatrixMap p(ws.pk.data() + static_cast<std::size_t>(c) * static_cast<std::size_t>(dy) * static_cast<std::size_t>(n), dy, n);
+    MatrixMap p(ws.pk.data() + static_cast<std::size_t>(c) * static_cast<std::size_t>(dy) * static_cast<std::size_t>(n),
+                dy, n);
     out.array() += p.array().rowwise() * logh.col(c).transpose().array();
   }
   return out.allFinite();
@@ -136,8 +138,7 @@ bool gmr_predict_fitted(const Gmm& gmm, int dx, int dy, int n, const EmWorkspace
   const int d = gmm.dim;
   const int y0 = d - dy;
   const int m = gmm.components;
-  if (!gmm.valid || !ews.whitened_current || dx < 1 || dy < 1 || dx > y0 || n > ws.max_points ||
-      m > ws.max_components)
+  if (!gmm.valid || !ews.whitened_current || dx < 1 || dy < 1 || dx > y0 || n > ws.max_points || m > ws.max_components)
     return false;
   Eigen::Map<const Eigen::MatrixXd> U(ews.whitened.data(), m * d, n);
   MatrixMap logh(ws.logh.data(), n, m);

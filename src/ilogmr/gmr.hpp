@@ -26,16 +26,17 @@ bool gmr_predict(const Gmm& gmm, int dx, int dy, const double* x, double* mean, 
 struct GmrWorkspace {
   GmrWorkspace(int max_dim, int max_points, int max_components);
   int max_points, max_components;
-  std::vector<double> u;      //!< max_dim x max_points
-  std::vector<double> logh;   //!< max_points x max_components
-  std::vector<double> pk;     //!< max_dim x max_points x max_components
-  std::vector<double> lse;    //!< max_points
+  std::vector<double> u;     //!< max_dim x max_points
+  std::vector<double> logh;  //!< max_points x max_components
+  std::vector<double> pk;    //!< max_dim x max_points x max_components
+  std::vector<double> lse;   //!< max_points
 };
 
 //! E[y|x] at each column of inputs (the first dx rows of a matrix) into out (dy x n), y the
 //! last dy dimensions of the mixture.
-bool gmr_predict_batch(const Gmm& gmm, int dx, int dy, const Eigen::Ref<const Eigen::MatrixXd, 0, Eigen::OuterStride<>>& inputs,
-                       MatrixMap out, GmrWorkspace& ws);
+bool gmr_predict_batch(const Gmm& gmm, int dx, int dy,
+                       const Eigen::Ref<const Eigen::MatrixXd, 0, Eigen::OuterStride<>>& inputs, MatrixMap out,
+                       GmrWorkspace& ws);
 
 //! E[y|x] at the n points an EM fit was run on, into out (dy x n), reusing its whitened
 //! points (ews.whitened must be current for gmm: call whiten() otherwise). Since L_k^-1 is

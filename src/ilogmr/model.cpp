@@ -252,8 +252,8 @@ std::size_t Model::Impl::find_local_sets(const double* xq, int only) {
     if (ws.knn_valid[fu] == k) {
       seed = 0.0;
       for (int j = 0; j < k; ++j)
-        seed = std::max(seed, weighted_sq_distance(ws.query.data(), store.row(rows[j]), dims.data(),
-                                                   ws.weights.data(), static_cast<int>(dims.size())));
+        seed = std::max(seed, weighted_sq_distance(ws.query.data(), store.row(rows[j]), dims.data(), ws.weights.data(),
+                                                   static_cast<int>(dims.size())));
     }
     ws.knn_count[fu] = index.search(slot, f, ws.query.data(), ws.weights.data(), n, k, rows,
                                     ws.knn_dist.data() + fu * N, ws.search, /*sorted=*/false, seed);
@@ -429,20 +429,19 @@ Status Model::predict_single_framing(const double* x_query, int framing, Predict
   return impl_->predict(x_query, framing, out);
 }
 
-int Model::neighbors(const double* x_query, int framing, std::size_t* indices, double* sq_distances,
-                     int capacity, std::size_t* visible) {
+int Model::neighbors(const double* x_query, int framing, std::size_t* indices, double* sq_distances, int capacity,
+                     std::size_t* visible) {
   Impl& m = *impl_;
-  if (x_query == nullptr || !all_finite(x_query, m.sd) || framing < 0 ||
-      framing >= m.nf || capacity < 0)
-    return -1;
+  if (x_query == nullptr || !all_finite(x_query, m.sd) || framing < 0 || framing >= m.nf || capacity < 0) return -1;
   const int slot = m.index.acquire();
   m.published.read(m.ws.stats);
   const std::size_t n = m.ws.stats.count;
   if (visible != nullptr) *visible = n;
   m.set_framing_query(framing, x_query);
   const int k = std::min(capacity, std::min(m.opt.num_neighbors, static_cast<int>(std::min<std::size_t>(n, 1u << 30))));
-  const int cnt = n == 0 ? 0 : m.index.search(slot, framing, m.ws.query.data(), m.ws.weights.data(), n, k,
-                                               m.ws.knn_index.data(), m.ws.knn_dist.data(), m.ws.search);
+  const int cnt = n == 0 ? 0
+                         : m.index.search(slot, framing, m.ws.query.data(), m.ws.weights.data(), n, k,
+                                          m.ws.knn_index.data(), m.ws.knn_dist.data(), m.ws.search);
   m.index.release(slot);
   m.ws.knn_valid[0] = 0;  // framing 0's seed rows were overwritten
   for (int j = 0; j < cnt; ++j) {

@@ -2,8 +2,8 @@
 
 #include <algorithm>
 #include <array>
-#include <utility>
 #include <thread>
+#include <utility>
 
 namespace ilogmr {
 
@@ -90,9 +90,10 @@ NeighborIndex::NeighborIndex(const SampleStore& store, const std::vector<std::ve
     for (std::size_t f = 0; f < framings_.size(); ++f) {
       Tree& t = slot.trees[f];
       t.scaled.k = static_cast<int>(framings_[f].size());
-      t.kd.reset(new KdTree(t.scaled.k, t.scaled,
-                            nanoflann::KDTreeSingleIndexAdaptorParams(static_cast<std::size_t>(leaf_size_),
-                                                                      nanoflann::KDTreeSingleIndexAdaptorFlags::SkipInitialBuildIndex)));
+      t.kd.reset(new KdTree(
+          t.scaled.k, t.scaled,
+          nanoflann::KDTreeSingleIndexAdaptorParams(static_cast<std::size_t>(leaf_size_),
+                                                    nanoflann::KDTreeSingleIndexAdaptorFlags::SkipInitialBuildIndex)));
     }
   }
   in_use_[0].store(0);
@@ -248,7 +249,8 @@ void NeighborIndex::rebuild(std::size_t count, const double* state_scale) {
     t.ordered.resize(count * ku);
     for (std::size_t p = 0; p < count; ++p) {
       const double* row = store_.row(t.kd->vAcc[p]);
-      for (int d = 0; d < k; ++d) t.ordered[p * ku + static_cast<std::size_t>(d)] = row[dims[static_cast<std::size_t>(d)]];
+      for (int d = 0; d < k; ++d)
+        t.ordered[p * ku + static_cast<std::size_t>(d)] = row[dims[static_cast<std::size_t>(d)]];
     }
     t.nodes.clear();
     t.box_lo.clear();
@@ -278,7 +280,7 @@ std::size_t NeighborIndex::slot_size(int slot) const {
 }
 
 void NeighborIndex::descend(const Tree& t, std::uint32_t node, const double* q, const double* w, int k,
-                           CanonicalKnnResult& result, SearchScratch& scratch) const {
+                            CanonicalKnnResult& result, SearchScratch& scratch) const {
   const FlatNode& nd = t.nodes[node];
   if (nd.child1 == 0) {
     const auto ku = static_cast<std::size_t>(k);
@@ -287,7 +289,8 @@ void NeighborIndex::descend(const Tree& t, std::uint32_t node, const double* q, 
     const std::uint32_t* orig = t.kd->vAcc.data();
     for (std::size_t p = nd.left; p < nd.right; ++p) {
       const double* x = pts + p * ku;
-      const double d = weighted_sq_distance_bounded_impl(q, w, k, [x](int j) { return x[j]; }, bound);
+      const double d = weighted_sq_distance_bounded_impl(
+          q, w, k, [x](int j) { return x[j]; }, bound);
       if (d < bound) {
         result.addPoint(d, orig[p]);
         bound = result.worstDist();

@@ -156,7 +156,9 @@ struct PackedDataset {
   std::size_t kdtree_get_point_count() const { return count; }
   double kdtree_get_pt(std::size_t i, std::size_t d) const { return pts[i * static_cast<std::size_t>(k) + d]; }
   template <class BBox>
-  bool kdtree_get_bbox(BBox&) const { return false; }
+  bool kdtree_get_bbox(BBox&) const {
+    return false;
+  }
 };
 
 //! nanoflann distance functor for the build (the search uses weighted_sq_distance()).
@@ -262,12 +264,12 @@ class NeighborIndex {
     std::uint32_t left = 0, right = 0;
   };
   struct Tree {
-    PackedDataset scaled;                 // build input (original order)
+    PackedDataset scaled;  // build input (original order)
     std::vector<double> scaled_pts;
     std::unique_ptr<KdTree> kd;
-    std::vector<double> ordered;          // raw coordinates in tree order (count x k)
-    std::vector<FlatNode> nodes;          // nodes[0] is the root
-    std::vector<double> box_lo, box_hi;   // per node, raw bounding box (nodes x k)
+    std::vector<double> ordered;         // raw coordinates in tree order (count x k)
+    std::vector<FlatNode> nodes;         // nodes[0] is the root
+    std::vector<double> box_lo, box_hi;  // per node, raw bounding box (nodes x k)
   };
   struct Slot {
     std::size_t count = 0;
@@ -279,8 +281,8 @@ class NeighborIndex {
   //! Lower bound of the distance from q to any point in node's box (the metric on q clamped
   //! to the box, same summation order, so never above a contained point's distance).
   static double box_distance(const Tree& t, std::uint32_t node, const double* q, const double* w, int k);
-  void descend(const Tree& t, std::uint32_t node, const double* q, const double* w, int k,
-               CanonicalKnnResult& result, SearchScratch& scratch) const;
+  void descend(const Tree& t, std::uint32_t node, const double* q, const double* w, int k, CanonicalKnnResult& result,
+               SearchScratch& scratch) const;
   void scan(const PackedRows& rows, std::size_t begin, std::size_t end, const double* q, const double* w,
             CanonicalKnnResult& result) const;
 

@@ -12,14 +12,14 @@ namespace ilogmr {
 //! Rows of `stride` doubles (x then y). One writer appends; any thread reads rows below size().
 class SampleStore {
  public:
-  static constexpr int kChunkShift = 12;                    //!< 4096 rows per chunk
+  static constexpr int kChunkShift = 12;  //!< 4096 rows per chunk
   static constexpr std::size_t kChunkRows = std::size_t{1} << kChunkShift;
 
   //! Preallocates the chunk table for `capacity` rows (chunks themselves on demand).
   SampleStore(int stride, std::size_t capacity);
 
-  int stride() const { return stride_; }                    //!< [-] doubles per row
-  std::size_t capacity() const { return capacity_; }        //!< [-] rows
+  int stride() const { return stride_; }              //!< [-] doubles per row
+  std::size_t capacity() const { return capacity_; }  //!< [-] rows
   //! Rows published (acquire): rows below it are complete and immutable.
   std::size_t size() const { return size_.load(std::memory_order_acquire); }
 
@@ -28,7 +28,7 @@ class SampleStore {
   bool append_unpublished(const double* row);
   //! Writer: makes every appended row visible (release).
   void publish() { size_.store(written_, std::memory_order_release); }
-  std::size_t written() const { return written_; }          //!< writer: rows appended
+  std::size_t written() const { return written_; }  //!< writer: rows appended
 
   //! Row i (i < a size observed by the caller). Never allocates.
   const double* row(std::size_t i) const {

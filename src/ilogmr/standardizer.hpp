@@ -19,12 +19,12 @@ class Standardizer {
  public:
   explicit Standardizer(int dim = 0);
   void reset(int dim);
-  void add(const double* v);                       //!< one sample of dim() values
-  int dim() const { return dim_; }                 //!< [-]
-  std::size_t count() const { return count_; }     //!< [-] samples seen
+  void add(const double* v);                                               //!< one sample of dim() values
+  int dim() const { return dim_; }                                         //!< [-]
+  std::size_t count() const { return count_; }                             //!< [-] samples seen
   double mean(int d) const { return mean_[static_cast<std::size_t>(d)]; }  //!< running mean
-  double variance(int d) const;                    //!< population variance (0 before 2 samples)
-  double stddev(int d) const;                      //!< sqrt(variance)
+  double variance(int d) const;                                            //!< population variance (0 before 2 samples)
+  double stddev(int d) const;                                              //!< sqrt(variance)
   //! The scale used to standardize: stddev, or 1 where the dimension is (numerically)
   //! constant, so constant dimensions map to 0 instead of dividing by ~0.
   double scale(int d) const;
@@ -52,8 +52,8 @@ class PublishedStatistics {
  public:
   explicit PublishedStatistics(int dim = 0) : dim_(dim) {}
   void set_dim(int dim) { dim_ = dim; }
-  void publish(const Standardizer& s);          //!< writer thread
-  void read(StatisticsSnapshot& out) const;     //!< reader thread; never blocks the writer
+  void publish(const Standardizer& s);       //!< writer thread
+  void read(StatisticsSnapshot& out) const;  //!< reader thread; never blocks the writer
 
  private:
   int dim_ = 0;

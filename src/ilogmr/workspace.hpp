@@ -24,25 +24,25 @@ struct FramingState {
 //! Reader-side buffers of a Model. Never resized after construction.
 struct Workspace {
   explicit Workspace(const Options& o, int num_framings);
-  int joint_dim;                          //!< [-] state_dim + output_dim
-  int max_neighbors;                      //!< [-] N
-  std::vector<std::uint32_t> knn_index;   //!< F x N neighbour rows
-  std::vector<double> knn_dist;           //!< F x N squared standardized distances
-  std::array<int, kMaxFramings> knn_count{};    //!< neighbours found per framing (this call)
-  std::array<int, kMaxFramings> knn_valid{};    //!< rows in knn_index usable as a bound seed
-  std::vector<double> local;              //!< joint_dim x N, standardized local set
-  std::vector<double> predicted;          //!< output_dim x N, raw training predictions
-  std::vector<double> target;             //!< output_dim x N, raw demonstrated outputs
+  int joint_dim;                              //!< [-] state_dim + output_dim
+  int max_neighbors;                          //!< [-] N
+  std::vector<std::uint32_t> knn_index;       //!< F x N neighbour rows
+  std::vector<double> knn_dist;               //!< F x N squared standardized distances
+  std::array<int, kMaxFramings> knn_count{};  //!< neighbours found per framing (this call)
+  std::array<int, kMaxFramings> knn_valid{};  //!< rows in knn_index usable as a bound seed
+  std::vector<double> local;                  //!< joint_dim x N, standardized local set
+  std::vector<double> predicted;              //!< output_dim x N, raw training predictions
+  std::vector<double> target;                 //!< output_dim x N, raw demonstrated outputs
   EmWorkspace em;
   GmrWorkspace gmr;
   SearchScratch search;
-  StatisticsSnapshot stats;               //!< standardization of this prediction
+  StatisticsSnapshot stats;                    //!< standardization of this prediction
   std::array<double, kMaxStateDim> query{};    //!< framing dims of x_q, raw
   std::array<double, kMaxStateDim> weights{};  //!< metric weights of the framing dims
   std::array<double, kMaxJointDim> zquery{};   //!< standardized x_q
   //! per framing Cov[y | x_q] of this prediction, standardized, output_dim x output_dim column-major
   std::array<std::array<double, kMaxOutputDim * kMaxOutputDim>, kMaxFramings> framing_cov{};
-  std::vector<FramingState> framing;      //!< per framing warm-start state
+  std::vector<FramingState> framing;  //!< per framing warm-start state
 };
 
 }  // namespace ilogmr

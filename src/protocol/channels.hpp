@@ -3,13 +3,14 @@
 
 namespace ilogmr::channels {
 
-inline constexpr const char* kState = "ILOGMR_STATE";           //!< arm_state_t, sim -> all
-inline constexpr const char* kCommand = "ILOGMR_COMMAND";       //!< velocity_command_t, controller/teacher -> sim
-inline constexpr const char* kReset = "ILOGMR_RESET";           //!< scene_reset_t, teacher/experiment -> sim
-inline constexpr const char* kDemoEvent = "ILOGMR_DEMO_EVENT";  //!< demo_event_t, teacher -> recorder, recorder -> controller
-inline constexpr const char* kSample = "ILOGMR_SAMPLE";         //!< demo_sample_t, recorder -> controller
-inline constexpr const char* kMode = "ILOGMR_MODE";             //!< controller_mode_t, user/experiment -> controller
-inline constexpr const char* kStatus = "ILOGMR_STATUS";         //!< controller_status_t, controller -> all
+inline constexpr const char* kState = "ILOGMR_STATE";      //!< arm_state_t, sim -> all
+inline constexpr const char* kCommand = "ILOGMR_COMMAND";  //!< velocity_command_t, controller/teacher -> sim
+inline constexpr const char* kReset = "ILOGMR_RESET";      //!< scene_reset_t, teacher/experiment -> sim
+inline constexpr const char* kDemoEvent =
+    "ILOGMR_DEMO_EVENT";                                 //!< demo_event_t, teacher -> recorder, recorder -> controller
+inline constexpr const char* kSample = "ILOGMR_SAMPLE";  //!< demo_sample_t, recorder -> controller
+inline constexpr const char* kMode = "ILOGMR_MODE";      //!< controller_mode_t, user/experiment -> controller
+inline constexpr const char* kStatus = "ILOGMR_STATUS";  //!< controller_status_t, controller -> all
 
 //! UDP multicast on the host only: ttl=0 keeps every packet on this machine.
 inline constexpr const char* kDefaultUrl = "udpm://239.255.76.67:7667?ttl=0";

@@ -62,9 +62,7 @@ std::string excerpt(std::string_view s) {
   return out;
 }
 
-std::string where(const std::string& name, std::size_t line) {
-  return name + ":" + std::to_string(line) + ": ";
-}
+std::string where(const std::string& name, std::size_t line) { return name + ":" + std::to_string(line) + ": "; }
 
 bool parse_number(std::string_view s, double& out) {
   if (!s.empty() && s.front() == '+') s.remove_prefix(1);
@@ -76,8 +74,7 @@ bool parse_number(std::string_view s, double& out) {
 
 }  // namespace
 
-std::vector<CsvDemo> parse_demo_csv(const std::string& text, const std::string& name,
-                                    const CsvOptions& options) {
+std::vector<CsvDemo> parse_demo_csv(const std::string& text, const std::string& name, const CsvOptions& options) {
   std::string_view all(text);
   if (all.size() >= 3 && all.substr(0, 3) == "\xEF\xBB\xBF") all.remove_prefix(3);  // UTF-8 BOM
 
@@ -141,12 +138,10 @@ std::vector<CsvDemo> parse_demo_csv(const std::string& text, const std::string& 
       if (col[c] < 0) continue;
       const std::string_view tok = f[static_cast<std::size_t>(col[c])];
       if (!parse_number(tok, v[c])) {
-        throw CsvError(where(name, line_no) + "column '" + kNames[c] + "': '" + excerpt(tok) +
-                       "' is not a number");
+        throw CsvError(where(name, line_no) + "column '" + kNames[c] + "': '" + excerpt(tok) + "' is not a number");
       }
       if (!std::isfinite(v[c])) {
-        throw CsvError(where(name, line_no) + "column '" + kNames[c] + "': non-finite value '" +
-                       excerpt(tok) + "'");
+        throw CsvError(where(name, line_no) + "column '" + kNames[c] + "': non-finite value '" + excerpt(tok) + "'");
       }
     }
     const std::string_view label = f[static_cast<std::size_t>(col[kDemo])];
@@ -157,11 +152,12 @@ std::vector<CsvDemo> parse_demo_csv(const std::string& text, const std::string& 
       if (seen != first_seen.end()) {
         throw CsvError(where(name, line_no) + "demo '" + excerpt(label) +
                        "' appears again after another demonstration (its rows must be contiguous; "
-                       "first seen at line " + std::to_string(seen->second) + ")");
+                       "first seen at line " +
+                       std::to_string(seen->second) + ")");
       }
       if (!demos.empty() && demos.back().t.size() < options.min_rows) {
-        throw CsvError(where(name, demos.back().first_line) + "demo '" + excerpt(demos.back().label) +
-                       "' has " + std::to_string(demos.back().t.size()) + " row(s); need at least " +
+        throw CsvError(where(name, demos.back().first_line) + "demo '" + excerpt(demos.back().label) + "' has " +
+                       std::to_string(demos.back().t.size()) + " row(s); need at least " +
                        std::to_string(options.min_rows));
       }
       first_seen.emplace(key, line_no);
@@ -175,8 +171,8 @@ std::vector<CsvDemo> parse_demo_csv(const std::string& text, const std::string& 
     if (!d.t.empty() && !(v[kT] > d.t.back())) {
       std::ostringstream m;
       m.precision(17);
-      m << "demo '" << excerpt(d.label) << "': t=" << v[kT] << " does not increase (previous row t="
-        << d.t.back() << ")";
+      m << "demo '" << excerpt(d.label) << "': t=" << v[kT] << " does not increase (previous row t=" << d.t.back()
+        << ")";
       throw CsvError(where(name, line_no) + m.str());
     }
     d.line.push_back(line_no);
@@ -275,8 +271,8 @@ void write_demo_csv(std::ostream& out, const std::vector<CsvDemo>& demos) {
   const auto old_precision = out.precision(std::numeric_limits<double>::max_digits10);
   for (const CsvDemo& d : demos) {
     for (std::size_t k = 0; k < d.t.size(); ++k) {
-      out << d.label << ',' << d.t[k] << ',' << d.hand[k][0] << ',' << d.hand[k][1] << ',' << d.object[k][0]
-          << ',' << d.object[k][1] << ',' << d.start[0] << ',' << d.start[1];
+      out << d.label << ',' << d.t[k] << ',' << d.hand[k][0] << ',' << d.hand[k][1] << ',' << d.object[k][0] << ','
+          << d.object[k][1] << ',' << d.start[0] << ',' << d.start[1];
       if (vel) out << ',' << d.velocity[k][0] << ',' << d.velocity[k][1];
       out << '\n';
     }

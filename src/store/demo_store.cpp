@@ -82,9 +82,7 @@ bool finite_sample(const Sample& s) {
 //! Owns a prepared statement.
 class Stmt {
  public:
-  Stmt(sqlite3* db, const char* sql) {
-    rc_ = sqlite3_prepare_v2(db, sql, -1, &stmt_, nullptr);
-  }
+  Stmt(sqlite3* db, const char* sql) { rc_ = sqlite3_prepare_v2(db, sql, -1, &stmt_, nullptr); }
   ~Stmt() { sqlite3_finalize(stmt_); }
   Stmt(const Stmt&) = delete;
   Stmt& operator=(const Stmt&) = delete;
@@ -172,20 +170,19 @@ struct DemoStore::Impl {
     try {
       // Another process may have created it between our check and the lock.
       if (pragma_int("SELECT count(*) FROM sqlite_master", "reading the schema") == 0) {
-        exec("CREATE TABLE meta(key TEXT PRIMARY KEY, value TEXT NOT NULL);"
-             "INSERT INTO meta VALUES('format','ilogmr demonstration store');"
-             "INSERT INTO meta VALUES('sample_layout',"
-             "'little-endian records: int64 utime [us], float64 state[8] [m], "
-             "float64 velocity[2] [m/s]');"
-             "INSERT INTO meta VALUES('checksum','FNV-1a 64 of the samples blob');"
-             "CREATE TABLE demos(id INTEGER PRIMARY KEY AUTOINCREMENT,"
-             " created_utime INTEGER NOT NULL, num_samples INTEGER NOT NULL,"
-             " source TEXT NOT NULL, checksum INTEGER NOT NULL, samples BLOB NOT NULL);",
-             "cannot create the schema");
-        exec(("PRAGMA application_id=" + std::to_string(kApplicationId)).c_str(),
-             "cannot set application_id");
-        exec(("PRAGMA user_version=" + std::to_string(kSchemaVersion)).c_str(),
-             "cannot set user_version");
+        exec(
+            "CREATE TABLE meta(key TEXT PRIMARY KEY, value TEXT NOT NULL);"
+            "INSERT INTO meta VALUES('format','ilogmr demonstration store');"
+            "INSERT INTO meta VALUES('sample_layout',"
+            "'little-endian records: int64 utime [us], float64 state[8] [m], "
+            "float64 velocity[2] [m/s]');"
+            "INSERT INTO meta VALUES('checksum','FNV-1a 64 of the samples blob');"
+            "CREATE TABLE demos(id INTEGER PRIMARY KEY AUTOINCREMENT,"
+            " created_utime INTEGER NOT NULL, num_samples INTEGER NOT NULL,"
+            " source TEXT NOT NULL, checksum INTEGER NOT NULL, samples BLOB NOT NULL);",
+            "cannot create the schema");
+        exec(("PRAGMA application_id=" + std::to_string(kApplicationId)).c_str(), "cannot set application_id");
+        exec(("PRAGMA user_version=" + std::to_string(kSchemaVersion)).c_str(), "cannot set user_version");
       }
       exec("COMMIT", "cannot commit the schema");
     } catch (...) {
@@ -205,15 +202,13 @@ struct DemoStore::Impl {
     }
     if (version != kSchemaVersion) {
       std::ostringstream m;
-      m << "not an ilogmr store (schema " << version << ", this program reads schema "
-        << kSchemaVersion << ")";
+      m << "not an ilogmr store (schema " << version << ", this program reads schema " << kSchemaVersion << ")";
       fail_msg(m.str());
     }
     Stmt st(db, "SELECT id, created_utime, num_samples, source, checksum, samples FROM demos LIMIT 0");
     if (!st.ok()) {
       if ((st.prepare_rc() & 0xff) == SQLITE_CORRUPT) fail("reading the schema", st.prepare_rc());
-      fail_msg(std::string("not an ilogmr store (schema 1 without a valid demos table: ") +
-               sqlite3_errmsg(db) + ")");
+      fail_msg(std::string("not an ilogmr store (schema 1 without a valid demos table: ") + sqlite3_errmsg(db) + ")");
     }
   }
 
@@ -246,8 +241,8 @@ struct DemoStore::Impl {
     if (info.num_samples <= 0 || info.num_samples > kMaxSamples ||
         bytes != static_cast<std::size_t>(info.num_samples) * kRecordBytes) {
       std::ostringstream m;
-      m << "sample count mismatch in " << demo << " (" << info.num_samples << " samples recorded, "
-        << bytes << " bytes stored, " << kRecordBytes << " per sample)";
+      m << "sample count mismatch in " << demo << " (" << info.num_samples << " samples recorded, " << bytes
+        << " bytes stored, " << kRecordBytes << " per sample)";
       fail_msg(m.str());
     }
     if (blob == nullptr || fnv1a64(blob, bytes) != checksum) fail_msg("checksum mismatch in " + demo);
@@ -388,8 +383,7 @@ std::vector<DemoInfo> DemoStore::list() const {
 std::vector<Sample> DemoStore::load(std::int64_t id) const {
   const Impl& s = *impl_;
   std::lock_guard<std::mutex> lock(s.mu);
-  Stmt st(s.db,
-          "SELECT id, created_utime, num_samples, source, checksum, samples FROM demos WHERE id=?");
+  Stmt st(s.db, "SELECT id, created_utime, num_samples, source, checksum, samples FROM demos WHERE id=?");
   if (!st.ok()) s.fail("cannot load demonstration " + std::to_string(id), st.prepare_rc());
   sqlite3_bind_int64(st.get(), 1, id);
   const int rc = st.step();
@@ -402,8 +396,7 @@ std::vector<Sample> DemoStore::load(std::int64_t id) const {
 std::vector<std::pair<DemoInfo, std::vector<Sample>>> DemoStore::load_all() const {
   const Impl& s = *impl_;
   std::lock_guard<std::mutex> lock(s.mu);
-  Stmt st(s.db,
-          "SELECT id, created_utime, num_samples, source, checksum, samples FROM demos ORDER BY id");
+  Stmt st(s.db, "SELECT id, created_utime, num_samples, source, checksum, samples FROM demos ORDER BY id");
   if (!st.ok()) s.fail("cannot load demonstrations", st.prepare_rc());
   std::vector<std::pair<DemoInfo, std::vector<Sample>>> out;
   int rc;

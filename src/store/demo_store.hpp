@@ -14,16 +14,16 @@ namespace ilogmr::store {
 
 //! One (x, y) sample of the arm experiment: the paper's 8-D state and the hand velocity.
 struct Sample {
-  std::int64_t utime = 0;               //!< [us] time the state was taken
-  std::array<double, 8> state{};        //!< [m] see protocol/arm_features.hpp
-  std::array<double, 2> velocity{};     //!< [m/s]
+  std::int64_t utime = 0;            //!< [us] time the state was taken
+  std::array<double, 8> state{};     //!< [m] see protocol/arm_features.hpp
+  std::array<double, 2> velocity{};  //!< [m/s]
 };
 
 struct DemoInfo {
-  std::int64_t id = 0;            //!< [-] assigned at commit, increasing
-  std::int64_t created_utime = 0; //!< [us] wall clock at commit
-  std::int64_t num_samples = 0;   //!< [-]
-  std::string source;             //!< free text: "teacher", "csv:<file>", ...
+  std::int64_t id = 0;             //!< [-] assigned at commit, increasing
+  std::int64_t created_utime = 0;  //!< [us] wall clock at commit
+  std::int64_t num_samples = 0;    //!< [-]
+  std::string source;              //!< free text: "teacher", "csv:<file>", ...
 };
 
 //! Errors name the file and what is wrong ("<path>: checksum mismatch in demonstration 7").

@@ -40,8 +40,8 @@ using ilogmr::velocity_command_t;
 
 namespace {
 
-constexpr const char* kChannels[4] = {ilogmr::channels::kState, ilogmr::channels::kMode,
-                                      ilogmr::channels::kDemoEvent, ilogmr::channels::kSample};
+constexpr const char* kChannels[4] = {ilogmr::channels::kState, ilogmr::channels::kMode, ilogmr::channels::kDemoEvent,
+                                      ilogmr::channels::kSample};
 constexpr int kInputsPerController = 4000;  // a fresh controller (empty model) this often
 constexpr std::size_t kMaxRemembered = 1 << 16;
 
@@ -95,7 +95,8 @@ class Harness {
         // stream, so mutated states are not all refused as repeated or out of order.
         buf_.assign(r.data, r.data + r.size);
         const std::int64_t seq = next_seq_++;
-        for (int i = 0; i < 8; ++i) buf_[16 + static_cast<std::size_t>(i)] = static_cast<std::uint8_t>(seq >> (56 - 8 * i));
+        for (int i = 0; i < 8; ++i)
+          buf_[16 + static_cast<std::size_t>(i)] = static_cast<std::uint8_t>(seq >> (56 - 8 * i));
         payload = buf_.data();
       }
       if (ch == 0) remember_state(payload, r.size);
@@ -110,7 +111,8 @@ class Harness {
     FUZZ_CHECK(after.io.lcm_errors == 0, "LCM reported an error");
     FUZZ_CHECK(after.tick_allocations == 0, "the control tick allocated");
     FUZZ_CHECK(after.io.publish_failures == 0, "a publication failed");
-    FUZZ_CHECK(after.store_size <= static_cast<std::int64_t>(config_.model.capacity), "the model holds more than its capacity");
+    FUZZ_CHECK(after.store_size <= static_cast<std::int64_t>(config_.model.capacity),
+               "the model holds more than its capacity");
     messages_ += sent;
     states_ += after.io.states - before.io.states;
     samples_ += after.io.samples - before.io.samples;
@@ -147,8 +149,8 @@ class Harness {
     for (double v : c.covariance) FUZZ_CHECK(std::isfinite(v), "non-finite command covariance");
     const double speed = std::hypot(c.velocity[0], c.velocity[1]);
     FUZZ_CHECK(speed <= limits_.max_speed * (1.0 + 1e-12), "command above the maximum speed");
-    const int zero_flags = velocity_command_t::FLAG_STALE | velocity_command_t::FLAG_NO_DATA |
-                           velocity_command_t::FLAG_SHUTDOWN;
+    const int zero_flags =
+        velocity_command_t::FLAG_STALE | velocity_command_t::FLAG_NO_DATA | velocity_command_t::FLAG_SHUTDOWN;
     if ((c.flags & zero_flags) != 0) FUZZ_CHECK(speed == 0.0, "a stale/no-data/shutdown command moves");
     FUZZ_CHECK((c.flags & ~63) == 0, "unknown command flags");
     ++commands_;
@@ -187,7 +189,8 @@ class Harness {
     FUZZ_CHECK(st.rejected_decode >= 0 && st.rejected_nonfinite >= 0 && st.rejected_size >= 0 &&
                    st.rejected_out_of_order >= 0 && st.rejected_repeated >= 0 && st.rejected_samples >= 0,
                "negative rejection counter");
-    FUZZ_CHECK(st.store_size >= 0 && st.store_size <= static_cast<std::int64_t>(config_.model.capacity), "status store_size out of range");
+    FUZZ_CHECK(st.store_size >= 0 && st.store_size <= static_cast<std::int64_t>(config_.model.capacity),
+               "status store_size out of range");
     FUZZ_CHECK(st.clamped >= 0 && st.clamped <= st.ticks, "status clamped out of range");
     ++statuses_;
   }

@@ -41,7 +41,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   double v[2] = {req[0], req[1]};
   const auto rep = ilogmr::controller::apply_limits(lim, hand, v);
   FUZZ_CHECK(std::isfinite(v[0]) && std::isfinite(v[1]), "non-finite command");
-  const bool finite_in = std::isfinite(hand[0]) && std::isfinite(hand[1]) && std::isfinite(req[0]) && std::isfinite(req[1]);
+  const bool finite_in =
+      std::isfinite(hand[0]) && std::isfinite(hand[1]) && std::isfinite(req[0]) && std::isfinite(req[1]);
   if (!finite_in) {
     FUZZ_CHECK(v[0] == 0.0 && v[1] == 0.0 && rep.nonfinite, "non-finite input not zeroed");
     return 0;

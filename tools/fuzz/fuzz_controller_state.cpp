@@ -70,7 +70,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       FUZZ_CHECK(gate.last_seq() == seq_before && gate.resyncs() == resyncs_before, "a refused state changed the gate");
       if (rej == Rejection::kRepeated) FUZZ_CHECK(s.seq == seq_before, "repeated but a different seq");
       if (rej == Rejection::kOutOfOrder) FUZZ_CHECK(s.seq < seq_before, "out of order but not older");
-      if (rej == Rejection::kNonFinite || rej == Rejection::kSize) FUZZ_CHECK(!plausible(s), "a plausible state refused");
+      if (rej == Rejection::kNonFinite || rej == Rejection::kSize)
+        FUZZ_CHECK(!plausible(s), "a plausible state refused");
       continue;
     }
     FUZZ_CHECK(plausible(s), "an implausible state was admitted");

@@ -11,8 +11,8 @@
 #include <unistd.h>
 
 #include <cmath>
-#include <cstdio>
 #include <cstdint>
+#include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
@@ -44,7 +44,8 @@ class Harness {
  public:
   Harness() : lcm_("memq://") {
     FUZZ_CHECK(lcm_.good(), "memq:// did not open");
-    const std::string dir = std::filesystem::is_directory("/dev/shm") ? "/dev/shm" : std::filesystem::temp_directory_path().string();
+    const std::string dir =
+        std::filesystem::is_directory("/dev/shm") ? "/dev/shm" : std::filesystem::temp_directory_path().string();
     path_ = dir + "/ilogmr-fuzz-recorder-" + std::to_string(::getpid()) + ".db";
     remove_files();
     store_ = std::make_unique<store::DemoStore>(path_);
@@ -52,7 +53,8 @@ class Harness {
   }
   ~Harness() {
     if (std::getenv("ILOGMR_FUZZ_VERBOSE") != nullptr) {
-      std::fprintf(stderr, "fuzz_recorder: %ld inputs, %lld states admitted, %lld demonstrations committed, "
+      std::fprintf(stderr,
+                   "fuzz_recorder: %ld inputs, %lld states admitted, %lld demonstrations committed, "
                    "%lld samples published, %lld refused as too long, %lld non-finite refusals\n",
                    inputs_, states_, committed_, published_total_, too_long_, nonfinite_);
     }
@@ -114,8 +116,11 @@ class Harness {
         FUZZ_CHECK(it != published_.end(), "a committed sample was not published");
         const demo_sample_t& m = it->second;
         FUZZ_CHECK(m.count == static_cast<std::int32_t>(samples.size()), "published count differs");
-        for (int k = 0; k < 8; ++k) FUZZ_CHECK(same_bits(m.state[k], samples[i].state[static_cast<std::size_t>(k)]), "published state differs");
-        for (int k = 0; k < 2; ++k) FUZZ_CHECK(same_bits(m.velocity[k], samples[i].velocity[static_cast<std::size_t>(k)]), "published velocity differs");
+        for (int k = 0; k < 8; ++k)
+          FUZZ_CHECK(same_bits(m.state[k], samples[i].state[static_cast<std::size_t>(k)]), "published state differs");
+        for (int k = 0; k < 2; ++k)
+          FUZZ_CHECK(same_bits(m.velocity[k], samples[i].velocity[static_cast<std::size_t>(k)]),
+                     "published velocity differs");
       }
     }
     FUZZ_CHECK(published_.size() == total, "samples published that were not committed");

@@ -13,9 +13,9 @@ namespace ilogmr::fuzz {
 
 //! One record of a fuzz input.
 struct Record {
-  std::uint8_t tag = 0;              //!< what the target does with it
+  std::uint8_t tag = 0;                //!< what the target does with it
   const std::uint8_t* data = nullptr;  //!< payload (inside the input)
-  std::size_t size = 0;              //!< [bytes] payload length
+  std::size_t size = 0;                //!< [bytes] payload length
 };
 
 //! Splits an input into records.

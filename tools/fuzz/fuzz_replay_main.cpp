@@ -77,8 +77,9 @@ Bytes mutate(const std::vector<Bytes>& seeds, std::mt19937_64& rng) {
         b.insert(b.begin() + static_cast<std::ptrdiff_t>(pos), 1 + rng() % 8, static_cast<std::uint8_t>(rng()));
         break;
       case 3:  // erase bytes
-        if (!b.empty()) b.erase(b.begin() + static_cast<std::ptrdiff_t>(pos),
-                                b.begin() + static_cast<std::ptrdiff_t>(std::min(b.size(), pos + 1 + rng() % 8)));
+        if (!b.empty())
+          b.erase(b.begin() + static_cast<std::ptrdiff_t>(pos),
+                  b.begin() + static_cast<std::ptrdiff_t>(std::min(b.size(), pos + 1 + rng() % 8)));
         break;
       case 4:  // truncate
         b.resize(pos);
@@ -89,7 +90,8 @@ Bytes mutate(const std::vector<Bytes>& seeds, std::mt19937_64& rng) {
           if (!o.empty()) {
             const std::size_t from = rng() % o.size();
             const std::size_t len = std::min<std::size_t>(o.size() - from, 1 + rng() % 64);
-            b.insert(b.begin() + static_cast<std::ptrdiff_t>(std::min(pos, b.size())), o.begin() + static_cast<std::ptrdiff_t>(from),
+            b.insert(b.begin() + static_cast<std::ptrdiff_t>(std::min(pos, b.size())),
+                     o.begin() + static_cast<std::ptrdiff_t>(from),
                      o.begin() + static_cast<std::ptrdiff_t>(from + len));
           }
         }
@@ -118,9 +120,10 @@ int main(int argc, char** argv) {
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--help" || a == "-h") {
-      std::printf("usage: %s [--mutate N] [--seed S] <file|dir>...\n"
-                  "Runs the fuzz target on every file, then on N seeded random mutations of them.\n",
-                  argv[0]);
+      std::printf(
+          "usage: %s [--mutate N] [--seed S] <file|dir>...\n"
+          "Runs the fuzz target on every file, then on N seeded random mutations of them.\n",
+          argv[0]);
       return 0;
     }
     if (a == "--mutate" && i + 1 < argc) {

@@ -100,8 +100,9 @@ class Writer {
 
 int main(int argc, char** argv) {
   if (argc != 2 || std::strcmp(argv[1], "--help") == 0) {
-    std::printf("usage: %s <out dir>\nWrites the starting corpus of every ilogmr fuzz target into <out dir>/<target>/.\n",
-                argv[0]);
+    std::printf(
+        "usage: %s <out dir>\nWrites the starting corpus of every ilogmr fuzz target into <out dir>/<target>/.\n",
+        argv[0]);
     return argc == 2 ? 0 : 2;
   }
   const std::filesystem::path out = argv[1];

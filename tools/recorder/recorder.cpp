@@ -49,11 +49,15 @@ Recorder::Recorder(lcm::LCM& lcm, store::DemoStore& store, RecorderOptions optio
   if (store_.read_only()) throw std::invalid_argument("Recorder needs a writable store: " + store_.path());
   subs_.push_back(lcm_.subscribeFunction(
       channels::kDemoEvent,
-      +[](const lcm::ReceiveBuffer* rbuf, const std::string&, Recorder* self) { self->on_event(rbuf->data, rbuf->data_size); },
+      +[](const lcm::ReceiveBuffer* rbuf, const std::string&, Recorder* self) {
+        self->on_event(rbuf->data, rbuf->data_size);
+      },
       this));
   subs_.push_back(lcm_.subscribeFunction(
       channels::kState,
-      +[](const lcm::ReceiveBuffer* rbuf, const std::string&, Recorder* self) { self->on_state(rbuf->data, rbuf->data_size); },
+      +[](const lcm::ReceiveBuffer* rbuf, const std::string&, Recorder* self) {
+        self->on_state(rbuf->data, rbuf->data_size);
+      },
       this));
   // LCM drops messages beyond a subscription's queue capacity (default 30) when the handling
   // thread falls behind; every state of a demonstration and every event matters here.
@@ -137,8 +141,7 @@ void Recorder::on_event(const void* data, std::int64_t size) noexcept {
         drop_demo(&RecorderStats::cancelled, "");
         log("recorder: demonstration cancelled");
         break;
-      case demo_event_t::DELETED:
-        break;  // announcements for controllers
+      case demo_event_t::DELETED: break;  // announcements for controllers
       default: {
         std::lock_guard<std::mutex> lock(mu_);
         ++stats_.rejected_size;
@@ -327,8 +330,8 @@ void Recorder::writer_loop() {
     if (ok) {
       char line[256];
       std::snprintf(line, sizeof line, "recorder: demonstration %lld committed: %zu samples, %.2f s (%s)%s",
-                    static_cast<long long>(report.demo_id), report.num_samples, report.duration_s, store_.path().c_str(),
-                    options_.publish ? "; samples published on ILOGMR_SAMPLE" : "");
+                    static_cast<long long>(report.demo_id), report.num_samples, report.duration_s,
+                    store_.path().c_str(), options_.publish ? "; samples published on ILOGMR_SAMPLE" : "");
       log(line);
       if (observer) observer(report);
     }

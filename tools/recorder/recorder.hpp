@@ -38,25 +38,26 @@ struct RecorderOptions {
   std::string source = "lcm";         //!< stored as each demonstration's source
   bool publish = true;                //!< publish committed samples on ILOGMR_SAMPLE
   store::Plausibility bounds;         //!< positions and steps of an arm's states (the CSV import uses the same)
-  double publish_rate_hz = 10'000.0;  //!< [1/s] pacing of sample messages (0: no pacing), so receivers' socket buffers keep up
+  double publish_rate_hz =
+      10'000.0;  //!< [1/s] pacing of sample messages (0: no pacing), so receivers' socket buffers keep up
   std::function<void(const std::string&)> log;  //!< one line per commit, refusal or failure (any thread)
 };
 
 //! Counters of a Recorder (a snapshot).
 struct RecorderStats {
-  std::int64_t states = 0;                //!< [-] valid states received
-  std::int64_t committed = 0;             //!< [-] demonstrations committed
-  std::int64_t samples_published = 0;     //!< [-] demo_sample_t messages published
-  std::int64_t cancelled = 0;             //!< [-] demonstrations dropped by CANCEL (or a new BEGIN)
-  std::int64_t refused_too_long = 0;      //!< [-] demonstrations over max_samples
-  std::int64_t refused_too_short = 0;     //!< [-] demonstrations with fewer than 2 states
-  std::int64_t refused_scene_change = 0;  //!< [-] demonstrations during which the episode changed
-  std::int64_t store_failures = 0;        //!< [-] commits the store refused (e.g. disk full)
-  std::int64_t end_without_begin = 0;     //!< [-] END or CANCEL with no demonstration in progress
-  std::int64_t rejected_decode = 0;       //!< [-] messages that failed to decode
-  std::int64_t rejected_nonfinite = 0;    //!< [-] states with NaN or Inf
-  std::int64_t rejected_size = 0;         //!< [-] states with bad num_joints, events of unknown type
-  std::int64_t rejected_out_of_order = 0; //!< [-] states whose seq or utime does not increase
+  std::int64_t states = 0;                 //!< [-] valid states received
+  std::int64_t committed = 0;              //!< [-] demonstrations committed
+  std::int64_t samples_published = 0;      //!< [-] demo_sample_t messages published
+  std::int64_t cancelled = 0;              //!< [-] demonstrations dropped by CANCEL (or a new BEGIN)
+  std::int64_t refused_too_long = 0;       //!< [-] demonstrations over max_samples
+  std::int64_t refused_too_short = 0;      //!< [-] demonstrations with fewer than 2 states
+  std::int64_t refused_scene_change = 0;   //!< [-] demonstrations during which the episode changed
+  std::int64_t store_failures = 0;         //!< [-] commits the store refused (e.g. disk full)
+  std::int64_t end_without_begin = 0;      //!< [-] END or CANCEL with no demonstration in progress
+  std::int64_t rejected_decode = 0;        //!< [-] messages that failed to decode
+  std::int64_t rejected_nonfinite = 0;     //!< [-] states with NaN or Inf
+  std::int64_t rejected_size = 0;          //!< [-] states with bad num_joints, events of unknown type
+  std::int64_t rejected_out_of_order = 0;  //!< [-] states whose seq or utime does not increase
   //! [-] finite states that cannot come from an arm: a position beyond bounds.max_coordinate_m, a
   //! negative utime, or a step from the previous state over bounds.max_step_s (each would give a
   //! velocity the store refuses, or overflow the time difference).

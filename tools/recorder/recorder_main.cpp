@@ -50,7 +50,8 @@ int cmd_record(const std::string& url, const std::string& path, ilogmr::recorder
   }
   lcm::LCM lcm(url);
   if (!lcm.good()) {
-    std::fprintf(stderr, "recorder: cannot open LCM on %s (multicast route missing? see tools/lib/multicast-route)\n", url.c_str());
+    std::fprintf(stderr, "recorder: cannot open LCM on %s (multicast route missing? see tools/lib/multicast-route)\n",
+                 url.c_str());
     return 2;
   }
   ro.log = println;
@@ -66,15 +67,17 @@ int cmd_record(const std::string& url, const std::string& path, ilogmr::recorder
   rec.flush();
   const auto s = rec.stats();
   std::fprintf(stderr,
-               "recorder: %lld committed (%lld samples published), %lld cancelled, refused %lld too long / %lld too short / %lld scene reset, %lld "
-               "store failures; %lld states; rejected %lld undecodable, %lld non-finite, %lld bad size, %lld out of order, %lld implausible\n",
+               "recorder: %lld committed (%lld samples published), %lld cancelled, refused %lld too long / %lld too "
+               "short / %lld scene reset, %lld "
+               "store failures; %lld states; rejected %lld undecodable, %lld non-finite, %lld bad size, %lld out of "
+               "order, %lld implausible\n",
                static_cast<long long>(s.committed), static_cast<long long>(s.samples_published),
-               static_cast<long long>(s.cancelled),
-               static_cast<long long>(s.refused_too_long), static_cast<long long>(s.refused_too_short),
-               static_cast<long long>(s.refused_scene_change), static_cast<long long>(s.store_failures),
-               static_cast<long long>(s.states), static_cast<long long>(s.rejected_decode),
-               static_cast<long long>(s.rejected_nonfinite), static_cast<long long>(s.rejected_size),
-               static_cast<long long>(s.rejected_out_of_order), static_cast<long long>(s.rejected_implausible));
+               static_cast<long long>(s.cancelled), static_cast<long long>(s.refused_too_long),
+               static_cast<long long>(s.refused_too_short), static_cast<long long>(s.refused_scene_change),
+               static_cast<long long>(s.store_failures), static_cast<long long>(s.states),
+               static_cast<long long>(s.rejected_decode), static_cast<long long>(s.rejected_nonfinite),
+               static_cast<long long>(s.rejected_size), static_cast<long long>(s.rejected_out_of_order),
+               static_cast<long long>(s.rejected_implausible));
   return 0;
 }
 
@@ -94,8 +97,8 @@ int cmd_list(const std::string& path) {
       ++bad;
     }
     std::printf("%6lld %8lld %7.2f s  %-19s  %-7s %s\n", static_cast<long long>(d.id),
-                static_cast<long long>(d.num_samples), dur, utc(d.created_utime).c_str(), status == "ok" ? "ok" : "CORRUPT",
-                d.source.c_str());
+                static_cast<long long>(d.num_samples), dur, utc(d.created_utime).c_str(),
+                status == "ok" ? "ok" : "CORRUPT", d.source.c_str());
     if (status != "ok") std::printf("         %s\n", status.c_str());
   }
   std::printf("%zu demonstration(s) in %s%s\n", infos.size(), path.c_str(),
@@ -111,7 +114,8 @@ int cmd_export(const std::string& path, const std::string& csv, const std::vecto
       demos.push_back(ilogmr::store::csv_demo_from_samples(std::to_string(info.id), samples));
     }
   } else {
-    for (std::int64_t id : ids) demos.push_back(ilogmr::store::csv_demo_from_samples(std::to_string(id), store.load(id)));
+    for (std::int64_t id : ids)
+      demos.push_back(ilogmr::store::csv_demo_from_samples(std::to_string(id), store.load(id)));
   }
   std::size_t rows = 0;
   for (const auto& d : demos) rows += d.t.size();
@@ -201,9 +205,10 @@ int cmd_delete(const std::string& url, const std::string& path, const std::vecto
 }  // namespace
 
 int main(int argc, char** argv) {
-  CLI::App app{"ilogmr-recorder: records demonstrations (the states between BEGIN and END on ILOGMR_DEMO_EVENT) into\n"
-               "a durable store and publishes their samples on ILOGMR_SAMPLE; lists, exports, imports and deletes them.\n"
-               "Without a subcommand it records."};
+  CLI::App app{
+      "ilogmr-recorder: records demonstrations (the states between BEGIN and END on ILOGMR_DEMO_EVENT) into\n"
+      "a durable store and publishes their samples on ILOGMR_SAMPLE; lists, exports, imports and deletes them.\n"
+      "Without a subcommand it records."};
   app.fallthrough();
   app.require_subcommand(0, 1);
   std::string url = ilogmr::channels::kDefaultUrl;
@@ -215,31 +220,45 @@ int main(int argc, char** argv) {
   int exit_after = 0;
   bool no_publish = false;
   auto* record = app.add_subcommand("record", "Record demonstrations from LCM (the default)");
-  record->add_option("--max-samples", ro.max_samples, "Refuse demonstrations longer than this [samples]")->capture_default_str()->check(CLI::Range(2, 10'000'000));
+  record->add_option("--max-samples", ro.max_samples, "Refuse demonstrations longer than this [samples]")
+      ->capture_default_str()
+      ->check(CLI::Range(2, 10'000'000));
   record->add_option("--source", ro.source, "Source recorded with each demonstration")->capture_default_str();
-  record->add_option("--publish-rate", ro.publish_rate_hz, "Sample messages per second after a commit (0: unpaced)")->capture_default_str()->check(CLI::NonNegativeNumber);
+  record->add_option("--publish-rate", ro.publish_rate_hz, "Sample messages per second after a commit (0: unpaced)")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
   record->add_flag("--no-publish", no_publish, "Do not publish committed samples");
-  record->add_option("--exit-after", exit_after, "Exit after committing this many demonstrations (0: run until SIGINT/SIGTERM)")->capture_default_str()->check(CLI::NonNegativeNumber);
+  record
+      ->add_option("--exit-after", exit_after,
+                   "Exit after committing this many demonstrations (0: run until SIGINT/SIGTERM)")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
 
   app.add_subcommand("list", "List stored demonstrations and verify each (exit 1 if any fails)");
 
   std::string csv;
   std::vector<std::int64_t> ids;
-  auto* exp = app.add_subcommand("export", "Export demonstrations as CSV (demo,t,hand_x,hand_y,object_x,object_y,start_x,start_y,vel_x,vel_y)");
+  auto* exp = app.add_subcommand(
+      "export", "Export demonstrations as CSV (demo,t,hand_x,hand_y,object_x,object_y,start_x,start_y,vel_x,vel_y)");
   exp->add_option("--csv", csv, "Output file ('-' for stdout)")->required();
   exp->add_option("--id", ids, "Only these demonstrations (repeatable)");
 
   std::string import_csv;
   bool import_no_publish = false;
   double import_rate = 10'000.0;
-  auto* imp = app.add_subcommand("import", "Commit the demonstrations of a CSV file (demo,t,hand_x,hand_y,object_x,object_y) and publish their samples");
+  auto* imp = app.add_subcommand(
+      "import",
+      "Commit the demonstrations of a CSV file (demo,t,hand_x,hand_y,object_x,object_y) and publish their samples");
   imp->add_option("--csv", import_csv, "Input file")->required()->check(CLI::ExistingFile);
   imp->add_flag("--no-publish", import_no_publish, "Do not publish the samples");
-  imp->add_option("--publish-rate", import_rate, "Sample messages per second (0: unpaced)")->capture_default_str()->check(CLI::NonNegativeNumber);
+  imp->add_option("--publish-rate", import_rate, "Sample messages per second (0: unpaced)")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
 
   std::vector<std::int64_t> del_ids;
   bool del_no_publish = false;
-  auto* del = app.add_subcommand("delete", "Delete demonstrations and publish DELETED so a running controller forgets them");
+  auto* del =
+      app.add_subcommand("delete", "Delete demonstrations and publish DELETED so a running controller forgets them");
   del->add_option("id", del_ids, "Demonstration id(s)")->required();
   del->add_flag("--no-publish", del_no_publish, "Do not publish DELETED");
 

@@ -130,8 +130,9 @@ void run_task(int task, const Settings& s, Model& all, const std::vector<rollout
 }
 
 void print_table(Results& res) {
-  std::printf("| task | in-area success | in-area error | outside success | outside error | alone error | "
-              "degradation ratio | mean weights in-area (F1 start / F2 robot / F3 object) |\n");
+  std::printf(
+      "| task | in-area success | in-area error | outside success | outside error | alone error | "
+      "degradation ratio | mean weights in-area (F1 start / F2 robot / F3 object) |\n");
   std::printf("|---|---|---|---|---|---|---|---|\n");
   for (int task = 1; task <= 4; ++task) {
     const rollout::Tally& a = res.in_area[task];
@@ -146,9 +147,10 @@ void print_table(Results& res) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  CLI::App app{"ilogmr-rollout: in-process rollout of the paper's four tasks: teach from the scripted teacher's "
-               "paths, reproduce by Euler integration of the model's prediction, score with the experiment's "
-               "metrics."};
+  CLI::App app{
+      "ilogmr-rollout: in-process rollout of the paper's four tasks: teach from the scripted teacher's "
+      "paths, reproduce by Euler integration of the model's prediction, score with the experiment's "
+      "metrics."};
   Settings s;
   add_flags(app, s);
   CLI11_PARSE(app, argc, argv);
@@ -176,10 +178,12 @@ int main(int argc, char** argv) {
   Model all(s.model);
   for (const auto& d : demos) all.insert_batch(d.xs.data(), d.ys.data(), d.ys.size() / 2);
   const ilogmr::Options& o = s.model;
-  std::printf("store %zu samples; N=%d M=%d reg=%g conditioning=%s framings=%s framing-error-memory=%d framing-weight-power=%g\n",
-              all.size(), o.num_neighbors, o.num_components, o.covariance_regularization,
-              ilogmr::cli::conditioning_name(o.conditioning).c_str(), ilogmr::cli::arm_framings_name(o).c_str(),
-              o.framing_error_memory, o.framing_weight_power);
+  std::printf(
+      "store %zu samples; N=%d M=%d reg=%g conditioning=%s framings=%s framing-error-memory=%d "
+      "framing-weight-power=%g\n",
+      all.size(), o.num_neighbors, o.num_components, o.covariance_regularization,
+      ilogmr::cli::conditioning_name(o.conditioning).c_str(), ilogmr::cli::arm_framings_name(o).c_str(),
+      o.framing_error_memory, o.framing_weight_power);
   if (s.diagnose) rollout::print_diagnosis(all, demos, o.num_neighbors);
 
   for (int task = 1; task <= 4; ++task) {

@@ -101,8 +101,8 @@ struct Diagnosis {
 };
 
 // Adds one demonstrated state's E_f and neighbour provenance per framing.
-void diagnose_state(Model& m, const double* x, int task, const std::vector<Demo>& demos, const std::vector<int>& demo_of,
-                    std::vector<std::size_t>& nb, Prediction& p, Diagnosis& d) {
+void diagnose_state(Model& m, const double* x, int task, const std::vector<Demo>& demos,
+                    const std::vector<int>& demo_of, std::vector<std::size_t>& nb, Prediction& p, Diagnosis& d) {
   if (m.predict(x, p) != Status::kOk) return;
   for (int f = 0; f < 3; ++f) {
     const auto fu = static_cast<std::size_t>(f);
@@ -126,7 +126,8 @@ void diagnose_state(Model& m, const double* x, int task, const std::vector<Demo>
 void print_diagnosis(Model& m, const std::vector<Demo>& demos, int num_neighbors) {
   Prediction p;
   std::vector<int> demo_of;  // stored row -> demonstration
-  for (std::size_t i = 0; i < demos.size(); ++i) demo_of.insert(demo_of.end(), demos[i].ys.size() / 2, static_cast<int>(i));
+  for (std::size_t i = 0; i < demos.size(); ++i)
+    demo_of.insert(demo_of.end(), demos[i].ys.size() / 2, static_cast<int>(i));
   std::vector<std::size_t> nb(static_cast<std::size_t>(num_neighbors));
   for (int task = 1; task <= 4; ++task) {
     Diagnosis d;
@@ -136,10 +137,11 @@ void print_diagnosis(Model& m, const std::vector<Demo>& demos, int num_neighbors
         diagnose_state(m, demo.xs.data() + arm::kStateDim * k, task, demos, demo_of, nb, p, d);
     }
     const double c = d.count;
-    std::printf("task %d: mean E_f at demonstrated states [rad] %.3f / %.3f / %.3f; demonstrations among the "
-                "neighbours %.1f / %.1f / %.1f; share of the same task %.2f / %.2f / %.2f\n",
-                task, d.error[0] / c, d.error[1] / c, d.error[2] / c, d.demos[0] / c, d.demos[1] / c, d.demos[2] / c,
-                d.same[0] / c, d.same[1] / c, d.same[2] / c);
+    std::printf(
+        "task %d: mean E_f at demonstrated states [rad] %.3f / %.3f / %.3f; demonstrations among the "
+        "neighbours %.1f / %.1f / %.1f; share of the same task %.2f / %.2f / %.2f\n",
+        task, d.error[0] / c, d.error[1] / c, d.error[2] / c, d.demos[0] / c, d.demos[1] / c, d.demos[2] / c,
+        d.same[0] / c, d.same[1] / c, d.same[2] / c);
   }
 }
 

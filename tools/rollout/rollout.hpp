@@ -35,11 +35,11 @@ Demo make_demo(int task, teacher::Rng& rng, const SceneScales& scales);
 
 //! How a reproduction runs.
 struct RolloutSpec {
-  int steps = 0;                              //!< [-] predictions (and Euler steps)
-  double dt = 0.01;                           //!< [s] step
-  double max_speed = scene::kMaxHandSpeed;    //!< [m/s] speed limit, as the controller's
-  int only_framing = -1;                      //!< >= 0: predict with this framing alone (an oracle)
-  int trace_every = 0;                        //!< > 0: print the framings every this many steps
+  int steps = 0;                            //!< [-] predictions (and Euler steps)
+  double dt = 0.01;                         //!< [s] step
+  double max_speed = scene::kMaxHandSpeed;  //!< [m/s] speed limit, as the controller's
+  int only_framing = -1;                    //!< >= 0: predict with this framing alone (an oracle)
+  int trace_every = 0;                      //!< > 0: print the framings every this many steps
 };
 
 //! A reproduction: the hand's trajectory and the mean framing weights along it.
@@ -59,8 +59,8 @@ struct Tally {
   double err = 0.0;
   std::array<double, kMaxFramings> w{};
   void add(const metrics::Evaluation& e, const Run& r);
-  double rate() const { return runs ? 100.0 * ok / runs : 0.0; }   //!< [%] success
-  double mean_err() const { return runs ? err / runs : 0.0; }      //!< [-] mean error
+  double rate() const { return runs ? 100.0 * ok / runs : 0.0; }  //!< [%] success
+  double mean_err() const { return runs ? err / runs : 0.0; }     //!< [-] mean error
 };
 
 //! One line per reproduction (--verbose).

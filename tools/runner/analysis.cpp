@@ -44,7 +44,8 @@ Degradation degradation(const ExperimentRecord& rec, int task) {
   const std::size_t paired = rec.select("degradation", task, 1).size();
   Degradation d;
   for (int level = 1; level <= n; ++level) {
-    std::vector<const RunResult*> rs = level == n ? rec.select("in_area", task) : rec.select("degradation", task, level);
+    std::vector<const RunResult*> rs =
+        level == n ? rec.select("in_area", task) : rec.select("degradation", task, level);
     if (level == n && paired > 0 && rs.size() > paired) rs.resize(paired);  // the same scenes as the other levels
     const auto set = rec.degradation_sets.find({task, level});
     d.levels.push_back({level, set == rec.degradation_sets.end() ? "" : tasks_label(set->second), aggregate(rs)});
@@ -87,16 +88,20 @@ std::vector<TargetCheck> check_targets(const ExperimentRecord& rec, const Result
   const auto success = [&](const std::string& condition, const std::map<int, Aggregate>& per_task, double min_rate) {
     for (const auto& [task, a] : per_task)
       if (a.runs > 0)
-        out.push_back({condition + "_success_task" + std::to_string(task), ">= " + fmt("%.2f", min_rate),
-                       {a.success_rate}, a.success_rate >= min_rate});
+        out.push_back({condition + "_success_task" + std::to_string(task),
+                       ">= " + fmt("%.2f", min_rate),
+                       {a.success_rate},
+                       a.success_rate >= min_rate});
   };
   success("in_area", r.in_area, want.in_area_success);
   success("outside", r.outside, want.outside_success);
   for (int task : rec.tasks) {
     const std::optional<double>& ratio = r.degradation.at(task).ratio;
     if (ratio)
-      out.push_back({"degradation_ratio_task" + std::to_string(task), "<= " + fmt("%.2f", want.degradation_ratio),
-                     {*ratio}, *ratio <= want.degradation_ratio});
+      out.push_back({"degradation_ratio_task" + std::to_string(task),
+                     "<= " + fmt("%.2f", want.degradation_ratio),
+                     {*ratio},
+                     *ratio <= want.degradation_ratio});
   }
   if (r.framings_vs_none) {
     const double with = r.framings_vs_none->framings.error.mean, without = r.framings_vs_none->no_framings.error.mean;

@@ -41,7 +41,7 @@ struct RunSpec {
   int level = 0;          //!< [-] tasks stored (in_area, degradation); 0 otherwise
   std::string job;        //!< pipeline that ran it
   Scene scene;
-  int steps = 0;          //!< [-] reproduction length
+  int steps = 0;  //!< [-] reproduction length
 };
 
 struct RunResult {
@@ -53,10 +53,10 @@ struct RunResult {
 
 //! Fig. 12: the pair of task 2's demonstrations a condition was taught with.
 struct DemoPair {
-  std::string key;                         //!< "alike" or "distinct"
-  std::array<int, 2> demos{};              //!< [-] Demo::index_in_task of the two
+  std::string key;                          //!< "alike" or "distinct"
+  std::array<int, 2> demos{};               //!< [-] Demo::index_in_task of the two
   std::array<std::int64_t, 2> store_ids{};  //!< Demo::id of the two
-  std::array<double, 3> distance{};        //!< [-] normalised DTW between them, per metrics::Frame
+  std::array<double, 3> distance{};         //!< [-] normalised DTW between them, per metrics::Frame
 };
 
 //! Everything the experiment recorded: the input of analyse() and of the report.
@@ -64,14 +64,14 @@ struct ExperimentRecord {
   Config config;
   std::string demos_source;  //!< where the demonstrations came from (for the report)
   std::vector<Demo> demos;
-  std::vector<int> tasks;    //!< tasks present in the demonstrations, ascending
+  std::vector<int> tasks;                      //!< tasks present in the demonstrations, ascending
   std::map<int, metrics::TaskReference> refs;  //!< per task
   std::map<int, double> demo_duration;         //!< [s] mean per task
   std::map<int, int> steps;                    //!< [-] reproduction steps per task
   std::vector<RunResult> runs;
   std::map<std::pair<int, int>, std::vector<int>> degradation_sets;  //!< (task, level) -> tasks stored
-  std::array<double, 2> fig11_start{};  //!< [m] the fixed start of the framings / no_framings runs
-  std::vector<DemoPair> fig12_pairs;    //!< alike, distinct (empty: fig. 12 not run)
+  std::array<double, 2> fig11_start{};                    //!< [m] the fixed start of the framings / no_framings runs
+  std::vector<DemoPair> fig12_pairs;                      //!< alike, distinct (empty: fig. 12 not run)
   double wall_s = 0.0, teach_s = 0.0, reproduce_s = 0.0;  //!< [s]
 
   //! The runs that are done with this condition, task (0: any) and level (-1: any), in run order.
@@ -81,8 +81,8 @@ struct ExperimentRecord {
 //! Aggregate of a set of runs.
 struct Aggregate {
   int runs = 0;
-  double success_rate = 0.0;  //!< [-]
-  metrics::Summary error;     //!< [-] metrics::Evaluation::error
+  double success_rate = 0.0;            //!< [-]
+  metrics::Summary error;               //!< [-] metrics::Evaluation::error
   std::array<double, 4> mean_weight{};  //!< [-] framing weights averaged over every status received
   int num_framings = 0;
   //! The framing of the largest mean weight (a metrics::Frame); -1 without framings.
@@ -136,11 +136,11 @@ struct TargetCheck {
 };
 
 struct Results {
-  std::map<int, TaskDemos> demos;                 //!< per task
-  std::map<int, Aggregate> in_area, outside;      //!< per task (runs 0: none)
-  std::map<int, Degradation> degradation;         //!< per task
+  std::map<int, TaskDemos> demos;                  //!< per task
+  std::map<int, Aggregate> in_area, outside;       //!< per task (runs 0: none)
+  std::map<int, Degradation> degradation;          //!< per task
   std::optional<FramingsVsNone> framings_vs_none;  //!< fig. 11
-  std::vector<Fig12> fig12;                       //!< one per ExperimentRecord::fig12_pairs
+  std::vector<Fig12> fig12;                        //!< one per ExperimentRecord::fig12_pairs
   Timing timing;
   std::vector<TargetCheck> targets;  //!< in-area, outside, degradation per task, then fig. 11
 };

@@ -24,7 +24,9 @@ const std::string& checked_url(const std::string& url) {
 }  // namespace
 
 Bus::Bus(const std::string& url) : url_(url), lcm_(checked_url(url)) {
-  if (!lcm_.good()) throw std::runtime_error("LCM: cannot open " + url + " (is there a multicast route? see tools/lib/multicast-route)");
+  if (!lcm_.good())
+    throw std::runtime_error("LCM: cannot open " + url +
+                             " (is there a multicast route? see tools/lib/multicast-route)");
   ring_seq_.fill(-1);
   // Subscribed from the thread that handles: with LCM 1.3.1 a receive setup that failed in one
   // thread makes a handle from another wait forever, and this destructor would never return.

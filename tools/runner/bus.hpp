@@ -22,9 +22,9 @@ namespace ilogmr::runner {
 
 //! One arm_state_t as seen on the bus.
 struct StateRecord {
-  std::int64_t seq = 0;         //!< [-]
-  std::int64_t episode = 0;     //!< [-]
-  std::int64_t utime = 0;       //!< [us] simulation clock
+  std::int64_t seq = 0;            //!< [-]
+  std::int64_t episode = 0;        //!< [-]
+  std::int64_t utime = 0;          //!< [us] simulation clock
   std::array<double, 2> hand{};    //!< [m]
   std::array<double, 2> start{};   //!< [m]
   std::array<double, 2> object{};  //!< [m]
@@ -32,8 +32,8 @@ struct StateRecord {
 
 //! One controller_status_t with where it fell in the state stream.
 struct StatusRecord {
-  ilogmr::controller_status_t msg;  //!< as received
-  std::int64_t last_state_seq = -1; //!< [-] seq of the newest state received before it
+  ilogmr::controller_status_t msg;   //!< as received
+  std::int64_t last_state_seq = -1;  //!< [-] seq of the newest state received before it
 };
 
 //! One velocity_command_t with its latency seen on the bus.
@@ -41,7 +41,7 @@ struct CommandRecord {
   std::int64_t state_seq = -1;       //!< [-]
   std::array<double, 2> velocity{};  //!< [m/s]
   std::int32_t flags = 0;            //!< [-]
-  double latency_us = -1.0;  //!< [us] bus receipt of the state -> bus receipt of this command (-1: unknown)
+  double latency_us = -1.0;          //!< [us] bus receipt of the state -> bus receipt of this command (-1: unknown)
 };
 
 //! Thread-safety: all members may be called from any thread; handlers run on the bus's own
@@ -73,8 +73,8 @@ class Bus {
 
   std::optional<StateRecord> latest_state() const;
   std::optional<ilogmr::controller_status_t> latest_status() const;
-  std::int64_t states_received() const;   //!< [-] since start
-  std::int64_t rejected() const;          //!< [-] messages that failed to decode
+  std::int64_t states_received() const;  //!< [-] since start
+  std::int64_t rejected() const;         //!< [-] messages that failed to decode
 
  private:
   void on_state(const lcm::ReceiveBuffer* rbuf, const std::string& channel);

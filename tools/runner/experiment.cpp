@@ -51,8 +51,8 @@ namespace {
 struct JobSpec {
   std::string name;
   std::string store;
-  std::string framings;       // "" or "all"
-  std::vector<int> runs;      // indices into the run table
+  std::string framings;   // "" or "all"
+  std::vector<int> runs;  // indices into the run table
 };
 
 // ---- Progress line ----------------------------------------------------------------------------------
@@ -91,7 +91,8 @@ class Progress {
     char line[256];
     if (total_ > 0 && done_ > 0) {
       const double eta = std::chrono::duration<double>(now - runs_t0_).count() / done_ * (total_ - done_);
-      std::snprintf(line, sizeof line, "ilogmr-experiment: %s: reproductions %d/%d (last: %s), %.0f s elapsed, ~%.0f s left",
+      std::snprintf(line, sizeof line,
+                    "ilogmr-experiment: %s: reproductions %d/%d (last: %s), %.0f s elapsed, ~%.0f s left",
                     phase_.c_str(), done_, total_, last_.c_str(), el, eta);
     } else {
       std::snprintf(line, sizeof line, "ilogmr-experiment: %s, %.0f s elapsed", phase_.c_str(), el);
@@ -275,8 +276,7 @@ void Experiment::prepare_dirs() {
       const std::string ext = e.path().extension().string();
       const std::string name = e.path().filename().string();
       const std::string tail = name.size() > 7 ? name.substr(name.size() - 7) : std::string();
-      if (ext == ".log" || ext == ".db" || tail == ".db-wal" || tail == ".db-shm")
-        fs::remove(e.path());
+      if (ext == ".log" || ext == ".db" || tail == ".db-wal" || tail == ".db-shm") fs::remove(e.path());
     }
   all_store_ = work_ + "/all.db";
 }
@@ -394,7 +394,8 @@ Experiment::InAreaScenes Experiment::plan_in_area_and_outside(std::mt19937_64& r
     for (const Scene& s : in_area[task]) add_run("in_area", task, n, s, main_job_);
   }
   for (int task : rec_.tasks)
-    for (int i = 0; i < cfg_.outside_runs; ++i) add_run("outside", task, 0, outside_scene(rng, task, squares), main_job_);
+    for (int i = 0; i < cfg_.outside_runs; ++i)
+      add_run("outside", task, 0, outside_scene(rng, task, squares), main_job_);
   return in_area;
 }
 
@@ -551,7 +552,8 @@ int Experiment::run() {
   programs_.bin_dir = cfg_.bin_dir;
   programs_.rate_hz = cfg_.rate_hz;
   programs_.controller_extra = cfg_.controller_args;
-  programs_.teacher_extra = {"--start-scale", fmt("%.17g", cfg_.start_scale), "--object-scale", fmt("%.17g", cfg_.object_scale)};
+  programs_.teacher_extra = {"--start-scale", fmt("%.17g", cfg_.start_scale), "--object-scale",
+                             fmt("%.17g", cfg_.object_scale)};
   programs_.check(cfg_.store_in.empty());
   rec_.demos_source = demos_source();
   prepare_dirs();

@@ -1,6 +1,6 @@
 // ilogmr-experiment: the paper's experiment (section III) over the real processes.
-#include <CLI/CLI.hpp>
 #include <unistd.h>
+#include <CLI/CLI.hpp>
 
 #include <climits>
 #include <cstdio>
@@ -38,40 +38,55 @@ void add_options(CLI::App& app, Config& cfg, bool& no_plots) {
                  "teach from this CSV (columns demo,t,hand_x,hand_y,object_x,object_y, robot frame, m and s) "
                  "instead of the scripted teacher")
       ->check(CLI::ExistingFile);
-  app.add_option("--store", cfg.store_in,
-                 "skip teaching: reproduce from the demonstrations of this store (e.g. out/work/all.db of an earlier run)")
+  app.add_option(
+         "--store", cfg.store_in,
+         "skip teaching: reproduce from the demonstrations of this store (e.g. out/work/all.db of an earlier run)")
       ->check(CLI::ExistingFile)
       ->excludes("--demos");
   app.add_flag("--quick", cfg.quick, "few reproductions per condition (a smoke test, about a minute)");
-  app.add_option("--jobs", cfg.jobs, "sim+controller pipelines run at once")->capture_default_str()->check(CLI::Range(1, 16));
-  app.add_option("--bin-dir", cfg.bin_dir, "folder of ilogmr-sim, -controller, -recorder, -teacher")->capture_default_str();
+  app.add_option("--jobs", cfg.jobs, "sim+controller pipelines run at once")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 16));
+  app.add_option("--bin-dir", cfg.bin_dir, "folder of ilogmr-sim, -controller, -recorder, -teacher")
+      ->capture_default_str();
   app.add_option("--python", cfg.python, "Python with matplotlib for the figures")->capture_default_str();
   app.add_flag("--no-plots", no_plots, "skip the PNG figures");
   app.add_option("--demos-per-task", cfg.demos_per_task, "scripted teacher: demonstrations per task")
-      ->capture_default_str()->check(CLI::Range(1, 100));
+      ->capture_default_str()
+      ->check(CLI::Range(1, 100));
   app.add_option("--in-area-runs", cfg.in_area_runs, "reproductions per task from the start square")
-      ->capture_default_str()->check(CLI::Range(1, 1000));
+      ->capture_default_str()
+      ->check(CLI::Range(1, 1000));
   app.add_option("--outside-runs", cfg.outside_runs, "reproductions per task from outside it")
-      ->capture_default_str()->check(CLI::Range(0, 1000));
+      ->capture_default_str()
+      ->check(CLI::Range(0, 1000));
   app.add_option("--degradation-runs", cfg.degradation_runs, "reproductions per task and number of tasks stored")
-      ->capture_default_str()->check(CLI::Range(0, 1000));
+      ->capture_default_str()
+      ->check(CLI::Range(0, 1000));
   app.add_option("--framing-runs", cfg.framing_runs, "task 2 reproductions with and without framings (fig. 11)")
-      ->capture_default_str()->check(CLI::Range(0, 1000));
+      ->capture_default_str()
+      ->check(CLI::Range(0, 1000));
   app.add_option("--fig12-runs", cfg.fig12_runs, "task 2 reproductions per demonstration pair (fig. 12)")
-      ->capture_default_str()->check(CLI::Range(0, 1000));
+      ->capture_default_str()
+      ->check(CLI::Range(0, 1000));
   app.add_option("--duration-factor", cfg.duration_factor,
                  "reproduction duration / the task's mean demonstration duration")
-      ->capture_default_str()->check(CLI::Range(0.2, 10.0));
+      ->capture_default_str()
+      ->check(CLI::Range(0.2, 10.0));
   app.add_option("--controller-arg", cfg.controller_args,
                  "extra argument for every ilogmr-controller, repeatable (e.g. --controller-arg=--num-neighbors=100)")
       ->allow_extra_args(false);
-  app.add_option("--rate-hz", cfg.rate_hz, "[Hz] sim step rate")->capture_default_str()->check(CLI::Range(10.0, 1000.0));
+  app.add_option("--rate-hz", cfg.rate_hz, "[Hz] sim step rate")
+      ->capture_default_str()
+      ->check(CLI::Range(10.0, 1000.0));
   app.add_option("--start-scale", cfg.start_scale,
                  "scale the start square and the outside ring about the centre (demonstrations and reproductions; "
                  "1: the scene of the README's results)")
-      ->capture_default_str()->check(CLI::Range(0.1, ilogmr::scene::kMaxSceneScale));
+      ->capture_default_str()
+      ->check(CLI::Range(0.1, ilogmr::scene::kMaxSceneScale));
   app.add_option("--object-scale", cfg.object_scale, "scale each object square about its corner's centre, likewise")
-      ->capture_default_str()->check(CLI::Range(0.1, ilogmr::scene::kMaxSceneScale));
+      ->capture_default_str()
+      ->check(CLI::Range(0.1, ilogmr::scene::kMaxSceneScale));
 }
 
 // --quick sets the run counts the user did not give explicitly.

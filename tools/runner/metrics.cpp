@@ -147,7 +147,8 @@ const char* task_name(int task) {
 }
 
 TaskReference make_reference(int task, const std::vector<Trajectory>& demos, const Criteria& criteria) {
-  if (demos.empty()) throw std::invalid_argument("make_reference: task " + std::to_string(task) + " has no demonstrations");
+  if (demos.empty())
+    throw std::invalid_argument("make_reference: task " + std::to_string(task) + " has no demonstrations");
   TaskReference ref;
   ref.task = task;
   ref.frame = relevant_frame(task);
@@ -163,7 +164,8 @@ TaskReference make_reference(int task, const std::vector<Trajectory>& demos, con
     ref.demo_radius += median_radius(rel_obj) / n;
     ref.demo_swept += std::fabs(swept_angle(rel_obj)) / n;
   }
-  if (!(ref.size > 0.0)) throw std::invalid_argument("make_reference: task " + std::to_string(task) + " demonstrations have zero size");
+  if (!(ref.size > 0.0))
+    throw std::invalid_argument("make_reference: task " + std::to_string(task) + " demonstrations have zero size");
   return ref;
 }
 
@@ -185,16 +187,12 @@ Evaluation evaluate(const TaskReference& ref, const Trajectory& repro, const Cri
   ev.swept_deg = std::fabs(swept_angle(rel_obj)) * 180.0 / kPi;
   ev.radius_ratio = ref.demo_radius > 0.0 ? median_radius(rel_obj) / ref.demo_radius : 0.0;
   switch (ref.task) {
-    case 1:
-      ev.success = ev.final_distance <= criteria.reach_tolerance * ref.reach_size;
-      break;
+    case 1: ev.success = ev.final_distance <= criteria.reach_tolerance * ref.reach_size; break;
     case 3:
       ev.success = ev.swept_deg * kPi / 180.0 >= criteria.encircle_min_angle &&
                    std::fabs(ev.radius_ratio - 1.0) <= criteria.encircle_radius_tolerance;
       break;
-    default:
-      ev.success = ev.error <= criteria.shape_tolerance;
-      break;
+    default: ev.success = ev.error <= criteria.shape_tolerance; break;
   }
   return ev;
 }

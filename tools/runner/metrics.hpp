@@ -76,39 +76,37 @@ struct Criteria {
 //! What the demonstrations of one task define: its frame, its demonstrations in that frame and
 //! the sizes used to normalise. Built from the task's demonstrations only.
 struct TaskReference {
-  int task = 0;                 //!< [-] 1..4
-  Frame frame = Frame::kStart;  //!< [-] relevant frame
-  std::vector<Path> demos;      //!< [m] demonstrations in `frame`, decimated
-  double size = 0.0;            //!< [m] mean bounding-box diagonal of the demos in `frame`
-  double reach_size = 0.0;      //!< [m] mean initial hand-object distance (task 1)
+  int task = 0;                      //!< [-] 1..4
+  Frame frame = Frame::kStart;       //!< [-] relevant frame
+  std::vector<Path> demos;           //!< [m] demonstrations in `frame`, decimated
+  double size = 0.0;                 //!< [m] mean bounding-box diagonal of the demos in `frame`
+  double reach_size = 0.0;           //!< [m] mean initial hand-object distance (task 1)
   double demo_final_distance = 0.0;  //!< [m] mean final hand-object distance of the demos
-  double demo_radius = 0.0;     //!< [m] mean median hand-object distance of the demos (task 3)
-  double demo_swept = 0.0;      //!< [rad] mean |swept angle| around the object of the demos
+  double demo_radius = 0.0;          //!< [m] mean median hand-object distance of the demos (task 3)
+  double demo_swept = 0.0;           //!< [rad] mean |swept angle| around the object of the demos
 };
 
 //! Builds the reference of `task` from its demonstrations. Throws std::invalid_argument if
 //! there are none or if they have zero size.
-TaskReference make_reference(int task, const std::vector<Trajectory>& demos,
-                             const Criteria& criteria = {});
+TaskReference make_reference(int task, const std::vector<Trajectory>& demos, const Criteria& criteria = {});
 
 //! The evaluation of one reproduction.
 struct Evaluation {
   //! [-] normalised DTW distance to the nearest demonstration in the relevant frame:
   //! dtw_mean_distance / reference size. The error used for all ratios and comparisons.
   double error = 0.0;
-  bool success = false;        //!< the task's success criterion (see Criteria)
-  double final_distance = 0.0; //!< [m] final hand-object distance
-  double swept_deg = 0.0;      //!< [deg] |net angle| swept around the object
-  double radius_ratio = 0.0;   //!< [-] median hand-object distance / demonstrated one
-  int nearest_demo = -1;       //!< [-] index of the nearest demonstration (DTW)
+  bool success = false;         //!< the task's success criterion (see Criteria)
+  double final_distance = 0.0;  //!< [m] final hand-object distance
+  double swept_deg = 0.0;       //!< [deg] |net angle| swept around the object
+  double radius_ratio = 0.0;    //!< [-] median hand-object distance / demonstrated one
+  int nearest_demo = -1;        //!< [-] index of the nearest demonstration (DTW)
 };
 
 //! Evaluates a reproduction against the task's reference. Throws on an empty trajectory.
 Evaluation evaluate(const TaskReference& ref, const Trajectory& repro, const Criteria& criteria = {});
 
 //! Normalised DTW between two trajectories in frame f (used for demonstration pairs).
-double pair_distance(const Trajectory& a, const Trajectory& b, Frame f, double size,
-                     std::size_t dtw_points = 200);
+double pair_distance(const Trajectory& a, const Trajectory& b, Frame f, double size, std::size_t dtw_points = 200);
 
 //! Summary statistics of a list of values (empty: all zero, count 0).
 struct Summary {

@@ -45,7 +45,8 @@ std::vector<std::string> Programs::sim(const std::string& url) const {
 std::vector<std::string> Programs::controller(const std::string& url, const std::string& store,
                                               const std::string& framings) const {
   // Status at 50 Hz (wall clock): framing weights every ~20 ms of the lockstep run.
-  std::vector<std::string> a{path("ilogmr-controller"), "--url", url, "--lockstep", "--store", store, "--status-rate", "50"};
+  std::vector<std::string> a{path("ilogmr-controller"), "--url", url, "--lockstep", "--store", store,
+                             "--status-rate",           "50"};
   if (!framings.empty()) {
     a.push_back("--framings");
     a.push_back(framings);
@@ -65,7 +66,7 @@ std::vector<std::string> Programs::teacher(const std::string& url, const std::st
   // two loaded cores (the sanitizer pass, concurrent tests) a confirmation can take longer, and
   // a demonstration given twice is stored twice.
   std::vector<std::string> a{path("ilogmr-teacher"), "--url", url, "--seed", std::to_string(seed),
-                             "--recorder-timeout", "120"};
+                             "--recorder-timeout",   "120"};
   if (csv.empty()) {
     a.insert(a.end(), {"--tasks", tasks, "--demos-per-task", std::to_string(demos_per_task)});
     a.insert(a.end(), teacher_extra.begin(), teacher_extra.end());
@@ -82,7 +83,8 @@ void Programs::check(bool teaching) const {
     if (access(path(p).c_str(), X_OK) != 0) missing += std::string(missing.empty() ? "" : ", ") + path(p);
   }
   if (!missing.empty())
-    throw std::runtime_error("missing programs: " + missing + " (build them: cmake --build <build> or use tools/experiment)");
+    throw std::runtime_error("missing programs: " + missing +
+                             " (build them: cmake --build <build> or use tools/experiment)");
 }
 
 namespace {
@@ -118,7 +120,7 @@ UdpmReservation::UdpmReservation() {
   std::random_device rd;
   std::mt19937 rng(rd() ^ (static_cast<unsigned>(getpid()) << 16) ^ counter.fetch_add(1) * 7919u);
   const auto [eph_lo, eph_hi] = ephemeral_port_range();
-  const int lo = 20000, hi = 65535;  // above the usual fixed LCM ports (7667, the tests' 76xx-79xx)
+  const int lo = 20000, hi = 65535;        // above the usual fixed LCM ports (7667, the tests' 76xx-79xx)
   std::vector<std::pair<int, int>> spans;  // the pieces of [lo, hi] outside the ephemeral range
   if (eph_lo > lo) spans.emplace_back(lo, std::min(hi, eph_lo - 1));
   if (eph_hi < hi) spans.emplace_back(std::max(lo, eph_hi + 1), hi);
@@ -204,7 +206,8 @@ void Pipeline::fail(const std::string& what) {
 
 void Pipeline::check_alive() {
   for (Process* p : {sim_.get(), controller_.get(), recorder_.get()}) {
-    if (p != nullptr && !p->running()) fail(p->name() + " exited unexpectedly with status " + std::to_string(*p->exit_status()));
+    if (p != nullptr && !p->running())
+      fail(p->name() + " exited unexpectedly with status " + std::to_string(*p->exit_status()));
   }
 }
 

@@ -21,14 +21,15 @@ namespace ilogmr::runner {
 
 //! Where the programs are and how they are called (the only place that knows their flags).
 struct Programs {
-  std::string bin_dir;  //!< folder holding ilogmr-sim, ilogmr-controller, ilogmr-recorder, ilogmr-teacher
+  std::string bin_dir;     //!< folder holding ilogmr-sim, ilogmr-controller, ilogmr-recorder, ilogmr-teacher
   double rate_hz = 100.0;  //!< [Hz] sim step rate (dt = 1 / rate_hz)
   std::vector<std::string> controller_extra;  //!< appended to every controller command line
   std::vector<std::string> teacher_extra;     //!< appended to the scripted teacher's command line
   std::string path(const std::string& program) const { return bin_dir + "/" + program; }
   std::vector<std::string> sim(const std::string& url) const;
   //! framings: "" for the paper's three, "all" for one over all 8 dimensions.
-  std::vector<std::string> controller(const std::string& url, const std::string& store, const std::string& framings) const;
+  std::vector<std::string> controller(const std::string& url, const std::string& store,
+                                      const std::string& framings) const;
   std::vector<std::string> recorder(const std::string& url, const std::string& store) const;
   //! csv empty: the scripted teacher (tasks "1,2,3,4"); else teach the CSV's demonstrations.
   std::vector<std::string> teacher(const std::string& url, const std::string& tasks, int demos_per_task,
@@ -63,11 +64,11 @@ class UdpmReservation {
 };
 
 struct PipelineOptions {
-  std::string name;         //!< tag for logs and errors ("teach", "deg-t1-k2", ...)
-  std::string url;          //!< LCM URL; "" (the default) reserves a private one (UdpmReservation)
-  std::string store;        //!< the controller's store file
-  std::string framings;     //!< "" (paper) or "all"
-  std::string log_dir;      //!< children's logs go to <log_dir>/<name>-<program>.log
+  std::string name;      //!< tag for logs and errors ("teach", "deg-t1-k2", ...)
+  std::string url;       //!< LCM URL; "" (the default) reserves a private one (UdpmReservation)
+  std::string store;     //!< the controller's store file
+  std::string framings;  //!< "" (paper) or "all"
+  std::string log_dir;   //!< children's logs go to <log_dir>/<name>-<program>.log
   std::chrono::milliseconds ready_timeout{30000};  //!< start-up budget
 };
 

@@ -70,8 +70,9 @@ Json config_json(const ExperimentRecord& rec) {
 
 Json criteria_json(const mt::Criteria& c) {
   return Json::object()
-      .set("error", "DTW mean point distance to the nearest demonstration of the task, in the task's frame, / "
-                    "the demonstrations' mean bounding-box diagonal in that frame")
+      .set("error",
+           "DTW mean point distance to the nearest demonstration of the task, in the task's frame, / "
+           "the demonstrations' mean bounding-box diagonal in that frame")
       .set("task1", "final hand-object distance <= " + fmt("%.2f", c.reach_tolerance) +
                         " x mean initial hand-object distance of the demonstrations")
       .set("task2_task4", "error <= " + fmt("%.2f", c.shape_tolerance))
@@ -116,7 +117,8 @@ Json degradation_json(const Results& r) {
   for (const auto& [task, d] : r.degradation) {
     Json levels = Json::array();
     for (const DegradationLevel& l : d.levels)
-      if (l.runs.runs > 0) levels.push(aggregate_json(l.runs).set("tasks_stored", l.tasks_stored).set("level", l.level));
+      if (l.runs.runs > 0)
+        levels.push(aggregate_json(l.runs).set("tasks_stored", l.tasks_stored).set("level", l.level));
     Json j = Json::object().set("levels", levels);
     if (d.ratio) j.set("ratio_all_over_only", *d.ratio);
     deg.set(std::to_string(task), j);
@@ -138,13 +140,15 @@ Json fig12_json(const Results& r) {
   for (const Fig12& e : r.fig12) {
     const DemoPair& p = *e.pair;
     Json dist = Json::object();
-    for (int f = 0; f < 3; ++f) dist.set(mt::to_string(static_cast<mt::Frame>(f)), p.distance[static_cast<std::size_t>(f)]);
+    for (int f = 0; f < 3; ++f)
+      dist.set(mt::to_string(static_cast<mt::Frame>(f)), p.distance[static_cast<std::size_t>(f)]);
     Json j = Json::object()
                  .set("demos", Json::array().push(p.demos[0]).push(p.demos[1]))
                  .set("store_ids", Json::array().push(p.store_ids[0]).push(p.store_ids[1]))
                  .set("pair_distance", dist);
     if (e.reproduction.runs > 0)
-      j.set("reproduction", aggregate_json(e.reproduction)).set("winning_framing", winning_framing_name(e.reproduction));
+      j.set("reproduction", aggregate_json(e.reproduction))
+          .set("winning_framing", winning_framing_name(e.reproduction));
     out.set(p.key, j);
   }
   return out;
@@ -152,10 +156,11 @@ Json fig12_json(const Results& r) {
 
 Json timing_json(const Timing& t) {
   return Json::object()
-      .set("note", "controller_tick_us: the controller's self-reported compute per tick (3 framings), "
-                   "sampled by its 10 Hz status: p50 of the sampled last-tick values, p99 = median of its "
-                   "per-window p99, max = max of its per-window max. bus_round_trip_us: state published "
-                   "-> command received, measured by the experiment on every step.")
+      .set("note",
+           "controller_tick_us: the controller's self-reported compute per tick (3 framings), "
+           "sampled by its 10 Hz status: p50 of the sampled last-tick values, p99 = median of its "
+           "per-window p99, max = max of its per-window max. bus_round_trip_us: state published "
+           "-> command received, measured by the experiment on every step.")
       .set("controller_tick_us", Json::object()
                                      .set("samples", t.tick_samples)
                                      .set("p50", t.tick_p50_us)
@@ -202,7 +207,8 @@ void md_header(std::ostream& md, const ExperimentRecord& rec) {
   const mt::Criteria& k = c.criteria;
   md << "Error: DTW distance to the nearest demonstration in the task's frame, normalised by the demonstrations' size "
         "(bounding-box diagonal). Success: task 1 final hand-object distance <= "
-     << fmt("%.2f", k.reach_tolerance) << " x demonstrated reach; tasks 2, 4 error <= " << fmt("%.2f", k.shape_tolerance)
+     << fmt("%.2f", k.reach_tolerance)
+     << " x demonstrated reach; tasks 2, 4 error <= " << fmt("%.2f", k.shape_tolerance)
      << "; task 3 >= " << fmt("%.0f", degrees(k.encircle_min_angle)) << " deg around the object at a radius within "
      << fmt("%.0f", k.encircle_radius_tolerance * 100) << " % of the demonstrated.\n\n";
 }
@@ -245,12 +251,14 @@ void md_degradation(std::ostream& md, const ExperimentRecord& rec, const Results
 void md_framings(std::ostream& md, const Results& r) {
   if (r.framings_vs_none) {
     const Aggregate &a = r.framings_vs_none->framings, &b = r.framings_vs_none->no_framings;
-    md << "\nFramings vs none (task 2, fixed start, " << a.runs << " runs each): mean error " << fmt("%.3f", a.error.mean)
-       << " with the three framings vs " << fmt("%.3f", b.error.mean) << " with one framing over all 8 dimensions; success "
-       << fmt("%.0f", a.success_rate * 100) << " % vs " << fmt("%.0f", b.success_rate * 100) << " %.\n";
+    md << "\nFramings vs none (task 2, fixed start, " << a.runs << " runs each): mean error "
+       << fmt("%.3f", a.error.mean) << " with the three framings vs " << fmt("%.3f", b.error.mean)
+       << " with one framing over all 8 dimensions; success " << fmt("%.0f", a.success_rate * 100) << " % vs "
+       << fmt("%.0f", b.success_rate * 100) << " %.\n";
   }
   if (r.fig12.empty()) return;
-  md << "\nTwo demonstrations of task 2 (fig. 12):\n\n| pair | DTW hand-start / hand-robot / hand-object | winning framing "
+  md << "\nTwo demonstrations of task 2 (fig. 12):\n\n| pair | DTW hand-start / hand-robot / hand-object | winning "
+        "framing "
         "(mean weights) | error (mean) | success |\n|---|---|---|---|---|\n";
   for (const Fig12& e : r.fig12) {
     const Aggregate& a = e.reproduction;
@@ -258,7 +266,8 @@ void md_framings(std::ostream& md, const Results& r) {
     const std::array<double, 3>& d = e.pair->distance;
     md << "| " << e.pair->key << " | " << fmt("%.3f", d[0]) << " / " << fmt("%.3f", d[1]) << " / " << fmt("%.3f", d[2])
        << " | " << winning_framing_name(a) << " (";
-    for (int f = 0; f < a.num_framings; ++f) md << (f ? " / " : "") << fmt("%.2f", a.mean_weight[static_cast<std::size_t>(f)]);
+    for (int f = 0; f < a.num_framings; ++f)
+      md << (f ? " / " : "") << fmt("%.2f", a.mean_weight[static_cast<std::size_t>(f)]);
     md << ") | " << fmt("%.3f", a.error.mean) << " | " << fmt("%.0f", a.success_rate * 100) << " % |\n";
   }
 }
@@ -294,12 +303,14 @@ void write_runs_csv(const std::string& dir, const ExperimentRecord& rec) {
     if (!r.done) continue;
     const Aggregate a = aggregate({&r});
     const EpisodeData& d = r.data;
-    std::fprintf(f, "%d,%s,%d,%d,%s,%zu,%.6f,%.6f,%.6f,%.6f,%.6f,%d,%.6f,%.2f,%.4f,%d,%d,%.4f,%.4f,%.4f,%.4f,%d,%.0f,%.0f,%.3f\n",
-                 r.spec.run, r.spec.condition.c_str(), r.spec.task, r.spec.level, r.spec.job.c_str(), d.traj.hand.size(),
-                 d.traj.start[0], d.traj.start[1], d.traj.object[0], d.traj.object[1], r.eval.error, r.eval.success ? 1 : 0,
-                 r.eval.final_distance, r.eval.swept_deg, r.eval.radius_ratio, r.eval.nearest_demo, d.num_framings,
-                 a.mean_weight[0], a.mean_weight[1], a.mean_weight[2], a.mean_weight[3], d.commands_valid,
-                 mt::quantile(d.tick_us, 0.5), mt::quantile(d.latency_us, 0.5), d.wall_s);
+    std::fprintf(
+        f,
+        "%d,%s,%d,%d,%s,%zu,%.6f,%.6f,%.6f,%.6f,%.6f,%d,%.6f,%.2f,%.4f,%d,%d,%.4f,%.4f,%.4f,%.4f,%d,%.0f,%.0f,%.3f\n",
+        r.spec.run, r.spec.condition.c_str(), r.spec.task, r.spec.level, r.spec.job.c_str(), d.traj.hand.size(),
+        d.traj.start[0], d.traj.start[1], d.traj.object[0], d.traj.object[1], r.eval.error, r.eval.success ? 1 : 0,
+        r.eval.final_distance, r.eval.swept_deg, r.eval.radius_ratio, r.eval.nearest_demo, d.num_framings,
+        a.mean_weight[0], a.mean_weight[1], a.mean_weight[2], a.mean_weight[3], d.commands_valid,
+        mt::quantile(d.tick_us, 0.5), mt::quantile(d.latency_us, 0.5), d.wall_s);
   }
   std::fclose(f);
 }
@@ -311,9 +322,10 @@ void write_weights_csv(const std::string& dir, const ExperimentRecord& rec) {
     for (std::size_t k = 0; k < r.data.weights.size(); ++k) {
       const int step = r.data.weight_step[k];
       const auto& w = r.data.weights[k];
-      const double t = step < static_cast<int>(r.data.traj.t.size()) ? r.data.traj.t[static_cast<std::size_t>(step)] : 0.0;
-      std::fprintf(f, "%d,%s,%d,%d,%.4f,%d,%.4f,%.4f,%.4f,%.4f\n", r.spec.run, r.spec.condition.c_str(), r.spec.task, step,
-                   t, r.data.num_framings, w[0], w[1], w[2], w[3]);
+      const double t =
+          step < static_cast<int>(r.data.traj.t.size()) ? r.data.traj.t[static_cast<std::size_t>(step)] : 0.0;
+      std::fprintf(f, "%d,%s,%d,%d,%.4f,%d,%.4f,%.4f,%.4f,%.4f\n", r.spec.run, r.spec.condition.c_str(), r.spec.task,
+                   step, t, r.data.num_framings, w[0], w[1], w[2], w[3]);
     }
   }
   std::fclose(f);

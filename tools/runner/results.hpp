@@ -15,14 +15,14 @@ namespace ilogmr::runner {
 class Json {
  public:
   enum class Kind { kNull, kBool, kNumber, kString, kArray, kObject };
-  Json() = default;  //!< null
-  Json(bool b) : kind_(Kind::kBool), bool_(b) {}                    // NOLINT: implicit by design
-  Json(double v) : kind_(Kind::kNumber), number_(v) {}              // NOLINT
+  Json() = default;                                                  //!< null
+  Json(bool b) : kind_(Kind::kBool), bool_(b) {}                     // NOLINT: implicit by design
+  Json(double v) : kind_(Kind::kNumber), number_(v) {}               // NOLINT
   Json(int v) : kind_(Kind::kNumber), number_(v), integer_(true) {}  // NOLINT
   Json(std::int64_t v) : kind_(Kind::kNumber), number_(static_cast<double>(v)), integer_(true) {}  // NOLINT
-  Json(std::size_t v) : Json(static_cast<std::int64_t>(v)) {}       // NOLINT
-  Json(const char* s) : kind_(Kind::kString), string_(s) {}         // NOLINT
-  Json(std::string s) : kind_(Kind::kString), string_(std::move(s)) {}  // NOLINT
+  Json(std::size_t v) : Json(static_cast<std::int64_t>(v)) {}                                      // NOLINT
+  Json(const char* s) : kind_(Kind::kString), string_(s) {}                                        // NOLINT
+  Json(std::string s) : kind_(Kind::kString), string_(std::move(s)) {}                             // NOLINT
   static Json object();
   static Json array();
 
@@ -33,7 +33,7 @@ class Json {
   //! Member access of an object (null if absent).
   const Json* find(const std::string& key) const;
   Kind kind() const { return kind_; }
-  double number() const { return number_; }  //!< value of a number (0 otherwise)
+  double number() const { return number_; }                       //!< value of a number (0 otherwise)
   bool boolean() const { return kind_ == Kind::kBool && bool_; }  //!< true only for a true boolean
   //! Serialises with `indent` spaces per level (0: one line).
   std::string dump(int indent = 2) const;

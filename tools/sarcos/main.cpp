@@ -161,23 +161,27 @@ int main(int argc, char** argv) {
   double jitter = 0.01;
   ilogmr::Options model = benchmark_options();
   unsigned long long seed = 1;
-  app.add_option("--data", data_path, "SARCOS CSV, 28 columns, no header (.csv or .csv.gz)")
-      ->capture_default_str();
+  app.add_option("--data", data_path, "SARCOS CSV, 28 columns, no header (.csv or .csv.gz)")->capture_default_str();
   app.add_option("--out", out_dir, "output folder")->capture_default_str();
-  app.add_flag("--quick", quick, "small run for tests: folds 0 and 5, 100 queries each, 2x2 grid, "
-                                 "B on 1500 rows, C with 2 replicas");
+  app.add_flag("--quick", quick,
+               "small run for tests: folds 0 and 5, 100 queries each, 2x2 grid, "
+               "B on 1500 rows, C with 2 replicas");
   app.add_flag("--peers", peers, "also run the Python peers on the same folds (about 10 min)");
   app.add_option("--peers-from", peers_from,
                  "merge the peers of an earlier --peers run (its DIR/peers folder) instead of running them; "
                  "the folds and --quick must match")
       ->check(CLI::ExistingDirectory);
   app.add_option("--protocols", protocols, "which protocols to run, any of A, B, C")->capture_default_str();
-  app.add_flag("--no-grid", no_grid, "skip the N x M grid (A runs --num-neighbors, --num-components only: the paper's N=200, M=2)");
+  app.add_flag("--no-grid", no_grid,
+               "skip the N x M grid (A runs --num-neighbors, --num-components only: the paper's N=200, M=2)");
   app.add_flag("--no-plots", no_plots, "do not run tools/py/sarcos_plots.py");
   app.add_option("--folds", n_folds, "number of contiguous folds")->capture_default_str()->check(CLI::Range(2, 100));
-  app.add_option("--replicas", replicas, "protocol C: copies of the data")->capture_default_str()->check(CLI::Range(1, 100));
+  app.add_option("--replicas", replicas, "protocol C: copies of the data")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 100));
   app.add_option("--jitter", jitter, "protocol C: noise sd as a fraction of each column's std")
-      ->capture_default_str()->check(CLI::Range(0.0, 1.0));
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 1.0));
   // N and M: the fixed pair of protocol A (beside the grid's tuned one) and of B and C; the ridge and
   // the EM tolerance also go to the Python local GMR.
   ilogmr::cli::add_model_flags(app, model);
@@ -192,7 +196,8 @@ int main(int argc, char** argv) {
 
   try {
     for (char c : protocols) {
-      if (c != 'A' && c != 'B' && c != 'C') throw std::runtime_error("--protocols: unknown protocol '" + std::string(1, c) + "'");
+      if (c != 'A' && c != 'B' && c != 'C')
+        throw std::runtime_error("--protocols: unknown protocol '" + std::string(1, c) + "'");
     }
     const bool run_a = protocols.find('A') != std::string::npos;
     const bool run_b = protocols.find('B') != std::string::npos;
@@ -231,8 +236,9 @@ int main(int argc, char** argv) {
         for (int n : grid_n) {
           for (int m : grid_m) {
             const CvConfig cfg = cv_config(model, n, m, n_folds, {rep.tuning_fold}, rep.max_queries);
-            const CvResult c = run_cv(data, cfg, "A grid fold " + std::to_string(rep.tuning_fold) + " N=" +
-                                                     std::to_string(n) + " M=" + std::to_string(m));
+            const CvResult c = run_cv(data, cfg,
+                                      "A grid fold " + std::to_string(rep.tuning_fold) + " N=" + std::to_string(n) +
+                                          " M=" + std::to_string(m));
             rep.grid.push_back(grid_cell(c));
             if (c.mean_nmse() < best) {
               best = c.mean_nmse();
@@ -305,9 +311,9 @@ int main(int argc, char** argv) {
       const std::string cmd = shell_quote(python) + " " + shell_quote(py_dir + "/sarcos_peers.py") + " --data " +
                               shell_quote(data_path) + " --out " + shell_quote(peers_dir) + " --n-folds " +
                               std::to_string(n_folds) + " --folds " + folds_arg + " --max-queries " +
-                              std::to_string(rep.max_queries) + " --local " + local + " --reg-covar " + num_arg(model.covariance_regularization) + " --tol " +
-                              num_arg(model.em_tolerance) + " --jobs " +
-                              std::to_string(jobs) + (quick ? " --quick" : "");
+                              std::to_string(rep.max_queries) + " --local " + local + " --reg-covar " +
+                              num_arg(model.covariance_regularization) + " --tol " + num_arg(model.em_tolerance) +
+                              " --jobs " + std::to_string(jobs) + (quick ? " --quick" : "");
       if (peers_from.empty()) {
         std::fprintf(stderr, "ilogmr-sarcos: running peers: %s\n", cmd.c_str());
         const int rc = std::system(cmd.c_str());
@@ -324,8 +330,8 @@ int main(int argc, char** argv) {
         if (std::sscanf(p.params.c_str(), "N=%d M=%d", &n, &m) != 2) continue;
         for (const auto& c : rep.cv) {
           if (c.config.model.num_neighbors != n || c.config.model.num_components != m) continue;
-          const auto py_pred = read_prediction_csv(peers_dir + "/local_gmr_N" + std::to_string(n) + "_M" +
-                                                   std::to_string(m) + ".csv");
+          const auto py_pred =
+              read_prediction_csv(peers_dir + "/local_gmr_N" + std::to_string(n) + "_M" + std::to_string(m) + ".csv");
           rep.agreement.push_back(compare(c, p, py_pred, data));
         }
       }

@@ -27,9 +27,7 @@ Options benchmark_options() {
 
 namespace {
 
-double now_s() {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
-}
+double now_s() { return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count(); }
 
 Options with_capacity(Options o, std::size_t capacity) {
   o.capacity = capacity;
@@ -58,8 +56,7 @@ void Progress::update(std::size_t done) {
     if (t - last_s_ < 0.2 && done < total_) return;
     last_s_ = t;
     std::fprintf(stderr, "\r%s: %zu/%zu (%.0f%%, %.1f s)   ", label_.c_str(), done, total_,
-                 total_ ? 100.0 * static_cast<double>(done) / static_cast<double>(total_) : 100.0,
-                 t - start_s_);
+                 total_ ? 100.0 * static_cast<double>(done) / static_cast<double>(total_) : 100.0, t - start_s_);
   } else {
     const int decile = total_ ? static_cast<int>(10 * done / total_) : 10;
     if (decile == last_decile_) return;
@@ -70,14 +67,11 @@ void Progress::update(std::size_t done) {
 }
 
 void Progress::finish() {
-  std::fprintf(stderr, "%s%s: done, %zu in %.1f s\n", tty_ ? "\r" : "", label_.c_str(), total_,
-               now_s() - start_s_);
+  std::fprintf(stderr, "%s%s: done, %zu in %.1f s\n", tty_ ? "\r" : "", label_.c_str(), total_, now_s() - start_s_);
   std::fflush(stderr);
 }
 
-double CvResult::mean_nmse() const {
-  return std::accumulate(nmse.begin(), nmse.end(), 0.0) / kOutputs;
-}
+double CvResult::mean_nmse() const { return std::accumulate(nmse.begin(), nmse.end(), 0.0) / kOutputs; }
 
 CvResult run_cv(const Dataset& data, const CvConfig& config, const std::string& label) {
   CvResult res;
@@ -199,7 +193,7 @@ TimingStats stats_of(std::vector<float> v, std::size_t begin, std::size_t end) {
   if (v.empty()) return s;
   std::sort(v.begin(), v.end());
   auto pct = [&](double q) {
-    const auto idx = static_cast<std::size_t>(std::ceil(q * static_cast<double>(v.size()))) ;
+    const auto idx = static_cast<std::size_t>(std::ceil(q * static_cast<double>(v.size())));
     return static_cast<double>(v[std::min(v.size() - 1, idx == 0 ? 0 : idx - 1)]);
   };
   s.p50 = pct(0.50);
@@ -213,12 +207,11 @@ TimingStats stats_of(std::vector<float> v, std::size_t begin, std::size_t end) {
 TimingStats timing_stats(const std::vector<float>& us, std::size_t begin, std::size_t end) {
   end = std::min(end, us.size());
   begin = std::min(begin, end);
-  return stats_of(std::vector<float>(us.begin() + static_cast<long>(begin), us.begin() + static_cast<long>(end)),
-                  begin, end);
+  return stats_of(std::vector<float>(us.begin() + static_cast<long>(begin), us.begin() + static_cast<long>(end)), begin,
+                  end);
 }
 
-TimingStats pair_stats(const std::vector<float>& a, const std::vector<float>& b, std::size_t begin,
-                       std::size_t end) {
+TimingStats pair_stats(const std::vector<float>& a, const std::vector<float>& b, std::size_t begin, std::size_t end) {
   end = std::min({end, a.size(), b.size()});
   begin = std::min(begin, end);
   std::vector<float> v;

@@ -46,14 +46,14 @@ struct CvConfig {
 //! Protocol A result.
 struct CvResult {
   CvConfig config;
-  std::vector<int> folds;                                //!< folds run
-  std::vector<Range> test_rows;                          //!< test rows used, per fold
-  std::vector<std::array<double, kOutputs>> fold_nmse;   //!< [-] per fold and joint
-  std::array<double, kOutputs> nmse{};                   //!< [-] per joint, mean over folds
-  std::vector<double> predictions;   //!< raw torques, test rows of all folds in order, 7 per row
-  std::vector<float> predict_us;     //!< [us] wall time of each predict()
-  std::size_t failures = 0;          //!< [-] predict() calls that returned a non-ok status
-  double mean_nmse() const;          //!< [-] mean over the 7 joints
+  std::vector<int> folds;                               //!< folds run
+  std::vector<Range> test_rows;                         //!< test rows used, per fold
+  std::vector<std::array<double, kOutputs>> fold_nmse;  //!< [-] per fold and joint
+  std::array<double, kOutputs> nmse{};                  //!< [-] per joint, mean over folds
+  std::vector<double> predictions;                      //!< raw torques, test rows of all folds in order, 7 per row
+  std::vector<float> predict_us;                        //!< [us] wall time of each predict()
+  std::size_t failures = 0;                             //!< [-] predict() calls that returned a non-ok status
+  double mean_nmse() const;                             //!< [-] mean over the 7 joints
 };
 
 CvResult run_cv(const Dataset& data, const CvConfig& config, const std::string& label);
@@ -61,14 +61,14 @@ CvResult run_cv(const Dataset& data, const CvConfig& config, const std::string& 
 //! Protocol B / C: predict-then-insert over a stream of rows, raw units (the model
 //! standardizes incrementally). Every call is timed.
 struct StreamResult {
-  int num_neighbors = 0;             //!< [-] N
-  int num_components = 0;            //!< [-] M
-  std::size_t samples = 0;           //!< [-] rows streamed
-  std::vector<double> predictions;   //!< raw torques of each row's prediction before its insert
-  std::vector<float> predict_us;     //!< [us] predict() of row i, with i rows stored
-  std::vector<float> insert_us;      //!< [us] insert() of row i
-  std::vector<float> pair_cpu_us;    //!< [us] thread CPU time of predict() + insert() of row i
-  std::size_t failures = 0;          //!< [-] predict() calls that returned a non-ok status
+  int num_neighbors = 0;            //!< [-] N
+  int num_components = 0;           //!< [-] M
+  std::size_t samples = 0;          //!< [-] rows streamed
+  std::vector<double> predictions;  //!< raw torques of each row's prediction before its insert
+  std::vector<float> predict_us;    //!< [us] predict() of row i, with i rows stored
+  std::vector<float> insert_us;     //!< [us] insert() of row i
+  std::vector<float> pair_cpu_us;   //!< [us] thread CPU time of predict() + insert() of row i
+  std::size_t failures = 0;         //!< [-] predict() calls that returned a non-ok status
 };
 
 //! `model`'s capacity is set to the stream's length.
@@ -80,12 +80,11 @@ Dataset replicate_with_jitter(const Dataset& data, int replicas, double jitter, 
 
 //! Percentiles of per-call timings over index range [begin, end).
 struct TimingStats {
-  std::size_t begin = 0, end = 0;   //!< [-] index window (= store sizes of the calls)
+  std::size_t begin = 0, end = 0;              //!< [-] index window (= store sizes of the calls)
   double p50 = 0, p99 = 0, max = 0, mean = 0;  //!< [us]
 };
 TimingStats timing_stats(const std::vector<float>& us, std::size_t begin, std::size_t end);
 //! Same, for predict + insert of each index.
-TimingStats pair_stats(const std::vector<float>& a, const std::vector<float>& b,
-                       std::size_t begin, std::size_t end);
+TimingStats pair_stats(const std::vector<float>& a, const std::vector<float>& b, std::size_t begin, std::size_t end);
 
 }  // namespace ilogmr::sarcos

@@ -55,24 +55,23 @@ Dataset load_csv(const std::string& path) {
       errno = 0;
       const double v = std::strtod(p, &end);
       if (end == p || errno == ERANGE || !std::isfinite(v)) {
-        throw std::runtime_error(path + ":" + std::to_string(line_no) + ": column " +
-                                 std::to_string(c + 1) + " is not a finite number");
+        throw std::runtime_error(path + ":" + std::to_string(line_no) + ": column " + std::to_string(c + 1) +
+                                 " is not a finite number");
       }
       data.values.push_back(v);
       p = end;
       while (*p == ' ' || *p == '\t') ++p;
       if (c + 1 < kColumns) {
         if (*p != ',') {
-          throw std::runtime_error(path + ":" + std::to_string(line_no) + ": expected " +
-                                   std::to_string(kColumns) + " columns, got " +
-                                   std::to_string(c + 1));
+          throw std::runtime_error(path + ":" + std::to_string(line_no) + ": expected " + std::to_string(kColumns) +
+                                   " columns, got " + std::to_string(c + 1));
         }
         ++p;
       }
     }
     if (*p != '\0') {
-      throw std::runtime_error(path + ":" + std::to_string(line_no) + ": more than " +
-                               std::to_string(kColumns) + " columns");
+      throw std::runtime_error(path + ":" + std::to_string(line_no) + ": more than " + std::to_string(kColumns) +
+                               " columns");
     }
   }
   if (data.rows() == 0) throw std::runtime_error(path + ": no data rows");
@@ -112,8 +111,7 @@ void FoldScaler::standardize(const double* row, double* out) const {
   for (int c = 0; c < kColumns; ++c) out[c] = (row[c] - mean[c]) / stddev[c];
 }
 
-std::array<double, kOutputs> nmse(const double* pred, const Dataset& data, std::size_t first_row,
-                                  std::size_t count) {
+std::array<double, kOutputs> nmse(const double* pred, const Dataset& data, std::size_t first_row, std::size_t count) {
   std::array<double, kOutputs> out{};
   for (int j = 0; j < kOutputs; ++j) {
     double mean = 0.0;

@@ -59,9 +59,7 @@ std::string arr(const C& c) {
   return o + "]";
 }
 
-double mean7(const std::array<double, kOutputs>& a) {
-  return std::accumulate(a.begin(), a.end(), 0.0) / kOutputs;
-}
+double mean7(const std::array<double, kOutputs>& a) { return std::accumulate(a.begin(), a.end(), 0.0) / kOutputs; }
 
 std::vector<std::string> split(const std::string& s, char sep) {
   std::vector<std::string> out;
@@ -131,7 +129,8 @@ std::vector<PeerRow> read_peers_tsv(const std::string& path) {
     r.ms_single = parse_double(f[3], where);
     r.ms_batch = parse_double(f[4], where);
     r.fit_s = parse_double(f[5], where);
-    for (int j = 0; j < kOutputs; ++j) r.nmse[static_cast<std::size_t>(j)] = parse_double(f[6 + static_cast<std::size_t>(j)], where);
+    for (int j = 0; j < kOutputs; ++j)
+      r.nmse[static_cast<std::size_t>(j)] = parse_double(f[6 + static_cast<std::size_t>(j)], where);
     rows.push_back(r);
   }
   return rows;
@@ -158,16 +157,18 @@ std::vector<double> read_prediction_csv(const std::string& path) {
 void write_json(const Report& r, const std::string& path) {
   std::ofstream o(path);
   if (!o) throw std::runtime_error("cannot write " + path);
-  o << "{\n \"data\": " << quote(r.data_path) << ",\n \"rows\": " << r.rows << ",\n \"command\": "
-    << quote(r.command) << ",\n \"quick\": " << (r.quick ? "true" : "false") << ",\n \"n_folds\": " << r.n_folds
+  o << "{\n \"data\": " << quote(r.data_path) << ",\n \"rows\": " << r.rows << ",\n \"command\": " << quote(r.command)
+    << ",\n \"quick\": " << (r.quick ? "true" : "false") << ",\n \"n_folds\": " << r.n_folds
     << ",\n \"folds\": " << arr(r.folds) << ",\n \"max_queries\": " << r.max_queries
     << ",\n \"covariance_regularization\": " << num(r.model.covariance_regularization)
-    << ",\n \"em_tolerance\": " << num(r.model.em_tolerance) << ",\n \"em_max_iterations\": " << r.model.em_max_iterations
-    << ",\n \"cores\": " << r.cores << ",\n \"loadavg_start\": " << quote(r.load_start)
-    << ",\n \"loadavg_end\": " << quote(r.load_end) << ",\n \"standardization\": "
-    << quote("protocol A: inputs and outputs standardized with the training fold's mean and population std "
-             "before insertion, predictions un-standardized; protocols B and C: raw values, the model "
-             "standardizes incrementally (Welford)")
+    << ",\n \"em_tolerance\": " << num(r.model.em_tolerance)
+    << ",\n \"em_max_iterations\": " << r.model.em_max_iterations << ",\n \"cores\": " << r.cores
+    << ",\n \"loadavg_start\": " << quote(r.load_start) << ",\n \"loadavg_end\": " << quote(r.load_end)
+    << ",\n \"standardization\": "
+    << quote(
+           "protocol A: inputs and outputs standardized with the training fold's mean and population std "
+           "before insertion, predictions un-standardized; protocols B and C: raw values, the model "
+           "standardizes incrementally (Welford)")
     << ",\n \"tuning_fold\": " << r.tuning_fold << ",\n \"grid\": [";
   for (std::size_t i = 0; i < r.grid.size(); ++i) {
     const auto& g = r.grid[i];
@@ -210,8 +211,7 @@ void write_json(const Report& r, const std::string& path) {
       << ", \"mean_rel_nmse_diff\": " << num(a.mean_rel_nmse_diff) << ", \"tolerance\": " << num(kAgreeTolerance)
       << ", \"agree\": " << (a.agree ? "true" : "false") << "}";
   }
-  o << "],\n \"peers\": " << (r.have_peers && !r.peers_json.empty() ? r.peers_json : std::string("null"))
-    << "\n}\n";
+  o << "],\n \"peers\": " << (r.have_peers && !r.peers_json.empty() ? r.peers_json : std::string("null")) << "\n}\n";
   if (!o) throw std::runtime_error("write failed: " + path);
 }
 
@@ -226,12 +226,14 @@ void write_markdown(const Report& r, const std::string& path) {
   };
   std::string folds_desc = r.folds.size() == static_cast<std::size_t>(r.n_folds)
                                ? std::to_string(r.n_folds) + " contiguous folds"
-                               : "folds " + [&] {
-                                   std::string s;
-                                   for (std::size_t i = 0; i < r.folds.size(); ++i)
-                                     s += (i ? "," : "") + std::to_string(r.folds[i]);
-                                   return s;
-                                 }() + " of " + std::to_string(r.n_folds) + " contiguous folds";
+                               : "folds " +
+                                     [&] {
+                                       std::string s;
+                                       for (std::size_t i = 0; i < r.folds.size(); ++i)
+                                         s += (i ? "," : "") + std::to_string(r.folds[i]);
+                                       return s;
+                                     }() +
+                                     " of " + std::to_string(r.n_folds) + " contiguous folds";
   if (r.max_queries) folds_desc += ", first " + std::to_string(r.max_queries) + " test rows of each";
 
   o << "# SARCOS inverse dynamics: ILO-GMR and peers\n\n";
@@ -256,14 +258,13 @@ void write_markdown(const Report& r, const std::string& path) {
     const auto& c = r.cv[i];
     o << "| **ilogmr** | N=" << c.config.model.num_neighbors << " M=" << c.config.model.num_components
       << (i == 0 ? (c.config.model.num_neighbors == 200 && c.config.model.num_components == 2 ? " (paper)" : " (fixed)")
-                 : " (tuned on fold " + std::to_string(r.tuning_fold) + ")") << " |" << nrow(c.nmse)
-      << " " << fixed(p50_ms(c.predict_us), 3) << " | C++, this repository"
-      << (c.failures ? "; " + std::to_string(c.failures) + " failed predictions counted as the mean" : "")
-      << " |\n";
+                 : " (tuned on fold " + std::to_string(r.tuning_fold) + ")")
+      << " |" << nrow(c.nmse) << " " << fixed(p50_ms(c.predict_us), 3) << " | C++, this repository"
+      << (c.failures ? "; " + std::to_string(c.failures) + " failed predictions counted as the mean" : "") << " |\n";
   }
   for (const auto& p : r.peers) {
-    o << "| " << (p.method == "local-gmr" ? "python local-gmr" : p.method) << " | " << p.params << " |"
-      << nrow(p.nmse) << " " << fixed(p.ms_single, 3) << " | " << p.note << " |\n";
+    o << "| " << (p.method == "local-gmr" ? "python local-gmr" : p.method) << " | " << p.params << " |" << nrow(p.nmse)
+      << " " << fixed(p.ms_single, 3) << " | " << p.note << " |\n";
   }
   if (!r.have_peers) o << "\n(peers not run: add `--peers`)\n";
   o << "\n";
@@ -276,9 +277,9 @@ void write_markdown(const Report& r, const std::string& path) {
     for (const auto& a : r.agreement) {
       o << "| " << a.num_neighbors << " | " << a.num_components << " | " << fixed(mean7(a.nmse_ilogmr), 4) << " | "
         << fixed(mean7(a.nmse_python), 4) << " | " << fixed(100 * a.mean_rel_nmse_diff, 1) << " % | "
-        << fixed(*std::max_element(a.rms_diff.begin(), a.rms_diff.end()), 4) << " | " << fixed(a.ms_ilogmr, 3)
-        << " | " << fixed(a.ms_python, 3) << " | " << fixed(a.speed_ratio, 1) << "x | "
-        << (a.agree ? "yes" : "**no**") << " |\n";
+        << fixed(*std::max_element(a.rms_diff.begin(), a.rms_diff.end()), 4) << " | " << fixed(a.ms_ilogmr, 3) << " | "
+        << fixed(a.ms_python, 3) << " | " << fixed(a.speed_ratio, 1) << "x | " << (a.agree ? "yes" : "**no**")
+        << " |\n";
     }
     o << "\nEM starts differ (sklearn k-means vs ilogmr k-means++ with warm start), so with M >= 2 the "
          "two fit different local mixtures and agree in aggregate only; with M = 1 they agree to rounding "
@@ -316,7 +317,8 @@ void write_markdown(const Report& r, const std::string& path) {
 
   if (r.have_online) {
     o << "## Protocol B: online stream (predict, then insert), N=" << r.online_n << " M=" << r.online_m << "\n\n"
-      << r.online_rows << " rows in file order, raw values (the model standardizes incrementally). nMSE of "
+      << r.online_rows
+      << " rows in file order, raw values (the model standardizes incrementally). nMSE of "
          "the online predictions of rows "
       << r.online_start << ".." << r.online_rows - 1 << " (after the first 10 %):\n\n"
       << "| " << joints_hdr + 2 << "\n|---|---|---|---|---|---|---|---|\n|" << nrow(r.online_nmse) << "\n\n"
@@ -337,12 +339,13 @@ void write_markdown(const Report& r, const std::string& path) {
       << " samples), streamed predict-then-insert. Replicas are not new data: no accuracy is claimed. "
          "Windows of calls around each store size [us]:\n\n"
          "| stored | window | predict p50 | predict p99 | insert p50 | insert p99 | insert max "
-         "| predict+insert p50 | predict+insert p99 | predict+insert CPU p50 |\n|---|---|---|---|---|---|---|---|---|---|\n";
+         "| predict+insert p50 | predict+insert p99 | predict+insert CPU p50 "
+         "|\n|---|---|---|---|---|---|---|---|---|---|\n";
     for (const auto& c : r.scale_checkpoints) {
       o << "| " << c.stored << " | " << c.predict.begin << "-" << c.predict.end << " | " << fixed(c.predict.p50, 1)
         << " | " << fixed(c.predict.p99, 1) << " | " << fixed(c.insert.p50, 1) << " | " << fixed(c.insert.p99, 1)
-        << " | " << fixed(c.insert.max, 1) << " | " << fixed(c.pair.p50, 1) << " | " << fixed(c.pair.p99, 1)
-        << " | " << fixed(c.pair_cpu.p50, 1) << " |\n";
+        << " | " << fixed(c.insert.max, 1) << " | " << fixed(c.pair.p50, 1) << " | " << fixed(c.pair.p99, 1) << " | "
+        << fixed(c.pair_cpu.p50, 1) << " |\n";
     }
     o << "\n";
   }

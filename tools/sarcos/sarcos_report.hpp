@@ -13,9 +13,9 @@ namespace ilogmr::sarcos {
 //! One peer method's row, read from tools/py/sarcos_peers.py's peers.tsv.
 struct PeerRow {
   std::string method, params, note;
-  double ms_single = 0;  //!< [ms] median predict() of one row
-  double ms_batch = 0;   //!< [ms] whole-fold predict time per row
-  double fit_s = 0;      //!< [s] total fit time over the folds
+  double ms_single = 0;                 //!< [ms] median predict() of one row
+  double ms_batch = 0;                  //!< [ms] whole-fold predict time per row
+  double fit_s = 0;                     //!< [s] total fit time over the folds
   std::array<double, kOutputs> nmse{};  //!< [-] per joint, mean over folds
 };
 //! Parses peers.tsv; throws std::runtime_error on a malformed line.
@@ -45,25 +45,26 @@ inline constexpr double kAgreeTolerance = 0.10;  //!< [-] relative, on the 7-joi
 
 //! Store-size window with timing percentiles.
 struct Checkpoint {
-  std::size_t stored = 0;  //!< [-] nominal store size
+  std::size_t stored = 0;             //!< [-] nominal store size
   TimingStats predict, insert, pair;  //!< wall time
   TimingStats pair_cpu;               //!< thread CPU time of predict + insert
 };
 
 struct Report {
   std::string data_path, command;
-  unsigned cores = 0;                       //!< [-] hardware threads
-  std::string load_start, load_end;         //!< /proc/loadavg (1, 5, 15 min) at start and end
+  unsigned cores = 0;                //!< [-] hardware threads
+  std::string load_start, load_end;  //!< /proc/loadavg (1, 5, 15 min) at start and end
   std::size_t rows = 0;
   bool quick = false;
-  Options model;  //!< the model of the fixed N, M runs; its EM settings are every ilogmr run's (and the Python local GMR's)
+  Options
+      model;  //!< the model of the fixed N, M runs; its EM settings are every ilogmr run's (and the Python local GMR's)
   int n_folds = 10;
   std::vector<int> folds;
   std::size_t max_queries = 0;
   int tuning_fold = 0;
   std::vector<GridCell> grid;
   int tuned_n = 0, tuned_m = 0;
-  std::vector<CvResult> cv;          //!< [0] paper (N=200, M=2); [1] tuned, when different
+  std::vector<CvResult> cv;  //!< [0] paper (N=200, M=2); [1] tuned, when different
   bool have_online = false;
   std::size_t online_rows = 0, online_start = 0, online_failures = 0;
   int online_n = 0, online_m = 0;
@@ -75,7 +76,7 @@ struct Report {
   std::size_t scale_samples = 0, scale_failures = 0;
   std::vector<Checkpoint> scale_checkpoints, scale_bins;
   bool have_peers = false;
-  std::string peers_json;            //!< peers.json text, embedded as is
+  std::string peers_json;  //!< peers.json text, embedded as is
   std::vector<PeerRow> peers;
   std::vector<Agreement> agreement;
 };

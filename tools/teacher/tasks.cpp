@@ -271,7 +271,9 @@ RefPath make_reach(const Vec2& start, const Vec2& object, Rng& rng, const TaskOp
   const double v_avg = vary(rng, o, 0.20, 0.05);  // [m/s]
   const double skew = std::exp(vary(rng, o, 0.0, 0.12));
   const double hold = vary(rng, o, 0.4, 0.1);  // [s]
-  auto curve = [&](double u) { return add(add(start, mul(d, u)), mul(n, bow * std::sin(kPi * std::pow(u, bow_skew)))); };
+  auto curve = [&](double u) {
+    return add(add(start, mul(d, u)), mul(n, bow * std::sin(kPi * std::pow(u, bow_skew))));
+  };
   const SmoothNoise noise(rng, o, curve_length(curve), /*taper_at_end=*/true);
   const Geometry g = build_geometry(curve, noise);
   return time_min_jerk(Corner::kUpperLeft, g, g.length() / v_avg, skew, hold, o);
@@ -279,9 +281,9 @@ RefPath make_reach(const Vec2& start, const Vec2& object, Rng& rng, const TaskOp
 
 RefPath make_s_shape(const Vec2& start, Rng& rng, const TaskOptions& o) {
   check_options(o);
-  const double r1 = vary(rng, o, 0.072, 0.008);        // [m] upper arc radius
-  const double r2 = r1 * vary(rng, o, 1.0, 0.1);       // [m] lower arc radius
-  const double a0 = vary(rng, o, 30.0, 10.0) * kDeg;   // start angle on the upper arc
+  const double r1 = vary(rng, o, 0.072, 0.008);       // [m] upper arc radius
+  const double r2 = r1 * vary(rng, o, 1.0, 0.1);      // [m] lower arc radius
+  const double a0 = vary(rng, o, 30.0, 10.0) * kDeg;  // start angle on the upper arc
   const double sweep2 = vary(rng, o, 235.0, 15.0) * kDeg;
   const double tilt = vary(rng, o, 0.0, 6.0) * kDeg;
   const double v_avg = vary(rng, o, 0.20, 0.04);
@@ -310,8 +312,8 @@ RefPath make_s_shape(const Vec2& start, Rng& rng, const TaskOptions& o) {
 
 RefPath make_encircle(const Vec2& start, const Vec2& object, Rng& rng, const TaskOptions& o) {
   check_options(o);
-  const double R = vary(rng, o, 0.10, 0.01);                // [m] circle radius
-  const double ecc = o.variability * rng.uniform(0.0, 0.04); // [-] slight ellipticity
+  const double R = vary(rng, o, 0.10, 0.01);                  // [m] circle radius
+  const double ecc = o.variability * rng.uniform(0.0, 0.04);  // [-] slight ellipticity
   const double ecc_phase = rng.uniform(0.0, kPi);
   const double approach = vary(rng, o, 65.0, 15.0) * kDeg;  // angle swept while spiralling in
   const double sweep = vary(rng, o, 405.0, 25.0) * kDeg;    // angle swept on the circle

@@ -106,11 +106,13 @@ std::vector<Plan> scripted_plans(const Options& o) {
   for (int t : parse_tasks(o.tasks))
     for (int i = 0; i < o.demos_per_task; ++i) corners.push_back(ilogmr::teacher::corner_from_int(t));
   if (o.order == "shuffled") {
-    for (std::size_t i = corners.size(); i > 1; --i) std::swap(corners[i - 1], corners[static_cast<std::size_t>(rng.below(static_cast<int>(i)))]);
+    for (std::size_t i = corners.size(); i > 1; --i)
+      std::swap(corners[i - 1], corners[static_cast<std::size_t>(rng.below(static_cast<int>(i)))]);
   }
   if (o.count > 0) {
     std::vector<Corner> c;
-    for (int i = 0; i < o.count && !corners.empty(); ++i) c.push_back(corners[static_cast<std::size_t>(i) % corners.size()]);
+    for (int i = 0; i < o.count && !corners.empty(); ++i)
+      c.push_back(corners[static_cast<std::size_t>(i) % corners.size()]);
     corners = c;
   }
   ilogmr::teacher::TaskOptions to;
@@ -156,8 +158,8 @@ std::vector<Plan> csv_plans(const Options& o) {
       if (h[0] < ilogmr::scene::kWorkspaceMin[0] || h[0] > ilogmr::scene::kWorkspaceMax[0] ||
           h[1] < ilogmr::scene::kWorkspaceMin[1] || h[1] > ilogmr::scene::kWorkspaceMax[1]) {
         char buf[160];
-        std::snprintf(buf, sizeof buf, "hand (%.3f, %.3f) is outside the workspace box [%.2f, %.2f] x [%.2f, %.2f]", h[0],
-                      h[1], ilogmr::scene::kWorkspaceMin[0], ilogmr::scene::kWorkspaceMax[0],
+        std::snprintf(buf, sizeof buf, "hand (%.3f, %.3f) is outside the workspace box [%.2f, %.2f] x [%.2f, %.2f]",
+                      h[0], h[1], ilogmr::scene::kWorkspaceMin[0], ilogmr::scene::kWorkspaceMax[0],
                       ilogmr::scene::kWorkspaceMin[1], ilogmr::scene::kWorkspaceMax[1]);
         throw std::runtime_error(o.csv + ":" + std::to_string(d.line[k]) + ": demo '" + d.label + "': " + buf);
       }
@@ -174,8 +176,9 @@ std::vector<Plan> csv_plans(const Options& o) {
     const double v = p.path.max_speed();
     if (v > ilogmr::scene::kMaxHandSpeed) {
       char buf[200];
-      std::snprintf(buf, sizeof buf, "speed %.2f m/s exceeds the hand speed limit %.2f m/s (slow it down with --time-scale %.2f)",
-                    v, ilogmr::scene::kMaxHandSpeed, 1.05 * v / ilogmr::scene::kMaxHandSpeed * o.time_scale);
+      std::snprintf(buf, sizeof buf,
+                    "speed %.2f m/s exceeds the hand speed limit %.2f m/s (slow it down with --time-scale %.2f)", v,
+                    ilogmr::scene::kMaxHandSpeed, 1.05 * v / ilogmr::scene::kMaxHandSpeed * o.time_scale);
       throw std::runtime_error(where + buf);
     }
     plans.push_back(std::move(p));
@@ -238,10 +241,13 @@ class Driver {
       ++given;
       if (!o_.quiet) {
         char rec[64] = "";
-        if (recorded_) std::snprintf(rec, sizeof rec, "; recorded as demonstration %lld", static_cast<long long>(last_demo_id_));
-        std::printf("demo %zu/%zu: %s, start (%.3f, %.3f), object (%.3f, %.3f), %.2f s, %d states, tracking error max %.1f mm%s\n",
-                    i + 1, plans.size(), p.label.c_str(), p.start[0], p.start[1], p.object[0], p.object[1],
-                    p.path.duration(), states_in_demo_, 1000.0 * max_error_, rec);
+        if (recorded_)
+          std::snprintf(rec, sizeof rec, "; recorded as demonstration %lld", static_cast<long long>(last_demo_id_));
+        std::printf(
+            "demo %zu/%zu: %s, start (%.3f, %.3f), object (%.3f, %.3f), %.2f s, %d states, tracking error max %.1f "
+            "mm%s\n",
+            i + 1, plans.size(), p.label.c_str(), p.start[0], p.start[1], p.object[0], p.object[1], p.path.duration(),
+            states_in_demo_, 1000.0 * max_error_, rec);
         std::fflush(stdout);
       }
     }
@@ -250,9 +256,11 @@ class Driver {
       std::fprintf(stderr, "teacher: interrupted after %d demonstration(s)\n", given);
       return 130;
     }
-    std::printf("teacher: %d demonstration(s) given (%d given again, unconfirmed); %lld repeated or out-of-order state(s) ignored, "
-                "%lld bad message(s)\n",
-                given, repeated_, static_cast<long long>(ignored_states_), static_cast<long long>(bad_messages_));
+    std::printf(
+        "teacher: %d demonstration(s) given (%d given again, unconfirmed); %lld repeated or out-of-order state(s) "
+        "ignored, "
+        "%lld bad message(s)\n",
+        given, repeated_, static_cast<long long>(ignored_states_), static_cast<long long>(bad_messages_));
     return 0;
   }
 
@@ -370,14 +378,17 @@ class Driver {
         ++resets_sent;
       }
       if ((phase_ == Phase::kReset || phase_ == Phase::kSettle) && since_phase > o_.timeout_s) {
-        error = phase_ == Phase::kReset ? "the simulator did not apply the scene reset within " + std::to_string(o_.timeout_s) + " s"
-                                        : "the hand did not settle at the start within " + std::to_string(o_.timeout_s) + " s";
+        error = phase_ == Phase::kReset
+                    ? "the simulator did not apply the scene reset within " + std::to_string(o_.timeout_s) + " s"
+                    : "the hand did not settle at the start within " + std::to_string(o_.timeout_s) + " s";
         return false;
       }
       if (phase_ == Phase::kWaitRecorder && (recorded_ || !o_.wait_recorder || since_phase > o_.recorder_timeout_s)) {
         if (!recorded_ && o_.wait_recorder) {
-          std::fprintf(stderr, "teacher: warning: no samples from a recorder on %s within %.0f s (is ilogmr-recorder running?)\n",
-                       ilogmr::channels::kSample, o_.recorder_timeout_s);
+          std::fprintf(
+              stderr,
+              "teacher: warning: no samples from a recorder on %s within %.0f s (is ilogmr-recorder running?)\n",
+              ilogmr::channels::kSample, o_.recorder_timeout_s);
         }
         phase_ = Phase::kDone;
       }
@@ -393,8 +404,8 @@ class Driver {
             if (s.episode_id != episode_before && dist({s.object[0], s.object[1]}, p.object) < 1e-6) {
               if (dist({s.start[0], s.start[1]}, p.start) > 1e-6) {
                 char buf[160];
-                std::snprintf(buf, sizeof buf, "the simulator moved the start to (%.4f, %.4f) (unreachable?)", s.start[0],
-                              s.start[1]);
+                std::snprintf(buf, sizeof buf, "the simulator moved the start to (%.4f, %.4f) (unreachable?)",
+                              s.start[0], s.start[1]);
                 error = buf;
                 return false;
               }
@@ -435,7 +446,8 @@ class Driver {
               publish_event(ilogmr::demo_event_t::CANCEL);
               command(s, {0.0, 0.0});
               char buf[160];
-              std::snprintf(buf, sizeof buf, "the hand is %.0f mm off the reference at t = %.2f s (cancelled; joint limits?)",
+              std::snprintf(buf, sizeof buf,
+                            "the hand is %.0f mm off the reference at t = %.2f s (cancelled; joint limits?)",
                             1000.0 * err, tau);
               error = buf;
               return false;
@@ -452,9 +464,7 @@ class Driver {
             break;
           }
           case Phase::kWaitRecorder:
-          case Phase::kDone:
-            command(s, {0.0, 0.0});
-            break;
+          case Phase::kDone: command(s, {0.0, 0.0}); break;
         }
       }
       if (phase_ == Phase::kDone) return true;
@@ -496,32 +506,62 @@ int main(int argc, char** argv) {
       "object, 4 a cyclic rounded square around the centre) with one velocity command per state, and\n"
       "publishes END. The task follows from the corner only; nothing on the wire names it."};
   app.add_option("--url", o.url, "LCM URL")->capture_default_str();
-  app.add_option("--demos-per-task", o.demos_per_task, "Demonstrations of each task")->capture_default_str()->check(CLI::PositiveNumber);
+  app.add_option("--demos-per-task", o.demos_per_task, "Demonstrations of each task")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
   app.add_option("--tasks", o.tasks, "Tasks to demonstrate, e.g. 2 or 1,2,3,4")->capture_default_str();
-  app.add_option("--order", o.order, "shuffled or grouped")->capture_default_str()->check(CLI::IsMember({"shuffled", "grouped"}));
+  app.add_option("--order", o.order, "shuffled or grouped")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"shuffled", "grouped"}));
   app.add_option("--seed", o.seed, "Random seed (scenes, order, variability)")->capture_default_str();
-  app.add_option("--count", o.count, "Give only the first N demonstrations (0: all)")->capture_default_str()->check(CLI::NonNegativeNumber);
+  app.add_option("--count", o.count, "Give only the first N demonstrations (0: all)")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
   app.add_option("--start", o.start, "Fixed hand start x,y [m] instead of random")->delimiter(',')->expected(2);
-  app.add_option("--object", o.object, "Fixed object x,y [m] instead of random (its corner selects the task)")->delimiter(',')->expected(2);
+  app.add_option("--object", o.object, "Fixed object x,y [m] instead of random (its corner selects the task)")
+      ->delimiter(',')
+      ->expected(2);
   app.add_flag("--outside", o.outside, "Random starts outside the central start square (within scene::kOutsideHalf)");
-  app.add_option("--start-scale", o.start_scale, "Scale the start square (and the --outside ring) about the centre "
+  app.add_option("--start-scale", o.start_scale,
+                 "Scale the start square (and the --outside ring) about the centre "
                  "by this factor (1: the paper experiment's scene)")
-      ->capture_default_str()->check(CLI::Range(0.1, ilogmr::scene::kMaxSceneScale));
-  app.add_option("--object-scale", o.object_scale, "Scale each object square about its corner's centre by this "
+      ->capture_default_str()
+      ->check(CLI::Range(0.1, ilogmr::scene::kMaxSceneScale));
+  app.add_option("--object-scale", o.object_scale,
+                 "Scale each object square about its corner's centre by this "
                  "factor (1: the paper experiment's scene)")
-      ->capture_default_str()->check(CLI::Range(0.1, ilogmr::scene::kMaxSceneScale));
-  app.add_option("--csv", o.csv, "Teach from someone else's CSV (demo,t,hand_x,hand_y,object_x,object_y) instead of the scripted tasks")
+      ->capture_default_str()
+      ->check(CLI::Range(0.1, ilogmr::scene::kMaxSceneScale));
+  app.add_option("--csv", o.csv,
+                 "Teach from someone else's CSV (demo,t,hand_x,hand_y,object_x,object_y) instead of the scripted tasks")
       ->check(CLI::ExistingFile);
-  app.add_option("--time-scale", o.time_scale, "CSV: stretch time by this factor (> 1 slows down)")->capture_default_str()->check(CLI::PositiveNumber);
-  app.add_option("--gain", o.gain, "Tracking feedback gain [1/s]: v = v_ref + gain * (p_ref - hand)")->capture_default_str()->check(CLI::Range(0.0, 50.0));
-  app.add_option("--variability", o.variability, "Human-like variation: 0 nominal shapes, 1 default")->capture_default_str()->check(CLI::Range(0.0, 2.0));
-  app.add_option("--dt", o.dt, "Reference path sample period [s]")->capture_default_str()->check(CLI::Range(0.001, 0.1));
-  app.add_option("--settle-tol", o.settle_tol, "Hand within this of the start before BEGIN [m]")->capture_default_str()->check(CLI::PositiveNumber);
-  app.add_option("--timeout", o.timeout_s, "Give up when no state arrives or the scene is not applied within this [s]")->capture_default_str()->check(CLI::PositiveNumber);
-  app.add_option("--abort-error", o.abort_error, "Cancel a demonstration when the hand is this far off its reference [m]")->capture_default_str()->check(CLI::PositiveNumber);
+  app.add_option("--time-scale", o.time_scale, "CSV: stretch time by this factor (> 1 slows down)")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  app.add_option("--gain", o.gain, "Tracking feedback gain [1/s]: v = v_ref + gain * (p_ref - hand)")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 50.0));
+  app.add_option("--variability", o.variability, "Human-like variation: 0 nominal shapes, 1 default")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 2.0));
+  app.add_option("--dt", o.dt, "Reference path sample period [s]")
+      ->capture_default_str()
+      ->check(CLI::Range(0.001, 0.1));
+  app.add_option("--settle-tol", o.settle_tol, "Hand within this of the start before BEGIN [m]")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  app.add_option("--timeout", o.timeout_s, "Give up when no state arrives or the scene is not applied within this [s]")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  app.add_option("--abort-error", o.abort_error,
+                 "Cancel a demonstration when the hand is this far off its reference [m]")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
   app.add_flag("--wait-recorder,!--no-wait-recorder", o.wait_recorder,
                "After END, wait until the recorder has published the demonstration's samples (default: wait)");
-  app.add_option("--recorder-timeout", o.recorder_timeout_s, "How long to wait for the recorder [s]")->capture_default_str()->check(CLI::PositiveNumber);
+  app.add_option("--recorder-timeout", o.recorder_timeout_s, "How long to wait for the recorder [s]")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
   app.add_option("--retries", o.retries, "Give a demonstration that no recorder confirmed again, up to this many times")
       ->capture_default_str()
       ->check(CLI::Range(0, 100));
@@ -552,7 +592,8 @@ int main(int argc, char** argv) {
   }
   lcm::LCM lcm(o.url);
   if (!lcm.good()) {
-    std::fprintf(stderr, "teacher: cannot open LCM on %s (multicast route missing? see tools/lib/multicast-route)\n", o.url.c_str());
+    std::fprintf(stderr, "teacher: cannot open LCM on %s (multicast route missing? see tools/lib/multicast-route)\n",
+                 o.url.c_str());
     return 2;
   }
   std::signal(SIGINT, on_signal);
@@ -564,8 +605,9 @@ int main(int argc, char** argv) {
   }
   if (!o.quiet) {
     std::printf("teacher: %zu demonstration(s) %s on %s\n", plans.size(),
-                o.csv.empty() ? ("(tasks " + o.tasks + ", " + o.order + ", seed " + std::to_string(o.seed) + ")").c_str()
-                              : ("from " + o.csv).c_str(),
+                o.csv.empty()
+                    ? ("(tasks " + o.tasks + ", " + o.order + ", seed " + std::to_string(o.seed) + ")").c_str()
+                    : ("from " + o.csv).c_str(),
                 o.url.c_str());
     std::fflush(stdout);
   }

@@ -15,10 +15,10 @@ namespace ilogmr {
 
 enum class Status : int {
   kOk = 0,
-  kEmptyStore,       //!< nothing stored: no prediction (output is zero)
-  kInvalidInput,     //!< NaN/Inf or wrong size: rejected, nothing stored or predicted
-  kStoreFull,        //!< Options::capacity reached: the sample was not stored
-  kNumericalFailure, //!< every framing failed (degenerate data): output is zero
+  kEmptyStore,        //!< nothing stored: no prediction (output is zero)
+  kInvalidInput,      //!< NaN/Inf or wrong size: rejected, nothing stored or predicted
+  kStoreFull,         //!< Options::capacity reached: the sample was not stored
+  kNumericalFailure,  //!< every framing failed (degenerate data): output is zero
 };
 const char* to_string(Status s);
 
@@ -30,11 +30,11 @@ struct FramingResult {
   //! src/ilogmr/README.md#deviation-resting-samples).
   //! -1 when not computed (a single framing, unless Options::compute_single_framing_error).
   double error = 0.0;
-  double weight = 0.0;      //!< [-] normalised w_f / sum(w) (1 for a lone framing)
-  int neighbors = 0;        //!< [-] points in the local set (min(N, size))
-  int em_iterations = 0;    //!< [-] EM iterations run
+  double weight = 0.0;        //!< [-] normalised w_f / sum(w) (1 for a lone framing)
+  int neighbors = 0;          //!< [-] points in the local set (min(N, size))
+  int em_iterations = 0;      //!< [-] EM iterations run
   bool warm_started = false;  //!< EM started from the previous call's mixture (else k-means++)
-  bool ok = false;          //!< false if this framing was skipped (numerical failure)
+  bool ok = false;            //!< false if this framing was skipped (numerical failure)
 };
 
 //! Output of predict(); owned by the caller, written in place, never resized.
@@ -44,9 +44,9 @@ struct Prediction {
   //! weight-average sum(w_f Cov_f[y|x_q]) / sum(w_f) of the framings' GMR covariances.
   std::array<double, kMaxOutputDim * kMaxOutputDim> covariance{};
   std::array<FramingResult, kMaxFramings> framings{};
-  int num_framings = 0;     //!< [-]
+  int num_framings = 0;        //!< [-]
   std::size_t store_size = 0;  //!< [-] samples visible to this prediction
-  double compute_us = 0.0;  //!< [us] wall time of the call
+  double compute_us = 0.0;     //!< [us] wall time of the call
 };
 
 //! Thread-safety: one writer thread may call insert()/insert_batch() while one reader
@@ -97,8 +97,8 @@ class Model {
   //! nullable. False if i is out of range. Any thread.
   bool sample(std::size_t i, double* x, double* y) const;
 
-  std::size_t size() const;         //!< samples stored (any thread)
-  const Options& options() const;   //!< validated options
+  std::size_t size() const;                               //!< samples stored (any thread)
+  const Options& options() const;                         //!< validated options
   const std::vector<std::vector<int>>& framings() const;  //!< effective framings
   //! Current standardization (Welford) over all stored samples, x then y; writer thread.
   void statistics(double* mean, double* stddev) const;
