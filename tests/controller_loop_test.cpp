@@ -398,6 +398,11 @@ TEST(ControllerLoop, LearnsSamplesAtOnceAndForgetsDeletedDemos) {
 
   const auto demos = ctltest::reach_demos(6, 50);
   for (const auto& d : demos) {
+    demo_event_t committed{};  // as the recorder does: only committed demonstrations are learned
+    committed.type = demo_event_t::COMMITTED;
+    committed.demo_id = d.id;
+    committed.count = 50;
+    ctltest::publish(lcm, channels::kDemoEvent, committed);
     for (int i = 0; i < 50; ++i) {
       ilogmr::demo_sample_t m{};
       m.demo_id = d.id;

@@ -13,6 +13,7 @@
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <thread>
 
 #include "ilogmr/arm_state_t.hpp"
 #include "ilogmr/demo_event_t.hpp"
@@ -75,7 +76,7 @@ class Rig {
     }
   }
   void event(int type) {
-    ilogmr::demo_event_t e;
+    ilogmr::demo_event_t e{};
     e.utime = 0;
     e.type = type;
     e.demo_id = -1;
@@ -265,7 +266,7 @@ TEST(Recorder, BadMessagesAreCountedAndIgnored) {
   rig.publish(neg_clock);
   rig.raw(ilogmr::channels::kDemoEvent, "junk");
   {
-    ilogmr::demo_event_t e;
+    ilogmr::demo_event_t e{};
     e.utime = 0;
     e.type = 99;
     e.demo_id = -1;
@@ -370,7 +371,7 @@ TEST(Recorder, PublishSamplesIsPacedAndComplete) {
   std::vector<ilogmr::store::Sample> samples(200);
   for (std::size_t i = 0; i < samples.size(); ++i) samples[i].utime = static_cast<std::int64_t>(i);
   const auto t0 = std::chrono::steady_clock::now();
-  EXPECT_EQ(ilogmr::recorder::publish_samples(lcm, 42, samples, 2000.0), 200);
+  EXPECT_EQ(ilogmr::recorder::publish_samples(lcm, 42, samples, 2000.0, 77), 200);
   const double took = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   EXPECT_GT(took, 0.08) << "200 messages at 2000/s take about 0.1 s";  // lower bound only
   while (lcm.handleTimeout(0) > 0) {
@@ -381,6 +382,7 @@ TEST(Recorder, PublishSamplesIsPacedAndComplete) {
     EXPECT_EQ(got[i].index, static_cast<int>(i));
     EXPECT_EQ(got[i].count, 200);
   }
+  for (const auto& m : got) EXPECT_EQ(m.source_id, 77) << "each sample names the recorder that committed it";
 }
 
 namespace {
@@ -457,4 +459,62 @@ TEST(RecorderCli, ImportListExportDelete) {
     out = run(std::string(sub) + " --help", &rc);
     EXPECT_EQ(rc, 0) << sub << ": " << out;
   }
+}
+
+TEST(Recorder, CommitIsAnnouncedBeforeItsSamples) {
+  TempDir tmp;
+  Rig rig(tmp.file("announce.db"));
+  struct Seen {
+    Rig* rig;
+    std::vector<std::pair<int, ilogmr::demo_event_t>> events;  // (samples seen before it, event)
+  } seen{&rig, {}};
+  rig.lcm.subscribeFunction(
+      ilogmr::channels::kDemoEvent,
+      +[](const lcm::ReceiveBuffer* rbuf, const std::string&, Seen* ctx) {
+        ilogmr::demo_event_t e{};
+        if (ilogmr::decode_exact(rbuf->data, rbuf->data_size, e) && e.type == ilogmr::demo_event_t::COMMITTED)
+          ctx->events.emplace_back(static_cast<int>(ctx->rig->samples.size()), e);
+      },
+      &seen);
+  auto& events = seen.events;
+  rig.event(ilogmr::demo_event_t::BEGIN);
+  for (int k = 1; k <= 11; ++k) rig.publish(rig.state(k));
+  rig.event(ilogmr::demo_event_t::END);
+  ASSERT_EQ(rig.samples.size(), 10u);
+  ASSERT_GE(events.size(), 1u);
+  EXPECT_EQ(events[0].first, 0) << "COMMITTED comes before the first sample";
+  EXPECT_EQ(events[0].second.count, 10);
+  EXPECT_EQ(events[0].second.demo_id, rig.samples[0].demo_id);
+  EXPECT_NE(events[0].second.source_id, 0);
+  EXPECT_EQ(events[0].second.source_id, rig.rec->instance_id());
+  for (const auto& m : rig.samples) EXPECT_EQ(m.source_id, rig.rec->instance_id());
+}
+
+TEST(Recorder, DemonstrationWithoutEndIsDroppedAfterItsTimeout) {
+  TempDir tmp;
+  RecorderOptions o;
+  o.demo_timeout_s = 0.05;
+  Rig rig(tmp.file("timeout.db"), o);
+  rig.event(ilogmr::demo_event_t::BEGIN);
+  for (int k = 1; k <= 5; ++k) rig.publish(rig.state(k));
+  EXPECT_TRUE(rig.rec->collecting());
+  std::this_thread::sleep_for(std::chrono::milliseconds(120));
+  rig.rec->poll();  // no state needed: the recorder's main loop polls
+  EXPECT_FALSE(rig.rec->collecting()) << "the demonstrator is gone: its demonstration is dropped";
+  EXPECT_EQ(rig.rec->stats().timed_out, 1);
+  for (int k = 6; k <= 8; ++k) rig.publish(rig.state(k));
+  rig.event(ilogmr::demo_event_t::END);  // too late: nothing to end
+  EXPECT_EQ(rig.rec->stats().end_without_begin, 1);
+  EXPECT_TRUE(rig.store.load_all().empty());
+  // The next demonstration is recorded as usual; a state after the timeout drops it too.
+  rig.event(ilogmr::demo_event_t::BEGIN);
+  for (int k = 9; k <= 12; ++k) rig.publish(rig.state(k));
+  rig.event(ilogmr::demo_event_t::END);
+  EXPECT_EQ(rig.store.load_all().size(), 1u);
+  rig.event(ilogmr::demo_event_t::BEGIN);
+  rig.publish(rig.state(13));
+  std::this_thread::sleep_for(std::chrono::milliseconds(120));
+  rig.publish(rig.state(14));
+  EXPECT_FALSE(rig.rec->collecting());
+  EXPECT_EQ(rig.rec->stats().timed_out, 2);
 }

@@ -60,6 +60,15 @@ void ControllerConfig::validate() const {
   if (sched_fifo < 0 || sched_fifo > 99) fail("sched_fifo must be in [0, 99] (got " + std::to_string(sched_fifo) + ")");
   if (max_pending_samples < 1) fail("max_pending_samples must be >= 1");
   if (max_samples_per_demo < 1) fail("max_samples_per_demo must be >= 1");
+  if (!(max_sample_speed_factor > 0.0) || !std::isfinite(max_sample_speed_factor)) {
+    fail("max_sample_speed_factor must be > 0 and finite (got " + num(max_sample_speed_factor) + ")");
+  }
+  if (!(max_learn_rate >= 0.0) || !std::isfinite(max_learn_rate)) {
+    fail("max_learn_rate must be >= 0 and finite (got " + num(max_learn_rate) + ")");
+  }
+  if (!(teach_timeout_s >= 0.0 && teach_timeout_s <= 1e6)) {
+    fail("teach_timeout_s must be in [0, 1e6] (got " + num(teach_timeout_s) + ")");
+  }
 }
 
 std::int64_t ControllerConfig::watchdog_timeout_us() const {
@@ -125,6 +134,16 @@ ParseResult parse_command_line(int argc, const char* const* argv, ControllerConf
                  "Samples queued for learning before further ones are refused (counted)")
       ->capture_default_str();
   app.add_option("--max-demo-samples", c.max_samples_per_demo, "Largest demonstration accepted [samples]")
+      ->capture_default_str();
+  app.add_option("--max-sample-speed-factor", c.max_sample_speed_factor,
+                 "Refuse learned samples faster than this multiple of --max-speed (no hand moves so fast)")
+      ->capture_default_str();
+  app.add_option("--max-learn-rate", c.max_learn_rate,
+                 "Most samples learned per second, 2 s of them in a burst; beyond: refused, counted (0: no bound)")
+      ->capture_default_str();
+  app.add_option("--teach-timeout-s", c.teach_timeout_s,
+                 "A demonstration (BEGIN) whose END has not come after this long is cancelled: TEACH ends [s] "
+                 "(0: never)")
       ->capture_default_str();
   app.add_flag("--debug-allocate-in-tick", c.debug_allocate_in_tick,
                "Test aid: allocate inside every tick, to show that tick_allocations counts it");

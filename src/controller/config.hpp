@@ -33,6 +33,9 @@ struct ControllerConfig {
   bool debug_allocate_in_tick = false;          //!< allocate inside every tick (proves the counter fires)
   std::int64_t max_pending_samples = 1 << 16;   //!< [-] samples queued for the learner before refusing
   std::int32_t max_samples_per_demo = 1 << 17;  //!< [-] largest demo_sample_t::count accepted
+  double max_sample_speed_factor = 3.0;         //!< [-] samples faster than this x limits.max_speed are refused
+  double max_learn_rate = 10'000.0;             //!< [samples/s] learning rate bound (2 s of it in one burst; 0: none)
+  double teach_timeout_s = 300.0;               //!< [s] a BEGIN without END gives up TEACH after this (0: never)
   bool quiet = false;                           //!< no progress lines (errors and the exit summary stay)
   std::string config_file;                      //!< the configuration file read (empty: none)
 

@@ -22,6 +22,14 @@ namespace {
 
 constexpr std::size_t kWindowCapacity = 8192;  // ticks kept per status window for the p99
 
+// The status's PREDICTION_* constants are ilogmr::Status's values.
+static_assert(controller_status_t::PREDICTION_OK == static_cast<int>(Status::kOk) &&
+                  controller_status_t::PREDICTION_EMPTY_STORE == static_cast<int>(Status::kEmptyStore) &&
+                  controller_status_t::PREDICTION_INVALID_INPUT == static_cast<int>(Status::kInvalidInput) &&
+                  controller_status_t::PREDICTION_STORE_FULL == static_cast<int>(Status::kStoreFull) &&
+                  controller_status_t::PREDICTION_NUMERICAL_FAILURE == static_cast<int>(Status::kNumericalFailure),
+              "controller_status_t.lcm's PREDICTION_* constants follow ilogmr::Status");
+
 bool all_finite(const double* v, int n) {
   for (int i = 0; i < n; ++i) {
     if (!std::isfinite(v[i])) return false;
@@ -59,9 +67,13 @@ std::string RunSummary::to_string() const {
      << "; source restarts followed " << io.resyncs << "\n";
   os << "samples: inserted " << learner.inserted << ", duplicates " << learner.duplicates << ", count mismatch "
      << learner.count_mismatch << ", late " << learner.late << ", refused by model " << learner.model_refused
-     << ", queue full " << learner.queue_full << "; deletions " << learner.deletions << " (unknown "
-     << learner.unknown_deletions << "), rebuilds " << learner.rebuilds << ", learner errors " << learner.errors
-     << "\n";
+     << ", queue full " << learner.queue_full << ", implausible " << learner.implausible << "; deletions "
+     << learner.deletions << " (unknown " << learner.unknown_deletions << "), rebuilds " << learner.rebuilds
+     << ", learner errors " << learner.errors << "\n";
+  os << "samples refused on arrival: implausible " << io.rejected_implausible << ", too fast " << io.rejected_too_fast
+     << ", not committed " << io.rejected_uncommitted << ", over the learning rate " << io.rejected_rate
+     << "; COMMITTED " << io.commits_announced << " (refused " << io.rejected_events << "); teach timeouts "
+     << io.teach_timeouts << "; stopped for another controller " << io.other_controller_stops << "\n";
   os << "I/O: callback errors " << io.callback_errors << ", LCM errors " << io.lcm_errors << ", lockstep waits "
      << io.backpressure_waits << ", states dropped at stop " << io.states_dropped << "\n";
   os << "model: " << store_size << " samples, " << demos << " demonstrations";
@@ -79,6 +91,7 @@ Controller::Controller(const ControllerConfig& config, std::vector<Demo> demos)
       histogram_(1.0, 50000.0) {
   ex_->mode.store(config_.initial_mode);
   io_ = std::make_unique<IoThread>(config_, *ex_, *learner_);
+  for (const std::string& w : learner_->warnings()) warnings_.push_back(w);  // stored samples left out
   status_period_ns_ = static_cast<std::int64_t>(std::llround(1e9 / config_.status_hz));
 }
 
@@ -214,6 +227,17 @@ void Controller::run_fixed_rate() {
   }
 }
 
+// Lockstep: one tick per state, in order; the answer to a state depends only on the stream (its
+// states, their episodes, seq and clock), never on when the states arrive, so that a run is
+// reproducible bit for bit on any machine, however loaded. A lockstep source waits for the answer
+// to each state, so a pause between two states is the source (or the machine) being slow, not the
+// arm moving unobserved: there is no stream time in which the controller could be stale. A gap
+// in the stream itself shows in the states (a new episode, a seq or clock that does not continue:
+// tick() forgets the model's memory then). The wall clock still watches for a stream that stops
+// (a source that died): after the watchdog timeout without a state, a watchdog tick publishes a
+// zero FLAG_STALE command (state_seq -1, which answers no state: a lockstep simulator applies only
+// the answer to its latest state) and the status says stale; unlike at fixed rate this leaves the
+// model's memory alone, so the next state gets the answer it would have got without the pause.
 void Controller::run_lockstep() {
   const std::int64_t timeout_ns = config_.watchdog_timeout_us() * 1000;
   std::int64_t next_stale_ns = monotonic_ns() + timeout_ns;
@@ -276,8 +300,12 @@ void Controller::tick(const StateSlot* fresh, std::int64_t now_us, std::int32_t 
       const Status status = model->predict(x.data(), prediction_);
       predictions_.fetch_add(1, std::memory_order_relaxed);
       double v[2] = {0.0, 0.0};
-      if (status == Status::kOk && all_finite(prediction_.mean.data(), 2) &&
-          all_finite(prediction_.covariance.data(), 4)) {
+      const bool usable = status == Status::kOk && all_finite(prediction_.mean.data(), 2) &&
+                          all_finite(prediction_.covariance.data(), 4);
+      last_prediction_status_ = usable                  ? controller_status_t::PREDICTION_OK
+                                : status == Status::kOk ? controller_status_t::PREDICTION_NONFINITE_OUTPUT
+                                                        : static_cast<std::int32_t>(status);
+      if (usable) {
         v[0] = prediction_.mean[0];
         v[1] = prediction_.mean[1];
         // output_dim is 2: the first four entries are the row-major 2x2 covariance.
@@ -295,6 +323,7 @@ void Controller::tick(const StateSlot* fresh, std::int64_t now_us, std::int32_t 
         cmd.flags = velocity_command_t::FLAG_NO_DATA;
       } else {
         prediction_failures_.fetch_add(1, std::memory_order_relaxed);  // zero, without FLAG_VALID
+        last_failure_ = last_prediction_status_;
       }
       const LimitReport limited = apply_limits(limits_, state_.hand, v);
       if (limited.nonfinite) {
@@ -351,7 +380,23 @@ void Controller::maybe_snapshot_status(std::int64_t now_ns, bool force) {
     st.framing_error[f] = f < last_num_framings_ ? last_error_[f] : 0.0;
   }
   st.clamped = clamped_.load(std::memory_order_relaxed);
+  st.prediction_failures = prediction_failures_.load(std::memory_order_relaxed);
+  st.last_prediction_status = last_prediction_status_;
+  st.last_failure = last_failure_;
   ex_->status.write(st);  // the I/O thread adds the message counts and the model size
+  ex_->io_wakeup.notify();
+}
+
+void Controller::queue_stop_command() {
+  velocity_command_t cmd{};
+  cmd.state_seq = -1;
+  cmd.flags = velocity_command_t::FLAG_SHUTDOWN;
+  cmd.utime = config_.lockstep && have_state_ ? state_.utime : wall_utime();
+  if (ex_->commands.push(cmd)) {
+    commands_queued_.fetch_add(1, std::memory_order_relaxed);
+  } else {
+    commands_dropped_.fetch_add(1, std::memory_order_relaxed);
+  }
   ex_->io_wakeup.notify();
 }
 

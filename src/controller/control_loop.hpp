@@ -95,6 +95,7 @@ class Controller {
   void run_lockstep();
   void tick(const StateSlot* fresh, std::int64_t now_us, std::int32_t mode);
   void maybe_snapshot_status(std::int64_t now_ns, bool force);
+  void queue_stop_command();  // one zero FLAG_SHUTDOWN command (leaving REPRODUCE for IDLE)
   void finish_control();
 
   ControllerConfig config_;
@@ -125,6 +126,8 @@ class Controller {
   std::int64_t next_status_ns_ = 0;
   std::int64_t status_period_ns_ = 0;
   int last_num_framings_ = 0;
+  std::int32_t last_prediction_status_ = 0;  // controller_status_t::PREDICTION_* of the newest prediction
+  std::int32_t last_failure_ = 0;            // ... of the newest failed one
   double last_weight_[kMaxFramings] = {};
   double last_error_[kMaxFramings] = {};
   TickSummary final_compute_{};

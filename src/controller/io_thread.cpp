@@ -3,7 +3,10 @@
 #include <poll.h>
 
 #include <chrono>
+#include <cmath>
+#include <cstdio>
 #include <exception>
+#include <random>
 #include <stdexcept>
 
 #include "protocol/channels.hpp"
@@ -16,6 +19,23 @@ std::int64_t monotonic_us() { return monotonic_ns() / 1000; }
 
 void bump(std::atomic<std::int64_t>& c) { c.fetch_add(1, std::memory_order_relaxed); }
 
+constexpr std::size_t kMaxAnnounced = 1024;  // COMMITTED demonstrations remembered (oldest dropped)
+constexpr double kLearnBurstS = 2.0;         // [s] of the learning rate that may come at once
+
+// A random 64-bit id, never 0.
+std::int64_t draw_instance_id() {
+  std::random_device rd;
+  std::uint64_t v = 0;
+  while (v == 0) v = (static_cast<std::uint64_t>(rd()) << 32) ^ static_cast<std::uint64_t>(rd());
+  return static_cast<std::int64_t>(v);
+}
+
+bool all_finite(const double* v, int n) {
+  for (int i = 0; i < n; ++i)
+    if (!std::isfinite(v[i])) return false;
+  return true;
+}
+
 }  // namespace
 
 IoThread::IoThread(const ControllerConfig& config, Exchange& exchange, Learner& learner)
@@ -24,7 +44,9 @@ IoThread::IoThread(const ControllerConfig& config, Exchange& exchange, Learner& 
       learner_(learner),
       command_channel_(channels::kCommand),
       status_channel_(channels::kStatus),
-      gate_(config.watchdog_timeout_us()) {}
+      gate_(config.watchdog_timeout_us()),
+      learn_tokens_(config.max_learn_rate * kLearnBurstS),
+      instance_id_(draw_instance_id()) {}
 
 IoThread::~IoThread() {
   if (thread_.joinable()) thread_.join();
@@ -40,6 +62,8 @@ void IoThread::start(lcm::LCM& input, lcm::LCM& output, bool handle_input) {
   subs_[1] = input.subscribe(channels::kMode, &IoThread::on_mode, this);
   subs_[2] = input.subscribe(channels::kDemoEvent, &IoThread::on_event, this);
   subs_[3] = input.subscribe(channels::kSample, &IoThread::on_sample, this);
+  // Other controllers' statuses (a file:// replay holds the recorded controller's: not another one).
+  subs_[4] = input.subscribe(channels::kStatus, &IoThread::on_status, this);
   for (lcm::Subscription* s : subs_)
     if (s == nullptr) {
       unsubscribe();
@@ -52,6 +76,7 @@ void IoThread::start(lcm::LCM& input, lcm::LCM& output, bool handle_input) {
   subs_[1]->setQueueCapacity(1'000);
   subs_[2]->setQueueCapacity(1'000);
   subs_[3]->setQueueCapacity(200'000);
+  subs_[4]->setQueueCapacity(100);
   thread_ = std::thread([this] { run(); });
 }
 
@@ -82,6 +107,15 @@ IoCounts IoThread::counts() const {
   c.backpressure_waits = backpressure_waits_.load(std::memory_order_relaxed);
   c.states_dropped = states_dropped_.load(std::memory_order_relaxed);
   c.resyncs = resyncs_.load(std::memory_order_relaxed);
+  c.rejected_implausible = rejected_implausible_.load(std::memory_order_relaxed);
+  c.rejected_too_fast = rejected_too_fast_.load(std::memory_order_relaxed);
+  c.rejected_uncommitted = rejected_uncommitted_.load(std::memory_order_relaxed);
+  c.rejected_rate = rejected_rate_.load(std::memory_order_relaxed);
+  c.rejected_events = rejected_events_.load(std::memory_order_relaxed);
+  c.commits_announced = commits_announced_.load(std::memory_order_relaxed);
+  c.teach_timeouts = teach_timeouts_.load(std::memory_order_relaxed);
+  c.other_controller_stops = other_controller_stops_.load(std::memory_order_relaxed);
+  c.other_statuses = other_statuses_.load(std::memory_order_relaxed);
   return c;
 }
 
@@ -98,6 +132,7 @@ void IoThread::run() {
     if (poll_input) fds[n++] = pollfd{input_->getFileno(), POLLIN, 0};
     if (!last_round) poll(fds, n, 5);
     if ((fds[0].revents & POLLIN) != 0) ex_.io_wakeup.drain();
+    if (handle_input_) check_teach_timeout(monotonic_us());  // this thread runs the callbacks
     if (poll_input && (fds[1].revents & (POLLIN | POLLERR | POLLHUP)) != 0) {
       for (int i = 0; i < 256; ++i) {  // a burst, bounded so publishing keeps up
         const int r = input_->handleTimeout(0);
@@ -143,7 +178,18 @@ void IoThread::publish_status() {
   st.rejected_out_of_order =
       rejected_[static_cast<std::size_t>(Rejection::kOutOfOrder)].load(std::memory_order_relaxed);
   st.rejected_repeated = rejected_[static_cast<std::size_t>(Rejection::kRepeated)].load(std::memory_order_relaxed);
-  st.rejected_samples = learner_.counts().refused();
+  const LearnerCounts lc = learner_.counts();
+  const IoCounts io = counts();
+  st.rejected_samples = lc.refused() + io.refused_samples();
+  st.instance_id = instance_id_;
+  st.rejected_implausible = io.rejected_implausible + lc.implausible;
+  st.rejected_too_fast = io.rejected_too_fast;
+  st.rejected_uncommitted = io.rejected_uncommitted;
+  st.rejected_rate = io.rejected_rate;
+  st.rejected_events = io.rejected_events;
+  st.teach_timeouts = io.teach_timeouts;
+  st.stop_reason = stop_reason_.load(std::memory_order_relaxed);
+  st.other_instance_id = other_instance_id_.load(std::memory_order_relaxed);
   st.store_size = learner_.store_size();
   st.demos = learner_.demos();
   if (status_buf_.encode(st) && output_->publish(status_channel_, status_buf_.data(), status_buf_.size()) == 0) {
@@ -163,6 +209,7 @@ void IoThread::on_state(const lcm::ReceiveBuffer* rbuf, const std::string&) {
 
 void IoThread::handle_state(const lcm::ReceiveBuffer* rbuf) {
   const std::int64_t now_us = monotonic_us();
+  check_teach_timeout(now_us);
   const std::int64_t resyncs_before = gate_.resyncs();
   const Rejection r = gate_.admit_bytes(rbuf->data, rbuf->data_size, now_us, state_in_);
   if (r != Rejection::kNone) {
@@ -207,6 +254,7 @@ void IoThread::on_mode(const lcm::ReceiveBuffer* rbuf, const std::string&) {
     }
     teaching_ = false;  // an explicit request overrides a demonstration's automatic TEACH
     mode_before_teach_ = m;
+    if (m == controller_mode_t::REPRODUCE) stop_reason_.store(controller_status_t::STOP_NONE);
     set_mode(m);
     bump(modes_);
   } catch (...) {
@@ -214,23 +262,45 @@ void IoThread::on_mode(const lcm::ReceiveBuffer* rbuf, const std::string&) {
   }
 }
 
+void IoThread::end_teach() {
+  if (teaching_) set_mode(mode_before_teach_);
+  teaching_ = false;
+}
+
+void IoThread::check_teach_timeout(std::int64_t now_us) {
+  if (!teaching_ || config_.teach_timeout_s <= 0.0) return;
+  if (static_cast<double>(now_us - teach_since_us_) * 1e-6 < config_.teach_timeout_s) return;
+  end_teach();  // the demonstrator is gone: as if it had cancelled
+  bump(teach_timeouts_);
+  std::fprintf(stderr, "ilogmr-controller: no END within %g s of BEGIN: demonstration cancelled, teach mode ended\n",
+               config_.teach_timeout_s);
+}
+
 void IoThread::on_event(const lcm::ReceiveBuffer* rbuf, const std::string&) {
   try {
+    const std::int64_t now_us = monotonic_us();
+    check_teach_timeout(now_us);
     if (!decode_exact(rbuf->data, rbuf->data_size, event_in_)) return reject(Rejection::kDecode);
     switch (event_in_.type) {
       case demo_event_t::BEGIN:
         if (!teaching_) mode_before_teach_ = ex_.mode.load(std::memory_order_relaxed);
         teaching_ = true;
+        teach_since_us_ = now_us;
         set_mode(controller_mode_t::TEACH);
         break;
       case demo_event_t::END:
-      case demo_event_t::CANCEL:
-        if (teaching_) set_mode(mode_before_teach_);
-        teaching_ = false;
-        break;
+      case demo_event_t::CANCEL: end_teach(); break;
       case demo_event_t::DELETED:
         if (event_in_.demo_id < 0) return reject(Rejection::kSize);
+        announced_.erase(event_in_.demo_id);
         learner_.submit_delete(event_in_.demo_id);
+        break;
+      case demo_event_t::COMMITTED:
+        if (event_in_.demo_id < 0 || event_in_.count < 1 || event_in_.count > config_.max_samples_per_demo) {
+          bump(rejected_events_);
+          return reject(Rejection::kSize);
+        }
+        announce(event_in_);
         break;
       default: return reject(Rejection::kSize);
     }
@@ -240,12 +310,95 @@ void IoThread::on_event(const lcm::ReceiveBuffer* rbuf, const std::string&) {
   }
 }
 
+// The first COMMITTED of an id wins; the same announcement again refreshes it.
+void IoThread::announce(const demo_event_t& e) {
+  const std::int64_t now_us = monotonic_us();
+  auto it = announced_.find(e.demo_id);
+  if (it != announced_.end()) {
+    if (it->second.count != e.count || it->second.source_id != e.source_id) {
+      bump(rejected_events_);
+      return;
+    }
+    it->second.announced_us = now_us;
+    bump(commits_announced_);
+    return;
+  }
+  if (announced_.size() >= kMaxAnnounced) {  // forget the oldest announcement
+    auto oldest = announced_.begin();
+    for (auto a = announced_.begin(); a != announced_.end(); ++a)
+      if (a->second.announced_us < oldest->second.announced_us) oldest = a;
+    announced_.erase(oldest);
+  }
+  announced_[e.demo_id] = Announced{e.count, e.source_id, now_us};
+  bump(commits_announced_);
+}
+
+bool IoThread::take_learning_token(std::int64_t now_us) {
+  if (config_.max_learn_rate <= 0.0) return true;
+  const double depth = config_.max_learn_rate * kLearnBurstS;
+  learn_tokens_ += static_cast<double>(now_us - learn_refill_us_) * 1e-6 * config_.max_learn_rate;
+  if (learn_tokens_ > depth || learn_refill_us_ == 0) learn_tokens_ = depth;
+  learn_refill_us_ = now_us;
+  if (learn_tokens_ < 1.0) return false;
+  learn_tokens_ -= 1.0;
+  return true;
+}
+
+void IoThread::handle_sample() {
+  const demo_sample_t& s = sample_in_;
+  // Values first (a finite position beyond the bounds, a hand faster than a hand), then the
+  // message checks, then whether a recorder committed it, then the rate.
+  if (all_finite(s.state, 8) && all_finite(s.velocity, 2)) {
+    for (double v : s.state) {
+      if (!bounds_.position(v)) return bump(rejected_implausible_);
+    }
+    if (std::hypot(s.velocity[0], s.velocity[1]) > config_.max_sample_speed_factor * config_.limits.max_speed) {
+      return bump(rejected_too_fast_);
+    }
+  }
+  const Rejection r = check_sample_values(s, config_.max_samples_per_demo);
+  if (r != Rejection::kNone) return reject(r);
+  const auto it = announced_.find(s.demo_id);
+  if (it == announced_.end() || it->second.count != s.count || it->second.source_id != s.source_id) {
+    return bump(rejected_uncommitted_);
+  }
+  if (!take_learning_token(monotonic_us())) return bump(rejected_rate_);
+  if (learner_.submit_sample(s)) bump(samples_);  // a full queue is counted by the learner
+}
+
 void IoThread::on_sample(const lcm::ReceiveBuffer* rbuf, const std::string&) {
   try {
+    check_teach_timeout(monotonic_us());
     if (!decode_exact(rbuf->data, rbuf->data_size, sample_in_)) return reject(Rejection::kDecode);
-    const Rejection r = check_sample_values(sample_in_, config_.max_samples_per_demo);
-    if (r != Rejection::kNone) return reject(r);
-    if (learner_.submit_sample(sample_in_)) bump(samples_);  // a full queue is counted by the learner
+    handle_sample();
+  } catch (...) {
+    bump(callback_errors_);
+  }
+}
+
+void IoThread::on_status(const lcm::ReceiveBuffer* rbuf, const std::string&) {
+  try {
+    // Undecodable statuses (an older controller's fingerprint) are not this controller's business.
+    if (input_is_file_ || !decode_exact(rbuf->data, rbuf->data_size, status_in_)) return;
+    if (status_in_.instance_id == instance_id_ || status_in_.instance_id == 0) return;
+    bump(other_statuses_);
+    if (status_in_.mode != controller_mode_t::REPRODUCE) return;
+    const bool reproducing = ex_.mode.load(std::memory_order_relaxed) == controller_mode_t::REPRODUCE;
+    const bool will_reproduce = teaching_ && mode_before_teach_ == controller_mode_t::REPRODUCE;
+    if (!reproducing && !will_reproduce) return;
+    // Two controllers commanding one arm: this one stops (the tick sends one zero command, then
+    // nothing), as the other one does when it hears this one. A REPRODUCE request resumes.
+    other_instance_id_.store(status_in_.instance_id, std::memory_order_relaxed);
+    stop_reason_.store(controller_status_t::STOP_OTHER_CONTROLLER, std::memory_order_relaxed);
+    bump(other_controller_stops_);
+    mode_before_teach_ = controller_mode_t::IDLE;
+    if (reproducing) set_mode(controller_mode_t::IDLE);
+    std::fprintf(stderr,
+                 "ilogmr-controller: another controller (instance %016llx; this one is %016llx) commands on this "
+                 "bus: stopped commanding (idle) so that one arm has at most one controller; a mode request "
+                 "(reproduce) resumes\n",
+                 static_cast<unsigned long long>(status_in_.instance_id),
+                 static_cast<unsigned long long>(instance_id_));
   } catch (...) {
     bump(callback_errors_);
   }

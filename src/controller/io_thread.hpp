@@ -1,10 +1,23 @@
 // The controller's I/O thread: every LCM callback (decode, admission, counting) and every
 // publication (commands, status). It is the only place that touches LCM. Callbacks never let
 // an exception escape, and every refused message is counted by reason.
+//
+// What it learns: only the samples of a demonstration that a recorder announced with a COMMITTED
+// event (demo id, sample count, the recorder's instance id) before its samples; each sample must
+// carry that id, count and instance id, have positions within store::Plausibility, a speed within
+// max_sample_speed_factor x the speed limit, and fit within the learning-rate bound (a token bucket
+// of max_learn_rate samples/s holding 2 s). LCM has no authentication: this keeps mistakes and
+// casual strangers out (samples nobody announced, a second recorder's, a flood, a hand faster than
+// a hand), not someone who copies the recorder's messages.
+//
+// A BEGIN whose END does not come within teach_timeout_s ends TEACH as a CANCEL would. Another
+// controller's status (another instance id) in REPRODUCE while this one reproduces makes this one
+// go IDLE (the tick sends one zero command, then nothing) and say why on stderr and in its status.
 #pragma once
 
 #include <atomic>
 #include <cstdint>
+#include <map>
 #include <string>
 #include <thread>
 
@@ -15,27 +28,42 @@
 #include "controller/learner.hpp"
 #include "controller/state_gate.hpp"
 #include "ilogmr/controller_mode_t.hpp"
+#include "ilogmr/controller_status_t.hpp"
 #include "ilogmr/demo_event_t.hpp"
 #include "ilogmr/demo_sample_t.hpp"
 #include "protocol/lcm_codec.hpp"
+#include "store/plausibility.hpp"
 
 namespace ilogmr::controller {
 
 //! What the I/O side saw and did (monotonic counters).
 struct IoCounts {
-  RejectionCounts rejected{};           //!< refused messages of every channel, per reason
-  std::int64_t states = 0;              //!< [-] states admitted
-  std::int64_t samples = 0;             //!< [-] samples passed to the learner
-  std::int64_t modes = 0;               //!< [-] mode requests applied
-  std::int64_t events = 0;              //!< [-] demonstration events applied
-  std::int64_t commands_published = 0;  //!< [-] commands published
-  std::int64_t status_published = 0;    //!< [-] status messages published
-  std::int64_t publish_failures = 0;    //!< [-] encode or publish errors
-  std::int64_t callback_errors = 0;     //!< [-] exceptions caught in callbacks
-  std::int64_t lcm_errors = 0;          //!< [-] handle() errors (other than a file's end)
-  std::int64_t backpressure_waits = 0;  //!< [-] lockstep states that waited for queue space
-  std::int64_t states_dropped = 0;      //!< [-] lockstep states dropped while stopping
-  std::int64_t resyncs = 0;             //!< [-] restarted state sources followed
+  RejectionCounts rejected{};               //!< refused messages of every channel, per reason
+  std::int64_t states = 0;                  //!< [-] states admitted
+  std::int64_t samples = 0;                 //!< [-] samples passed to the learner
+  std::int64_t modes = 0;                   //!< [-] mode requests applied
+  std::int64_t events = 0;                  //!< [-] demonstration events applied
+  std::int64_t commands_published = 0;      //!< [-] commands published
+  std::int64_t status_published = 0;        //!< [-] status messages published
+  std::int64_t publish_failures = 0;        //!< [-] encode or publish errors
+  std::int64_t callback_errors = 0;         //!< [-] exceptions caught in callbacks
+  std::int64_t lcm_errors = 0;              //!< [-] handle() errors (other than a file's end)
+  std::int64_t backpressure_waits = 0;      //!< [-] lockstep states that waited for queue space
+  std::int64_t states_dropped = 0;          //!< [-] lockstep states dropped while stopping
+  std::int64_t resyncs = 0;                 //!< [-] restarted state sources followed
+  std::int64_t rejected_implausible = 0;    //!< [-] samples with a position beyond store::Plausibility
+  std::int64_t rejected_too_fast = 0;       //!< [-] samples faster than max_sample_speed_factor x max speed
+  std::int64_t rejected_uncommitted = 0;    //!< [-] samples of no COMMITTED demonstration (or another count/source)
+  std::int64_t rejected_rate = 0;           //!< [-] samples beyond the learning-rate bound
+  std::int64_t rejected_events = 0;         //!< [-] COMMITTED events refused (bad count, id announced differently)
+  std::int64_t commits_announced = 0;       //!< [-] COMMITTED events accepted
+  std::int64_t teach_timeouts = 0;          //!< [-] teach phases ended for want of an END
+  std::int64_t other_controller_stops = 0;  //!< [-] times another commanding controller made this one stop
+  std::int64_t other_statuses = 0;          //!< [-] statuses heard from other controllers
+  //! Samples refused on the I/O side for the reasons above (the status adds them to rejected_samples).
+  std::int64_t refused_samples() const {
+    return rejected_implausible + rejected_too_fast + rejected_uncommitted + rejected_rate;
+  }
 };
 
 class IoThread {
@@ -59,6 +87,8 @@ class IoThread {
   void join();
   //! Counters so far (any thread).
   IoCounts counts() const;
+  //! Random 64-bit id of this controller, drawn at construction, never 0 (the status's instance_id).
+  std::int64_t instance_id() const { return instance_id_; }
 
  private:
   void run();
@@ -66,6 +96,12 @@ class IoThread {
   void on_mode(const lcm::ReceiveBuffer* rbuf, const std::string& channel);
   void on_event(const lcm::ReceiveBuffer* rbuf, const std::string& channel);
   void on_sample(const lcm::ReceiveBuffer* rbuf, const std::string& channel);
+  void on_status(const lcm::ReceiveBuffer* rbuf, const std::string& channel);
+  void handle_sample();
+  void announce(const demo_event_t& e);
+  bool take_learning_token(std::int64_t now_us);
+  void check_teach_timeout(std::int64_t now_us);
+  void end_teach();
   void handle_state(const lcm::ReceiveBuffer* rbuf);
   void reject(Rejection r);
   void publish_commands();
@@ -80,7 +116,7 @@ class IoThread {
   bool handle_input_ = false;
   bool input_is_file_ = false;
   std::thread thread_;
-  lcm::Subscription* subs_[4] = {};
+  lcm::Subscription* subs_[5] = {};
   std::string command_channel_;
   std::string status_channel_;
 
@@ -92,6 +128,18 @@ class IoThread {
   demo_sample_t sample_in_{};
   bool teaching_ = false;  // TEACH entered by a BEGIN event
   std::int32_t mode_before_teach_ = 0;
+  std::int64_t teach_since_us_ = 0;  // [us] monotonic time of the BEGIN
+  struct Announced {
+    std::int32_t count = 0;         // [-] samples of the committed demonstration
+    std::int64_t source_id = 0;     // [-] the recorder's instance id
+    std::int64_t announced_us = 0;  // [us] monotonic time of the (latest) COMMITTED
+  };
+  std::map<std::int64_t, Announced> announced_;  // demo id -> its COMMITTED (bounded)
+  double learn_tokens_ = 0.0;                    // [samples] token bucket of the learning-rate bound
+  std::int64_t learn_refill_us_ = 0;             // [us] monotonic time of the last refill
+  controller_status_t status_in_{};
+  store::Plausibility bounds_;
+  std::int64_t instance_id_ = 0;
 
   // Publisher-thread state.
   EncodeBuffer<256> command_buf_;
@@ -102,6 +150,11 @@ class IoThread {
   std::atomic<std::int64_t> states_{0}, samples_{0}, modes_{0}, events_{0}, commands_published_{0},
       status_published_{0}, publish_failures_{0}, callback_errors_{0}, lcm_errors_{0}, backpressure_waits_{0},
       states_dropped_{0}, resyncs_{0};
+  std::atomic<std::int64_t> rejected_implausible_{0}, rejected_too_fast_{0}, rejected_uncommitted_{0},
+      rejected_rate_{0}, rejected_events_{0}, commits_announced_{0}, teach_timeouts_{0}, other_controller_stops_{0},
+      other_statuses_{0};
+  std::atomic<std::int32_t> stop_reason_{0};        // controller_status_t::STOP_*
+  std::atomic<std::int64_t> other_instance_id_{0};  // the other controller heard commanding
 };
 
 }  // namespace ilogmr::controller

@@ -16,8 +16,17 @@ Learner::Learner(const Options& options, std::vector<Demo> demos, std::size_t ma
     if (!e.samples.empty()) throw std::runtime_error("demonstration " + std::to_string(d.id) + " appears twice");
     e.count = static_cast<std::int32_t>(d.samples.size());
     for (std::size_t i = 0; i < d.samples.size(); ++i) {
+      if (!plausible(d.samples[i].state)) {
+        if (implausible_.fetch_add(1, std::memory_order_relaxed) < 5) {
+          warnings_.push_back("demonstration " + std::to_string(d.id) + " sample " + std::to_string(i) +
+                              " left out: a position beyond +-" +
+                              std::to_string(static_cast<long long>(bounds_.max_coordinate_m)) + " m");
+        }
+        continue;
+      }
       e.samples.emplace(static_cast<std::int32_t>(i), std::make_pair(d.samples[i].state, d.samples[i].velocity));
     }
+    if (e.samples.empty()) demos_map_.erase(d.id);
   }
   demos.clear();
   auto model = std::make_unique<Model>(options_);  // throws std::invalid_argument
@@ -38,6 +47,12 @@ Learner::Learner(const Options& options, std::vector<Demo> demos, std::size_t ma
 }
 
 Learner::~Learner() { stop(); }
+
+bool Learner::plausible(const std::array<double, 8>& x) const {
+  for (double v : x)
+    if (!bounds_.position(v)) return false;
+  return true;
+}
 
 void Learner::start() {
   if (thread_.joinable()) return;
@@ -125,6 +140,7 @@ LearnerCounts Learner::counts() const {
   c.rebuilds = rebuilds_.load(std::memory_order_relaxed);
   c.swaps = swaps_.load(std::memory_order_relaxed);
   c.errors = errors_.load(std::memory_order_relaxed);
+  c.implausible = implausible_.load(std::memory_order_relaxed);
   return c;
 }
 
@@ -195,6 +211,10 @@ void Learner::process(std::vector<Item>& batch) {
     std::array<double, 2> y{};
     for (int i = 0; i < 8; ++i) x[static_cast<std::size_t>(i)] = s.state[i];
     for (int i = 0; i < 2; ++i) y[static_cast<std::size_t>(i)] = s.velocity[i];
+    if (!plausible(x)) {  // the I/O thread checks too; this keeps the model's own guarantee
+      implausible_.fetch_add(1, std::memory_order_relaxed);
+      continue;
+    }
     if (!rebuild) {
       const Status st = writer_->insert(x.data(), y.data());
       if (st != Status::kOk) {

@@ -21,6 +21,7 @@
 #include "ilogmr/demo_sample_t.hpp"
 #include "ilogmr/model.hpp"
 #include "store/demo_store.hpp"
+#include "store/plausibility.hpp"
 
 namespace ilogmr::controller {
 
@@ -43,15 +44,20 @@ struct LearnerCounts {
   std::int64_t rebuilds = 0;           //!< [-] fresh models built after deletions
   std::int64_t swaps = 0;              //!< [-] fresh models taken over by the control thread
   std::int64_t errors = 0;             //!< [-] batches abandoned on an exception (e.g. out of memory)
+  //! [-] samples (stored or arriving) with a position beyond store::Plausibility: left out, since
+  //! one of them would dominate the running standardization of every dimension it touches
+  std::int64_t implausible = 0;
   //! Samples refused for any reason (the status's rejected_samples).
-  std::int64_t refused() const { return duplicates + count_mismatch + late + model_refused + queue_full; }
+  std::int64_t refused() const { return duplicates + count_mismatch + late + model_refused + queue_full + implausible; }
 };
 
 class Learner {
  public:
   //! Builds the first model from `demos` (on the calling thread, before start()). Throws
   //! std::invalid_argument for invalid options and std::runtime_error naming the demonstration
-  //! and sample when stored data is refused (non-finite, more than the capacity).
+  //! and sample when stored data is refused (non-finite, more than the capacity). A stored sample
+  //! with a finite position beyond store::Plausibility is left out and counted (implausible),
+  //! with a line in warnings().
   Learner(const Options& options, std::vector<Demo> demos, std::size_t max_pending);
   ~Learner();  //!< stops the thread and frees every model
   Learner(const Learner&) = delete;
@@ -84,6 +90,8 @@ class Learner {
   std::int64_t demos() const { return demos_.load(std::memory_order_relaxed); }
   //! Counters so far (any thread).
   LearnerCounts counts() const;
+  //! What the constructor left out of the stored data, one line each (at most a few).
+  const std::vector<std::string>& warnings() const { return warnings_; }
 
  private:
   struct Item {
@@ -104,8 +112,12 @@ class Learner {
   void free_model(Model* m);
   void update_gauges();
 
+  bool plausible(const std::array<double, 8>& x) const;
+
   Options options_;
   std::size_t max_pending_;
+  store::Plausibility bounds_;
+  std::vector<std::string> warnings_;
 
   // Submission queue (producers: LCM callbacks; consumer: the learner thread).
   mutable std::mutex mu_;
@@ -133,7 +145,7 @@ class Learner {
   std::atomic<std::int64_t> store_size_{0};
   std::atomic<std::int64_t> demos_{0};
   std::atomic<std::int64_t> inserted_{0}, duplicates_{0}, count_mismatch_{0}, late_{0}, model_refused_{0},
-      queue_full_{0}, deletions_{0}, unknown_deletions_{0}, rebuilds_{0}, swaps_{0}, errors_{0};
+      queue_full_{0}, deletions_{0}, unknown_deletions_{0}, rebuilds_{0}, swaps_{0}, errors_{0}, implausible_{0};
 };
 
 }  // namespace ilogmr::controller

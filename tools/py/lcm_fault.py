@@ -8,6 +8,8 @@ Subcommands (each takes --url; generated types come from PYTHONPATH, build/gen/p
   mode     publish a controller_mode_t
   wait     wait for a message on a channel whose fields satisfy a Python expression; print it
   events   publish demo_event_t / arm_state_t sequences (a demonstration far longer than allowed)
+  samples  publish demo_sample_t's (optionally announced by a COMMITTED event, as a recorder does)
+  states   publish arm_state_t's at one hand position at a fixed rate
   logcat   decode an lcm-logger file into JSON lines
 Every subcommand exits non-zero with a message on a bad argument or a timeout.
 """
@@ -289,6 +291,10 @@ def cmd_events(a):
     e = demo_event_t()
     e.utime = 0
     e.demo_id = -1
+    if a.only:
+        e.type = demo_event_t.END if a.only == "end" else demo_event_t.CANCEL
+        lc.publish("ILOGMR_DEMO_EVENT", e.encode())
+        return
     e.type = demo_event_t.BEGIN
     lc.publish("ILOGMR_DEMO_EVENT", e.encode())
     time.sleep(0.05)
@@ -300,9 +306,64 @@ def cmd_events(a):
             if d > 0:
                 time.sleep(d)
     time.sleep(0.05)
+    if a.no_end:  # the demonstrator died
+        return
     e.type = demo_event_t.END
     lc.publish("ILOGMR_DEMO_EVENT", e.encode())
     time.sleep(0.05)
+
+
+def setf(msg, name, value):
+    """Sets a field the message type has (an older build's types lack the newer fields)."""
+    if name in msg.__slots__:
+        setattr(msg, name, value)
+
+
+def cmd_samples(a):
+    """--n samples of demonstration --demo-id (indices from --first-index, count --count), each with
+    --state and --velocity; with --announce a COMMITTED event (the recorder's) comes first."""
+    lc = lcm.LCM(a.url)
+    if a.announce:
+        e = demo_event_t()
+        e.utime = int(time.time() * 1e6)
+        e.type = getattr(demo_event_t, "COMMITTED", 5)
+        e.demo_id = a.demo_id
+        setf(e, "count", a.count)
+        setf(e, "source_id", a.source)
+        for _ in range(2):
+            lc.publish("ILOGMR_DEMO_EVENT", e.encode())
+        time.sleep(0.01)
+    state = [float(x) for x in a.state.split(",")]
+    velocity = [float(x) for x in a.velocity.split(",")]
+    t0 = time.monotonic()
+    for k in range(a.n):
+        m = sample_msg(a.demo_id + (k // a.count if a.new_id_every_count else 0), (a.first_index + k) % a.count,
+                       a.count)
+        m.state = list(state)
+        m.state[0] += a.spread * (k % 97)
+        m.velocity = list(velocity)
+        setf(m, "source_id", a.source)
+        lc.publish("ILOGMR_SAMPLE", m.encode())
+        if a.rate > 0:
+            d = t0 + (k + 1) / a.rate - time.monotonic()
+            if d > 0:
+                time.sleep(d)
+    took = time.monotonic() - t0
+    print(json.dumps({"published": a.n, "seconds": round(took, 6)}))
+
+
+def cmd_states(a):
+    """States at --hand (object and start as state_msg) at --rate for --seconds, seq from --first-seq."""
+    lc = lcm.LCM(a.url)
+    hand = tuple(float(x) for x in a.hand.split(","))
+    t0 = time.monotonic()
+    k = 0
+    while not stop and time.monotonic() - t0 < a.seconds:
+        lc.publish("ILOGMR_STATE", state_msg(a.first_seq + k, hand=hand).encode())
+        k += 1
+        d = t0 + k / a.rate - time.monotonic()
+        if d > 0:
+            time.sleep(d)
 
 
 def cmd_logcat(a):
@@ -373,7 +434,32 @@ def main():
     s.add_argument("--states", type=int, default=1000)
     s.add_argument("--first-seq", type=int, default=1)
     s.add_argument("--rate", type=float, default=0.0, help="states per second (0: as fast as possible)")
+    s.add_argument("--no-end", action="store_true", help="publish BEGIN and the states, never END")
+    s.add_argument("--only", choices=["end", "cancel"], help="publish just this event")
     s.set_defaults(func=cmd_events)
+
+    s = sub.add_parser("samples", help="publish demo_sample_t's, optionally announced (COMMITTED)")
+    s.add_argument("--url", required=True)
+    s.add_argument("--demo-id", type=int, required=True)
+    s.add_argument("--count", type=int, default=10, help="the samples' count field (and the COMMITTED's)")
+    s.add_argument("--n", type=int, default=10, help="samples to publish")
+    s.add_argument("--first-index", type=int, default=0)
+    s.add_argument("--new-id-every-count", action="store_true", help="demo id + 1 after each --count samples")
+    s.add_argument("--state", default="0.0,0.0,0.0,0.75,0.3,-0.3,-0.3,1.05")
+    s.add_argument("--spread", type=float, default=0.0, help="state[0] += spread * (k %% 97)")
+    s.add_argument("--velocity", default="0.1,0.0")
+    s.add_argument("--announce", action="store_true", help="publish COMMITTED (demo id, count, --source) first")
+    s.add_argument("--source", type=int, default=0, help="source_id of the COMMITTED and of the samples")
+    s.add_argument("--rate", type=float, default=0.0, help="samples per second (0: as fast as possible)")
+    s.set_defaults(func=cmd_samples)
+
+    s = sub.add_parser("states", help="publish states at one hand position")
+    s.add_argument("--url", required=True)
+    s.add_argument("--hand", default="0.0,0.75")
+    s.add_argument("--rate", type=float, default=100.0)
+    s.add_argument("--seconds", type=float, default=1.0)
+    s.add_argument("--first-seq", type=int, default=1)
+    s.set_defaults(func=cmd_states)
 
     s = sub.add_parser("logcat", help="decode an lcm-logger file into JSON lines")
     s.add_argument("log")

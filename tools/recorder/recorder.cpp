@@ -3,6 +3,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <random>
 #include <stdexcept>
 
 #include "ilogmr/arm_state_t.hpp"
@@ -10,6 +11,7 @@
 #include "ilogmr/demo_sample_t.hpp"
 #include "protocol/arm_features.hpp"
 #include "protocol/channels.hpp"
+#include "protocol/clock.hpp"
 #include "protocol/lcm_codec.hpp"
 
 namespace ilogmr::recorder {
@@ -42,11 +44,20 @@ bool plausible_state(const arm_state_t& s, const store::Plausibility& bounds) {
 
 }  // namespace
 
+std::int64_t draw_instance_id() {
+  std::random_device rd;
+  std::uint64_t v = 0;
+  while (v == 0) v = (static_cast<std::uint64_t>(rd()) << 32) ^ static_cast<std::uint64_t>(rd());
+  return static_cast<std::int64_t>(v);
+}
+
 Recorder::Recorder(lcm::LCM& lcm, store::DemoStore& store, RecorderOptions options)
     : lcm_(lcm), store_(store), options_(std::move(options)) {
   if (options_.max_samples < 2) throw std::invalid_argument("RecorderOptions::max_samples must be >= 2");
   if (!(options_.publish_rate_hz >= 0.0)) throw std::invalid_argument("RecorderOptions::publish_rate_hz must be >= 0");
   if (store_.read_only()) throw std::invalid_argument("Recorder needs a writable store: " + store_.path());
+  if (!(options_.demo_timeout_s >= 0.0)) throw std::invalid_argument("RecorderOptions::demo_timeout_s must be >= 0");
+  if (options_.instance_id == 0) options_.instance_id = draw_instance_id();
   subs_.push_back(lcm_.subscribeFunction(
       channels::kDemoEvent,
       +[](const lcm::ReceiveBuffer* rbuf, const std::string&, Recorder* self) {
@@ -98,6 +109,21 @@ RecorderStats Recorder::stats() const {
 
 bool Recorder::collecting() const { return collecting_; }
 
+void Recorder::poll() noexcept {
+  try {
+    if (!collecting_ || options_.demo_timeout_s <= 0.0) return;
+    const std::chrono::duration<double> open = std::chrono::steady_clock::now() - begin_time_;
+    if (open.count() < options_.demo_timeout_s) return;
+    char why[128];
+    std::snprintf(why, sizeof why, "no END within %g s of its BEGIN (the demonstrator is gone?)",
+                  options_.demo_timeout_s);
+    drop_demo(&RecorderStats::timed_out, why);
+  } catch (...) {
+    collecting_ = false;
+    current_.clear();
+  }
+}
+
 void Recorder::drop_demo(std::int64_t RecorderStats::*counter, const std::string& why) {
   {
     std::lock_guard<std::mutex> lock(mu_);
@@ -123,6 +149,7 @@ void Recorder::on_event(const void* data, std::int64_t size) noexcept {
         collecting_ = true;
         overflowed_ = false;
         current_.clear();
+        begin_time_ = std::chrono::steady_clock::now();
         break;
       case demo_event_t::END:
         if (!collecting_) {
@@ -141,7 +168,8 @@ void Recorder::on_event(const void* data, std::int64_t size) noexcept {
         drop_demo(&RecorderStats::cancelled, "");
         log("recorder: demonstration cancelled");
         break;
-      case demo_event_t::DELETED: break;  // announcements for controllers
+      case demo_event_t::DELETED:
+      case demo_event_t::COMMITTED: break;  // announcements for controllers
       default: {
         std::lock_guard<std::mutex> lock(mu_);
         ++stats_.rejected_size;
@@ -188,6 +216,7 @@ void Recorder::on_state(const void* data, std::int64_t size) noexcept {
       std::lock_guard<std::mutex> lock(mu_);
       ++stats_.states;
     }
+    poll();
     if (!collecting_ || overflowed_) return;
     if (!current_.empty()) {
       if (s.episode_id != episode_) {
@@ -258,13 +287,23 @@ void Recorder::flush() {
 }
 
 std::int64_t publish_samples(lcm::LCM& lcm, std::int64_t demo_id, const std::vector<store::Sample>& samples,
-                             double rate_hz) {
+                             double rate_hz, std::int64_t source_id) {
   EncodeBuffer<256> buf;
   std::int64_t published = 0;
+  demo_event_t committed{};
+  committed.utime = wall_utime();
+  committed.type = demo_event_t::COMMITTED;
+  committed.demo_id = demo_id;
+  committed.count = static_cast<std::int32_t>(samples.size());
+  committed.source_id = source_id;
+  // Twice: a controller that misses the announcement refuses every sample of the demonstration.
+  for (int i = 0; i < 2; ++i)
+    if (buf.encode(committed)) lcm.publish(channels::kDemoEvent, buf.data(), buf.size());
   const auto t0 = std::chrono::steady_clock::now();
-  demo_sample_t m;
+  demo_sample_t m{};
   m.demo_id = demo_id;
   m.count = static_cast<std::int32_t>(samples.size());
+  m.source_id = source_id;
   for (std::size_t i = 0; i < samples.size(); ++i) {
     if (rate_hz > 0.0 && i % 32 == 0 && i > 0) {
       std::this_thread::sleep_until(t0 + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
@@ -315,7 +354,8 @@ void Recorder::writer_loop() {
       log(std::string("recorder: demonstration NOT stored: ") + e.what());
     }
     std::int64_t published = 0;
-    if (ok && options_.publish) published = publish_samples(lcm_, report.demo_id, samples, options_.publish_rate_hz);
+    if (ok && options_.publish)
+      published = publish_samples(lcm_, report.demo_id, samples, options_.publish_rate_hz, options_.instance_id);
     std::function<void(const CommitReport&)> observer;
     {
       std::lock_guard<std::mutex> lock(mu_);

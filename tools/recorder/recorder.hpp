@@ -12,11 +12,17 @@
 //
 // Threads: the LCM handlers only validate and buffer (bounded); commits and sample publishing run
 // on the recorder's writer thread, so LCM handling is never blocked by the database.
+//
+// After a commit the recorder publishes a COMMITTED demo_event_t (demo id, sample count, its
+// instance id: random 64-bit per run) and then the samples, each with that instance id: a
+// controller learns only demonstrations announced so. A BEGIN whose END does not come within
+// demo_timeout_s is dropped (the demonstrator died), as a CANCEL would.
 #pragma once
 
 #include <lcm/lcm-cpp.hpp>
 
 #include <atomic>
+#include <chrono>
 #include <condition_variable>
 #include <cstdint>
 #include <deque>
@@ -41,6 +47,8 @@ struct RecorderOptions {
   double publish_rate_hz =
       10'000.0;  //!< [1/s] pacing of sample messages (0: no pacing), so receivers' socket buffers keep up
   std::function<void(const std::string&)> log;  //!< one line per commit, refusal or failure (any thread)
+  double demo_timeout_s = 300.0;  //!< [s] a demonstration whose END has not come after this is dropped (0: never)
+  std::int64_t instance_id = 0;   //!< [-] announced with every commit (0: a random one is drawn)
 };
 
 //! Counters of a Recorder (a snapshot).
@@ -54,6 +62,7 @@ struct RecorderStats {
   std::int64_t refused_scene_change = 0;   //!< [-] demonstrations during which the episode changed
   std::int64_t store_failures = 0;         //!< [-] commits the store refused (e.g. disk full)
   std::int64_t end_without_begin = 0;      //!< [-] END or CANCEL with no demonstration in progress
+  std::int64_t timed_out = 0;              //!< [-] demonstrations dropped: no END within demo_timeout_s
   std::int64_t rejected_decode = 0;        //!< [-] messages that failed to decode
   std::int64_t rejected_nonfinite = 0;     //!< [-] states with NaN or Inf
   std::int64_t rejected_size = 0;          //!< [-] states with bad num_joints, events of unknown type
@@ -71,10 +80,14 @@ struct CommitReport {
   double duration_s = 0.0;      //!< [s] first to last state
 };
 
-//! Publishes a committed demonstration's samples on ILOGMR_SAMPLE (index 0..n-1, count n),
-//! paced at rate_hz messages per second (0: as fast as possible). Returns how many were published.
+//! Announces a committed demonstration (a COMMITTED demo_event_t with demo_id, the sample count and
+//! source_id, twice, on ILOGMR_DEMO_EVENT), then publishes its samples on ILOGMR_SAMPLE (index
+//! 0..n-1, count n, source_id), paced at rate_hz messages per second (0: as fast as possible).
+//! Returns how many samples were published.
 std::int64_t publish_samples(lcm::LCM& lcm, std::int64_t demo_id, const std::vector<store::Sample>& samples,
-                             double rate_hz);
+                             double rate_hz, std::int64_t source_id);
+//! A random 64-bit instance id, never 0.
+std::int64_t draw_instance_id();
 
 class Recorder {
  public:
@@ -98,6 +111,11 @@ class Recorder {
   RecorderStats stats() const;
   //! True while a demonstration is being collected.
   bool collecting() const;
+  //! Drops the demonstration in progress if its END is overdue (demo_timeout_s). Call from the
+  //! thread that handles LCM (on_state checks too); never throws.
+  void poll() noexcept;
+  //! [-] the id announced with every commit.
+  std::int64_t instance_id() const { return options_.instance_id; }
 
  private:
   struct Raw {
@@ -123,6 +141,7 @@ class Recorder {
   std::int64_t episode_ = 0;
   bool have_seq_ = false;
   std::int64_t last_seq_ = 0;
+  std::chrono::steady_clock::time_point begin_time_{};
   std::vector<Raw> current_;
 
   // Shared with the writer thread.

@@ -62,22 +62,26 @@ int cmd_record(const std::string& url, const std::string& path, ilogmr::recorder
   std::signal(SIGTERM, on_signal);
   println("recorder: recording into " + path + " (" + std::to_string(store.list().size()) +
           " demonstration(s) stored) from " + url + "; Ctrl-C to stop");
-  while (!g_stop && (exit_after <= 0 || committed < exit_after)) lcm.handleTimeout(100);
+  while (!g_stop && (exit_after <= 0 || committed < exit_after)) {
+    lcm.handleTimeout(100);
+    rec.poll();  // a demonstration whose END is overdue is dropped even when no state comes
+  }
   if (rec.collecting()) println("recorder: a demonstration in progress was discarded");
   rec.flush();
   const auto s = rec.stats();
   std::fprintf(stderr,
-               "recorder: %lld committed (%lld samples published), %lld cancelled, refused %lld too long / %lld too "
+               "recorder: %lld committed (%lld samples published), %lld cancelled, %lld without END (timed out), "
+               "refused %lld too long / %lld too "
                "short / %lld scene reset, %lld "
                "store failures; %lld states; rejected %lld undecodable, %lld non-finite, %lld bad size, %lld out of "
                "order, %lld implausible\n",
                static_cast<long long>(s.committed), static_cast<long long>(s.samples_published),
-               static_cast<long long>(s.cancelled), static_cast<long long>(s.refused_too_long),
-               static_cast<long long>(s.refused_too_short), static_cast<long long>(s.refused_scene_change),
-               static_cast<long long>(s.store_failures), static_cast<long long>(s.states),
-               static_cast<long long>(s.rejected_decode), static_cast<long long>(s.rejected_nonfinite),
-               static_cast<long long>(s.rejected_size), static_cast<long long>(s.rejected_out_of_order),
-               static_cast<long long>(s.rejected_implausible));
+               static_cast<long long>(s.cancelled), static_cast<long long>(s.timed_out),
+               static_cast<long long>(s.refused_too_long), static_cast<long long>(s.refused_too_short),
+               static_cast<long long>(s.refused_scene_change), static_cast<long long>(s.store_failures),
+               static_cast<long long>(s.states), static_cast<long long>(s.rejected_decode),
+               static_cast<long long>(s.rejected_nonfinite), static_cast<long long>(s.rejected_size),
+               static_cast<long long>(s.rejected_out_of_order), static_cast<long long>(s.rejected_implausible));
   return 0;
 }
 
@@ -159,8 +163,9 @@ int cmd_import(const std::string& url, const std::string& path, const std::strin
       lcm.reset();
     }
   }
+  const std::int64_t instance_id = ilogmr::recorder::draw_instance_id();  // announced with each commit
   for (std::size_t i = 0; i < ids.size(); ++i) {
-    if (lcm) ilogmr::recorder::publish_samples(*lcm, ids[i], pending[i].samples, rate);
+    if (lcm) ilogmr::recorder::publish_samples(*lcm, ids[i], pending[i].samples, rate, instance_id);
     char line[256];
     std::snprintf(line, sizeof line, "recorder: demonstration %lld committed: %zu samples from %s demo '%s'%s",
                   static_cast<long long>(ids[i]), pending[i].samples.size(), csv.c_str(), demos[i].label.c_str(),
@@ -178,6 +183,7 @@ int cmd_delete(const std::string& url, const std::string& path, const std::vecto
     if (!lcm->good()) lcm.reset();
   }
   int missing = 0;
+  const std::int64_t instance_id = ilogmr::recorder::draw_instance_id();
   for (std::int64_t id : ids) {
     if (!store.remove(id)) {
       std::fprintf(stderr, "recorder: no demonstration %lld in %s\n", static_cast<long long>(id), path.c_str());
@@ -186,10 +192,11 @@ int cmd_delete(const std::string& url, const std::string& path, const std::vecto
     }
     bool announced = false;
     if (lcm) {
-      ilogmr::demo_event_t e;
+      ilogmr::demo_event_t e{};
       e.utime = wall_utime();
       e.type = ilogmr::demo_event_t::DELETED;
       e.demo_id = id;
+      e.source_id = instance_id;
       announced = lcm->publish(ilogmr::channels::kDemoEvent, &e) == 0;
     }
     std::printf("recorder: demonstration %lld deleted from %s%s\n", static_cast<long long>(id), path.c_str(),
@@ -228,6 +235,11 @@ int main(int argc, char** argv) {
       ->capture_default_str()
       ->check(CLI::NonNegativeNumber);
   record->add_flag("--no-publish", no_publish, "Do not publish committed samples");
+  record
+      ->add_option("--demo-timeout-s", ro.demo_timeout_s,
+                   "Drop a demonstration whose END has not come this long after its BEGIN [s] (0: never)")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
   record
       ->add_option("--exit-after", exit_after,
                    "Exit after committing this many demonstrations (0: run until SIGINT/SIGTERM)")

@@ -311,7 +311,7 @@ class Driver {
   }
 
   void publish_event(int type) {
-    ilogmr::demo_event_t e;
+    ilogmr::demo_event_t e{};  // count and source_id 0: a demonstrator's event
     e.utime = wall_utime();
     e.type = type;
     e.demo_id = -1;
