@@ -59,14 +59,28 @@ Rejection StateGate::admit_bytes(const void* data, std::int64_t size, std::int64
 Rejection StateGate::admit(const arm_state_t& s, std::int64_t now_us) {
   const Rejection r = check_state_values(s);
   if (r != Rejection::kNone) return r;
-  if (last_seq_ >= 0) {
-    if (s.seq == last_seq_) return Rejection::kRepeated;
-    if (s.seq < last_seq_) {
-      if (now_us - last_accept_us_ <= resync_timeout_us_) return Rejection::kOutOfOrder;
-      ++resyncs_;  // the source restarted: follow the new stream
+  if (s.utime < 0) return Rejection::kOutOfOrder;  // the stream rule, also for a first state
+  if (have_newest_) {
+    const protocol::Order order = protocol::stream_order(newest_, s.seq, s.utime);
+    if (order == protocol::Order::kRepeated) return Rejection::kRepeated;
+    if (order != protocol::Order::kNext) {
+      const bool silence = now_us - last_accept_us_ > resync_timeout_us_;
+      const bool confirms_leap =
+          have_candidate_ && protocol::stream_order(candidate_, s.seq, s.utime) == protocol::Order::kNext;
+      if (!silence && !confirms_leap) {
+        if (order == protocol::Order::kJump) {
+          candidate_ = {s.seq, s.utime};
+          have_candidate_ = true;
+          ++jumps_;
+        }
+        return Rejection::kOutOfOrder;
+      }
+      ++resyncs_;  // the source restarted (or renumbered): follow the new stream
     }
   }
-  last_seq_ = s.seq;
+  newest_ = {s.seq, s.utime};
+  have_newest_ = true;
+  have_candidate_ = false;  // the stream the state continues is alive: a leap before it was none
   last_accept_us_ = now_us;
   return Rejection::kNone;
 }

@@ -7,6 +7,7 @@
 
 #include "ilogmr/arm_state_t.hpp"
 #include "ilogmr/demo_sample_t.hpp"
+#include "protocol/stream_order.hpp"
 
 namespace ilogmr::controller {
 
@@ -16,7 +17,7 @@ enum class Rejection : int {
   kDecode,      //!< did not decode, or decoded from fewer/more bytes than received
   kNonFinite,   //!< NaN, Inf, or a magnitude beyond kMaxAbsValue
   kSize,        //!< array size or count out of range (num_joints, sample index/count, mode)
-  kOutOfOrder,  //!< state older than the newest accepted one
+  kOutOfOrder,  //!< state out of its stream's order: older seq, clock back or negative, a leap
   kRepeated,    //!< state whose sequence number was already accepted
   kCount_,      //!< number of values (not a reason)
 };
@@ -40,13 +41,22 @@ Rejection check_state_values(const arm_state_t& s);
 //! 0 <= index < count <= max_samples_per_demo.
 Rejection check_sample_values(const demo_sample_t& s, std::int32_t max_samples_per_demo);
 
-//! Admits arm states in sequence order. A state is accepted if its values are valid and its seq
-//! is newer than every accepted one. A source that restarts (seq going back) is re-admitted only
-//! after nothing was accepted for resync_timeout_us: the controller goes stale first, then
-//! follows the new stream. Not thread-safe: owned by the thread that decodes states.
+//! Admits arm states in stream order (protocol/stream_order.hpp, the rule the recorder applies
+//! too): a state is accepted if its values are valid and it continues the stream of the newest
+//! accepted one (seq and utime increase, utime >= 0, no leap beyond protocol::kMaxSeqStep or
+//! kMaxClockStepUs). Refusals of order are counted as kOutOfOrder (kRepeated for an equal seq).
+//!
+//! Restarts. A source that restarts with its seq (and clock) going back is followed only after
+//! nothing was accepted for resync_timeout_us: the controller goes stale first, then follows the
+//! new stream (a step back is also what a reordered datagram looks like, so it never switches
+//! the stream by itself). A leap forward (a source renumbered, or one forged datagram with a seq
+//! of 2^62) is not a reason to refuse the real stream afterwards: the leaping state is refused
+//! and kept as a candidate; the stream switches to it only when the next admitted state
+//! continues the candidate rather than the current stream (or after the silence, as above).
+//! Not thread-safe: owned by the thread that decodes states.
 class StateGate {
  public:
-  //! resync_timeout_us [us]: silence after which any seq is admitted again.
+  //! resync_timeout_us [us]: silence after which a stream that went back (or leapt) is followed.
   explicit StateGate(std::int64_t resync_timeout_us) : resync_timeout_us_(resync_timeout_us) {}
 
   //! Decodes bytes (decode_exact) into out and admits it. now_us [us] is a monotonic clock.
@@ -55,15 +65,22 @@ class StateGate {
   Rejection admit(const arm_state_t& s, std::int64_t now_us);
 
   //! Sequence number of the newest accepted state (-1 before the first).
-  std::int64_t last_seq() const { return last_seq_; }
-  //! Times a restarted source was re-admitted after the resync timeout.
+  std::int64_t last_seq() const { return have_newest_ ? newest_.seq : -1; }
+  //! Times the gate switched to a new stream: a restarted source after the resync timeout, or a
+  //! leap confirmed by its successor.
   std::int64_t resyncs() const { return resyncs_; }
+  //! States refused because their seq or clock leapt forward (each also counted kOutOfOrder).
+  std::int64_t jumps() const { return jumps_; }
 
  private:
   std::int64_t resync_timeout_us_;
-  std::int64_t last_seq_ = -1;
+  protocol::StreamPoint newest_{};
+  bool have_newest_ = false;
+  protocol::StreamPoint candidate_{};  // the newest refused leap
+  bool have_candidate_ = false;
   std::int64_t last_accept_us_ = 0;
   std::int64_t resyncs_ = 0;
+  std::int64_t jumps_ = 0;
 };
 
 //! Watchdog over the arrival times of accepted states: stale when none arrived within the

@@ -6,8 +6,10 @@
 //    the type's fingerprint (an oracle independent of the generated decoder);
 //  - an admitted state is plausible: finite positions and velocities below kMaxAbsValue,
 //    1 <= num_joints <= 3 with finite joints in use, seq >= 0;
-//  - admitted sequence numbers strictly increase, except after a silence longer than the
-//    resync timeout (a restarted source), and last_seq() follows the admitted state;
+//  - admitted states continue their stream (seq and utime increase, utime >= 0, no leap beyond
+//    protocol::kMaxSeqStep / kMaxClockStepUs), except after a silence longer than the resync
+//    timeout (a restarted source) or when a refused leap is continued by its successor, both
+//    counted as resyncs; a negative clock is never admitted; last_seq() follows the admitted state;
 //  - a refused state changes nothing (last_seq, resync count).
 #include <cmath>
 #include <cstdint>
@@ -35,6 +37,15 @@ bool is_whole_state(const std::uint8_t* data, std::size_t size) {
   return true;
 }
 
+// The stream rule, written out independently of protocol::stream_order.
+bool continues(std::int64_t last_seq, std::int64_t last_utime, const arm_state_t& s) {
+  if (s.seq <= last_seq || s.utime <= last_utime) return false;
+  // Exact differences (both positive here) in 64 unsigned bits.
+  const std::uint64_t dseq = static_cast<std::uint64_t>(s.seq) - static_cast<std::uint64_t>(last_seq);
+  const std::uint64_t dt = static_cast<std::uint64_t>(s.utime) - static_cast<std::uint64_t>(last_utime);
+  return dseq <= 1'000'000 && dt <= 3'600'000'000ULL;
+}
+
 bool ok(double v) { return std::isfinite(v) && std::fabs(v) <= ilogmr::controller::kMaxAbsValue; }
 
 bool plausible(const arm_state_t& s) {
@@ -56,6 +67,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   ilogmr::fuzz::Record r;
   std::int64_t now = 1'000'000;
   std::int64_t last_seq = -1;
+  std::int64_t last_utime = -1;
   std::int64_t last_accept = 0;
   while (in.next(r)) {
     now += static_cast<std::int64_t>(r.tag) * 1000;
@@ -69,21 +81,28 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     if (rej != Rejection::kNone) {
       FUZZ_CHECK(gate.last_seq() == seq_before && gate.resyncs() == resyncs_before, "a refused state changed the gate");
       if (rej == Rejection::kRepeated) FUZZ_CHECK(s.seq == seq_before, "repeated but a different seq");
-      if (rej == Rejection::kOutOfOrder) FUZZ_CHECK(s.seq < seq_before, "out of order but not older");
+      if (rej == Rejection::kOutOfOrder) {
+        FUZZ_CHECK(s.utime < 0 || (last_seq >= 0 && !continues(last_seq, last_utime, s)),
+                   "out of order but it continues the stream");
+      }
       if (rej == Rejection::kNonFinite || rej == Rejection::kSize)
         FUZZ_CHECK(!plausible(s), "a plausible state refused");
       continue;
     }
     FUZZ_CHECK(plausible(s), "an implausible state was admitted");
     FUZZ_CHECK(gate.last_seq() == s.seq, "last_seq does not follow the admitted state");
-    if (last_seq >= 0 && s.seq <= last_seq) {
-      FUZZ_CHECK(s.seq < last_seq, "a repeated seq was admitted");
-      FUZZ_CHECK(now - last_accept > kResyncUs, "an older seq was admitted within the resync timeout");
+    FUZZ_CHECK(s.utime >= 0, "a negative clock was admitted");
+    if (last_seq >= 0 && !continues(last_seq, last_utime, s)) {
+      FUZZ_CHECK(s.seq != last_seq, "a repeated seq was admitted");
+      // Within the resync timeout only a leap's successor may switch the stream: it is newer.
+      FUZZ_CHECK(now - last_accept > kResyncUs || s.seq > last_seq,
+                 "an older seq was admitted within the resync timeout");
       FUZZ_CHECK(gate.resyncs() == resyncs_before + 1, "a resync was not counted");
     } else {
-      FUZZ_CHECK(gate.resyncs() == resyncs_before, "a resync counted for a newer seq");
+      FUZZ_CHECK(gate.resyncs() == resyncs_before, "a resync counted for a state that continues the stream");
     }
     last_seq = s.seq;
+    last_utime = s.utime;
     last_accept = now;
   }
   return 0;
