@@ -40,6 +40,8 @@ ilogmr_add_script_test(fault_security fault_security.sh LABELS reliability TIMEO
 ilogmr_add_script_test(fault_port_in_use fault_port_in_use.sh LABELS reliability TIMEOUT 120)
 # Issue 13, items 1, 3, 5, 6: strangers' samples, poisoned samples, a BEGIN without END, two controllers.
 ilogmr_add_script_test(fault_strangers fault_strangers.sh LABELS reliability TIMEOUT 300)
+ilogmr_add_script_test(fault_teach_timeout fault_teach_timeout.sh LABELS reliability TIMEOUT 300)
+ilogmr_add_script_test(fault_two_controllers fault_two_controllers.sh LABELS reliability TIMEOUT 300)
 
 # Soak: controller + sim at 100 Hz in real time, 60 s; memory flat, every tick answered, the overrun
 # trend printed (tools/soak --seconds 3600 --rt --strict is the 1 h run, which asserts the trend too).
