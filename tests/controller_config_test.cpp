@@ -253,6 +253,66 @@ TEST(ControllerConfig, TheShippedExampleParses) {
   EXPECT_FALSE(c.lockstep);
 }
 
+// Every usage error exits 2, CLI11's own errors (103-110) included; --help and --version exit 0.
+TEST(ControllerConfig, EveryUsageErrorExitsTwo) {
+  ctltest::TempDir dir;
+  const std::string misspelt = dir.file("misspelt.toml");
+  write(misspelt, "rat = 200\n");
+  const std::string non_numeric = dir.file("non_numeric.toml");
+  write(non_numeric, "rate = \"fast\"\n");
+  const std::vector<std::vector<std::string>> cases = {
+      {"--config", "/nonexistent/ctl.toml"},  // CLI11: 103 (FileError)
+      {"--config", misspelt},                 // CLI11: 109 (ExtrasError / ConfigError)
+      {"--config", non_numeric},              // CLI11: 105 (ConversionError)
+      {"--rate", "abc"},                      // CLI11: 105
+      {"--no-such-flag"},                     // CLI11: 109 (ExtrasError)
+      {"--workspace", "1", "2"},              // CLI11: 107 (ArgumentMismatch)
+      {"--mode", "dance"},                    // CLI11: 105 (ValidationError)
+      {"--rate", "0"},                        // the controller's own check
+      {"--num-components", "0"},              // Options::validate()
+  };
+  for (const auto& args : cases) {
+    ControllerConfig c;
+    const auto r = parse(args, c);
+    EXPECT_FALSE(r.run) << args[0];
+    EXPECT_EQ(r.exit_code, 2) << args[0] << " " << (args.size() > 1 ? args[1] : "") << ": " << r.message;
+    EXPECT_FALSE(r.message.empty()) << args[0];
+  }
+}
+
+TEST(ControllerConfig, VersionExitsZeroWithTheProjectVersion) {
+  ControllerConfig c;
+  const auto r = parse({"--version"}, c);
+  EXPECT_FALSE(r.run);
+  EXPECT_EQ(r.exit_code, 0);
+  EXPECT_EQ(r.message.rfind("ilogmr-controller ", 0), 0u) << r.message;
+  EXPECT_NE(r.message.find_first_of("0123456789"), std::string::npos) << r.message;
+}
+
+TEST(ControllerConfig, AllowEmptyStoreIsOffByDefault) {
+  ControllerConfig c;
+  ASSERT_TRUE(parse({}, c).run);
+  EXPECT_FALSE(c.allow_empty_store);
+  ASSERT_TRUE(parse({"--allow-empty-store"}, c).run);
+  EXPECT_TRUE(c.allow_empty_store);
+}
+
+// ttl=1 or more: the packets leave the host; LCM has no authentication.
+TEST(ControllerConfig, UrlWithTtlAboveZeroIsWarnedAbout) {
+  using ilogmr::controller::url_leaves_host_warning;
+  for (const char* url :
+       {"udpm://239.255.76.67:7667?ttl=1", "udpm://239.255.76.67:7667?recv_buf_size=2097152&ttl=32"}) {
+    const std::string w = url_leaves_host_warning(url);
+    EXPECT_NE(w.find("leave this host"), std::string::npos) << url << ": " << w;
+    EXPECT_NE(w.find("no authentication"), std::string::npos) << url << ": " << w;
+    EXPECT_NE(w.find(url), std::string::npos) << w;
+  }
+  for (const char* url : {"udpm://239.255.76.67:7667?ttl=0", "udpm://239.255.76.67:7667",
+                          "udpm://239.255.76.67:7667?ttl=00", "memq://", "file:///tmp/x.lcmlog?mode=r", ""}) {
+    EXPECT_EQ(url_leaves_host_warning(url), "") << url;
+  }
+}
+
 TEST(ControllerConfig, WatchdogFlagOverridesThreePeriods) {
   ControllerConfig c;
   ASSERT_TRUE(parse({"--lockstep", "--watchdog-ms", "500"}, c).run);

@@ -51,7 +51,7 @@ TEST(ControllerDaemon, HelpAndBadFlags) {
     Process p({"--no-such-flag"}, dir.file("bad2.txt"));
     const auto rc = p.wait(60s);
     ASSERT_TRUE(rc.has_value());
-    EXPECT_NE(*rc, 0);
+    EXPECT_EQ(*rc, 2) << "one exit code for every usage error";
   }
 }
 
@@ -125,10 +125,17 @@ TEST(ControllerDaemon, RealTimeSetupWarnsAndContinuesWhenNotPermitted) {
   EXPECT_NE(out.find("final zero command"), std::string::npos) << out;
 }
 
-TEST(ControllerDaemon, MissingStoreStartsEmptyWithANote) {
+TEST(ControllerDaemon, MissingStoreIsAnErrorUnlessAllowedEmpty) {
   ctltest::TempDir dir;
   const std::string store = dir.file("none.db");
-  Process p({"--url", "memq://", "--store", store}, dir.file("log.txt"));
+  {
+    Process refused({"--url", "memq://", "--store", store}, dir.file("refused.txt"));
+    const auto rc = refused.wait(60s);
+    ASSERT_TRUE(rc.has_value()) << "a missing store must not start the controller";
+    EXPECT_EQ(*rc, 3);
+    EXPECT_NE(refused.output().find(store + ": no such store"), std::string::npos) << refused.output();
+  }
+  Process p({"--url", "memq://", "--store", store, "--allow-empty-store"}, dir.file("log.txt"));
   ASSERT_TRUE(p.wait_output("running", 60s)) << p.output();
   EXPECT_NE(p.output().find("note: no demonstration store at " + store), std::string::npos) << p.output();
   EXPECT_FALSE(std::filesystem::exists(store)) << "read-only: the controller never creates a store";

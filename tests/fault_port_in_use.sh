@@ -34,7 +34,7 @@ check_refused() {  # <tag> <command...>: exits non-zero, no signal, names the po
     || fail "$tag did not say why it refused the port: $(cat "$T/$tag.log")"
   echo "$tag: refused (exit $rc): $(grep -m1 "UDP port $port" "$T/$tag.log")"
 }
-check_refused controller "$BIN/ilogmr-controller" --url "$busy" --lockstep --store "$T/c.db"
+check_refused controller "$BIN/ilogmr-controller" --url "$busy" --lockstep --store "$T/c.db" --allow-empty-store
 check_refused sim "$BIN/ilogmr-sim" --url "$busy" --lockstep --progress-s 0
 check_refused recorder "$BIN/ilogmr-recorder" --url "$busy" --store "$T/r.db" record
 check_refused teacher "$BIN/ilogmr-teacher" --url "$busy" --tasks 1 --demos-per-task 1
@@ -42,7 +42,7 @@ check_refused teacher "$BIN/ilogmr-teacher" --url "$busy" --tasks 1 --demos-per-
 # Control: the same command lines on this script's own free port start and run until stopped.
 for tag in controller sim recorder; do
   case $tag in
-    controller) start_bg "$tag-ok" "$BIN/ilogmr-controller" --url "$URL" --lockstep --store "$T/c.db" ;;
+    controller) start_bg "$tag-ok" "$BIN/ilogmr-controller" --url "$URL" --lockstep --store "$T/c.db" --allow-empty-store ;;
     sim) start_bg "$tag-ok" "$BIN/ilogmr-sim" --url "$URL" --lockstep --progress-s 0 ;;
     recorder) start_bg "$tag-ok" "$BIN/ilogmr-recorder" --url "$URL" --store "$T/r.db" record ;;
   esac

@@ -7,6 +7,7 @@
 #include <CLI/CLI.hpp>
 
 #include "cli/model_flags.hpp"
+#include "cli/parse_exit.hpp"
 #include "ilogmr/controller_mode_t.hpp"
 
 namespace ilogmr::controller {
@@ -28,6 +29,7 @@ const char* mode_name(std::int32_t mode) {
     case controller_mode_t::IDLE: return "idle";
     case controller_mode_t::TEACH: return "teach";
     case controller_mode_t::REPRODUCE: return "reproduce";
+    case controller_mode_t::LOADING: return "loading";
     default: return "invalid";
   }
 }
@@ -82,6 +84,26 @@ Limits ControllerConfig::effective_limits() const {
   return l;
 }
 
+std::string url_leaves_host_warning(const std::string& url) {
+  if (url.rfind("udpm://", 0) != 0) return "";
+  const std::size_t q = url.find('?');
+  if (q == std::string::npos) return "";
+  std::size_t at = q + 1;
+  while (at < url.size()) {  // options: key=value separated by '&'
+    std::size_t end = url.find('&', at);
+    if (end == std::string::npos) end = url.size();
+    const std::string opt = url.substr(at, end - at);
+    at = end + 1;
+    if (opt.rfind("ttl=", 0) != 0) continue;
+    const std::string ttl = opt.substr(4);
+    if (ttl.empty() || ttl.find_first_not_of('0') == std::string::npos) return "";
+    return "LCM URL " + url + " has ttl=" + ttl +
+           ": its packets leave this host, and LCM has no authentication (any host on the network can "
+           "command the arm or add demonstrations; use ttl=0 unless the network is trusted)";
+  }
+  return "";
+}
+
 ParseResult parse_command_line(int argc, const char* const* argv, ControllerConfig& config) {
   ParseResult result;
   ControllerConfig& c = config;
@@ -89,11 +111,15 @@ ParseResult parse_command_line(int argc, const char* const* argv, ControllerConf
       "ilogmr-controller: the ILO-GMR control daemon. Loads the stored demonstrations, subscribes to\n"
       "the arm state, and (in reproduce mode) publishes a hand-velocity command every tick; learns\n"
       "demonstration samples as they arrive. Runs until SIGINT/SIGTERM (or the end of a file:// log),\n"
-      "then publishes a zero command (except in teach mode) and exits 0.\n"
+      "then publishes a zero command (except in teach mode) and exits 0; every other terminating signal\n"
+      "that can be caught (SIGHUP, SIGQUIT, SIGPIPE sent by another process, ...) does the same.\n"
+      "Exit codes: 0 stopped, 2 usage error (bad flag, value or configuration file), 3 the store cannot\n"
+      "be used (missing, damaged, more samples than --capacity), 4 an LCM URL cannot be opened.\n"
       "A configuration file holds `key = value` lines named like the long flags (e.g. rate = 200,\n"
       "workspace = [-0.75, 0.15, 0.75, 1.3]); flags given on the command line override it.",
       "ilogmr-controller"};
   app.set_config("--config", "", "Configuration file (key = value, TOML syntax)");
+  app.set_version_flag("--version", std::string("ilogmr-controller ") + ILOGMR_VERSION);
   app.allow_config_extras(CLI::config_extras_mode::error);
 
   std::string mode = mode_name(c.initial_mode);
@@ -104,9 +130,11 @@ ParseResult parse_command_line(int argc, const char* const* argv, ControllerConf
   app.add_option("--output-url", c.output_url,
                  "LCM URL for the command and status (default: --url); e.g. file://out.log?mode=w on replay");
   app.add_option("--store", c.store_path,
-                 "Demonstration store (SQLite) loaded read-only at start; "
-                 "a missing file starts empty")
+                 "Demonstration store (SQLite) loaded read-only at start (also from a read-only "
+                 "filesystem); a missing file is an error unless --allow-empty-store")
       ->capture_default_str();
+  app.add_flag("--allow-empty-store", c.allow_empty_store,
+               "A missing --store file starts with no demonstrations (e.g. before the recorder created it)");
   app.add_flag("--no-store", c.no_store, "Start with no demonstrations, without opening a store");
   app.add_option("--rate", c.rate_hz, "Control rate [Hz], 1..1000")->capture_default_str();
   app.add_flag("--lockstep", c.lockstep,
@@ -154,7 +182,7 @@ ParseResult parse_command_line(int argc, const char* const* argv, ControllerConf
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    result.exit_code = app.exit(e, out, err);
+    result.exit_code = cli::parse_error_exit_code(app, e, out, err);
     result.message = out.str() + err.str();
     return result;
   }
@@ -167,7 +195,7 @@ ParseResult parse_command_line(int argc, const char* const* argv, ControllerConf
   try {
     c.validate();
   } catch (const std::invalid_argument& e) {
-    result.exit_code = 2;
+    result.exit_code = cli::kExitUsage;
     result.message = std::string("ilogmr-controller: invalid configuration: ") + e.what() + "\n";
     return result;
   }

@@ -19,6 +19,7 @@ struct ControllerConfig {
   std::string output_url;                   //!< LCM URL the command and status go to (empty: url)
   std::string store_path = "ilogmr.db";     //!< demonstration store loaded at start (read-only)
   bool no_store = false;                    //!< start empty without opening any store
+  bool allow_empty_store = false;           //!< a missing store file starts empty (else exit 3)
   double rate_hz = 100.0;                   //!< [Hz] control rate (1..1000); also sets the limits' lookahead
   bool lockstep = false;                    //!< tick once per new state instead of on the clock
   double watchdog_ms = 0.0;                 //!< [ms] stale after this without a fresh state (0: 3 periods)
@@ -50,13 +51,18 @@ struct ControllerConfig {
   Limits effective_limits() const;
 };
 
-//! Name of a controller_mode_t constant ("idle", "teach", "reproduce"; "invalid" otherwise).
+//! Name of a controller_mode_t constant ("idle", "teach", "reproduce", "loading"; "invalid"
+//! otherwise).
 const char* mode_name(std::int32_t mode);
+
+//! A warning for a udpm URL whose ttl is 1 or more (its packets leave the host, and LCM has no
+//! authentication); empty for ttl=0 (LCM's default when no ttl is given) and other providers.
+std::string url_leaves_host_warning(const std::string& url);
 
 //! Result of parsing the command line.
 struct ParseResult {
   bool run = false;     //!< true: configuration complete and valid; start the daemon
-  int exit_code = 0;    //!< when !run: the process exit code (0 after --help)
+  int exit_code = 0;    //!< when !run: 0 after --help or --version, 2 (cli::kExitUsage) on any error
   std::string message;  //!< when !run: what to print (help text or the error)
 };
 

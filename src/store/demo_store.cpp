@@ -10,6 +10,7 @@
 
 #include <sqlite3.h>
 #include <sys/stat.h>
+#include <unistd.h>
 
 #include <cmath>
 #include <cstring>
@@ -77,6 +78,36 @@ bool finite_sample(const Sample& s) {
   for (double v : s.velocity)
     if (!std::isfinite(v)) return false;
   return true;
+}
+
+//! A file: URI for sqlite3_open_v2 (SQLITE_OPEN_URI) naming `path`, with the query `query`.
+std::string file_uri(const std::string& path, const char* query) {
+  std::string uri = path.rfind('/', 0) == 0 ? "file://" : "file:";  // file:///abs, file:rel
+  static const char* hex = "0123456789ABCDEF";
+  for (const char c : path) {
+    const auto u = static_cast<unsigned char>(c);
+    if (c == '%' || c == '?' || c == '#' || u < 0x21 || u >= 0x7f) {
+      uri += '%';
+      uri += hex[u >> 4];
+      uri += hex[u & 0xf];
+    } else {
+      uri += c;
+    }
+  }
+  return uri + "?" + query;
+}
+
+//! True if files can be created next to `path` (its directory is writable, not read-only mounted).
+bool directory_writable(const std::string& path) {
+  const std::size_t slash = path.rfind('/');
+  const std::string dir = slash == std::string::npos ? "." : (slash == 0 ? "/" : path.substr(0, slash));
+  return ::access(dir.c_str(), W_OK) == 0;
+}
+
+//! Size of a file [bytes], -1 if it does not exist.
+long long file_size(const std::string& path) {
+  struct stat st {};
+  return ::stat(path.c_str(), &st) == 0 ? static_cast<long long>(st.st_size) : -1;
 }
 
 //! Owns a prepared statement.
@@ -163,6 +194,39 @@ struct DemoStore::Impl {
     if (db != nullptr && sqlite3_get_autocommit(db) == 0) {
       sqlite3_exec(db, "ROLLBACK", nullptr, nullptr, nullptr);
     }
+  }
+
+  //! Opens the store for reading only, with no write to its directory: mode=ro (which reads a WAL
+  //! that a recorder may be writing concurrently, through its -shm), or, when the -shm cannot be
+  //! created because the directory is read-only (a read-only mount, a snapshot), immutable=1. A
+  //! non-empty -wal that cannot be read that way holds committed demonstrations that are not yet
+  //! in the database file: refused rather than silently ignored.
+  void open_read_only() {
+    const int orc =
+        sqlite3_open_v2(file_uri(path, "mode=ro").c_str(), &db, SQLITE_OPEN_READONLY | SQLITE_OPEN_URI, nullptr);
+    const int rc = orc == SQLITE_OK ? probe() : orc;
+    if ((rc & 0xff) != SQLITE_CANTOPEN || directory_writable(path)) {
+      if (orc != SQLITE_OK) fail("cannot open", orc);
+      return;  // a read error is reported by the caller's first read, in its words
+    }
+    sqlite3_close_v2(db);
+    db = nullptr;
+    if (file_size(path + "-wal") > 0) {
+      fail_msg("its write-ahead log " + path +
+               "-wal holds changes not yet in the database file, and they cannot be read from this read-only "
+               "directory (open the store once where it is writable, or copy it with its -wal and -shm files)");
+    }
+    const int irc = sqlite3_open_v2(file_uri(path, "mode=ro&immutable=1").c_str(), &db,
+                                    SQLITE_OPEN_READONLY | SQLITE_OPEN_URI, nullptr);
+    if (irc != SQLITE_OK) fail("cannot open", irc);
+  }
+
+  //! The first read (the header): SQLITE_OK, or why the file cannot be read.
+  int probe() const {
+    Stmt st(db, "PRAGMA application_id");
+    if (!st.ok()) return st.prepare_rc();
+    const int rc = st.step();
+    return rc == SQLITE_ROW || rc == SQLITE_DONE ? SQLITE_OK : rc;
   }
 
   void create_schema() {
@@ -274,12 +338,14 @@ DemoStore::DemoStore(const std::string& path, bool read_only) : impl_(std::make_
   const bool exists = ::stat(path.c_str(), &st) == 0;
   if (read_only && !exists) s.fail_msg("no such store (file does not exist)");
   if (exists && S_ISDIR(st.st_mode)) s.fail_msg("is a directory, not an ilogmr store");
-  const int flags = read_only ? SQLITE_OPEN_READONLY : (SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE);
-  const int rc = sqlite3_open_v2(path.c_str(), &s.db, flags, nullptr);
-  if (rc != SQLITE_OK) s.fail("cannot open", rc);
+  if (read_only) {
+    s.open_read_only();
+  } else {
+    const int rc = sqlite3_open_v2(path.c_str(), &s.db, SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE, nullptr);
+    if (rc != SQLITE_OK) s.fail("cannot open", rc);
+  }
   sqlite3_extended_result_codes(s.db, 1);
   sqlite3_busy_timeout(s.db, 5000);
-  // Reading the header is the first access: a file that is not SQLite fails here.
   // Reading the header is the first access: a file that is not SQLite fails here.
   const std::int64_t app = s.pragma_int("PRAGMA application_id", "reading the header");
   const std::int64_t tables = s.pragma_int("SELECT count(*) FROM sqlite_master", "reading the schema");
