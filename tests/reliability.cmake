@@ -38,6 +38,10 @@ ilogmr_add_script_test(fault_disk_full fault_disk_full.sh LABELS reliability TIM
 ilogmr_add_script_test(fault_limits fault_limits.sh LABELS reliability TIMEOUT 300)
 ilogmr_add_script_test(fault_security fault_security.sh LABELS reliability TIMEOUT 300)
 ilogmr_add_script_test(fault_port_in_use fault_port_in_use.sh LABELS reliability TIMEOUT 120)
+# Lockstep bit-identical under stress-ng (pauses longer than the watchdog keep the model's memory).
+ilogmr_add_script_test(fault_lockstep_load fault_lockstep_load.sh LABELS reliability TIMEOUT 300)
+# States whose clock goes back or is negative, and seq/clock leaps: refused, counted, never answered.
+ilogmr_add_script_test(fault_state_time fault_state_time.sh LABELS reliability TIMEOUT 300)
 # Issue 13, items 1, 3, 5, 6: strangers' samples, poisoned samples, a BEGIN without END, two controllers.
 ilogmr_add_script_test(fault_strangers fault_strangers.sh LABELS reliability TIMEOUT 300)
 ilogmr_add_script_test(fault_teach_timeout fault_teach_timeout.sh LABELS reliability TIMEOUT 300)

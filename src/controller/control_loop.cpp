@@ -14,6 +14,7 @@
 #include "controller/realtime.hpp"
 #include "ilogmr/controller_mode_t.hpp"
 #include "protocol/arm_features.hpp"
+#include "protocol/stream_order.hpp"
 #include "protocol/udpm_port.hpp"
 
 namespace ilogmr::controller {
@@ -269,15 +270,24 @@ void Controller::tick(const StateSlot* fresh, std::int64_t now_us, std::int32_t 
   const std::int64_t t0 = monotonic_ns();
   Model* model = learner_->control_model();
   if (learner_->swapped()) reset_warm_start_ = true;
+  // The model's memory (warm-start mixtures, E_f memory) belongs to one episode of one stream: it
+  // is forgotten at the first state, a new episode, a new stream (the source restarted or was
+  // renumbered: a state that does not continue the previous one, protocol/stream_order.hpp), a
+  // switch into REPRODUCE and a new model. At fixed rate also when the watchdog fires, as the arm
+  // may have been moved while no state came. In lockstep, not then: see run_lockstep().
   if (fresh != nullptr) {
-    if (!have_state_ || fresh->state.episode_id != state_.episode_id) reset_warm_start_ = true;
+    if (!have_state_ || fresh->state.episode_id != state_.episode_id ||
+        protocol::stream_order({state_.seq, state_.utime}, fresh->state.seq, fresh->state.utime) !=
+            protocol::Order::kNext) {
+      reset_warm_start_ = true;
+    }
     state_ = fresh->state;
     have_state_ = true;
     // Lockstep: a state is fresh when its tick runs (a replay may queue many at once).
     watchdog_.feed(config_.lockstep ? now_us : fresh->arrival_us);
   }
   const bool stale = watchdog_.stale(now_us);
-  if (stale && !was_stale_) reset_warm_start_ = true;
+  if (stale && !was_stale_ && !config_.lockstep) reset_warm_start_ = true;
   was_stale_ = stale;
   if (mode != last_mode_) {
     if (mode == controller_mode_t::REPRODUCE) reset_warm_start_ = true;

@@ -13,6 +13,7 @@
 #include "protocol/channels.hpp"
 #include "protocol/clock.hpp"
 #include "protocol/lcm_codec.hpp"
+#include "protocol/stream_order.hpp"
 
 namespace ilogmr::recorder {
 namespace {
@@ -33,9 +34,9 @@ bool finite_state(const arm_state_t& s) {
   return true;
 }
 
-// Positions within the bounds and a non-negative clock: anything else is not an arm's state.
+// Positions within the bounds: anything else is not an arm's state (the clock is checked by the
+// stream rule, protocol/stream_order.hpp).
 bool plausible_state(const arm_state_t& s, const store::Plausibility& bounds) {
-  if (s.utime < 0) return false;
   for (int i = 0; i < 2; ++i) {
     if (!bounds.position(s.hand[i]) || !bounds.position(s.start[i]) || !bounds.position(s.object[i])) return false;
   }
@@ -205,9 +206,18 @@ void Recorder::on_state(const void* data, std::int64_t size) noexcept {
       ++stats_.rejected_size;
       return;
     }
-    if (have_seq_ && s.seq <= last_seq_) {
+    // The stream rule the controller applies too (protocol/stream_order.hpp): seq and clock both
+    // increase, the clock is not negative, no leap. The recorder compares the clock with the
+    // demonstration's last sample (outside a demonstration only its sign and the seq).
+    const bool have_clock = collecting_ && !overflowed_ && !current_.empty();
+    const protocol::StreamPoint newest{have_seq_ ? last_seq_ : 0, have_clock ? current_.back().utime : -1};
+    const protocol::Order order = have_seq_     ? protocol::stream_order(newest, s.seq, s.utime)
+                                  : s.utime < 0 ? protocol::Order::kNegativeClock
+                                                : protocol::Order::kNext;
+    if (order != protocol::Order::kNext) {
+      const bool implausible = order == protocol::Order::kNegativeClock || order == protocol::Order::kJump;
       std::lock_guard<std::mutex> lock(mu_);
-      ++stats_.rejected_out_of_order;
+      ++(implausible ? stats_.rejected_implausible : stats_.rejected_out_of_order);
       return;
     }
     have_seq_ = true;
@@ -223,12 +233,8 @@ void Recorder::on_state(const void* data, std::int64_t size) noexcept {
         drop_demo(&RecorderStats::refused_scene_change, "the scene was reset during the demonstration");
         return;
       }
-      if (s.utime <= current_.back().utime) {
-        std::lock_guard<std::mutex> lock(mu_);
-        ++stats_.rejected_out_of_order;
-        return;
-      }
-      // Both utimes are >= 0 here, so the difference cannot overflow.
+      // The stream rule made this utime greater than the last sample's, both >= 0: the
+      // difference cannot overflow.
       if (!options_.bounds.step(s.utime - current_.back().utime)) {
         std::lock_guard<std::mutex> lock(mu_);
         ++stats_.rejected_implausible;
