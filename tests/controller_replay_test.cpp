@@ -212,4 +212,75 @@ TEST(ControllerReplay, ANewEpisodeStartsFromAFreshModelState) {
   EXPECT_GT(differs_within_episode, kSteps / 2) << "the states move, so do the commands";
 }
 
+TEST(ControllerReplay, PausesLongerThanTheWatchdogKeepTheModelsMemory) {
+  // Lockstep: the answer to a state depends on the stream only. The same states, once replayed as
+  // fast as they go and once published one by one with the watchdog (5 ms) firing between some of
+  // them, get bit-identical answers: a watchdog tick in lockstep publishes a stale zero but leaves
+  // the warm start and the E_f memory alone (reset, they would differ from the next state on).
+  ctltest::TempDir dir;
+  const std::string states_log = dir.file("states.lcmlog");
+  constexpr int kSteps = 40;
+  std::vector<ilogmr::arm_state_t> states;
+  {
+    lcm::LogFile log(states_log, "w");
+    ASSERT_TRUE(log.good());
+    std::array<double, 2> hand = ilogmr::scene::kCenter;
+    for (int k = 0; k < kSteps; ++k) {
+      states.push_back(ctltest::make_state(k, hand, ilogmr::scene::kCenter,
+                                           ilogmr::scene::corner_center(ilogmr::scene::Corner::kLowerLeft)));
+      ctltest::write_state(log, states.back(), k);
+      hand[0] -= 0.004;
+      hand[1] -= 0.004;
+    }
+  }
+  std::vector<velocity_command_t> reference(kSteps);
+  for (const auto& b : replay(states_log, dir.file("reference.lcmlog"))) {
+    const auto c = decode(b);
+    if (c.state_seq >= 0 && c.state_seq < kSteps) reference[static_cast<std::size_t>(c.state_seq)] = c;
+  }
+
+  ControllerConfig c = lockstep_config();
+  c.url = "memq://";
+  c.watchdog_ms = 5;
+  lcm::LCM lcm("memq://");
+  ctltest::Collector out(lcm);
+  Controller ctl(c, demos());
+  ctl.start(lcm, true);
+  auto answered = [&](std::int64_t seq) {
+    for (const auto& cmd : out.commands_locked()) {
+      if (cmd.state_seq == seq) return true;
+    }
+    return false;
+  };
+  auto stale_commands = [](const std::vector<velocity_command_t>& cmds) {
+    std::size_t n = 0;
+    for (const auto& cmd : cmds) n += (cmd.flags & velocity_command_t::FLAG_STALE) != 0;
+    return n;
+  };
+  int pauses = 0;
+  for (int k = 0; k < kSteps; ++k) {
+    ctltest::publish(lcm, ilogmr::channels::kState, states[static_cast<std::size_t>(k)]);
+    ASSERT_TRUE(out.wait([&] { return answered(k); }, 60s)) << "no answer to state " << k;
+    if (k % 5 == 2) {  // a pause: wait until the watchdog has fired (a condition, not a time)
+      const std::size_t before = stale_commands(out.commands());
+      ASSERT_TRUE(out.wait([&] { return stale_commands(out.commands_locked()) > before; }, 60s))
+          << "the watchdog did not fire";
+      ++pauses;
+    }
+  }
+  ctl.stop();
+  EXPECT_GT(ctl.summary().stale_ticks, 0);
+  std::vector<bool> seen(kSteps, false);
+  for (const auto& cmd : out.commands()) {
+    if (cmd.state_seq < 0 || cmd.state_seq >= kSteps) continue;
+    const auto& r = reference[static_cast<std::size_t>(cmd.state_seq)];
+    ASSERT_TRUE(cmd.flags & velocity_command_t::FLAG_VALID) << cmd.state_seq;
+    EXPECT_EQ(std::memcmp(cmd.velocity, r.velocity, sizeof(r.velocity)), 0) << "state " << cmd.state_seq;
+    EXPECT_EQ(std::memcmp(cmd.covariance, r.covariance, sizeof(r.covariance)), 0) << "state " << cmd.state_seq;
+    seen[static_cast<std::size_t>(cmd.state_seq)] = true;
+  }
+  for (int k = 0; k < kSteps; ++k) EXPECT_TRUE(seen[static_cast<std::size_t>(k)]) << "state " << k;
+  std::printf("%d pauses with the watchdog firing; %d answers identical to the unpaused replay\n", pauses, kSteps);
+}
+
 }  // namespace
