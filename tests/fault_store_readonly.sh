@@ -41,7 +41,7 @@ PY
 n_live=$(sql_count "$T/src.db")
 s_live=$(sqlite3 "$T/src.db" 'SELECT sum(num_samples) FROM demos')
 "${RO[@]}" touch "$ro/probe" 2>/dev/null && fail "the bind mount is writable"
-listing() { (cd "$ro" && ls -la --time-style=+%s | awk '{print $5, $6, $7}' | sort); }
+listing() { (cd "$ro" && find . -mindepth 1 -printf '%p %s %T@\n' | sort); }
 before=$(listing)
 
 for c in clean live; do
@@ -59,5 +59,6 @@ timeout 60 "${RO[@]}" "$BIN/ilogmr-controller" --url "$URL" --store "$ro/walonly
 [[ $rc -eq 3 ]] || fail "walonly: exit status $rc, expected 3"
 grep -qF "$ro/walonly.db-wal" "$T/ctl_walonly.log" || fail "walonly: the error does not name the -wal"
 echo "  walonly: refused: $(grep -m1 error "$T/ctl_walonly.log" | sed 's/.*error: //')"
-[[ $(listing) == "$before" ]] || fail "files changed on the read-only mount's directory"
+after=$(listing)
+[[ $after == "$before" ]] || fail "files changed on the read-only mount's directory: $(diff <(echo "$before") <(echo "$after"))"
 echo "fault_store_readonly: OK (a read-only store loads, with its WAL when readable; an unreadable WAL is refused)"
