@@ -38,6 +38,12 @@ ilogmr_add_script_test(fault_disk_full fault_disk_full.sh LABELS reliability TIM
 ilogmr_add_script_test(fault_limits fault_limits.sh LABELS reliability TIMEOUT 300)
 ilogmr_add_script_test(fault_security fault_security.sh LABELS reliability TIMEOUT 300)
 ilogmr_add_script_test(fault_port_in_use fault_port_in_use.sh LABELS reliability TIMEOUT 120)
+# Issue 13, items 4, 7, 8, 10, 11, 11b: stopping signals with stderr closed, a store beyond the
+# capacity and a long load, a store on a read-only mount, usage errors, ttl warning, a missing store.
+ilogmr_add_script_test(fault_signals fault_signals.sh LABELS reliability TIMEOUT 300)
+ilogmr_add_script_test(fault_store_load fault_store_load.sh LABELS reliability TIMEOUT 600)
+ilogmr_add_script_test(fault_store_readonly fault_store_readonly.sh LABELS reliability TIMEOUT 300)
+ilogmr_add_script_test(fault_usage fault_usage.sh LABELS reliability TIMEOUT 300)
 # Lockstep bit-identical under stress-ng (pauses longer than the watchdog keep the model's memory).
 ilogmr_add_script_test(fault_lockstep_load fault_lockstep_load.sh LABELS reliability TIMEOUT 300)
 # States whose clock goes back or is negative, and seq/clock leaps: refused, counted, never answered.
