@@ -291,6 +291,9 @@ void Controller::tick(const StateSlot* fresh, std::int64_t now_us, std::int32_t 
   was_stale_ = stale;
   if (mode != last_mode_) {
     if (mode == controller_mode_t::REPRODUCE) reset_warm_start_ = true;
+    // Leaving REPRODUCE for IDLE (a request, or another controller heard commanding the arm): one
+    // zero command, then silence, so the arm keeps no velocity. (TEACH: the demonstrator drives.)
+    if (last_mode_ == controller_mode_t::REPRODUCE && mode == controller_mode_t::IDLE) queue_stop_command();
     last_mode_ = mode;
   }
   if (stale) stale_ticks_.fetch_add(1, std::memory_order_relaxed);

@@ -46,7 +46,9 @@ constexpr int kInputsPerController = 4000;  // a fresh controller (empty model) 
 constexpr std::size_t kMaxRemembered = 1 << 16;
 
 std::int64_t accounted(const ctl::RunSummary& s) {
-  std::int64_t n = s.io.states + s.io.samples + s.io.modes + s.io.events + s.learner.queue_full;
+  // Samples refused on the I/O side (implausible, too fast, not committed, over the rate) are counted apart.
+  std::int64_t n =
+      s.io.states + s.io.samples + s.io.refused_samples() + s.io.modes + s.io.events + s.learner.queue_full;
   for (std::size_t i = 1; i < s.io.rejected.size(); ++i) n += s.io.rejected[i];
   return n;
 }
