@@ -4,8 +4,10 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <thread>
 
 #include "controller/config.hpp"
@@ -159,6 +161,42 @@ TEST(Learner, DeletionsBeforeTheControlThreadLooksAreCollapsed) {
   EXPECT_EQ(now->size(), 80u) << "the control thread takes the newest model";
   EXPECT_EQ(learner.counts().swaps, 1);
   learner.stop();
+}
+
+// One extreme but plausible stored sample (hand x = 999 m, inside the +-1000 m bound) among
+// ordinary reaches: it is kept (plausible), and every prediction stays usable (kOk, finite).
+// How far it moves the other predictions is printed, not asserted: the global standardization
+// spreads its scale over every sample (see the report of issue 13, item 1).
+TEST(Learner, AnExtremePlausibleSampleKeepsPredictionsUsable) {
+  ilogmr::Options o = options();
+  o.num_neighbors = 100;
+  auto demos = ctltest::reach_demos(8, 60);
+  auto extreme = demos;
+  extreme[2].samples[10].state[0] = 999.0;
+  Learner clean(o, demos, 10);
+  Learner spoilt(o, extreme, 10);
+  ASSERT_EQ(spoilt.counts().implausible, 0) << "999 m is inside the bound: kept";
+  ASSERT_EQ(spoilt.store_size(), clean.store_size());
+  double max_diff = 0.0, sum_diff = 0.0, sum_speed = 0.0;
+  int n = 0;
+  for (const auto& d : demos) {
+    for (std::size_t i = 0; i < d.samples.size(); i += 6) {
+      const auto& x = d.samples[i].state;
+      Prediction a, b;
+      ASSERT_EQ(clean.control_model()->predict(x.data(), a), Status::kOk);
+      ASSERT_EQ(spoilt.control_model()->predict(x.data(), b), Status::kOk);
+      ASSERT_TRUE(std::isfinite(b.mean[0]) && std::isfinite(b.mean[1]));
+      const double diff = std::hypot(a.mean[0] - b.mean[0], a.mean[1] - b.mean[1]);
+      max_diff = std::max(max_diff, diff);
+      sum_diff += diff;
+      sum_speed += std::hypot(a.mean[0], a.mean[1]);
+      ++n;
+    }
+  }
+  std::printf(
+      "extreme plausible sample (x = 999 m): %d predictions, mean |dv| %.4f m/s, max |dv| %.4f m/s, "
+      "mean |v| without it %.4f m/s\n",
+      n, sum_diff / n, max_diff, sum_speed / n);
 }
 
 TEST(Learner, BoundedQueueRefusesWhenFull) {
