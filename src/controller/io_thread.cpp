@@ -1,14 +1,22 @@
 #include "controller/io_thread.hpp"
 
+#include <dirent.h>
 #include <poll.h>
+#include <pthread.h>
+#include <sched.h>
+#include <unistd.h>
 
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <exception>
+#include <fstream>
 #include <random>
+#include <set>
+#include <sstream>
 #include <stdexcept>
 
+#include "controller/realtime.hpp"
 #include "protocol/channels.hpp"
 
 namespace ilogmr::controller {
@@ -19,8 +27,43 @@ std::int64_t monotonic_us() { return monotonic_ns() / 1000; }
 
 void bump(std::atomic<std::int64_t>& c) { c.fetch_add(1, std::memory_order_relaxed); }
 
-constexpr std::size_t kMaxAnnounced = 1024;  // COMMITTED demonstrations remembered (oldest dropped)
-constexpr double kLearnBurstS = 2.0;         // [s] of the learning rate that may come at once
+constexpr std::size_t kMaxAnnounced = 1024;   // COMMITTED demonstrations remembered (oldest dropped)
+constexpr double kLearnBurstS = 2.0;          // [s] of the learning rate that may come at once
+constexpr std::int64_t kBurstNs = 2'000'000;  // [ns] of input handling between two looks at the ticks' commands
+constexpr int kPublishEvery = 16;             // [-] messages handled between two publications of queued commands
+
+// The SCHED_FIFO priority of the I/O side: one below the control thread's, so it never preempts it.
+int io_priority(int control_priority) { return control_priority > 1 ? control_priority - 1 : control_priority; }
+
+// Datagrams the kernel dropped on this process's UDP sockets (the drops column of
+// /proc/self/net/udp{,6} for the sockets among /proc/self/fd); -1 if unknown.
+std::int64_t kernel_udp_drops() {
+  std::set<std::string> inodes;
+  if (DIR* d = opendir("/proc/self/fd")) {
+    while (const dirent* e = readdir(d)) {
+      char link[64] = {};
+      const std::string path = std::string("/proc/self/fd/") + e->d_name;
+      const ssize_t n = readlink(path.c_str(), link, sizeof link - 1);
+      const std::string l(link, n > 0 ? static_cast<std::size_t>(n) : 0);
+      if (l.rfind("socket:[", 0) == 0) inodes.insert(l.substr(8, l.size() - 9));
+    }
+    closedir(d);
+  }
+  std::int64_t drops = -1;
+  for (const char* table : {"/proc/self/net/udp", "/proc/self/net/udp6"}) {
+    std::ifstream in(table);
+    std::string line;
+    std::getline(in, line);  // the header
+    while (std::getline(in, line)) {
+      std::istringstream f(line);
+      std::string col[13];
+      for (std::string& c : col) f >> c;  // sl local rem st queues tr retr uid timeout inode ref ptr drops
+      if (inodes.count(col[9]) == 0) continue;
+      drops = std::max<std::int64_t>(drops, 0) + std::atoll(col[12].c_str());
+    }
+  }
+  return drops;
+}
 
 // A random 64-bit id, never 0.
 std::int64_t draw_instance_id() {
@@ -58,7 +101,16 @@ void IoThread::start(lcm::LCM& input, lcm::LCM& output, bool handle_input) {
   handle_input_ = handle_input;
   input_is_file_ = handle_input && config_.url.rfind("file://", 0) == 0;
   mode_before_teach_ = ex_.mode.load();
+  // LCM's udpm receive thread starts at the first subscription and inherits this thread's
+  // scheduling: with --sched-fifo it runs SCHED_FIFO just below the control thread, so that a
+  // busy machine does not make the kernel drop the good states among a flood.
+  int policy = SCHED_OTHER;
+  sched_param before{};
+  const bool raised = config_.sched_fifo > 0 && handle_input &&
+                      pthread_getschedparam(pthread_self(), &policy, &before) == 0 &&
+                      set_fifo_priority(pthread_self(), io_priority(config_.sched_fifo)).empty();
   subs_[0] = input.subscribe(channels::kState, &IoThread::on_state, this);
+  if (raised) pthread_setschedparam(pthread_self(), policy, &before);
   subs_[1] = input.subscribe(channels::kMode, &IoThread::on_mode, this);
   subs_[2] = input.subscribe(channels::kDemoEvent, &IoThread::on_event, this);
   subs_[3] = input.subscribe(channels::kSample, &IoThread::on_sample, this);
@@ -116,12 +168,70 @@ IoCounts IoThread::counts() const {
   c.teach_timeouts = teach_timeouts_.load(std::memory_order_relaxed);
   c.other_controller_stops = other_controller_stops_.load(std::memory_order_relaxed);
   c.other_statuses = other_statuses_.load(std::memory_order_relaxed);
+  c.received = received_.load(std::memory_order_relaxed);
+  c.rejected_length = rejected_length_.load(std::memory_order_relaxed);
+  c.rejected_fingerprint = rejected_fingerprint_.load(std::memory_order_relaxed);
   return c;
 }
 
 void IoThread::reject(Rejection r) { bump(rejected_[static_cast<std::size_t>(r)]); }
 
+// Size and fingerprint first: a message of the wrong size or type is counted and refused
+// without decoding (all three count as decode rejections in the status).
+template <class Msg>
+bool IoThread::decode_input(const lcm::ReceiveBuffer* rbuf, Msg& out) {
+  bump(received_);
+  switch (decode_checked(rbuf->data, rbuf->data_size, out)) {
+    case DecodeResult::kOk: return true;
+    case DecodeResult::kLength: bump(rejected_length_); break;
+    case DecodeResult::kFingerprint: bump(rejected_fingerprint_); break;
+    case DecodeResult::kDecode: break;
+  }
+  reject(Rejection::kDecode);
+  return false;
+}
+
+// A burst of input handling, bounded in time, publishing the ticks' commands as it goes: a flood
+// of messages delays no command by more than a few messages' handling.
+void IoThread::drain_input() {
+  const std::int64_t end_ns = monotonic_ns() + kBurstNs;
+  for (int i = 1;; ++i) {
+    const int r = input_->handleTimeout(0);
+    if (r < 0) {
+      if (input_is_file_) {
+        ex_.input_ended.store(true, std::memory_order_release);
+        ex_.control_wakeup.post();
+      } else {
+        bump(lcm_errors_);
+      }
+    }
+    if (r <= 0) break;
+    if (i % kPublishEvery == 0) {
+      publish_commands();
+      if (monotonic_ns() >= end_ns) break;
+    }
+  }
+}
+
+// What the input side refused before decoding and what the kernel dropped (stderr, at exit).
+void IoThread::report_input() const {
+  const IoCounts c = counts();
+  const std::int64_t drops = kernel_udp_drops();
+  if (c.rejected_length == 0 && c.rejected_fingerprint == 0 && drops <= 0 && fifo_note_.empty()) return;
+  std::fprintf(stderr,
+               "ilogmr-controller: input: %lld messages received; refused before decoding: %lld of a wrong size, "
+               "%lld of another type's fingerprint; datagrams dropped by the kernel on this process's sockets: "
+               "%lld%s%s\n",
+               static_cast<long long>(c.received), static_cast<long long>(c.rejected_length),
+               static_cast<long long>(c.rejected_fingerprint), static_cast<long long>(drops),
+               fifo_note_.empty() ? "" : "; ", fifo_note_.c_str());
+}
+
 void IoThread::run() {
+  if (config_.sched_fifo > 0) {
+    const std::string w = set_fifo_priority(pthread_self(), io_priority(config_.sched_fifo));
+    if (!w.empty()) fifo_note_ = "I/O thread: " + w;
+  }
   pollfd fds[2];
   for (;;) {
     // Read control_done before draining: everything queued before it was set gets published.
@@ -133,25 +243,12 @@ void IoThread::run() {
     if (!last_round) poll(fds, n, 5);
     if ((fds[0].revents & POLLIN) != 0) ex_.io_wakeup.drain();
     if (handle_input_) check_teach_timeout(monotonic_us());  // this thread runs the callbacks
-    if (poll_input && (fds[1].revents & (POLLIN | POLLERR | POLLHUP)) != 0) {
-      for (int i = 0; i < 256; ++i) {  // a burst, bounded so publishing keeps up
-        const int r = input_->handleTimeout(0);
-        if (r > 0) continue;
-        if (r < 0) {
-          if (input_is_file_) {
-            ex_.input_ended.store(true, std::memory_order_release);
-            ex_.control_wakeup.post();
-          } else {
-            bump(lcm_errors_);
-          }
-        }
-        break;
-      }
-    }
+    if (poll_input && (fds[1].revents & (POLLIN | POLLERR | POLLHUP)) != 0) drain_input();
     publish_commands();
     publish_status();
     if (last_round) break;
   }
+  if (handle_input_ && !input_is_file_) report_input();
 }
 
 void IoThread::publish_commands() {
@@ -211,7 +308,8 @@ void IoThread::handle_state(const lcm::ReceiveBuffer* rbuf) {
   const std::int64_t now_us = monotonic_us();
   check_teach_timeout(now_us);
   const std::int64_t resyncs_before = gate_.resyncs();
-  const Rejection r = gate_.admit_bytes(rbuf->data, rbuf->data_size, now_us, state_in_);
+  if (!decode_input(rbuf, state_in_)) return;
+  const Rejection r = gate_.admit(state_in_, now_us);
   if (r != Rejection::kNone) {
     reject(r);
     return;
@@ -247,7 +345,7 @@ void IoThread::set_mode(std::int32_t mode) { ex_.mode.store(mode, std::memory_or
 
 void IoThread::on_mode(const lcm::ReceiveBuffer* rbuf, const std::string&) {
   try {
-    if (!decode_exact(rbuf->data, rbuf->data_size, mode_in_)) return reject(Rejection::kDecode);
+    if (!decode_input(rbuf, mode_in_)) return;
     const std::int32_t m = mode_in_.mode;
     if (m != controller_mode_t::IDLE && m != controller_mode_t::TEACH && m != controller_mode_t::REPRODUCE) {
       return reject(Rejection::kSize);
@@ -280,7 +378,7 @@ void IoThread::on_event(const lcm::ReceiveBuffer* rbuf, const std::string&) {
   try {
     const std::int64_t now_us = monotonic_us();
     check_teach_timeout(now_us);
-    if (!decode_exact(rbuf->data, rbuf->data_size, event_in_)) return reject(Rejection::kDecode);
+    if (!decode_input(rbuf, event_in_)) return;
     switch (event_in_.type) {
       case demo_event_t::BEGIN:
         if (!teaching_) mode_before_teach_ = ex_.mode.load(std::memory_order_relaxed);
@@ -369,7 +467,7 @@ void IoThread::handle_sample() {
 void IoThread::on_sample(const lcm::ReceiveBuffer* rbuf, const std::string&) {
   try {
     check_teach_timeout(monotonic_us());
-    if (!decode_exact(rbuf->data, rbuf->data_size, sample_in_)) return reject(Rejection::kDecode);
+    if (!decode_input(rbuf, sample_in_)) return;
     handle_sample();
   } catch (...) {
     bump(callback_errors_);

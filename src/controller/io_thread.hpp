@@ -13,6 +13,14 @@
 // A BEGIN whose END does not come within teach_timeout_s ends TEACH as a CANCEL would. Another
 // controller's status (another instance id) in REPRODUCE while this one reproduces makes this one
 // go IDLE (the tick sends one zero command, then nothing) and say why on stderr and in its status.
+//
+// Under a flood (thousands of garbage messages a second on the input channels, a busy machine):
+// each message is refused on its size and 8-byte fingerprint before any decoding (counted as
+// decode rejections, and apart as length/fingerprint), a burst of handling is bounded in time and
+// the commands the ticks queue are published between its messages, and with --sched-fifo P this
+// thread runs SCHED_FIFO P-1 (below the control thread, which it never preempts) as does LCM's
+// udpm receive thread, so that a busy machine does not make them drop or delay the good states.
+// At exit the thread reports on stderr what it refused and what the kernel dropped on its socket.
 #pragma once
 
 #include <atomic>
@@ -60,6 +68,9 @@ struct IoCounts {
   std::int64_t teach_timeouts = 0;          //!< [-] teach phases ended for want of an END
   std::int64_t other_controller_stops = 0;  //!< [-] times another commanding controller made this one stop
   std::int64_t other_statuses = 0;          //!< [-] statuses heard from other controllers
+  std::int64_t received = 0;                //!< [-] messages handed to the callbacks (every channel)
+  std::int64_t rejected_length = 0;         //!< [-] of rejected[kDecode]: not the type's size, not decoded
+  std::int64_t rejected_fingerprint = 0;    //!< [-] of rejected[kDecode]: another type's fingerprint, not decoded
   //! Samples refused on the I/O side for the reasons above (the status adds them to rejected_samples).
   std::int64_t refused_samples() const {
     return rejected_implausible + rejected_too_fast + rejected_uncommitted + rejected_rate;
@@ -92,6 +103,10 @@ class IoThread {
 
  private:
   void run();
+  void drain_input();
+  void report_input() const;
+  template <class Msg>
+  bool decode_input(const lcm::ReceiveBuffer* rbuf, Msg& out);
   void on_state(const lcm::ReceiveBuffer* rbuf, const std::string& channel);
   void on_mode(const lcm::ReceiveBuffer* rbuf, const std::string& channel);
   void on_event(const lcm::ReceiveBuffer* rbuf, const std::string& channel);
@@ -153,6 +168,8 @@ class IoThread {
   std::atomic<std::int64_t> rejected_implausible_{0}, rejected_too_fast_{0}, rejected_uncommitted_{0},
       rejected_rate_{0}, rejected_events_{0}, commits_announced_{0}, teach_timeouts_{0}, other_controller_stops_{0},
       other_statuses_{0};
+  std::atomic<std::int64_t> received_{0}, rejected_length_{0}, rejected_fingerprint_{0};
+  std::string fifo_note_;                           // how the scheduling went (reported at exit)
   std::atomic<std::int32_t> stop_reason_{0};        // controller_status_t::STOP_*
   std::atomic<std::int64_t> other_instance_id_{0};  // the other controller heard commanding
 };

@@ -11,6 +11,7 @@ Subcommands (each takes --url; generated types come from PYTHONPATH, build/gen/p
   samples  publish demo_sample_t's (optionally announced by a COMMITTED event, as a recorder does)
   states   publish arm_state_t's at one hand position at a fixed rate
   logcat   decode an lcm-logger file into JSON lines
+  flood    publish garbage on some channels at a high rate, bounded in count and time
 Every subcommand exits non-zero with a message on a bad argument or a timeout.
 """
 import argparse
@@ -252,6 +253,54 @@ def cmd_inject(a):
     print(f"lcm_fault inject: {json.dumps(counts)}", file=sys.stderr)
 
 
+def flood_pool(channel, rng, n=256):
+    """Garbage for one channel: random bytes of random sizes; the channel type's size with a wrong
+    fingerprint; a valid message of the type cut or lengthened; another type's valid message."""
+    own = TYPES[channel]
+    good = state_msg(1).encode() if own is arm_state_t else sample_msg(1, 0, 10).encode()
+    other = sample_msg(1, 0, 10).encode() if own is arm_state_t else state_msg(1).encode()
+    pool = []
+    for i in range(n):
+        k = i % 4
+        if k == 0:
+            pool.append(bytes(rng.getrandbits(8) for _ in range(rng.randint(0, 300))))
+        elif k == 1:
+            pool.append(bytes(rng.getrandbits(8) for _ in range(len(good))))
+        elif k == 2:
+            pool.append(good[: rng.randint(0, len(good) - 1)] if i % 8 < 4 else good + b"\0" * rng.randint(1, 16))
+        else:
+            pool.append(other)
+    return pool
+
+
+def cmd_flood(a):
+    """--rate garbage messages per second on each of --channels for at most --seconds and at most
+    --count per channel; writes what it published (per channel, and the seconds) to --stats."""
+    lc = lcm.LCM(a.url)
+    rng = random.Random(a.seed)
+    chans = a.channels.split(",")
+    pools = {ch: flood_pool(ch, rng) for ch in chans}
+    sent = {ch: 0 for ch in chans}
+    batch = max(1, int(a.rate / 200))  # messages per channel per 5 ms
+    t0 = time.monotonic()
+    k = 0
+    while not stop and time.monotonic() - t0 < a.seconds and min(sent.values()) < a.count:
+        for ch in chans:
+            pool = pools[ch]
+            for _ in range(min(batch, a.count - sent[ch])):
+                lc.publish(ch, pool[sent[ch] % len(pool)])
+                sent[ch] += 1
+        k += 1
+        d = t0 + k * batch / a.rate - time.monotonic()
+        if d > 0:
+            time.sleep(d)
+    out = {"sent": sent, "seconds": round(time.monotonic() - t0, 3)}
+    print(f"lcm_fault flood: {json.dumps(out)}", file=sys.stderr)
+    if a.stats:
+        with open(a.stats, "w") as f:
+            json.dump(out, f)
+
+
 def cmd_mode(a):
     lc = lcm.LCM(a.url)
     m = controller_mode_t()
@@ -364,6 +413,7 @@ def cmd_states(a):
         d = t0 + k / a.rate - time.monotonic()
         if d > 0:
             time.sleep(d)
+    print(f"lcm_fault states: {json.dumps({'published': k, 'first_seq': a.first_seq})}", file=sys.stderr)
 
 
 def cmd_logcat(a):
@@ -415,6 +465,16 @@ def main():
     s.add_argument("--rate", type=float, default=200.0, help="messages per second (0: as fast as possible)")
     s.add_argument("--seed", type=int, default=1)
     s.set_defaults(func=cmd_inject)
+
+    s = sub.add_parser("flood", help="publish garbage at a high rate (bounded in count and time)")
+    s.add_argument("--url", required=True)
+    s.add_argument("--channels", default="ILOGMR_STATE,ILOGMR_SAMPLE")
+    s.add_argument("--rate", type=float, default=20000.0, help="messages per second on each channel")
+    s.add_argument("--seconds", type=float, default=10.0, help="at most this long")
+    s.add_argument("--count", type=int, default=200000, help="at most this many per channel")
+    s.add_argument("--seed", type=int, default=1)
+    s.add_argument("--stats", help="write what was published as JSON here")
+    s.set_defaults(func=cmd_flood)
 
     s = sub.add_parser("mode", help="publish a controller mode")
     s.add_argument("--url", required=True)
