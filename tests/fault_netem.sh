@@ -98,16 +98,19 @@ in_b "$ILOGMR_PYTHON" "$ILOGMR_SOURCE/tools/py/lcm_fault.py" wait --url "$URL_W"
 
 OBJECT=-0.30,1.03 START=0.02,0.76
 # reach <tag>: a fresh simulator in the first namespace; returns once the hand has moved and then
-# rested (under 2 mm in the last second of states seen by the controller's namespace).
+# rested (under 2 mm in the last second of sim time, states seen in the controller's namespace),
+# or after 20 s of sim time (the episode's end then); the final hand-object distance in a JSON file.
 reach() {
   local tag=$1 t0
   t0=$(date +%s.%N)
   start_bg "sim_$tag" ip netns exec "$NA" "$BIN/ilogmr-sim" --url "$SIM_URL" --object="$OBJECT" --start="$START" --progress-s 0
   SIM=$LAST_PID
-  "$ILOGMR_PYTHON" - "$bus" "$t0" "$T/reach_$tag.json" <<'PY' || fail "$tag: the hand did not reach and rest within 60 s"
+  "$ILOGMR_PYTHON" - "$bus" "$t0" "$T/reach_$tag.json" <<'PY' || fail "$tag: no end of the reach (rest or 20 s of sim time) within 60 s"
 import json, math, sys, time
 path, t0, out = sys.argv[1], float(sys.argv[2]), sys.argv[3]
+CAP_S = 20.0  # [s] of sim time: the episode's end if the hand never rests (the runner's is 1.25 x a demo's)
 end = time.monotonic() + 60
+states = []
 while time.monotonic() < end:
     states = []
     for line in open(path):
@@ -119,14 +122,19 @@ while time.monotonic() < end:
     if states:
         h0, last = states[0]["hand"], states[-1]
         moved = math.dist(h0, last["hand"]) > 0.05
-        recent = [s for s in states if s["wall"] >= last["wall"] - 1.0]
-        if moved and last["wall"] - states[0]["wall"] > 2 and max(math.dist(s["hand"], last["hand"]) for s in recent) < 0.002:
+        sim_s = (last["utime"] - states[0]["utime"]) * 1e-6
+        recent = [s for s in states if s["utime"] >= last["utime"] - 1e6]
+        rest = sim_s > 2 and max(math.dist(s["hand"], last["hand"]) for s in recent) < 0.002
+        if (moved and rest) or sim_s >= CAP_S:
             d0 = math.dist(h0, states[0]["object"])
             d = math.dist(last["hand"], last["object"])
-            json.dump({"initial": d0, "final": d, "seconds": last["wall"] - states[0]["wall"], "t0": t0,
-                       "t1": last["wall"]}, open(out, "w"))
+            json.dump({"initial": d0, "final": d, "seconds": sim_s, "ended": "at rest" if rest else "at the cap",
+                       "t0": t0, "t1": last["wall"]}, open(out, "w"))
             sys.exit(0)
     time.sleep(0.2)
+if states:
+    print(f"reach: {len(states)} states over {sim_s:.1f} s of sim time, the hand {math.dist(last['hand'], last['object']):.3f} m "
+          f"from the object, moved {moved}", file=sys.stderr)
 sys.exit(1)
 PY
 }
@@ -180,7 +188,7 @@ for t, r in reaches.items():
     valid = sum(1 for c in w if c["flags"] & VALID)
     stale = sum(1 for c in w if c["flags"] & STALE)
     print(f"  reach {t:8s}: final hand-object distance {100 * r['final']:.1f} cm (initial {100 * r['initial']:.1f} cm, "
-          f"success <= {15 * r['initial']:.1f} cm), {r['seconds']:.1f} s; commands {len(w)}, valid {valid}, stale {stale}")
+          f"success <= {15 * r['initial']:.1f} cm), {r['ended']} after {r['seconds']:.1f} s; commands {len(w)}, valid {valid}, stale {stale}")
 for t in ("clean", "lossy"):
     r = reaches[t]
     assert r["final"] <= 0.15 * r["initial"], f"{t}: the reach ended {r['final']:.3f} m from the object"
