@@ -455,7 +455,8 @@ TEST(ControllerLoop, LearnsSamplesAtOnceAndForgetsDeletedDemos) {
 TEST(ControllerLoop, LimitsClampFastDemonstrationsAndTheWorkspace) {
   lcm::LCM lcm("memq://");
   ctltest::Collector out(lcm);
-  // Demonstrations that move right at 2 m/s, everywhere in the scene.
+  // Demonstrations that move right at 1.5 m/s (above the 0.6 m/s limit, below the 3 x limit samples may have),
+  // everywhere in the scene.
   std::vector<Demo> demos;
   for (int d = 0; d < 4; ++d) {
     Demo demo;
@@ -465,7 +466,7 @@ TEST(ControllerLoop, LimitsClampFastDemonstrationsAndTheWorkspace) {
       ilogmr::store::Sample s;
       const auto x = ilogmr::arm::make_state(hand, kStart.data(), kObject.data());
       std::copy(x.begin(), x.end(), s.state.begin());
-      s.velocity = {2.0, 0.0};
+      s.velocity = {1.5, 0.0};
       demo.samples.push_back(s);
     }
     demos.push_back(demo);

@@ -25,7 +25,10 @@ STEPS=400
 run() {  # <tag> <controller args...>: lockstep segment; commands and states -> $T/<tag>.jsonl
   local tag=$1
   shift
-  start_bg "ctl_$tag" "$BIN/ilogmr-controller" --url "$URL" --store "$db" --lockstep --mode reproduce "$@"
+  # --max-sample-speed-factor 6: learn these 2-3 m/s demonstrations (by default samples faster than
+  # 3 x the 0.6 m/s limit are left out), so that the limits, not the sample bound, are what is tested.
+  start_bg "ctl_$tag" "$BIN/ilogmr-controller" --url "$URL" --store "$db" --lockstep --mode reproduce \
+    --max-sample-speed-factor 6 "$@"
   local cpid=$LAST_PID
   lcmf wait --url "$URL" --cond "demos == 6" --timeout 60 >/dev/null || fail "$tag: the controller did not load the store"
   start_bg "log_$tag" "$ILOGMR_PYTHON" "$ILOGMR_SOURCE/tools/py/lcm_fault.py" listen --url "$URL" \

@@ -9,11 +9,13 @@
 #     names the demonstration and the sample;
 #     no prediction failed (prediction_failures 0);
 #  3. a prediction that fails is visible in the status at once: a stored sample at an ordinary
-#     position whose velocity is 1e302 m/s (the stored samples' velocities are not bounded) makes
-#     every prediction fail (numerical failure); each command is then exactly zero without
+#     position whose velocity is 1e250 m/s, with the sample speed bound lifted
+#     (--max-sample-speed-factor 1e300), makes every prediction fail (numerical failure); each command is then exactly zero without
 #     FLAG_VALID, prediction_failures counts them and last_failure / last_prediction_status say
 #     PREDICTION_NUMERICAL_FAILURE. (A store whose samples are all one point, or states 900 m from
 #     every sample, give valid commands: no failure there.)
+#  4. at the default bound (3 x --max-speed) that sample is left out, counted and named at start-up,
+#     and the predictions are valid.
 # Every wait has a ceiling of 60 s (a hung process), not a guess of the time.
 source "$(dirname "${BASH_SOURCE[0]}")/fault_lib.sh"
 fault_init fault_poison_sample 7881
@@ -47,10 +49,10 @@ if what == "poison":
     db.execute("INSERT INTO demos(created_utime, num_samples, source, checksum, samples) VALUES(?,?,?,?,?)",
                (created, n, source, fnv(blob), bytes(blob)))
 elif what == "fast":
-    # Demonstration 2's sample 4 with a hand velocity of 1e302 m/s, its position ordinary.
+    # Demonstration 2's sample 4 with a hand velocity of 1e250 m/s, its position ordinary.
     demo_id, blob = db.execute("SELECT id, samples FROM demos ORDER BY id LIMIT 1 OFFSET 1").fetchone()
     blob = bytearray(blob)
-    blob[4 * REC + 72: 4 * REC + 80] = struct.pack("<d", 1e302)
+    blob[4 * REC + 72: 4 * REC + 80] = struct.pack("<d", 1e250)
     db.execute("UPDATE demos SET samples=?, checksum=? WHERE id=?", (bytes(blob), fnv(blob), demo_id))
 db.commit()
 db.execute("PRAGMA wal_checkpoint(TRUNCATE)")
@@ -66,7 +68,7 @@ run_states() {
     --channels ILOGMR_COMMAND,ILOGMR_STATUS --out "$T/$tag.jsonl" --ready "$T/$tag.ready"
   local lpid=$LAST_PID
   wait_file "$T/$tag.ready" 60 || fail "the listener did not start"
-  start_bg "ctl_$tag" "$BIN/ilogmr-controller" --url "$URL" --store "$db" --lockstep --mode reproduce
+  start_bg "ctl_$tag" "$BIN/ilogmr-controller" --url "$URL" --store "$db" --lockstep --mode reproduce ${CTL_ARGS:-}
   local cpid=$LAST_PID
   lcmf wait --url "$URL" --cond "demos == $n_demos" --timeout 60 >/dev/null \
     || fail "$tag: the controller did not report $n_demos demonstrations"
@@ -110,10 +112,11 @@ warn=$(grep -E "demonstration $poison_id sample 5 left out" "$T/ctl_poison.log" 
 [[ -n $warn ]] || fail "the start-up warning does not name demonstration $poison_id sample 5: $(head -20 "$T/ctl_poison.log")"
 echo "  warning: $warn"
 
-# 3: a sample whose velocity is absurd (1e302 m/s) at an ordinary position.
+# 3: a sample whose velocity is absurd (1e250 m/s) at an ordinary position. By default it is left out
+# (4: below); with the speed bound lifted it reaches the model and every prediction fails.
 fast=$T/fast.db
 edit_store "$good" "$fast" fast
-run_states fast "$fast" 4
+CTL_ARGS="--max-sample-speed-factor 1e300" run_states fast "$fast" 4
 "$ILOGMR_PYTHON" - "$T/fast.jsonl" <<'PY' || fail "failing predictions are not visible in the status"
 import json, math, sys
 recs = [json.loads(l) for l in open(sys.argv[1])]
@@ -135,4 +138,20 @@ first_bad = next(c["wall"] for c in cmds if not c["flags"] & 1)
 after = [s for s in status if s["wall"] > first_bad + 0.15]
 assert after and after[0]["prediction_failures"] > 0, "the status did not count the failure within a status period"
 PY
+# 4: the same store at the default speed bound (3 x --max-speed): the sample is left out and counted,
+# and the predictions are valid.
+run_states fast_default "$fast" 4
+"$ILOGMR_PYTHON" - "$T/fast_default.jsonl" <<'PY' || fail "a stored 1e250 m/s sample still spoils the predictions"
+import json, sys
+recs = [json.loads(l) for l in open(sys.argv[1])]
+cmds = [r for r in recs if r["channel"] == "ILOGMR_COMMAND" and not r.get("undecodable") and r["state_seq"] >= 0]
+status = [r for r in recs if r["channel"] == "ILOGMR_STATUS" and not r.get("undecodable")]
+valid = sum(1 for c in cmds if c["flags"] & 1)
+print(f"  fast sample, default bound: {valid}/{len(cmds)} commands valid, rejected_implausible "
+      f"{status[-1]['rejected_implausible']}, prediction_failures {status[-1]['prediction_failures']}")
+assert valid > 0.9 * len(cmds) and status[-1]["rejected_implausible"] >= 1 and status[-1]["prediction_failures"] == 0
+PY
+grep -q "sample 4 left out: a speed beyond" "$T/ctl_fast_default.log" \
+  || fail "no start-up warning names the fast sample: $(head -20 "$T/ctl_fast_default.log")"
+
 echo "fault_poison_sample: OK (one 1e300 sample left out and counted, the predictions valid; failing predictions counted in the status)"

@@ -4,6 +4,7 @@
 #    and the store keeps exactly what it held (nothing of the file's first two demonstrations);
 #  - a CSV whose second demonstration has a denormal time step is refused the same way;
 #  - a CSV with two rows 0.4 us apart (the same microsecond once stored) is refused;
+#  - a CSV whose hand jumps to x = 999 m (inside the position bound, ~1e5 m/s) is refused;
 #  - the valid file then imports whole (every demonstration, once).
 set -euo pipefail
 : "${ILOGMR_BIN:?ILOGMR_BIN must point at build/bin}"
@@ -45,6 +46,8 @@ write_csv "$T/denormal.csv" 2 2 t 4.9e-324         # demonstration 2, row 2: lin
 expect_refused "$T/denormal.csv" 7 "time step"
 write_csv "$T/submicro.csv" 1 2 t 0.0000004        # 0.4 us after row 1: the same stored microsecond
 expect_refused "$T/submicro.csv" 3 "time step"
+write_csv "$T/fast.csv" 2 3 hand_x 999             # within +-1000 m, but ~1e5 m/s from row 2: line 8
+expect_refused "$T/fast.csv" 8 "hand speed .* beyond 10 m/s"
 
 "$REC" --store "$db" import --csv "$T/good.csv" --no-publish >/dev/null || fail "the valid CSV failed the second time"
 [[ $(count "$db") -eq 6 ]] || fail "a second valid import gave $(count "$db") demonstrations, expected 6"

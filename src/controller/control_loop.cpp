@@ -86,7 +86,8 @@ Controller::Controller(const ControllerConfig& config, std::vector<Demo> demos)
       limits_(config_.effective_limits()),
       ex_(std::make_unique<Exchange>()),
       learner_(std::make_unique<Learner>(config_.model, std::move(demos),
-                                         static_cast<std::size_t>(config_.max_pending_samples))),
+                                         static_cast<std::size_t>(config_.max_pending_samples),
+                                         config_.max_sample_speed_factor * config_.limits.max_speed)),
       watchdog_(config_.watchdog_timeout_us()),
       window_(kWindowCapacity),
       histogram_(1.0, 50000.0) {

@@ -1,5 +1,6 @@
 #include "controller/learner.hpp"
 
+#include <cmath>
 #include <stdexcept>
 #include <utility>
 
@@ -9,18 +10,17 @@ namespace {
 constexpr std::size_t kMaxDeletedRemembered = 4096;
 }
 
-Learner::Learner(const Options& options, std::vector<Demo> demos, std::size_t max_pending)
-    : options_(options), max_pending_(max_pending) {
+Learner::Learner(const Options& options, std::vector<Demo> demos, std::size_t max_pending, double max_sample_speed)
+    : options_(options), max_pending_(max_pending), max_sample_speed_(max_sample_speed) {
   for (auto& d : demos) {
     DemoEntry& e = demos_map_[d.id];
     if (!e.samples.empty()) throw std::runtime_error("demonstration " + std::to_string(d.id) + " appears twice");
     e.count = static_cast<std::int32_t>(d.samples.size());
     for (std::size_t i = 0; i < d.samples.size(); ++i) {
-      if (!plausible(d.samples[i].state)) {
+      if (const char* why = implausible_reason(d.samples[i].state, d.samples[i].velocity)) {
         if (implausible_.fetch_add(1, std::memory_order_relaxed) < 5) {
           warnings_.push_back("demonstration " + std::to_string(d.id) + " sample " + std::to_string(i) +
-                              " left out: a position beyond +-" +
-                              std::to_string(static_cast<long long>(bounds_.max_coordinate_m)) + " m");
+                              " left out: " + why);
         }
         continue;
       }
@@ -48,10 +48,13 @@ Learner::Learner(const Options& options, std::vector<Demo> demos, std::size_t ma
 
 Learner::~Learner() { stop(); }
 
-bool Learner::plausible(const std::array<double, 8>& x) const {
+const char* Learner::implausible_reason(const std::array<double, 8>& x, const std::array<double, 2>& y) const {
   for (double v : x)
-    if (!bounds_.position(v)) return false;
-  return true;
+    if (std::isfinite(v) && !bounds_.position(v)) return "a position beyond +-1000 m (store::Plausibility)";
+  // Non-finite values are not judged here: the model refuses them (a corrupt store is an error).
+  const double speed = std::hypot(y[0], y[1]);
+  if (std::isfinite(speed) && speed > max_sample_speed_) return "a speed beyond the sample speed bound";
+  return nullptr;
 }
 
 void Learner::start() {
@@ -211,7 +214,7 @@ void Learner::process(std::vector<Item>& batch) {
     std::array<double, 2> y{};
     for (int i = 0; i < 8; ++i) x[static_cast<std::size_t>(i)] = s.state[i];
     for (int i = 0; i < 2; ++i) y[static_cast<std::size_t>(i)] = s.velocity[i];
-    if (!plausible(x)) {  // the I/O thread checks too; this keeps the model's own guarantee
+    if (implausible_reason(x, y) != nullptr) {  // the I/O thread checks too; this keeps the model's own guarantee
       implausible_.fetch_add(1, std::memory_order_relaxed);
       continue;
     }

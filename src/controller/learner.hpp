@@ -10,6 +10,7 @@
 #include <condition_variable>
 #include <cstdint>
 #include <deque>
+#include <limits>
 #include <map>
 #include <memory>
 #include <mutex>
@@ -44,8 +45,9 @@ struct LearnerCounts {
   std::int64_t rebuilds = 0;           //!< [-] fresh models built after deletions
   std::int64_t swaps = 0;              //!< [-] fresh models taken over by the control thread
   std::int64_t errors = 0;             //!< [-] batches abandoned on an exception (e.g. out of memory)
-  //! [-] samples (stored or arriving) with a position beyond store::Plausibility: left out, since
-  //! one of them would dominate the running standardization of every dimension it touches
+  //! [-] samples (stored or arriving) with a position beyond store::Plausibility or a speed beyond the
+  //! sample speed bound: left out, since one of them dominates the running standardization of
+  //! every dimension it touches (one stored 1e3 m/s sample moved commands by up to 143 m/s)
   std::int64_t implausible = 0;
   //! Samples refused for any reason (the status's rejected_samples).
   std::int64_t refused() const { return duplicates + count_mismatch + late + model_refused + queue_full + implausible; }
@@ -56,9 +58,11 @@ class Learner {
   //! Builds the first model from `demos` (on the calling thread, before start()). Throws
   //! std::invalid_argument for invalid options and std::runtime_error naming the demonstration
   //! and sample when stored data is refused (non-finite, more than the capacity). A stored sample
-  //! with a finite position beyond store::Plausibility is left out and counted (implausible),
-  //! with a line in warnings().
-  Learner(const Options& options, std::vector<Demo> demos, std::size_t max_pending);
+  //! with a finite position beyond store::Plausibility, or faster than max_sample_speed [m/s] (the
+  //! bound the I/O thread applies to arriving samples), is left out and counted (implausible), with a
+  //! line in warnings().
+  Learner(const Options& options, std::vector<Demo> demos, std::size_t max_pending,
+          double max_sample_speed = std::numeric_limits<double>::infinity());
   ~Learner();  //!< stops the thread and frees every model
   Learner(const Learner&) = delete;
   Learner& operator=(const Learner&) = delete;
@@ -112,10 +116,12 @@ class Learner {
   void free_model(Model* m);
   void update_gauges();
 
-  bool plausible(const std::array<double, 8>& x) const;
+  //! Position within store::Plausibility and speed within max_sample_speed_; else the reason.
+  const char* implausible_reason(const std::array<double, 8>& x, const std::array<double, 2>& y) const;
 
   Options options_;
   std::size_t max_pending_;
+  double max_sample_speed_;  //!< [m/s] stored and arriving samples faster than this are left out
   store::Plausibility bounds_;
   std::vector<std::string> warnings_;
 

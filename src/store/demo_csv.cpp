@@ -204,26 +204,39 @@ std::vector<CsvDemo> read_demo_csv(const std::string& path, const CsvOptions& op
 void check_plausible(const CsvDemo& demo, const Plausibility& bounds, const std::string& name) {
   const std::string label = "demo '" + excerpt(demo.label) + "': ";
   auto line_of = [&](std::size_t k) { return k < demo.line.size() ? demo.line[k] : demo.first_line; };
-  auto bound = [&](const char* what, std::size_t k) {
-    std::ostringstream m;
-    m << label << what << " beyond +-" << bounds.max_coordinate_m << " m (the recorder's plausibility bound)";
-    throw CsvError(where(name, line_of(k)) + m.str());
+  auto refuse = [&](std::size_t k, const std::ostringstream& m) {
+    throw CsvError(where(name, line_of(k)) + label + m.str());
   };
-  if (!bounds.position(demo.start[0]) || !bounds.position(demo.start[1])) bound("start position", 0);
+  auto position = [&](const char* what, const scene::Vec2& p, std::size_t k) {
+    if (bounds.position(p[0]) && bounds.position(p[1])) return;
+    std::ostringstream m;
+    m << what << " beyond +-" << bounds.max_coordinate_m << " m (the recorder's plausibility bound)";
+    refuse(k, m);
+  };
+  auto speed = [&](double v, const char* from, std::size_t k) {
+    if (bounds.speed(v)) return;
+    std::ostringstream m;
+    m << "hand speed " << v << " m/s " << from << " beyond " << bounds.max_speed_m_s
+      << " m/s (the recorder's plausibility bound)";
+    refuse(k, m);
+  };
+  const bool given = demo.velocity.size() == demo.t.size();
+  position("start position", demo.start, 0);
   for (std::size_t k = 0; k < demo.t.size(); ++k) {
-    if (!(std::abs(demo.t[k]) <= 1e12)) {  // beyond the store's int64 microseconds (~2.9e5 years)
-      throw CsvError(where(name, line_of(k)) + label + "t beyond +-1e12 s");
-    }
-    if (!bounds.position(demo.hand[k][0]) || !bounds.position(demo.hand[k][1])) bound("hand position", k);
-    if (!bounds.position(demo.object[k][0]) || !bounds.position(demo.object[k][1])) bound("object position", k);
+    if (!(std::abs(demo.t[k]) <= 1e12)) refuse(k, std::ostringstream("t beyond +-1e12 s"));
+    position("hand position", demo.hand[k], k);
+    position("object position", demo.object[k], k);
+    if (given) speed(std::hypot(demo.velocity[k][0], demo.velocity[k][1]), "in vel_x, vel_y", k);
     if (k == 0) continue;
     const std::int64_t dt_us = std::llround(demo.t[k] * 1e6) - std::llround(demo.t[k - 1] * 1e6);
     if (!bounds.step(dt_us)) {
       std::ostringstream m;
-      m << label << "time step " << (demo.t[k] - demo.t[k - 1]) << " s from the previous row: outside [1e-6, "
+      m << "time step " << (demo.t[k] - demo.t[k - 1]) << " s from the previous row: outside [1e-6, "
         << bounds.max_step_s << "] s (t is stored in microseconds)";
-      throw CsvError(where(name, line_of(k)) + m.str());
+      refuse(k, m);
     }
+    const double step = std::hypot(demo.hand[k][0] - demo.hand[k - 1][0], demo.hand[k][1] - demo.hand[k - 1][1]);
+    if (!given) speed(step / (static_cast<double>(dt_us) * 1e-6), "from the previous row", k);
   }
 }
 

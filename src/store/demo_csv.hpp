@@ -55,8 +55,9 @@ std::vector<CsvDemo> parse_demo_csv(const std::string& text, const std::string& 
 std::vector<CsvDemo> read_demo_csv(const std::string& path, const CsvOptions& options = {});
 
 //! Checks a parsed demonstration against the bounds the recorder applies to live states: every
-//! hand, object and start coordinate within them, and consecutive rows at least 1 us and at most
-//! max_step_s apart once t is rounded to the store's microseconds. Throws CsvError naming the file
+//! hand, object and start coordinate within them, consecutive rows at least 1 us and at most
+//! max_step_s apart once t is rounded to the store's microseconds, and every hand speed (vel_x,
+//! vel_y, or the step from the previous row) within max_speed_m_s. Throws CsvError naming the file
 //! and the line of the first row that breaks a bound ("demos.csv:17: ...").
 void check_plausible(const CsvDemo& demo, const Plausibility& bounds, const std::string& name);
 

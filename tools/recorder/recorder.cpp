@@ -235,7 +235,10 @@ void Recorder::on_state(const void* data, std::int64_t size) noexcept {
       }
       // The stream rule made this utime greater than the last sample's, both >= 0: the
       // difference cannot overflow.
-      if (!options_.bounds.step(s.utime - current_.back().utime)) {
+      const Raw& prev = current_.back();
+      const double dt = static_cast<double>(s.utime - prev.utime) * 1e-6;
+      const double speed = std::hypot(s.hand[0] - prev.hand[0], s.hand[1] - prev.hand[1]) / dt;
+      if (!options_.bounds.step(s.utime - prev.utime) || !options_.bounds.speed(speed)) {
         std::lock_guard<std::mutex> lock(mu_);
         ++stats_.rejected_implausible;
         return;

@@ -68,7 +68,8 @@ struct RecorderStats {
   std::int64_t rejected_size = 0;          //!< [-] states with bad num_joints, events of unknown type
   std::int64_t rejected_out_of_order = 0;  //!< [-] states whose seq or utime does not increase
   //! [-] finite states that cannot come from an arm: a position beyond bounds.max_coordinate_m, a
-  //! negative utime, or a step from the previous state over bounds.max_step_s (each would give a
+  //! negative utime, a step from the previous state over bounds.max_step_s or faster than
+  //! bounds.max_speed_m_s (each would give a
   //! velocity the store refuses, or overflow the time difference).
   std::int64_t rejected_implausible = 0;
 };
