@@ -1,9 +1,10 @@
 #!/usr/bin/env bash
 # Two controllers on one URL (issue 13, item 6). Each announces a random 64-bit instance id in its
-# status; one that hears another's status in REPRODUCE while it reproduces stops commanding (one
+# status; one that hears another's status in REPRODUCE while it reproduces, with a larger id, stops commanding (one
 # zero command, then silence, mode IDLE) and says why (stderr, stop_reason, other_instance_id).
 # Two controllers in reproduce mode: within a bounded number of status periods (a 60 s ceiling for a
-# hung process) no state is answered by two commands any more, and the reason is visible. (The
+# hung process) no state is answered by two commands any more, exactly one controller (the larger
+# instance id) goes on answering every state, and the reason is visible. (The
 # zero command at the stop is not checked here: commands do not name their controller.)
 source "$(dirname "${BASH_SOURCE[0]}")/fault_lib.sh"
 fault_init fault_two_controllers 7862
@@ -29,7 +30,8 @@ while time.monotonic() < end:
     # the states of the last second answered once each, or not at all
     recent = collections.Counter(s for s in seqs if s > last - 100)
     t_last = cmds[-1]["wall"] if cmds else 0
-    if (recent and max(recent.values()) == 1 and len(recent) >= 50) or (cmds and time.time() - t_last > 1.0):
+    # exactly one controller goes on: the states keep being answered, each once
+    if recent and max(recent.values()) == 1 and len(recent) >= 50 and time.time() - t_last < 0.5:
         sys.exit(0)
     time.sleep(0.2)
 sys.exit(1)
@@ -48,7 +50,7 @@ PY
 )
 read -r n_ids n_stopped _ <<<"$stat"
 [[ $n_ids -eq 2 ]] || fail "the statuses do not show two instance ids: $stat"
-[[ $n_stopped -ge 1 ]] || fail "no status says it stopped for another controller: $stat"
+[[ $n_stopped -eq 1 ]] || fail "not exactly one controller stopped for the other: $stat"
 grep -q "another controller" "$T/ctl_a.log" "$T/ctl_b.log" || fail "no controller said why on stderr"
 echo "  two controllers on one URL: statuses (instance:mode:other) $stat"
 stop_pid "${PIDS[1]}" TERM || true

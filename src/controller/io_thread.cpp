@@ -486,8 +486,10 @@ void IoThread::on_status(const lcm::ReceiveBuffer* rbuf, const std::string&) {
     const bool reproducing = ex_.mode.load(std::memory_order_relaxed) == controller_mode_t::REPRODUCE;
     const bool will_reproduce = teaching_ && mode_before_teach_ == controller_mode_t::REPRODUCE;
     if (!reproducing && !will_reproduce) return;
-    // Two controllers commanding one arm: this one stops (the tick sends one zero command, then
-    // nothing), as the other one does when it hears this one. A REPRODUCE request resumes.
+    // Two controllers commanding one arm: the one with the smaller instance id stops (the tick sends
+    // one zero command, then nothing); the other hears it stop and goes on, so the arm keeps exactly
+    // one controller whatever the order in which they heard each other. A REPRODUCE request resumes.
+    if (status_in_.instance_id < instance_id_) return;
     other_instance_id_.store(status_in_.instance_id, std::memory_order_relaxed);
     stop_reason_.store(controller_status_t::STOP_OTHER_CONTROLLER, std::memory_order_relaxed);
     bump(other_controller_stops_);
@@ -495,8 +497,8 @@ void IoThread::on_status(const lcm::ReceiveBuffer* rbuf, const std::string&) {
     if (reproducing) set_mode(controller_mode_t::IDLE);
     std::fprintf(stderr,
                  "ilogmr-controller: another controller (instance %016llx; this one is %016llx) commands on this "
-                 "bus: stopped commanding (idle) so that one arm has at most one controller; a mode request "
-                 "(reproduce) resumes\n",
+                 "bus: stopped commanding (idle) so that one arm has one controller (the larger instance id goes "
+                 "on); a mode request (reproduce) resumes\n",
                  static_cast<unsigned long long>(status_in_.instance_id),
                  static_cast<unsigned long long>(instance_id_));
   } catch (...) {
