@@ -60,7 +60,9 @@ start_controller ctl1
 segment run1
 
 # kill -9 in the middle of a reproduction: the simulator then steps with zero commands.
-start_bg sim_kill "$BIN/ilogmr-sim" --url "$URL" --lockstep --lockstep-timeout-ms 50 --max-steps 100000 \
+# Lockstep timeout 1 s: long enough that a slow answer (a sanitizer build, a loaded machine) is still
+# applied before the kill, short enough that the steps without a controller come within seconds.
+start_bg sim_kill "$BIN/ilogmr-sim" --url "$URL" --lockstep --lockstep-timeout-ms 1000 --max-steps 100000 \
   --object=0.28,1.03 --start=0.03,0.74 --progress-s 0
 spid=$LAST_PID
 # A new simulator restarts its seq at 0: the controller follows it only after the resync

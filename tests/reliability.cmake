@@ -54,6 +54,9 @@ ilogmr_add_script_test(fault_teach_timeout fault_teach_timeout.sh LABELS reliabi
 ilogmr_add_script_test(fault_two_controllers fault_two_controllers.sh LABELS reliability TIMEOUT 300)
 # Issue 13, item 15: a flood of garbage on the state and sample channels with the machine busy.
 ilogmr_add_script_test(fault_flood fault_flood.sh LABELS reliability TIMEOUT 300)
+# These two load every core on purpose (stress-ng; a flood with real-time threads): nothing else runs
+# beside them, or the other tests would be judged on a machine they did not ask for.
+set_tests_properties(fault_lockstep_load fault_flood PROPERTIES RUN_SERIAL TRUE)
 # Issue 13, item 1: a stored 1e300 sample left out and counted; a failing prediction in the status.
 ilogmr_add_script_test(fault_poison_sample fault_poison_sample.sh LABELS reliability TIMEOUT 300)
 # Issue 13, item 14: simulator and controller in two network namespaces (veth, ttl=1) with loss,
