@@ -53,7 +53,10 @@ ilogmr_add_script_test(fault_strangers fault_strangers.sh LABELS reliability TIM
 ilogmr_add_script_test(fault_teach_timeout fault_teach_timeout.sh LABELS reliability TIMEOUT 300)
 ilogmr_add_script_test(fault_two_controllers fault_two_controllers.sh LABELS reliability TIMEOUT 300)
 # Issue 13, item 15: a flood of garbage on the state and sample channels with the machine busy.
-ilogmr_add_script_test(fault_flood fault_flood.sh LABELS reliability TIMEOUT 300)
+# "timing": its check that the tick holds its rate under the flood presumes a tick that fits the
+# period, which a sanitized build's does not at N = 500 (67 commands/s of 100 under ASan), so
+# tools/sanitize leaves it out like the other timing tests.
+ilogmr_add_script_test(fault_flood fault_flood.sh LABELS reliability timing TIMEOUT 300)
 # These two load every core on purpose (stress-ng; a flood with real-time threads): nothing else runs
 # beside them, or the other tests would be judged on a machine they did not ask for.
 set_tests_properties(fault_lockstep_load fault_flood PROPERTIES RUN_SERIAL TRUE)
