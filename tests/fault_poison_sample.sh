@@ -30,14 +30,11 @@ n_good=$(sql_count "$good")
 edit_store() {
   cp "$1" "$2"
   "$ILOGMR_PYTHON" - "$2" "$3" <<'PY'
-import sqlite3, struct, sys
+import os, sqlite3, struct, sys
 path, what = sys.argv[1], sys.argv[2]
 db = sqlite3.connect(path)
-def fnv(b):
-    h = 0xcbf29ce484222325
-    for x in b:
-        h = ((h ^ x) * 0x100000001b3) & 0xFFFFFFFFFFFFFFFF
-    return h - (1 << 64) if h >= 1 << 63 else h
+sys.path.insert(0, os.environ["ILOGMR_SOURCE"] + "/tools/py")
+from demo_store import checksum as fnv  # the store's FNV-1a checksum
 REC = 88  # int64 utime, float64 state[8], float64 velocity[2]
 if what == "poison":
     created, n, source, blob = db.execute(

@@ -32,14 +32,11 @@ corrupt() {  # <name> : writes $T/<name>.db
     blob_bitflip | nan_sample | count_mismatch | schema_version)
       cp "$good" "$f"
       "$ILOGMR_PYTHON" - "$f" "$name" <<'PY'
-import math, sqlite3, struct, sys
+import math, os, sqlite3, struct, sys
 path, what = sys.argv[1], sys.argv[2]
 db = sqlite3.connect(path)
-def fnv(b):
-    h = 0xcbf29ce484222325
-    for x in b:
-        h = ((h ^ x) * 0x100000001b3) & 0xFFFFFFFFFFFFFFFF
-    return h - (1 << 64) if h >= 1 << 63 else h
+sys.path.insert(0, os.environ["ILOGMR_SOURCE"] + "/tools/py")
+from demo_store import checksum as fnv  # the store's FNV-1a checksum
 demo_id, blob = db.execute("SELECT id, samples FROM demos ORDER BY id LIMIT 1 OFFSET 1").fetchone()
 blob = bytearray(blob)
 if what == "blob_bitflip":            # silent corruption of one value: the checksum must catch it

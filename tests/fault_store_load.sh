@@ -20,13 +20,10 @@ big=$T/big.db
 
 # The store, written with Python's sqlite3 in the store's documented layout (src/store/demo_store.cpp).
 "$ILOGMR_PYTHON" - "$big" "$DEMOS" "$SAMPLES" <<'PY'
-import random, sqlite3, struct, sys
+import os, random, sqlite3, struct, sys
 path, demos, samples = sys.argv[1], int(sys.argv[2]), int(sys.argv[3])
-def fnv(b):
-    h = 0xcbf29ce484222325
-    for x in b:
-        h = ((h ^ x) * 0x100000001b3) & 0xFFFFFFFFFFFFFFFF
-    return h - (1 << 64) if h >= 1 << 63 else h
+sys.path.insert(0, os.environ["ILOGMR_SOURCE"] + "/tools/py")
+from demo_store import checksum as fnv  # the store's FNV-1a checksum
 db = sqlite3.connect(path)
 db.execute("PRAGMA journal_mode=WAL")
 db.executescript("""
