@@ -43,7 +43,7 @@ void ArmSimOptions::validate() const {
 ArmSim::ArmSim(const ArmSimOptions& options) : options_(options) {
   options_.validate();
   start_ = scene::kCenter;
-  object_ = scene::corner_center(scene::Corner::kUpperLeft);
+  object_ = scene::region_center(scene::Region::kUpperLeft);
   const IkResult ik = inverse_kinematics(start_, options_.limits);
   if (!ik.ok) throw std::invalid_argument("ArmSim: scene::kCenter is not reachable within the joint limits");
   build(ik.q);

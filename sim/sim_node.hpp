@@ -36,7 +36,7 @@ struct SimNodeOptions {
   int lockstep_timeout_ms = 200;  //!< [ms] wall time to wait for a command in lockstep
   int command_timeout_ms = 100;   //!< [ms] real time: an older command counts as zero
   std::int64_t max_steps = 0;     //!< [-] stop after this many steps (0: until stopped)
-  Vec2 object = scene::corner_center(scene::Corner::kUpperLeft);  //!< [m] initial object
+  Vec2 object = scene::region_center(scene::Region::kUpperLeft);  //!< [m] initial object
   Vec2 start = scene::kCenter;                                    //!< [m] initial hand start
   double progress_period_s = 5.0;                                 //!< [s] wall time between progress lines (0: none)
   bool quiet = false;                                             //!< no progress lines

@@ -33,7 +33,7 @@ using namespace std::chrono_literals;
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
-const std::array<double, 2> kObject = ilogmr::scene::corner_center(ilogmr::scene::Corner::kUpperLeft);
+const std::array<double, 2> kObject = ilogmr::scene::region_center(ilogmr::scene::Region::kUpperLeft);
 const std::array<double, 2> kStart = ilogmr::scene::kCenter;
 
 ControllerConfig config(int mode = controller_mode_t::REPRODUCE) {

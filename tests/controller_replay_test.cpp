@@ -79,7 +79,7 @@ velocity_command_t decode(const Bytes& b) {
 }
 
 std::vector<Demo> demos() {
-  const auto object = ilogmr::scene::corner_center(ilogmr::scene::Corner::kLowerLeft);
+  const auto object = ilogmr::scene::region_center(ilogmr::scene::Region::kLowerLeft);
   std::vector<Demo> d;
   for (int i = 0; i < 10; ++i) {
     const double a = 0.015 * (i - 5);
@@ -124,7 +124,7 @@ TEST(ControllerReplay, ReplaysGiveTheRecordedCommandsBitForBit) {
     so.lockstep = true;
     so.lockstep_timeout_ms = 5000;
     so.max_steps = kSteps;
-    so.object = ilogmr::scene::corner_center(ilogmr::scene::Corner::kLowerLeft);
+    so.object = ilogmr::scene::region_center(ilogmr::scene::Region::kLowerLeft);
     so.start = ilogmr::scene::kCenter;
     so.quiet = true;
     ilogmr::sim::SimNode sim(lcm, so);
@@ -182,7 +182,7 @@ TEST(ControllerReplay, ANewEpisodeStartsFromAFreshModelState) {
       std::array<double, 2> hand = ilogmr::scene::kCenter;
       for (int k = 0; k < kSteps; ++k, ++seq) {
         ilogmr::arm_state_t st = ctltest::make_state(seq, hand, ilogmr::scene::kCenter,
-                                                     ilogmr::scene::corner_center(ilogmr::scene::Corner::kLowerLeft));
+                                                     ilogmr::scene::region_center(ilogmr::scene::Region::kLowerLeft));
         st.episode_id = episode;
         ctltest::write_state(log, st, seq);
         hand[0] -= 0.004;  // towards the lower-left object
@@ -227,7 +227,7 @@ TEST(ControllerReplay, PausesLongerThanTheWatchdogKeepTheModelsMemory) {
     std::array<double, 2> hand = ilogmr::scene::kCenter;
     for (int k = 0; k < kSteps; ++k) {
       states.push_back(ctltest::make_state(k, hand, ilogmr::scene::kCenter,
-                                           ilogmr::scene::corner_center(ilogmr::scene::Corner::kLowerLeft)));
+                                           ilogmr::scene::region_center(ilogmr::scene::Region::kLowerLeft)));
       ctltest::write_state(log, states.back(), k);
       hand[0] -= 0.004;
       hand[1] -= 0.004;

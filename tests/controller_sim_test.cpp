@@ -22,7 +22,7 @@ using ilogmr::controller::ControllerConfig;
 using namespace std::chrono_literals;
 
 TEST(ControllerWithSim, LockstepReproductionReachesTheObject) {
-  const auto object = ilogmr::scene::corner_center(ilogmr::scene::Corner::kUpperLeft);
+  const auto object = ilogmr::scene::region_center(ilogmr::scene::Region::kUpperLeft);
   const auto start = ilogmr::scene::kCenter;
   // Demonstrations from around the start to around the object.
   std::vector<ilogmr::controller::Demo> demos;

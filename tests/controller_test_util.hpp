@@ -73,10 +73,10 @@ inline std::vector<Demo> reach_demos(int count, int n, std::uint64_t seed = 7) {
   std::uniform_real_distribution<double> u(-1.0, 1.0);
   std::vector<Demo> demos;
   for (int i = 0; i < count; ++i) {
-    const auto corner = static_cast<ilogmr::scene::Corner>(1 + (i % 4));
-    const auto c = ilogmr::scene::corner_center(corner);
-    const std::array<double, 2> object{c[0] + u(rng) * ilogmr::scene::kCornerHalf,
-                                       c[1] + u(rng) * ilogmr::scene::kCornerHalf};
+    const auto corner = static_cast<ilogmr::scene::Region>(1 + (i % 4));
+    const auto c = ilogmr::scene::region_center(corner);
+    const std::array<double, 2> object{c[0] + u(rng) * ilogmr::scene::kRegionHalf,
+                                       c[1] + u(rng) * ilogmr::scene::kRegionHalf};
     const std::array<double, 2> start{ilogmr::scene::kCenter[0] + u(rng) * ilogmr::scene::kStartHalf,
                                       ilogmr::scene::kCenter[1] + u(rng) * ilogmr::scene::kStartHalf};
     demos.push_back(reach_demo(i + 1, start, object, n));
@@ -87,7 +87,7 @@ inline std::vector<Demo> reach_demos(int count, int n, std::uint64_t seed = 7) {
 //! A valid arm state.
 inline arm_state_t make_state(
     std::int64_t seq, std::array<double, 2> hand, std::array<double, 2> start = ilogmr::scene::kCenter,
-    std::array<double, 2> object = ilogmr::scene::corner_center(ilogmr::scene::Corner::kUpperLeft)) {
+    std::array<double, 2> object = ilogmr::scene::region_center(ilogmr::scene::Region::kUpperLeft)) {
   arm_state_t s{};
   s.utime = 1000000 + seq * 10000;
   s.seq = seq;

@@ -9,7 +9,7 @@ out=$(mktemp -d /tmp/ilogmr-experiment-csv.XXXXXX)
 trap 'rm -rf "$out"' EXIT
 "$ILOGMR_PYTHON" - "$out/mouse.csv" <<'PY'
 import math, random, sys
-# Five "move the hand to the object" demonstrations, object in the upper-left corner square
+# Five "move the hand to the object" demonstrations, object in the upper-left task square
 # (centre (-0.30, 1.05), half-size 0.06), start in the central square (centre (0, 0.75), half 0.08).
 rnd = random.Random(11)
 rows = ["# recorded with a mouse by someone else", "demo,t,hand_x,hand_y,object_x,object_y"]
@@ -38,7 +38,7 @@ assert r["demonstrations"]["count"] == 5, r["demonstrations"]
 assert list(r["demonstrations"]["per_task"].keys()) == ["1"]
 demos = list(csv.DictReader(open(out + "/demonstrations.csv")))
 assert len({d["run"] for d in demos}) == 5
-assert all(d["corner"] == "1" for d in demos)
+assert all(d["task"] == "1" for d in demos)
 ia = r["in_area"]["1"]
 assert ia["runs"] == 4, ia
 runs = [x for x in csv.DictReader(open(out + "/runs.csv")) if x["condition"] == "in_area"]

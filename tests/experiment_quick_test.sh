@@ -20,24 +20,24 @@ from collections import defaultdict
 import numpy as np
 out = sys.argv[1]
 r = json.load(open(out + "/results.json"))
-header = "run,condition,corner,step,t,hand_x,hand_y,start_x,start_y,object_x,object_y"
+header = "run,condition,task,step,t,hand_x,hand_y,start_x,start_y,object_x,object_y"
 for name in ("demonstrations.csv", "reproductions.csv"):
     assert open(f"{out}/{name}").readline().strip() == header, name
 
 def trajectories(name):
-    tr = defaultdict(lambda: {"hand": [], "start": None, "object": None, "corner": 0, "condition": ""})
+    tr = defaultdict(lambda: {"hand": [], "start": None, "object": None, "task": 0, "condition": ""})
     for row in csv.DictReader(open(f"{out}/{name}")):
         t = tr[int(row["run"])]
         t["hand"].append((float(row["hand_x"]), float(row["hand_y"])))
         t["start"] = np.array((float(row["start_x"]), float(row["start_y"])))
         t["object"] = np.array((float(row["object_x"]), float(row["object_y"])))
-        t["corner"], t["condition"] = int(row["corner"]), row["condition"]
+        t["task"], t["condition"] = int(row["task"]), row["condition"]
     for t in tr.values():
         t["hand"] = np.array(t["hand"])
     return tr
 
 demos, repro = trajectories("demonstrations.csv"), trajectories("reproductions.csv")
-assert len(demos) == 20 and sorted({d["corner"] for d in demos.values()}) == [1, 2, 3, 4]
+assert len(demos) == 20 and sorted({d["task"] for d in demos.values()}) == [1, 2, 3, 4]
 assert r["demonstrations"]["count"] == 20
 per_task = r["demonstrations"]["per_task"]
 for task in "1234":
@@ -50,7 +50,7 @@ runs = list(csv.DictReader(open(out + "/runs.csv")))
 assert len(runs) == len(repro) == 3 * 4 + 2 * 4 + 2 * 4 + 2 * 2 + 2 * 2
 for x in runs:
     t = repro[int(x["run"])]
-    steps = per_task[x["corner"]]["reproduction_steps"]
+    steps = per_task[x["task"]]["reproduction_steps"]
     assert int(x["steps"]) == steps == len(t["hand"]), x          # the fixed duration, every state kept
     assert int(x["commands_valid"]) >= 0.9 * steps, x              # the controller drove the run
     assert np.linalg.norm(t["hand"][0] - t["start"]) < 0.01, x     # the scene reset applied
@@ -62,10 +62,10 @@ frame = {1: "object", 2: "start", 3: "object", 4: "robot"}
 def rel(t, f):
     return t["hand"] - (t[f] if f != "robot" else 0)
 def frozen_error(t):
-    task = t["corner"]
+    task = t["task"]
     f = frame[task]
     p = rel({"hand": t["start"][None, :], "start": t["start"], "object": t["object"]}, f)[0]
-    best = min(np.mean(np.linalg.norm(rel(d, f) - p, axis=1)) for d in demos.values() if d["corner"] == task)
+    best = min(np.mean(np.linalg.norm(rel(d, f) - p, axis=1)) for d in demos.values() if d["task"] == task)
     return best / per_task[str(task)]["size_m"]
 ia_runs = [x for x in runs if x["condition"] == "in_area"]
 errors = [float(x["error"]) for x in ia_runs]

@@ -11,7 +11,7 @@
 #include <cstdio>
 
 using namespace ilogmr::teacher;
-using ilogmr::scene::Corner;
+using ilogmr::scene::Region;
 
 namespace {
 
@@ -39,7 +39,7 @@ struct Scene {
   Vec2 start, object;
 };
 
-Scene random_scene(Corner c, Rng& rng, bool outside = false) {
+Scene random_scene(Region c, Rng& rng, bool outside = false) {
   Scene s;
   s.start = outside ? random_outside_start(rng) : random_start(rng);
   s.object = random_object(c, rng);
@@ -104,15 +104,15 @@ TEST(TeacherTasks, ScenesAreInTheirSquares) {
     EXPECT_GT(m, ilogmr::scene::kStartHalf);
     EXPECT_LE(m, ilogmr::scene::kOutsideHalf);
     for (int c = 1; c <= 4; ++c) {
-      const Vec2 obj = random_object(corner_from_int(c), rng);
-      EXPECT_EQ(ilogmr::scene::corner_of(obj), corner_from_int(c));
-      const Vec2 cc = ilogmr::scene::corner_center(corner_from_int(c));
-      EXPECT_LE(std::abs(obj[0] - cc[0]), ilogmr::scene::kCornerHalf);
-      EXPECT_LE(std::abs(obj[1] - cc[1]), ilogmr::scene::kCornerHalf);
+      const Vec2 obj = random_object(region_from_int(c), rng);
+      EXPECT_EQ(ilogmr::scene::region_of(obj), region_from_int(c));
+      const Vec2 cc = ilogmr::scene::region_center(region_from_int(c));
+      EXPECT_LE(std::abs(obj[0] - cc[0]), ilogmr::scene::kRegionHalf);
+      EXPECT_LE(std::abs(obj[1] - cc[1]), ilogmr::scene::kRegionHalf);
     }
   }
-  EXPECT_THROW(corner_from_int(0), std::invalid_argument);
-  EXPECT_THROW(corner_from_int(5), std::invalid_argument);
+  EXPECT_THROW(region_from_int(0), std::invalid_argument);
+  EXPECT_THROW(region_from_int(5), std::invalid_argument);
 }
 
 // The scene scales (--start-scale, --object-scale) fill exactly the scaled squares: every draw
@@ -123,14 +123,14 @@ TEST(TeacherTasks, ScaledScenesFillTheScaledSquares) {
   for (const double k : {0.5, 2.0}) {
     Rng rng(7);
     double start_max = 0.0, outside_min = 1e9, outside_max = 0.0, object_max = 0.0;
-    const Vec2 cc = scene::corner_center(Corner::kLowerRight);
+    const Vec2 cc = scene::region_center(Region::kLowerRight);
     for (int i = 0; i < 2000; ++i) {
       start_max = std::max(start_max, cheb(random_start(rng, k), scene::kCenter));
       const double m = cheb(random_outside_start(rng, k), scene::kCenter);
       outside_min = std::min(outside_min, m);
       outside_max = std::max(outside_max, m);
-      const Vec2 obj = random_object(Corner::kLowerRight, rng, k);
-      EXPECT_EQ(scene::corner_of(obj), Corner::kLowerRight);
+      const Vec2 obj = random_object(Region::kLowerRight, rng, k);
+      EXPECT_EQ(scene::region_of(obj), Region::kLowerRight);
       object_max = std::max(object_max, cheb(obj, cc));
     }
     EXPECT_LE(start_max, k * scene::kStartHalf);
@@ -139,19 +139,19 @@ TEST(TeacherTasks, ScaledScenesFillTheScaledSquares) {
     EXPECT_LT(outside_min, 1.05 * k * scene::kStartHalf);
     EXPECT_LE(outside_max, k * scene::kOutsideHalf);
     EXPECT_GT(outside_max, 0.98 * k * scene::kOutsideHalf);
-    EXPECT_LE(object_max, k * scene::kCornerHalf);
-    EXPECT_GT(object_max, 0.98 * k * scene::kCornerHalf);
+    EXPECT_LE(object_max, k * scene::kRegionHalf);
+    EXPECT_GT(object_max, 0.98 * k * scene::kRegionHalf);
   }
   // Scale 1 draws the same scenes as the default.
   Rng a(3), b(3);
   for (int i = 0; i < 10; ++i) {
     EXPECT_EQ(random_start(a), random_start(b, 1.0));
-    EXPECT_EQ(random_object(Corner::kUpperLeft, a), random_object(Corner::kUpperLeft, b, 1.0));
+    EXPECT_EQ(random_object(Region::kUpperLeft, a), random_object(Region::kUpperLeft, b, 1.0));
   }
   Rng r(1);
   for (const double bad : {0.0, -1.0, ilogmr::scene::kMaxSceneScale * 1.01, std::nan("")}) {
     EXPECT_THROW(random_start(r, bad), std::invalid_argument) << bad;
-    EXPECT_THROW(random_object(Corner::kUpperLeft, r, bad), std::invalid_argument) << bad;
+    EXPECT_THROW(random_object(Region::kUpperLeft, r, bad), std::invalid_argument) << bad;
     EXPECT_THROW(random_outside_start(r, bad), std::invalid_argument) << bad;
   }
 }
@@ -159,12 +159,12 @@ TEST(TeacherTasks, ScaledScenesFillTheScaledSquares) {
 TEST(TeacherTasks, Task1ReachesTheObjectAlongASlightlyCurvedBellProfile) {
   Rng rng(11);
   for (int i = 0; i < kSeeds; ++i) {
-    const Scene s = random_scene(Corner::kUpperLeft, rng, i % 3 == 2);
-    const RefPath p = make_task(Corner::kUpperLeft, s.start, s.object, rng);
+    const Scene s = random_scene(Region::kUpperLeft, rng, i % 3 == 2);
+    const RefPath p = make_task(Region::kUpperLeft, s.start, s.object, rng);
     const std::string what = "reach #" + std::to_string(i);
     check_common(p, s, what);
     EXPECT_FALSE(p.cyclic);
-    EXPECT_EQ(p.corner, Corner::kUpperLeft);
+    EXPECT_EQ(p.region, Region::kUpperLeft);
     EXPECT_LT(dist(p.pos.back(), s.object), 1e-9) << what << ": ends at the object";
     EXPECT_EQ(norm_of(p.velocity_at(p.duration() + 1.0)), 0.0);
     // At rest on the object for >= 0.2 s at the end.
@@ -205,7 +205,7 @@ TEST(TeacherTasks, Task2SIsTheSameInTheHandStartFrameWhereverItStarts) {
     std::vector<RefPath> paths;
     for (const Vec2& st : starts) {
       Rng rng(seed);
-      paths.push_back(make_task(Corner::kUpperRight, st, object, rng));
+      paths.push_back(make_task(Region::kUpperRight, st, object, rng));
     }
     for (std::size_t j = 1; j < paths.size(); ++j) {
       ASSERT_EQ(paths[j].pos.size(), paths[0].pos.size());
@@ -216,7 +216,7 @@ TEST(TeacherTasks, Task2SIsTheSameInTheHandStartFrameWhereverItStarts) {
     }
     // Another object does not change it either.
     Rng rng(seed);
-    const RefPath other = make_task(Corner::kUpperRight, starts[0], {0.25, 1.1}, rng);
+    const RefPath other = make_task(Region::kUpperRight, starts[0], {0.25, 1.1}, rng);
     ASSERT_EQ(other.pos.size(), paths[0].pos.size());
     EXPECT_EQ(other.pos.back(), paths[0].pos.back());
   }
@@ -225,8 +225,8 @@ TEST(TeacherTasks, Task2SIsTheSameInTheHandStartFrameWhereverItStarts) {
 TEST(TeacherTasks, Task2IsAnSOfTwoOppositeTurnsEndingAtRest) {
   Rng rng(22);
   for (int i = 0; i < kSeeds; ++i) {
-    const Scene s = random_scene(Corner::kUpperRight, rng, i % 3 == 2);
-    const RefPath p = make_task(Corner::kUpperRight, s.start, s.object, rng);
+    const Scene s = random_scene(Region::kUpperRight, rng, i % 3 == 2);
+    const RefPath p = make_task(Region::kUpperRight, s.start, s.object, rng);
     const std::string what = "S #" + std::to_string(i);
     check_common(p, s, what);
     EXPECT_FALSE(p.cyclic);
@@ -264,8 +264,8 @@ TEST(TeacherTasks, Task2IsAnSOfTwoOppositeTurnsEndingAtRest) {
 TEST(TeacherTasks, Task3CirclesTheObjectAtLeastOnceAtANearConstantRadius) {
   Rng rng(33);
   for (int i = 0; i < kSeeds; ++i) {
-    const Scene s = random_scene(Corner::kLowerLeft, rng, i % 3 == 2);
-    const RefPath p = make_task(Corner::kLowerLeft, s.start, s.object, rng);
+    const Scene s = random_scene(Region::kLowerLeft, rng, i % 3 == 2);
+    const RefPath p = make_task(Region::kLowerLeft, s.start, s.object, rng);
     const std::string what = "encircle #" + std::to_string(i);
     check_common(p, s, what);
     EXPECT_TRUE(p.cyclic);
@@ -312,8 +312,8 @@ TEST(TeacherTasks, Task4IsAClosedRoundedSquareAroundTheCentre) {
   Rng rng(44);
   const Vec2 c = ilogmr::scene::kCenter;
   for (int i = 0; i < kSeeds; ++i) {
-    const Scene s = random_scene(Corner::kLowerRight, rng, i % 3 == 2);
-    const RefPath p = make_task(Corner::kLowerRight, s.start, s.object, rng);
+    const Scene s = random_scene(Region::kLowerRight, rng, i % 3 == 2);
+    const RefPath p = make_task(Region::kLowerRight, s.start, s.object, rng);
     const std::string what = "square #" + std::to_string(i);
     check_common(p, s, what);
     EXPECT_TRUE(p.cyclic);
@@ -354,11 +354,11 @@ TEST(TeacherTasks, Task4IsAClosedRoundedSquareAroundTheCentre) {
 
 TEST(TeacherTasks, DemonstrationsVaryButASeedIsReproducible) {
   for (int c = 1; c <= 4; ++c) {
-    const Corner corner = corner_from_int(c);
+    const Region corner = region_from_int(c);
     Rng a(5), b(5), other(6);
-    const RefPath pa = make_task(corner, {0.0, 0.75}, ilogmr::scene::corner_center(corner), a);
-    const RefPath pb = make_task(corner, {0.0, 0.75}, ilogmr::scene::corner_center(corner), b);
-    const RefPath po = make_task(corner, {0.0, 0.75}, ilogmr::scene::corner_center(corner), other);
+    const RefPath pa = make_task(corner, {0.0, 0.75}, ilogmr::scene::region_center(corner), a);
+    const RefPath pb = make_task(corner, {0.0, 0.75}, ilogmr::scene::region_center(corner), b);
+    const RefPath po = make_task(corner, {0.0, 0.75}, ilogmr::scene::region_center(corner), other);
     EXPECT_EQ(pa.pos, pb.pos) << task_name(corner);
     EXPECT_NE(pa.pos, po.pos) << task_name(corner);
     // Durations spread over demonstrations (random speed profile).
@@ -379,7 +379,7 @@ TEST(TeacherTasks, WithoutOnsetEveryTaskStartsFromRest) {
   o.onset = 0.0;
   Rng rng(21);
   for (int c = 1; c <= 4; ++c) {
-    const Corner corner = corner_from_int(c);
+    const Region corner = region_from_int(c);
     for (int i = 0; i < 10; ++i) {
       const RefPath p = make_task(corner, random_start(rng), random_object(corner, rng), rng, o);
       EXPECT_LT(norm_of(p.vel.front()), 0.05) << task_name(corner) << " #" << i;
@@ -436,7 +436,7 @@ TEST(TeacherTasks, TrackPathResamplesRecordedPositions) {
 
 TEST(TeacherTasks, InterpolationMatchesSamples) {
   Rng rng(3);
-  const RefPath p = make_task(Corner::kLowerRight, {0.02, 0.74}, {0.3, 0.45}, rng);
+  const RefPath p = make_task(Region::kLowerRight, {0.02, 0.74}, {0.3, 0.45}, rng);
   for (std::size_t k = 0; k + 1 < p.pos.size(); k += 37) {
     const double t = static_cast<double>(k) * p.dt;
     EXPECT_NEAR(p.position_at(t)[0], p.pos[k][0], 1e-12);

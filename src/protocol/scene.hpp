@@ -12,9 +12,10 @@ using Vec2 = std::array<double, 2>;
 inline constexpr Vec2 kCenter{0.0, 0.75};
 //! Half-size of the central square in which demonstrations start.
 inline constexpr double kStartHalf = 0.08;
-//! Offset of each corner square's centre from kCenter, and its half-size.
+//! Offset of each region's square centre from kCenter (x and y for the corners, y for the middle
+//! regions), and its half-size.
 inline constexpr double kCornerOffset = 0.30;
-inline constexpr double kCornerHalf = 0.06;
+inline constexpr double kRegionHalf = 0.06;
 //! Half-size of the square around kCenter in which "outside" starts are drawn (outside
 //! the start square, inside this one).
 inline constexpr double kOutsideHalf = 0.18;
@@ -22,22 +23,44 @@ inline constexpr double kOutsideHalf = 0.18;
 //! --start-scale / --object-scale): at 3 they all stay inside the workspace box below.
 inline constexpr double kMaxSceneScale = 3.0;
 
-//! Tasks are selected by the object's corner only (never labelled on the wire).
-enum class Corner : int { kUpperLeft = 1, kUpperRight = 2, kLowerLeft = 3, kLowerRight = 4 };
+//! Tasks are selected by the object's region only (never labelled on the wire): the four corners
+//! of the paper and two middle regions, above and below the start square.
+enum class Region : int {
+  kUpperLeft = 1,
+  kUpperRight = 2,
+  kLowerLeft = 3,
+  kLowerRight = 4,
+  kUpperMiddle = 5,
+  kLowerMiddle = 6,
+};
+//! Regions (tasks) 1..kNumRegions.
+inline constexpr int kNumRegions = 6;
 
-//! Centre of a corner square.
-inline constexpr Vec2 corner_center(Corner c) {
-  const double sx = (c == Corner::kUpperLeft || c == Corner::kLowerLeft) ? -1.0 : 1.0;
-  const double sy = (c == Corner::kUpperLeft || c == Corner::kUpperRight) ? 1.0 : -1.0;
+//! Centre of a region's square.
+inline constexpr Vec2 region_center(Region c) {
+  switch (c) {
+    case Region::kUpperMiddle: return {kCenter[0], kCenter[1] + kCornerOffset};
+    case Region::kLowerMiddle: return {kCenter[0], kCenter[1] - kCornerOffset};
+    default: break;
+  }
+  const double sx = (c == Region::kUpperLeft || c == Region::kLowerLeft) ? -1.0 : 1.0;
+  const double sy = (c == Region::kUpperLeft || c == Region::kUpperRight) ? 1.0 : -1.0;
   return {kCenter[0] + sx * kCornerOffset, kCenter[1] + sy * kCornerOffset};
 }
 
-//! Corner whose square is nearest to an object position (evaluation only).
-inline Corner corner_of(const Vec2& object) {
-  const bool left = object[0] < kCenter[0];
-  const bool up = object[1] >= kCenter[1];
-  if (up) return left ? Corner::kUpperLeft : Corner::kUpperRight;
-  return left ? Corner::kLowerLeft : Corner::kLowerRight;
+//! Region whose square centre is nearest to an object position (evaluation only).
+inline Region region_of(const Vec2& object) {
+  Region best = Region::kUpperLeft;
+  double best_d2 = 1e300;
+  for (int r = 1; r <= kNumRegions; ++r) {
+    const Vec2 c = region_center(static_cast<Region>(r));
+    const double d2 = (object[0] - c[0]) * (object[0] - c[0]) + (object[1] - c[1]) * (object[1] - c[1]);
+    if (d2 < best_d2) {
+      best_d2 = d2;
+      best = static_cast<Region>(r);
+    }
+  }
+  return best;
 }
 
 //! Arm: three links from the base at the origin [m]; total reach 1.35 m.

@@ -2,15 +2,15 @@
 """Figures of the ilogmr experiment (paper section III, figs 5-12), from the files that
 build/bin/ilogmr-experiment writes to its --out folder:
 
-  demonstrations.csv, reproductions.csv  run,condition,corner,step,t,hand_x,hand_y,start_x,start_y,object_x,object_y
+  demonstrations.csv, reproductions.csv  run,condition,task,step,t,hand_x,hand_y,start_x,start_y,object_x,object_y
   runs.csv                               one row per reproduction (error, success, mean framing weights)
   weights.csv                            framing weights over time (from the controller's status)
   results.json                           the summary
 
 Writes PNGs into the same folder:
   fig05_demonstrations.png      the demonstrations of each task in the three framings
-  fig06_degradation.png         reproductions with 1..4 tasks stored
-  fig07_task1.png .. fig10_task4.png  in-area and outside reproductions of each task in the three framings
+  fig06_degradation.png         reproductions with 1..n tasks stored
+  fig07_task1.png .. fig10_task4.png, task5.png, task6.png  in-area and outside reproductions of each task in the three framings
   fig11_framings_vs_none.png    task 2 from a fixed start, one all-dimensions framing vs the three framings
   fig12_two_demos.png           task 2 taught with two demonstrations: the pairs and their reproductions
   framing_weights.png           the framing weights over time during reproductions (which framing was inferred)
@@ -33,21 +33,22 @@ import numpy as np  # noqa: E402
 
 FRAMES = ["hand-robot", "hand-object", "hand-start"]  # the paper's column order (fig. 5)
 FRAME_COLOR = {"hand-robot": "tab:blue", "hand-object": "tab:red", "hand-start": "tab:green"}
-RELEVANT = {1: "hand-object", 2: "hand-start", 3: "hand-object", 4: "hand-robot"}
-TASK_NAME = {1: "1: reach the object", 2: "2: S from the start", 3: "3: encircle the object", 4: "4: square around the robot"}
+RELEVANT = {1: "hand-object", 2: "hand-start", 3: "hand-object", 4: "hand-robot", 5: "hand-start", 6: "hand-object"}
+TASK_NAME = {1: "1: reach the object", 2: "2: S from the start", 3: "3: encircle the object",
+             4: "4: square around the robot", 5: "5: loop around the start", 6: "6: half circle around the object"}
 FRAMING_LABEL = ["F1 hand-start", "F2 hand-robot", "F3 hand-object", "F4"]
 FRAMING_COLOR = ["tab:green", "tab:blue", "tab:red", "tab:gray"]
 
 
 def read_trajectories(path):
-    """{run: dict(condition, corner, t, hand (n,2), start (2,), object (2,))}, in file order."""
+    """{run: dict(condition, task, t, hand (n,2), start (2,), object (2,))}, in file order."""
     runs = OrderedDict()
     with open(path, newline="") as f:
         for row in csv.DictReader(f):
             key = int(row["run"])
             r = runs.get(key)
             if r is None:
-                r = runs[key] = {"condition": row["condition"], "corner": int(row["corner"]), "t": [], "hand": [],
+                r = runs[key] = {"condition": row["condition"], "task": int(row["task"]), "t": [], "hand": [],
                                  "start": (float(row["start_x"]), float(row["start_y"])),
                                  "object": (float(row["object_x"]), float(row["object_y"]))}
             r["t"].append(float(row["t"]))
@@ -90,18 +91,18 @@ def origin_mark(ax, frame):
     ax.plot(0, 0, "k+", ms=8, mew=1.2)
 
 
-def by(runs, condition=None, corner=None):
+def by(runs, condition=None, task=None):
     return [r for r in runs.values() if (condition is None or r["condition"] == condition)
-            and (corner is None or r["corner"] == corner)]
+            and (task is None or r["task"] == task)]
 
 
 def fig05(demos, out):
-    tasks = sorted({r["corner"] for r in demos.values()})
+    tasks = sorted({r["task"] for r in demos.values()})
     fig, axes = plt.subplots(len(tasks), 3, figsize=(9, 2.6 * len(tasks)), squeeze=False)
     for i, task in enumerate(tasks):
         for j, frame in enumerate(FRAMES):
             ax = axes[i][j]
-            draw(ax, by(demos, corner=task), frame, FRAME_COLOR[frame])
+            draw(ax, by(demos, task=task), frame, FRAME_COLOR[frame])
             origin_mark(ax, frame)
             title = frame + (" (relevant)" if RELEVANT.get(task) == frame else "")
             ax.set_title(title, fontsize=8)
@@ -130,11 +131,11 @@ def fig06(demos, repro, runs_rows, results, out):
         for j, entry in enumerate(entries):
             ax = axes[i][j]
             level = entry["level"]
-            rs = [r for k, r in repro.items() if r["condition"] == "degradation" and r["corner"] == task
+            rs = [r for k, r in repro.items() if r["condition"] == "degradation" and r["task"] == task
                   and level_of.get(k) == level]
             if not rs:  # the level with every task stored is the in-area run on the same scenes
                 rs = by(repro, "in_area", task)[:n_paired]
-            draw(ax, by(demos, corner=task), frame, "0.75", lw=0.8, marker_start=False)
+            draw(ax, by(demos, task=task), frame, "0.75", lw=0.8, marker_start=False)
             draw(ax, rs, frame, "tab:purple", lw=0.9)
             origin_mark(ax, frame)
             ax.set_title("tasks stored: %s\nerror %.3f, success %.0f%%" % (
@@ -150,7 +151,7 @@ def fig06(demos, repro, runs_rows, results, out):
 
 
 def fig07_10(demos, repro, results, out):
-    for task in sorted({r["corner"] for r in demos.values()}):
+    for task in sorted({r["task"] for r in demos.values()}):
         conds = [c for c in ("in_area", "outside") if by(repro, c, task)]
         if not conds:
             continue
@@ -159,7 +160,7 @@ def fig07_10(demos, repro, results, out):
             rs = by(repro, cond, task)
             stats = results.get(cond, {}).get(str(task), {})
             ax = axes[i][0]
-            draw(ax, by(demos, corner=task), RELEVANT[task], FRAME_COLOR[RELEVANT[task]])
+            draw(ax, by(demos, task=task), RELEVANT[task], FRAME_COLOR[RELEVANT[task]])
             origin_mark(ax, RELEVANT[task])
             ax.set_title("demonstrations, %s" % RELEVANT[task], fontsize=8)
             ax.set_ylabel("%s (%d runs)\nsuccess %.0f%%, error %.3f" % (
@@ -169,10 +170,12 @@ def fig07_10(demos, repro, results, out):
                 draw(ax, rs, frame, "black", lw=0.7, alpha=0.6)
                 origin_mark(ax, frame)
                 ax.set_title("reproductions, %s%s" % (frame, " (relevant)" if frame == RELEVANT[task] else ""), fontsize=8)
-        num = {1: "07", 2: "08", 3: "09", 4: "10"}[task]
-        fig.suptitle("Fig. %s: task %s, in-area and outside starts" % (num, TASK_NAME[task]), fontsize=10)
+        num = {1: "07", 2: "08", 3: "09", 4: "10"}.get(task)  # the paper's figure; none for tasks 5 and 6
+        name = "fig%s_task%d.png" % (num, task) if num else "task%d.png" % task
+        fig.suptitle("%stask %s, in-area and outside starts" % ("Fig. %s: " % num if num else "", TASK_NAME[task]),
+                     fontsize=10)
         fig.tight_layout()
-        fig.savefig(os.path.join(out, "fig%s_task%d.png" % (num, task)), dpi=110)
+        fig.savefig(os.path.join(out, name), dpi=110)
         plt.close(fig)
 
 
@@ -187,7 +190,7 @@ def fig11(demos, repro, results, out):
         stats = cmp_.get(key, {})
         for j, frame in enumerate(["hand-start", "hand-robot"]):
             ax = axes[i][j]
-            draw(ax, by(demos, corner=2), frame, "0.75", lw=0.8, marker_start=False)
+            draw(ax, by(demos, task=2), frame, "0.75", lw=0.8, marker_start=False)
             draw(ax, rs, frame, "black" if key == "no_framings" else "tab:green", lw=0.8)
             origin_mark(ax, frame)
             ax.set_title("%s, %s\nerror %.3f, success %.0f%%" % (name, frame, stats.get("mean_error", 0),
@@ -202,7 +205,7 @@ def fig12(demos, repro, results, out):
     info = results.get("fig12")
     if not info:
         return
-    d2 = [r for r in demos.values() if r["corner"] == 2]
+    d2 = [r for r in demos.values() if r["task"] == 2]
     fig, axes = plt.subplots(2, 4, figsize=(12, 6), squeeze=False)
     for i, key in enumerate(["alike", "distinct"]):
         e = info.get(key, {})
@@ -234,11 +237,11 @@ def fig12(demos, repro, results, out):
 def framing_weights(weights_rows, out):
     if not weights_rows:
         return
-    groups = defaultdict(list)  # (condition, corner) -> rows
+    groups = defaultdict(list)  # (condition, task) -> rows
     for row in weights_rows:
         if int(row["num_framings"]) < 2:
             continue
-        groups[(row["condition"], int(row["corner"]))].append(row)
+        groups[(row["condition"], int(row["task"]))].append(row)
     panels = [(c, t) for c in ("in_area", "outside", "fig12_alike", "fig12_distinct") for t in (1, 2, 3, 4)
               if (c, t) in groups]
     if not panels:

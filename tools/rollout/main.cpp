@@ -45,6 +45,8 @@ struct Settings {
   bool no_degradation = false, diagnose = false, verbose = false;
   int trace_task = 0, trace_run = 0, only_framing = -1;
   rollout::SceneScales scales;
+  std::vector<int> tasks{1, 2, 3, 4};
+  std::string style = "A";
 };
 
 void add_flags(CLI::App& app, Settings& s) {
@@ -52,6 +54,13 @@ void add_flags(CLI::App& app, Settings& s) {
   ilogmr::cli::add_arm_framings_flag(app, s.model);
   app.add_option("--seed", s.seed, "Seed of the scenes and the demonstrations")->capture_default_str();
   app.add_option("--demos-per-task", s.demos_per_task, "Demonstrations per task")->capture_default_str();
+  app.add_option("--tasks", s.tasks, "Tasks taught and reproduced, e.g. 1,2,3,4,5,6")
+      ->delimiter(',')
+      ->capture_default_str()
+      ->check(CLI::Range(1, scene::kNumRegions));
+  app.add_option("--style", s.style, "The teacher's style, A or B")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"A", "B"}));
   app.add_option("--in-runs", s.in_runs, "In-area reproductions per task")->capture_default_str();
   app.add_option("--out-runs", s.out_runs, "Reproductions per task from outside the start square")
       ->capture_default_str();
@@ -64,7 +73,7 @@ void add_flags(CLI::App& app, Settings& s) {
       ->check(CLI::Range(0.1, scene::kMaxSceneScale))
       ->capture_default_str();
   app.add_option("--object-scale", s.scales.object,
-                 "Scene: each object square scaled about its corner's centre by this factor (1: the experiment's "
+                 "Scene: each object square scaled about its region's centre by this factor (1: the experiment's "
                  "scene)")
       ->check(CLI::Range(0.1, scene::kMaxSceneScale))
       ->capture_default_str();
@@ -93,12 +102,12 @@ struct Results {
 // In-area, outside and single-task reproductions of one task.
 void run_task(int task, const Settings& s, Model& all, const std::vector<rollout::Demo>& demos,
               const metrics::TaskReference& ref, Results& res) {
-  const auto corner = teacher::corner_from_int(task);
+  const auto region = teacher::region_from_int(task);
   teacher::Rng rng(s.seed * 1000 + static_cast<std::uint64_t>(task));
   std::vector<std::pair<scene::Vec2, scene::Vec2>> scenes;
   for (int i = 0; i < s.in_runs; ++i) {
     const scene::Vec2 start = teacher::random_start(rng, s.scales.start);
-    scenes.push_back({start, teacher::random_object(corner, rng, s.scales.object)});
+    scenes.push_back({start, teacher::random_object(region, rng, s.scales.object)});
   }
   rollout::RolloutSpec spec{res.steps.at(task), 1.0 / kRateHz, scene::kMaxHandSpeed, s.only_framing, 0};
   for (std::size_t i = 0; i < scenes.size(); ++i) {
@@ -113,7 +122,7 @@ void run_task(int task, const Settings& s, Model& all, const std::vector<rollout
   }
   for (int i = 0; i < s.out_runs; ++i) {
     const scene::Vec2 start = teacher::random_outside_start(rng, s.scales.start);
-    const rollout::Run r = rollout::rollout(all, start, teacher::random_object(corner, rng, s.scales.object), spec);
+    const rollout::Run r = rollout::rollout(all, start, teacher::random_object(region, rng, s.scales.object), spec);
     const auto e = metrics::evaluate(ref, r.traj);
     if (s.verbose) rollout::print_run("outside", task, e, r);
     res.outside[task].add(e, r);
@@ -129,12 +138,12 @@ void run_task(int task, const Settings& s, Model& all, const std::vector<rollout
   }
 }
 
-void print_table(Results& res) {
+void print_table(const Settings& s, Results& res) {
   std::printf(
       "| task | in-area success | in-area error | outside success | outside error | alone error | "
       "degradation ratio | mean weights in-area (F1 start / F2 robot / F3 object) |\n");
   std::printf("|---|---|---|---|---|---|---|---|\n");
-  for (int task = 1; task <= 4; ++task) {
+  for (int task : s.tasks) {
     const rollout::Tally& a = res.in_area[task];
     const rollout::Tally& b = res.outside[task];
     const double ratio = res.alone[task].runs ? res.same_scenes[task].mean_err() / res.alone[task].mean_err() : 0.0;
@@ -148,7 +157,7 @@ void print_table(Results& res) {
 
 int main(int argc, char** argv) {
   CLI::App app{
-      "ilogmr-rollout: in-process rollout of the paper's four tasks: teach from the scripted teacher's "
+      "ilogmr-rollout: in-process rollout of the tasks (default the paper's four): teach from the scripted teacher's "
       "paths, reproduce by Euler integration of the model's prediction, score with the experiment's "
       "metrics."};
   Settings s;
@@ -160,10 +169,11 @@ int main(int argc, char** argv) {
   teacher::Rng rng(s.seed);
   std::vector<rollout::Demo> demos;
   for (int d = 0; d < s.demos_per_task; ++d)
-    for (int task = 1; task <= 4; ++task) demos.push_back(rollout::make_demo(task, rng, s.scales));
+    for (int task : s.tasks)
+      demos.push_back(rollout::make_demo(task, rng, s.scales, teacher::style_from_string(s.style)));
   std::map<int, metrics::TaskReference> refs;
   Results res;
-  for (int task = 1; task <= 4; ++task) {
+  for (int task : s.tasks) {
     std::vector<metrics::Trajectory> tr;
     double dur = 0.0;
     for (const auto& d : demos)
@@ -186,12 +196,13 @@ int main(int argc, char** argv) {
       o.framing_error_memory, o.framing_weight_power);
   if (s.diagnose) rollout::print_diagnosis(all, demos, o.num_neighbors);
 
-  for (int task = 1; task <= 4; ++task) {
+  for (int task : s.tasks) {
     run_task(task, s, all, demos, refs.at(task), res);
     std::fprintf(stderr, "task %d done (%.0f s)\n", task, elapsed_s());
   }
-  print_table(res);
-  std::printf("steps per task: %d %d %d %d; worst predict %.0f us; wall %.0f s\n", res.steps[1], res.steps[2],
-              res.steps[3], res.steps[4], res.worst_us, elapsed_s());
+  print_table(s, res);
+  std::printf("steps per task:");
+  for (int task : s.tasks) std::printf(" %d", res.steps[task]);
+  std::printf("; worst predict %.0f us; wall %.0f s\n", res.worst_us, elapsed_s());
   return 0;
 }

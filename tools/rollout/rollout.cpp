@@ -8,14 +8,16 @@
 
 namespace ilogmr::rollout {
 
-Demo make_demo(int task, teacher::Rng& rng, const SceneScales& scales) {
-  const auto corner = teacher::corner_from_int(task);
+Demo make_demo(int task, teacher::Rng& rng, const SceneScales& scales, teacher::Style style) {
+  teacher::TaskOptions options;
+  options.style = style;
+  const auto region = teacher::region_from_int(task);
   Demo d;
   d.task = task;
   for (;;) {  // the teacher redraws scenes whose path leaves the workspace
     const scene::Vec2 start = teacher::random_start(rng, scales.start);
-    const scene::Vec2 object = teacher::random_object(corner, rng, scales.object);
-    const teacher::RefPath p = teacher::make_task(corner, start, object, rng);
+    const scene::Vec2 object = teacher::random_object(region, rng, scales.object);
+    const teacher::RefPath p = teacher::make_task(region, start, object, rng, options);
     if (!teacher::inside_workspace(p, 0.02)) continue;
     d.traj.start = {start[0], start[1]};
     d.traj.object = {object[0], object[1]};
@@ -129,7 +131,7 @@ void print_diagnosis(Model& m, const std::vector<Demo>& demos, int num_neighbors
   for (std::size_t i = 0; i < demos.size(); ++i)
     demo_of.insert(demo_of.end(), demos[i].ys.size() / 2, static_cast<int>(i));
   std::vector<std::size_t> nb(static_cast<std::size_t>(num_neighbors));
-  for (int task = 1; task <= 4; ++task) {
+  for (int task = 1; task <= scene::kNumRegions; ++task) {
     Diagnosis d;
     for (const auto& demo : demos) {
       if (demo.task != task) continue;

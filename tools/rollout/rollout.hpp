@@ -17,7 +17,7 @@ namespace ilogmr::rollout {
 //! The outside starts scale with the start square.
 struct SceneScales {
   double start = 1.0;   //!< [-] start square
-  double object = 1.0;  //!< [-] each object square, about its corner's centre
+  double object = 1.0;  //!< [-] each object square, about its region's centre
 };
 
 //! One demonstration: its trajectory (for the metrics' reference) and its samples, taken like the
@@ -29,9 +29,9 @@ struct Demo {
   std::vector<double> xs, ys;  //!< samples (8-D state, 2-D velocity), row-major
 };
 
-//! A demonstration of task 1..4 in a scene drawn like the teacher draws it (scenes whose path
+//! A demonstration of task 1..6 in a scene drawn like the teacher draws it (scenes whose path
 //! leaves the workspace are drawn again).
-Demo make_demo(int task, teacher::Rng& rng, const SceneScales& scales);
+Demo make_demo(int task, teacher::Rng& rng, const SceneScales& scales, teacher::Style style = teacher::Style::kA);
 
 //! How a reproduction runs.
 struct RolloutSpec {

@@ -28,7 +28,7 @@ struct Targets {
 //! A demonstration as the evaluation sees it.
 struct Demo {
   std::int64_t id = 0;    //!< store id
-  int task = 0;           //!< corner of the object (evaluation only)
+  int task = 0;           //!< task of the object (evaluation only)
   int index_in_task = 0;  //!< [-] 1-based, in store order
   metrics::Trajectory traj;
 };
@@ -37,7 +37,7 @@ struct Demo {
 struct RunSpec {
   int run = 0;            //!< global id, index into ExperimentRecord::runs
   std::string condition;  //!< in_area, outside, degradation, framings, no_framings, fig12_alike, fig12_distinct
-  int task = 0;           //!< corner (evaluation only)
+  int task = 0;           //!< task (evaluation only)
   int level = 0;          //!< [-] tasks stored (in_area, degradation); 0 otherwise
   std::string job;        //!< pipeline that ran it
   Scene scene;

@@ -137,7 +137,7 @@ std::vector<Demo> load_demos(const std::string& path, SampleMap& samples) {
     for (const auto& h : c.hand) d.traj.hand.push_back({h[0], h[1]});
     d.traj.start = {c.start[0], c.start[1]};
     d.traj.object = {c.object.front()[0], c.object.front()[1]};
-    d.task = static_cast<int>(scene::corner_of({d.traj.object[0], d.traj.object[1]}));
+    d.task = static_cast<int>(scene::region_of({d.traj.object[0], d.traj.object[1]}));
     d.index_in_task = ++per_task[d.task];
     samples[d.id] = std::move(s);
     demos.push_back(std::move(d));
@@ -168,13 +168,13 @@ struct SceneSquares {
   double start_half, outside_half, object_half;  // [m]
 };
 SceneSquares scene_squares(const Config& c) {
-  return {scene::kStartHalf * c.start_scale, scene::kOutsideHalf * c.start_scale, scene::kCornerHalf * c.object_scale};
+  return {scene::kStartHalf * c.start_scale, scene::kOutsideHalf * c.start_scale, scene::kRegionHalf * c.object_scale};
 }
 
 Scene in_area_scene(std::mt19937_64& rng, int task, const SceneSquares& q) {
   Scene s;
   s.start = uniform_in(rng, scene::kCenter, q.start_half);
-  s.object = uniform_in(rng, scene::corner_center(static_cast<scene::Corner>(task)), q.object_half);
+  s.object = uniform_in(rng, scene::region_center(static_cast<scene::Region>(task)), q.object_half);
   return s;
 }
 
@@ -187,7 +187,7 @@ Scene outside_scene(std::mt19937_64& rng, int task, const SceneSquares& q) {
         std::fabs(s.start[1] - scene::kCenter[1]) > q.start_half)
       break;
   }
-  s.object = uniform_in(rng, scene::corner_center(static_cast<scene::Corner>(task)), q.object_half);
+  s.object = uniform_in(rng, scene::region_center(static_cast<scene::Region>(task)), q.object_half);
   return s;
 }
 
@@ -228,7 +228,7 @@ class Experiment {
   std::string write_outputs();
   std::string demos_source() const {
     if (!cfg_.store_in.empty()) return "store " + cfg_.store_in;
-    return cfg_.demos_csv.empty() ? std::string("the scripted teacher") : "CSV " + cfg_.demos_csv;
+    return cfg_.demos_csv.empty() ? "the scripted teacher, style " + cfg_.style : "CSV " + cfg_.demos_csv;
   }
   JobSpec new_job(const std::string& name) const {
     JobSpec job;
@@ -315,7 +315,7 @@ void Experiment::teach_live() {
     expected = store::read_demo_csv(cfg_.demos_csv).size();  // validates the file up front
     if (expected == 0) throw std::runtime_error(cfg_.demos_csv + ": no demonstrations");
   } else {
-    expected = static_cast<std::size_t>(4 * cfg_.demos_per_task);
+    expected = cfg_.tasks.size() * static_cast<std::size_t>(cfg_.demos_per_task);
   }
   { store::DemoStore create(all_store_); }
   PipelineOptions po;
@@ -325,7 +325,9 @@ void Experiment::teach_live() {
   main_ = std::make_unique<Pipeline>(programs_, po);
   main_->set_mode(ilogmr::controller_mode_t::TEACH);
   main_->start_recorder(all_store_);
-  main_->run_teacher("1,2,3,4", cfg_.demos_per_task, cfg_.seed, cfg_.demos_csv, 600s, [&](int n) {
+  std::string tasks;
+  for (int t : cfg_.tasks) tasks += (tasks.empty() ? "" : ",") + std::to_string(t);
+  main_->run_teacher(tasks, cfg_.demos_per_task, cfg_.seed, cfg_.demos_csv, 600s, [&](int n) {
     progress_.phase("teaching: demonstration " + std::to_string(n) + "/" + std::to_string(expected) + " recorded",
                     n == static_cast<int>(expected));
   });
@@ -552,8 +554,9 @@ int Experiment::run() {
   programs_.bin_dir = cfg_.bin_dir;
   programs_.rate_hz = cfg_.rate_hz;
   programs_.controller_extra = cfg_.controller_args;
-  programs_.teacher_extra = {"--start-scale", fmt("%.17g", cfg_.start_scale), "--object-scale",
-                             fmt("%.17g", cfg_.object_scale)};
+  programs_.teacher_extra = {"--start-scale",  fmt("%.17g", cfg_.start_scale),
+                             "--object-scale", fmt("%.17g", cfg_.object_scale),
+                             "--style",        cfg_.style};
   programs_.check(cfg_.store_in.empty());
   rec_.demos_source = demos_source();
   prepare_dirs();

@@ -51,6 +51,17 @@ void add_options(CLI::App& app, Config& cfg, bool& no_plots) {
       ->capture_default_str();
   app.add_option("--python", cfg.python, "Python with matplotlib for the figures")->capture_default_str();
   app.add_flag("--no-plots", no_plots, "skip the PNG figures");
+  app.add_option("--tasks", cfg.tasks, "scripted teacher: the tasks to teach, e.g. 1,2,3,4,5,6 (1-4: the paper's)")
+      ->delimiter(',')
+      ->capture_default_str()
+      ->check(CLI::Range(1, ilogmr::scene::kNumRegions))
+      ->excludes("--demos")
+      ->excludes("--store");
+  app.add_option("--style", cfg.style, "scripted teacher: its demonstrator, A or B (the same tasks written apart)")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"A", "B"}))
+      ->excludes("--demos")
+      ->excludes("--store");
   app.add_option("--demos-per-task", cfg.demos_per_task, "scripted teacher: demonstrations per task")
       ->capture_default_str()
       ->check(CLI::Range(1, 100));
@@ -84,7 +95,7 @@ void add_options(CLI::App& app, Config& cfg, bool& no_plots) {
                  "1: the scene of the README's results)")
       ->capture_default_str()
       ->check(CLI::Range(0.1, ilogmr::scene::kMaxSceneScale));
-  app.add_option("--object-scale", cfg.object_scale, "scale each object square about its corner's centre, likewise")
+  app.add_option("--object-scale", cfg.object_scale, "scale each object square about its task's centre, likewise")
       ->capture_default_str()
       ->check(CLI::Range(0.1, ilogmr::scene::kMaxSceneScale));
 }
@@ -113,8 +124,9 @@ int main(int argc, char** argv) {
   CLI::App app{
       "ilogmr-experiment: the ILO-GMR paper's experiment (section III) with the real processes. Starts "
       "ilogmr-sim and ilogmr-controller in lockstep, ilogmr-recorder and ilogmr-teacher, on a private udpm "
-      "URL (ttl=0); teaches 4 tasks x 5 demonstrations in shuffled order, unlabelled; then reproduces each "
-      "task from in-area and outside starts, with 1..4 tasks stored, with and without framings (task 2) and "
+      "URL (ttl=0); teaches --tasks (default the paper's 4) x 5 demonstrations in shuffled order, unlabelled; "
+      "then reproduces each task from in-area and outside starts, with 1..n tasks stored, with and without framings "
+      "(task 2) and "
       "from two demonstrations (task 2), evaluates, and writes results.json, results.md, CSVs and PNG "
       "figures to --out."};
   add_options(app, cfg, no_plots);

@@ -132,7 +132,9 @@ Frame relevant_frame(int task) {
     case 2: return Frame::kStart;
     case 3: return Frame::kObject;
     case 4: return Frame::kRobot;
-    default: throw std::invalid_argument("relevant_frame: task must be 1..4, got " + std::to_string(task));
+    case 5: return Frame::kStart;
+    case 6: return Frame::kObject;
+    default: throw std::invalid_argument("relevant_frame: task must be 1..6, got " + std::to_string(task));
   }
 }
 
@@ -142,6 +144,8 @@ const char* task_name(int task) {
     case 2: return "draw an S from the start";
     case 3: return "encircle the object";
     case 4: return "rounded square around the robot";
+    case 5: return "loop around the start";
+    case 6: return "half circle around the object";
     default: return "?";
   }
 }
@@ -161,6 +165,8 @@ TaskReference make_reference(int task, const std::vector<Trajectory>& demos, con
     const Path rel_obj = to_frame(d, Frame::kObject);
     ref.reach_size += std::hypot(rel_obj.front()[0], rel_obj.front()[1]) / n;
     ref.demo_final_distance += std::hypot(rel_obj.back()[0], rel_obj.back()[1]) / n;
+    ref.demo_final_offset[0] += rel_obj.back()[0] / n;
+    ref.demo_final_offset[1] += rel_obj.back()[1] / n;
     ref.demo_radius += median_radius(rel_obj) / n;
     ref.demo_swept += std::fabs(swept_angle(rel_obj)) / n;
   }
@@ -184,10 +190,13 @@ Evaluation evaluate(const TaskReference& ref, const Trajectory& repro, const Cri
   ev.error = best / ref.size;
   const Path rel_obj = to_frame(repro, Frame::kObject);
   ev.final_distance = std::hypot(rel_obj.back()[0], rel_obj.back()[1]);
+  ev.final_offset_error =
+      std::hypot(rel_obj.back()[0] - ref.demo_final_offset[0], rel_obj.back()[1] - ref.demo_final_offset[1]);
   ev.swept_deg = std::fabs(swept_angle(rel_obj)) * 180.0 / kPi;
   ev.radius_ratio = ref.demo_radius > 0.0 ? median_radius(rel_obj) / ref.demo_radius : 0.0;
   switch (ref.task) {
     case 1: ev.success = ev.final_distance <= criteria.reach_tolerance * ref.reach_size; break;
+    case 6: ev.success = ev.final_offset_error <= criteria.reach_tolerance * ref.reach_size; break;
     case 3:
       ev.success = ev.swept_deg * kPi / 180.0 >= criteria.encircle_min_angle &&
                    std::fabs(ev.radius_ratio - 1.0) <= criteria.encircle_radius_tolerance;

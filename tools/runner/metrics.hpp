@@ -51,7 +51,7 @@ double swept_angle(const Path& p, double min_radius = 1e-6);
 //! Median distance of the points of p from the origin [m] (0 for an empty path).
 double median_radius(const Path& p);
 
-//! The four tasks of the paper, by the object's corner (scene::Corner values).
+//! The four tasks of the paper, by the object's task (scene::Region values).
 enum class Task : int { kReach = 1, kDrawS = 2, kEncircle = 3, kSquare = 4 };
 //! The frame in which the task is defined (paper section III): object for 1 and 3, start for
 //! 2, robot for 4.
@@ -61,9 +61,10 @@ const char* task_name(int task);
 //! Thresholds of the success criteria (all relative to the demonstrations' size).
 struct Criteria {
   //! Task 1: success if the final hand-object distance <= reach_tolerance x reach size (the
-  //! demonstrations' mean initial hand-object distance).
+  //! demonstrations' mean initial hand-object distance). Task 6: the same bound on the distance
+  //! from the final hand-object offset to the demonstrations' mean final offset.
   double reach_tolerance = 0.15;
-  //! Tasks 2 and 4: success if the normalised DTW error <= shape_tolerance.
+  //! Tasks 2, 4 and 5: success if the normalised DTW error <= shape_tolerance.
   double shape_tolerance = 0.12;
   //! Task 3: success if the net angle swept around the object >= encircle_min_angle [rad] ...
   double encircle_min_angle = 300.0 * 3.14159265358979323846 / 180.0;
@@ -76,12 +77,13 @@ struct Criteria {
 //! What the demonstrations of one task define: its frame, its demonstrations in that frame and
 //! the sizes used to normalise. Built from the task's demonstrations only.
 struct TaskReference {
-  int task = 0;                      //!< [-] 1..4
+  int task = 0;                      //!< [-] 1..6
   Frame frame = Frame::kStart;       //!< [-] relevant frame
   std::vector<Path> demos;           //!< [m] demonstrations in `frame`, decimated
   double size = 0.0;                 //!< [m] mean bounding-box diagonal of the demos in `frame`
   double reach_size = 0.0;           //!< [m] mean initial hand-object distance (task 1)
   double demo_final_distance = 0.0;  //!< [m] mean final hand-object distance of the demos
+  Point demo_final_offset{};         //!< [m] mean final hand - object of the demos (task 6)
   double demo_radius = 0.0;          //!< [m] mean median hand-object distance of the demos (task 3)
   double demo_swept = 0.0;           //!< [rad] mean |swept angle| around the object of the demos
 };
@@ -95,11 +97,12 @@ struct Evaluation {
   //! [-] normalised DTW distance to the nearest demonstration in the relevant frame:
   //! dtw_mean_distance / reference size. The error used for all ratios and comparisons.
   double error = 0.0;
-  bool success = false;         //!< the task's success criterion (see Criteria)
-  double final_distance = 0.0;  //!< [m] final hand-object distance
-  double swept_deg = 0.0;       //!< [deg] |net angle| swept around the object
-  double radius_ratio = 0.0;    //!< [-] median hand-object distance / demonstrated one
-  int nearest_demo = -1;        //!< [-] index of the nearest demonstration (DTW)
+  bool success = false;             //!< the task's success criterion (see Criteria)
+  double final_distance = 0.0;      //!< [m] final hand-object distance
+  double final_offset_error = 0.0;  //!< [m] final hand-object offset - the demonstrations' mean one
+  double swept_deg = 0.0;           //!< [deg] |net angle| swept around the object
+  double radius_ratio = 0.0;        //!< [-] median hand-object distance / demonstrated one
+  int nearest_demo = -1;            //!< [-] index of the nearest demonstration (DTW)
 };
 
 //! Evaluates a reproduction against the task's reference. Throws on an empty trajectory.

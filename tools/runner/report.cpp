@@ -296,7 +296,7 @@ std::FILE* open_csv(const std::string& dir, const std::string& name, const char*
 
 void write_runs_csv(const std::string& dir, const ExperimentRecord& rec) {
   std::FILE* f = open_csv(dir, "runs.csv",
-                          "run,condition,corner,level,job,steps,start_x,start_y,object_x,object_y,error,success,"
+                          "run,condition,task,level,job,steps,start_x,start_y,object_x,object_y,error,success,"
                           "final_distance,swept_deg,radius_ratio,nearest_demo,num_framings,w1,w2,w3,w4,commands_valid,"
                           "tick_us_p50,round_trip_us_p50,wall_s");
   for (const RunResult& r : rec.runs) {
@@ -316,7 +316,7 @@ void write_runs_csv(const std::string& dir, const ExperimentRecord& rec) {
 }
 
 void write_weights_csv(const std::string& dir, const ExperimentRecord& rec) {
-  std::FILE* f = open_csv(dir, "weights.csv", "run,condition,corner,step,t,num_framings,w1,w2,w3,w4");
+  std::FILE* f = open_csv(dir, "weights.csv", "run,condition,task,step,t,num_framings,w1,w2,w3,w4");
   for (const RunResult& r : rec.runs) {
     if (!r.done) continue;
     for (std::size_t k = 0; k < r.data.weights.size(); ++k) {

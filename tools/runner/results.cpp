@@ -135,12 +135,12 @@ Json to_json(const metrics::Summary& s) {
       .set("max", s.max);
 }
 
-void write_trajectory_rows(std::FILE* f, std::int64_t run, const std::string& condition, int corner,
+void write_trajectory_rows(std::FILE* f, std::int64_t run, const std::string& condition, int task,
                            const metrics::Trajectory& tr) {
   for (std::size_t i = 0; i < tr.hand.size(); ++i) {
     std::fprintf(f, "%lld,%s,%d,%zu,%.4f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f\n", static_cast<long long>(run),
-                 condition.c_str(), corner, i, i < tr.t.size() ? tr.t[i] : 0.0, tr.hand[i][0], tr.hand[i][1],
-                 tr.start[0], tr.start[1], tr.object[0], tr.object[1]);
+                 condition.c_str(), task, i, i < tr.t.size() ? tr.t[i] : 0.0, tr.hand[i][0], tr.hand[i][1], tr.start[0],
+                 tr.start[1], tr.object[0], tr.object[1]);
   }
 }
 

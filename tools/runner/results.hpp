@@ -55,9 +55,9 @@ Json to_json(const metrics::Summary& s);
 
 //! Header of demonstrations.csv and reproductions.csv.
 inline constexpr const char* kTrajectoryCsvHeader =
-    "run,condition,corner,step,t,hand_x,hand_y,start_x,start_y,object_x,object_y";
+    "run,condition,task,step,t,hand_x,hand_y,start_x,start_y,object_x,object_y";
 //! Appends one trajectory's rows (robot frame, [m], [s]) to an open CSV file.
-void write_trajectory_rows(std::FILE* f, std::int64_t run, const std::string& condition, int corner,
+void write_trajectory_rows(std::FILE* f, std::int64_t run, const std::string& condition, int task,
                            const metrics::Trajectory& tr);
 
 //! Writes `text` to `path` atomically (temporary file + rename). Throws std::runtime_error.

@@ -1,6 +1,6 @@
 # The scripted demonstrator: task path generators (ilogmr::teacher, reused by the experiment)
 # and the program ilogmr-teacher that drives the arm over LCM.
-add_library(ilogmr_teacher tasks.cpp)
+add_library(ilogmr_teacher tasks.cpp style_b.cpp)
 add_library(ilogmr::teacher ALIAS ilogmr_teacher)
 ilogmr_target_defaults(ilogmr_teacher)
 target_include_directories(ilogmr_teacher PUBLIC ${PROJECT_SOURCE_DIR}/tools)  # "teacher/tasks.hpp"

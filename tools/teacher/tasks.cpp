@@ -114,10 +114,10 @@ void finish_velocities(RefPath& p) {
 
 //! Point-to-point timing: a (skewed) minimum-jerk profile over T, then a hold at rest. T grows
 //! until the path respects the speed limit.
-RefPath time_min_jerk(Corner corner, const Geometry& g, double duration, double skew, double hold,
+RefPath time_min_jerk(Region region, const Geometry& g, double duration, double skew, double hold,
                       const TaskOptions& o) {
   RefPath p;
-  p.corner = corner;
+  p.region = region;
   p.dt = o.dt;
   double T = std::max(duration, 1.875 * g.length() / (0.98 * o.max_speed));
   const double a = o.onset;
@@ -142,10 +142,10 @@ RefPath time_min_jerk(Corner corner, const Geometry& g, double duration, double 
 
 //! Cyclic timing: speed ramps up from rest, then cruises with a slow modulation until the end of
 //! the geometry (no final stop).
-RefPath time_cruise(Corner corner, const Geometry& g, double cycle_arc, double cruise, double ramp_s, double mod,
+RefPath time_cruise(Region region, const Geometry& g, double cycle_arc, double cruise, double ramp_s, double mod,
                     double mod_period, double mod_phase, const TaskOptions& o) {
   RefPath p;
-  p.corner = corner;
+  p.region = region;
   p.dt = o.dt;
   p.cyclic = true;
   cruise = std::min(cruise, 0.97 * o.max_speed / (1.0 + std::abs(mod)));
@@ -218,19 +218,31 @@ double RefPath::max_speed() const {
   return v;
 }
 
-const char* task_name(Corner corner) {
-  switch (corner) {
-    case Corner::kUpperLeft: return "reach";
-    case Corner::kUpperRight: return "S";
-    case Corner::kLowerLeft: return "encircle";
-    case Corner::kLowerRight: return "square";
+const char* task_name(Region region) {
+  switch (region) {
+    case Region::kUpperLeft: return "reach";
+    case Region::kUpperRight: return "S";
+    case Region::kLowerLeft: return "encircle";
+    case Region::kLowerRight: return "square";
+    case Region::kUpperMiddle: return "loop";
+    case Region::kLowerMiddle: return "around";
   }
   return "?";
 }
 
-Corner corner_from_int(int task) {
-  if (task < 1 || task > 4) throw std::invalid_argument("task must be 1..4, got " + std::to_string(task));
-  return static_cast<Corner>(task);
+Region region_from_int(int task) {
+  if (task < 1 || task > scene::kNumRegions)
+    throw std::invalid_argument("task must be 1.." + std::to_string(scene::kNumRegions) + ", got " +
+                                std::to_string(task));
+  return static_cast<Region>(task);
+}
+
+const char* style_name(Style style) { return style == Style::kB ? "B" : "A"; }
+
+Style style_from_string(const std::string& name) {
+  if (name == "A" || name == "a") return Style::kA;
+  if (name == "B" || name == "b") return Style::kB;
+  throw std::invalid_argument("style must be A or B, got '" + name + "'");
 }
 
 namespace {
@@ -247,9 +259,9 @@ Vec2 random_start(Rng& rng, double scale) {
   return {scene::kCenter[0] + rng.uniform(-h, h), scene::kCenter[1] + rng.uniform(-h, h)};
 }
 
-Vec2 random_object(Corner corner, Rng& rng, double scale) {
-  const Vec2 c = scene::corner_center(corner);
-  const double h = scene::kCornerHalf * checked_scale(scale);
+Vec2 random_object(Region region, Rng& rng, double scale) {
+  const Vec2 c = scene::region_center(region);
+  const double h = scene::kRegionHalf * checked_scale(scale);
   return {c[0] + rng.uniform(-h, h), c[1] + rng.uniform(-h, h)};
 }
 
@@ -276,7 +288,7 @@ RefPath make_reach(const Vec2& start, const Vec2& object, Rng& rng, const TaskOp
   };
   const SmoothNoise noise(rng, o, curve_length(curve), /*taper_at_end=*/true);
   const Geometry g = build_geometry(curve, noise);
-  return time_min_jerk(Corner::kUpperLeft, g, g.length() / v_avg, skew, hold, o);
+  return time_min_jerk(Region::kUpperLeft, g, g.length() / v_avg, skew, hold, o);
 }
 
 RefPath make_s_shape(const Vec2& start, Rng& rng, const TaskOptions& o) {
@@ -307,7 +319,7 @@ RefPath make_s_shape(const Vec2& start, Rng& rng, const TaskOptions& o) {
   };
   const SmoothNoise noise(rng, o, curve_length(curve), /*taper_at_end=*/true);
   const Geometry g = build_geometry(curve, noise);
-  return time_min_jerk(Corner::kUpperRight, g, g.length() / v_avg, skew, hold, o);
+  return time_min_jerk(Region::kUpperRight, g, g.length() / v_avg, skew, hold, o);
 }
 
 RefPath make_encircle(const Vec2& start, const Vec2& object, Rng& rng, const TaskOptions& o) {
@@ -339,13 +351,13 @@ RefPath make_encircle(const Vec2& start, const Vec2& object, Rng& rng, const Tas
   const SmoothNoise noise(rng, o, curve_length(curve), /*taper_at_end=*/false);
   const Geometry g = build_geometry(curve, noise);
   const double cycle_arc = g.s[static_cast<std::size_t>(std::lround(split * kGeometrySamples))];
-  return time_cruise(Corner::kLowerLeft, g, cycle_arc, cruise, ramp, mod, mod_period, mod_phase, o);
+  return time_cruise(Region::kLowerLeft, g, cycle_arc, cruise, ramp, mod, mod_period, mod_phase, o);
 }
 
 RefPath make_square(const Vec2& start, Rng& rng, const TaskOptions& o) {
   check_options(o);
   const double half = vary(rng, o, 0.175, 0.015);  // [m] half side
-  const double expo = vary(rng, o, 4.25, 0.75);    // superellipse exponent: rounded corners
+  const double expo = vary(rng, o, 4.25, 0.75);    // superellipse exponent: rounded regions
   const double rot = vary(rng, o, 0.0, 3.0) * kDeg;
   const Vec2 centre{scene::kCenter[0] + o.variability * 0.003 * rng.normal(),
                     scene::kCenter[1] + o.variability * 0.003 * rng.normal()};
@@ -377,17 +389,72 @@ RefPath make_square(const Vec2& start, Rng& rng, const TaskOptions& o) {
   const SmoothNoise noise(rng, o, curve_length(curve), /*taper_at_end=*/false);
   const Geometry g = build_geometry(curve, noise);
   const double cycle_arc = g.s[static_cast<std::size_t>(std::lround(split * kGeometrySamples))];
-  return time_cruise(Corner::kLowerRight, g, cycle_arc, cruise, ramp, mod, mod_period, mod_phase, o);
+  return time_cruise(Region::kLowerRight, g, cycle_arc, cruise, ramp, mod, mod_period, mod_phase, o);
 }
 
-RefPath make_task(Corner corner, const Vec2& start, const Vec2& object, Rng& rng, const TaskOptions& o) {
-  switch (corner) {
-    case Corner::kUpperLeft: return make_reach(start, object, rng, o);
-    case Corner::kUpperRight: return make_s_shape(start, rng, o);
-    case Corner::kLowerLeft: return make_encircle(start, object, rng, o);
-    case Corner::kLowerRight: return make_square(start, rng, o);
+RefPath make_start_loop(const Vec2& start, Rng& rng, const TaskOptions& o) {
+  check_options(o);
+  const double R = vary(rng, o, 0.07, 0.008);               // [m] circle radius, centred on the start
+  const double th0 = vary(rng, o, 100.0, 12.0) * kDeg;      // first heading: upward, like a reach
+  const double approach = vary(rng, o, 80.0, 15.0) * kDeg;  // clockwise angle swept while spiralling out
+  const double cycles = vary(rng, o, 1.2, 0.1);
+  const double cruise = vary(rng, o, 0.24, 0.03);
+  const double ramp = vary(rng, o, 0.4, 0.1);
+  const double mod = 0.08 * o.variability, mod_period = rng.uniform(1.2, 2.5), mod_phase = rng.uniform(0.0, 2.0 * kPi);
+  const double sweep = 2.0 * kPi * cycles;
+  const double split = approach / (approach + sweep);
+  auto curve = [&](double u) {
+    if (u <= split) {  // r grows from 0 while the angle turns clockwise: leaves the start heading th0
+      const double v = u / split;
+      return add(start, polar(R * std::sin(0.5 * kPi * v), th0 - approach * v * v));
+    }
+    return add(start, polar(R, th0 - approach - sweep * (u - split) / (1.0 - split)));
+  };
+  const SmoothNoise noise(rng, o, curve_length(curve), /*taper_at_end=*/false);
+  const Geometry g = build_geometry(curve, noise);
+  const double cycle_arc = g.s[static_cast<std::size_t>(std::lround(split * kGeometrySamples))];
+  return time_cruise(Region::kUpperMiddle, g, cycle_arc, cruise, ramp, mod, mod_period, mod_phase, o);
+}
+
+RefPath make_go_around(const Vec2& start, const Vec2& object, Rng& rng, const TaskOptions& o) {
+  check_options(o);
+  const double R = vary(rng, o, 0.10, 0.01);                // [m] half-circle radius around the object
+  const double end_deg = vary(rng, o, -90.0, 10.0) * kDeg;  // where it stops: below the object
+  const double v_avg = vary(rng, o, 0.20, 0.04);
+  const double skew = std::exp(vary(rng, o, 0.0, 0.12));
+  const double hold = vary(rng, o, 0.4, 0.1);
+  // Approach: a cubic Hermite from the start (heading at the top of the circle) to the top of the
+  // circle, arriving along the clockwise tangent (+x); then the arc from 90 deg down to end_deg.
+  const Vec2 top = add(object, Vec2{0.0, R});
+  const double approach_len = norm(sub(top, start));
+  const double arc_len = R * (0.5 * kPi - end_deg);
+  const double split = approach_len / (approach_len + arc_len);
+  const Vec2 t0 = sub(top, start), t1{approach_len, 0.0};
+  auto curve = [&](double u) {
+    if (u <= split) {
+      const double v = u / split, v2 = v * v, v3 = v2 * v;
+      const double h00 = 2 * v3 - 3 * v2 + 1, h10 = v3 - 2 * v2 + v, h01 = -2 * v3 + 3 * v2, h11 = v3 - v2;
+      return add(add(mul(start, h00), mul(t0, h10)), add(mul(top, h01), mul(t1, h11)));
+    }
+    const double th = 0.5 * kPi - (0.5 * kPi - end_deg) * (u - split) / (1.0 - split);
+    return add(object, polar(R, th));
+  };
+  const SmoothNoise noise(rng, o, curve_length(curve), /*taper_at_end=*/true);
+  const Geometry g = build_geometry(curve, noise);
+  return time_min_jerk(Region::kLowerMiddle, g, g.length() / v_avg, skew, hold, o);
+}
+
+RefPath make_task(Region region, const Vec2& start, const Vec2& object, Rng& rng, const TaskOptions& o) {
+  if (o.style == Style::kB) return make_task_style_b(region, start, object, rng, o);
+  switch (region) {
+    case Region::kUpperLeft: return make_reach(start, object, rng, o);
+    case Region::kUpperRight: return make_s_shape(start, rng, o);
+    case Region::kLowerLeft: return make_encircle(start, object, rng, o);
+    case Region::kLowerRight: return make_square(start, rng, o);
+    case Region::kUpperMiddle: return make_start_loop(start, rng, o);
+    case Region::kLowerMiddle: return make_go_around(start, object, rng, o);
   }
-  throw std::invalid_argument("unknown corner");
+  throw std::invalid_argument("unknown region");
 }
 
 RefPath track_path(const std::vector<double>& t, const std::vector<Vec2>& pos, double dt) {
@@ -403,7 +470,7 @@ RefPath track_path(const std::vector<double>& t, const std::vector<Vec2>& pos, d
   }
   RefPath p;
   p.dt = dt;
-  p.corner = scene::Corner::kUpperLeft;
+  p.region = scene::Region::kUpperLeft;
   const double span = t.back() - t.front();
   const auto n = static_cast<std::size_t>(std::ceil(span / dt - 1e-9));
   std::size_t j = 0;

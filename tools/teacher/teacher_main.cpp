@@ -1,7 +1,7 @@
 // ilogmr-teacher: a scripted demonstrator over LCM. For each demonstration it resets the scene,
 // waits for the arm to show the new scene at its start, brackets the demonstration with BEGIN/END
 // and drives the hand along the task's reference path, answering every state with one velocity
-// command (so it works with a lockstep simulator). The task follows from the object's corner
+// command (so it works with a lockstep simulator). The task follows from the object's region
 // only; nothing on the wire names it.
 #include <lcm/lcm-cpp.hpp>
 
@@ -33,7 +33,7 @@
 
 namespace {
 
-using ilogmr::scene::Corner;
+using ilogmr::scene::Region;
 using ilogmr::scene::Vec2;
 using ilogmr::teacher::RefPath;
 using Clock = std::chrono::steady_clock;
@@ -47,7 +47,7 @@ double dist(const Vec2& a, const Vec2& b) { return std::hypot(a[0] - b[0], a[1] 
 
 //! One demonstration to give.
 struct Plan {
-  Corner corner = Corner::kUpperLeft;  // evaluation only; never published
+  Region region = Region::kUpperLeft;  // evaluation only; never published
   Vec2 start{}, object{};
   RefPath path;
   std::string label;  // "task 2 (S)" or "csv demo 'x'"
@@ -68,6 +68,7 @@ struct Options {
   double time_scale = 1.0;
   double gain = 8.0;
   double variability = 1.0;
+  std::string style = "A";
   double dt = 0.01;
   double settle_tol = 0.005;
   double timeout_s = 10.0;
@@ -93,7 +94,9 @@ std::vector<int> parse_tasks(const std::string& s) {
     } catch (const std::exception&) {
       used = 0;
     }
-    if (used != tok.size() || v < 1 || v > 4) throw CLI::ValidationError("--tasks", "'" + tok + "' is not a task 1..4");
+    if (used != tok.size() || v < 1 || v > ilogmr::scene::kNumRegions)
+      throw CLI::ValidationError("--tasks",
+                                 "'" + tok + "' is not a task 1.." + std::to_string(ilogmr::scene::kNumRegions));
     if (std::find(out.begin(), out.end(), v) == out.end()) out.push_back(v);
   }
   if (out.empty()) throw CLI::ValidationError("--tasks", "no task given");
@@ -102,33 +105,34 @@ std::vector<int> parse_tasks(const std::string& s) {
 
 std::vector<Plan> scripted_plans(const Options& o) {
   ilogmr::teacher::Rng rng(o.seed);
-  std::vector<Corner> corners;
+  std::vector<Region> regions;
   for (int t : parse_tasks(o.tasks))
-    for (int i = 0; i < o.demos_per_task; ++i) corners.push_back(ilogmr::teacher::corner_from_int(t));
+    for (int i = 0; i < o.demos_per_task; ++i) regions.push_back(ilogmr::teacher::region_from_int(t));
   if (o.order == "shuffled") {
-    for (std::size_t i = corners.size(); i > 1; --i)
-      std::swap(corners[i - 1], corners[static_cast<std::size_t>(rng.below(static_cast<int>(i)))]);
+    for (std::size_t i = regions.size(); i > 1; --i)
+      std::swap(regions[i - 1], regions[static_cast<std::size_t>(rng.below(static_cast<int>(i)))]);
   }
   if (o.count > 0) {
-    std::vector<Corner> c;
-    for (int i = 0; i < o.count && !corners.empty(); ++i)
-      c.push_back(corners[static_cast<std::size_t>(i) % corners.size()]);
-    corners = c;
+    std::vector<Region> c;
+    for (int i = 0; i < o.count && !regions.empty(); ++i)
+      c.push_back(regions[static_cast<std::size_t>(i) % regions.size()]);
+    regions = c;
   }
   ilogmr::teacher::TaskOptions to;
   to.dt = o.dt;
   to.variability = o.variability;
+  to.style = ilogmr::teacher::style_from_string(o.style);
   std::vector<Plan> plans;
-  for (Corner c : corners) {
+  for (Region c : regions) {
     Plan p;
-    p.corner = c;
+    p.region = c;
     p.start = o.outside ? ilogmr::teacher::random_outside_start(rng, o.start_scale)
                         : ilogmr::teacher::random_start(rng, o.start_scale);
     p.object = ilogmr::teacher::random_object(c, rng, o.object_scale);
     if (o.start.size() == 2) p.start = {o.start[0], o.start[1]};
     if (o.object.size() == 2) {
       p.object = {o.object[0], o.object[1]};
-      p.corner = c = ilogmr::scene::corner_of(p.object);
+      p.region = c = ilogmr::scene::region_of(p.object);
     }
     p.path = ilogmr::teacher::make_task(c, p.start, p.object, rng, to);
     p.label = "task " + std::to_string(static_cast<int>(c)) + " (" + ilogmr::teacher::task_name(c) + ")";
@@ -169,9 +173,9 @@ std::vector<Plan> csv_plans(const Options& o) {
     Plan p;
     p.object = d.object.front();
     p.start = d.start;
-    p.corner = ilogmr::scene::corner_of(p.object);
+    p.region = ilogmr::scene::region_of(p.object);
     p.path = ilogmr::teacher::track_path(t, d.hand, o.dt);
-    p.path.corner = p.corner;
+    p.path.region = p.region;
     p.label = "csv demo '" + d.label + "'";
     const double v = p.path.max_speed();
     if (v > ilogmr::scene::kMaxHandSpeed) {
@@ -189,14 +193,14 @@ std::vector<Plan> csv_plans(const Options& o) {
 void write_plan_csv(const std::string& file, const std::vector<Plan>& plans) {
   std::ofstream out(file);
   if (!out) throw std::runtime_error(file + ": cannot open for writing");
-  out << "demo,t,hand_x,hand_y,object_x,object_y,start_x,start_y,corner\n";
+  out << "demo,t,hand_x,hand_y,object_x,object_y,start_x,start_y,region\n";
   out.precision(9);
   for (std::size_t i = 0; i < plans.size(); ++i) {
     const Plan& p = plans[i];
     for (std::size_t k = 0; k < p.path.pos.size(); ++k) {
       out << i + 1 << ',' << static_cast<double>(k) * p.path.dt << ',' << p.path.pos[k][0] << ',' << p.path.pos[k][1]
           << ',' << p.object[0] << ',' << p.object[1] << ',' << p.start[0] << ',' << p.start[1] << ','
-          << static_cast<int>(p.corner) << '\n';
+          << static_cast<int>(p.region) << '\n';
     }
   }
   if (!out) throw std::runtime_error(file + ": write error");
@@ -501,15 +505,18 @@ int main(int argc, char** argv) {
   Options o;
   CLI::App app{
       "ilogmr-teacher: a scripted demonstrator. For each demonstration it resets the scene (object at\n"
-      "random in the task's corner square, start at random in the central square), waits for the arm,\n"
+      "random in the task's region square, start at random in the central square), waits for the arm,\n"
       "publishes BEGIN, drives the hand along the task (1 reach the object, 2 draw an S, 3 encircle the\n"
       "object, 4 a cyclic rounded square around the centre) with one velocity command per state, and\n"
-      "publishes END. The task follows from the corner only; nothing on the wire names it."};
+      "publishes END. The task follows from the region only; nothing on the wire names it."};
   app.add_option("--url", o.url, "LCM URL")->capture_default_str();
   app.add_option("--demos-per-task", o.demos_per_task, "Demonstrations of each task")
       ->capture_default_str()
       ->check(CLI::PositiveNumber);
-  app.add_option("--tasks", o.tasks, "Tasks to demonstrate, e.g. 2 or 1,2,3,4")->capture_default_str();
+  app.add_option("--tasks", o.tasks, "Tasks to demonstrate, e.g. 2 or 1,2,3,4,5,6")->capture_default_str();
+  app.add_option("--style", o.style, "Demonstrator: A or B (two styles of the same tasks, written apart)")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"A", "B", "a", "b"}));
   app.add_option("--order", o.order, "shuffled or grouped")
       ->capture_default_str()
       ->check(CLI::IsMember({"shuffled", "grouped"}));
@@ -518,7 +525,7 @@ int main(int argc, char** argv) {
       ->capture_default_str()
       ->check(CLI::NonNegativeNumber);
   app.add_option("--start", o.start, "Fixed hand start x,y [m] instead of random")->delimiter(',')->expected(2);
-  app.add_option("--object", o.object, "Fixed object x,y [m] instead of random (its corner selects the task)")
+  app.add_option("--object", o.object, "Fixed object x,y [m] instead of random (its region selects the task)")
       ->delimiter(',')
       ->expected(2);
   app.add_flag("--outside", o.outside, "Random starts outside the central start square (within scene::kOutsideHalf)");
@@ -528,7 +535,7 @@ int main(int argc, char** argv) {
       ->capture_default_str()
       ->check(CLI::Range(0.1, ilogmr::scene::kMaxSceneScale));
   app.add_option("--object-scale", o.object_scale,
-                 "Scale each object square about its corner's centre by this "
+                 "Scale each object square about its region's centre by this "
                  "factor (1: the paper experiment's scene)")
       ->capture_default_str()
       ->check(CLI::Range(0.1, ilogmr::scene::kMaxSceneScale));
