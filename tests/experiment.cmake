@@ -9,4 +9,5 @@ ilogmr_add_test(experiment_bus_test SOURCES experiment_bus_test.cpp LIBS ilogmr:
 # fails within minutes rather than eating the whole CI budget.
 ilogmr_add_script_test(experiment_quick_test experiment_quick_test.sh LABELS experiment TIMEOUT 900)
 ilogmr_add_script_test(experiment_csv_test experiment_csv_test.sh LABELS experiment TIMEOUT 300)
+ilogmr_add_script_test(experiment_third_style_test experiment_third_style_test.sh LABELS experiment TIMEOUT 900)
 ilogmr_add_script_test(experiment_scene_scale_test experiment_scene_scale_test.sh LABELS experiment TIMEOUT 900)
