@@ -103,7 +103,7 @@ TEST(TeacherTasks, ScenesAreInTheirSquares) {
     const double m = std::max(std::abs(o[0] - ilogmr::scene::kCenter[0]), std::abs(o[1] - ilogmr::scene::kCenter[1]));
     EXPECT_GT(m, ilogmr::scene::kStartHalf);
     EXPECT_LE(m, ilogmr::scene::kOutsideHalf);
-    for (int c = 1; c <= 4; ++c) {
+    for (int c = 1; c <= ilogmr::scene::kNumRegions; ++c) {
       const Vec2 obj = random_object(region_from_int(c), rng);
       EXPECT_EQ(ilogmr::scene::region_of(obj), region_from_int(c));
       const Vec2 cc = ilogmr::scene::region_center(region_from_int(c));
@@ -112,7 +112,7 @@ TEST(TeacherTasks, ScenesAreInTheirSquares) {
     }
   }
   EXPECT_THROW(region_from_int(0), std::invalid_argument);
-  EXPECT_THROW(region_from_int(5), std::invalid_argument);
+  EXPECT_THROW(region_from_int(7), std::invalid_argument);
 }
 
 // The scene scales (--start-scale, --object-scale) fill exactly the scaled squares: every draw
@@ -352,8 +352,57 @@ TEST(TeacherTasks, Task4IsAClosedRoundedSquareAroundTheCentre) {
   }
 }
 
+// Task 5: out of the start heading upward (as a reach to the upper regions begins), then clockwise
+// around the start at a near constant radius, still moving at the end.
+TEST(TeacherTasks, Task5LoopsClockwiseAroundItsStart) {
+  Rng rng(55);
+  for (int i = 0; i < kSeeds; ++i) {
+    const Scene s = random_scene(Region::kUpperMiddle, rng, i % 3 == 2);
+    const RefPath p = make_task(Region::kUpperMiddle, s.start, s.object, rng);
+    const std::string what = "loop #" + std::to_string(i);
+    check_common(p, s, what);
+    EXPECT_TRUE(p.cyclic);
+    EXPECT_GT(norm_of(p.vel.back()), 0.1) << what << ": a cycle ends while moving";
+    const double heading = std::atan2(p.vel.front()[1], p.vel.front()[0]) * 180.0 / kPi;
+    EXPECT_GT(heading, 60.0) << what << ": starts upward";
+    EXPECT_LT(heading, 135.0) << what << ": starts upward";
+    const std::size_t k0 = p.cycle_start;
+    ASSERT_GT(k0, 0u) << what;
+    std::vector<Vec2> circle(p.pos.begin() + static_cast<long>(k0), p.pos.end());
+    const auto ang = unwrapped_angles(circle, s.start);
+    EXPECT_LE(ang.back() - ang.front(), -2 * kPi) << what << ": clockwise, at least once";
+    for (std::size_t k = 1; k < ang.size(); ++k) ASSERT_LT(ang[k], ang[k - 1] + 1e-9) << what;
+    for (const Vec2& q : circle) {
+      ASSERT_GT(dist(q, s.start), 0.055) << what;
+      ASSERT_LT(dist(q, s.start), 0.085) << what;
+    }
+  }
+}
+
+// Task 6: down to the object, clockwise past its right side on a half circle, at rest below it.
+TEST(TeacherTasks, Task6GoesAroundTheObjectsRightSideAndStopsBelowIt) {
+  Rng rng(66);
+  for (int i = 0; i < kSeeds; ++i) {
+    const Scene s = random_scene(Region::kLowerMiddle, rng, i % 3 == 2);
+    const RefPath p = make_task(Region::kLowerMiddle, s.start, s.object, rng);
+    const std::string what = "around #" + std::to_string(i);
+    check_common(p, s, what);
+    EXPECT_FALSE(p.cyclic);
+    EXPECT_EQ(norm_of(p.vel.back()), 0.0) << what << ": ends at rest";
+    const Vec2 end{p.pos.back()[0] - s.object[0], p.pos.back()[1] - s.object[1]};
+    EXPECT_GT(norm_of(end), 0.08) << what;
+    EXPECT_LT(norm_of(end), 0.12) << what;
+    EXPECT_LT(end[1], -0.07) << what << ": below the object";
+    double right = -1.0;
+    for (const Vec2& q : p.pos) right = std::max(right, q[0] - s.object[0]);
+    EXPECT_GT(right, 0.08) << what << ": passes the object's right side";
+    const auto ang = unwrapped_angles(p.pos, s.object);
+    EXPECT_LT(ang.back() - ang.front(), -kPi / 2) << what << ": clockwise around it";
+  }
+}
+
 TEST(TeacherTasks, DemonstrationsVaryButASeedIsReproducible) {
-  for (int c = 1; c <= 4; ++c) {
+  for (int c = 1; c <= ilogmr::scene::kNumRegions; ++c) {
     const Region corner = region_from_int(c);
     Rng a(5), b(5), other(6);
     const RefPath pa = make_task(corner, {0.0, 0.75}, ilogmr::scene::region_center(corner), a);
@@ -378,7 +427,7 @@ TEST(TeacherTasks, WithoutOnsetEveryTaskStartsFromRest) {
   TaskOptions o;
   o.onset = 0.0;
   Rng rng(21);
-  for (int c = 1; c <= 4; ++c) {
+  for (int c = 1; c <= ilogmr::scene::kNumRegions; ++c) {
     const Region corner = region_from_int(c);
     for (int i = 0; i < 10; ++i) {
       const RefPath p = make_task(corner, random_start(rng), random_object(corner, rng), rng, o);

@@ -423,21 +423,20 @@ RefPath make_go_around(const Vec2& start, const Vec2& object, Rng& rng, const Ta
   const double v_avg = vary(rng, o, 0.20, 0.04);
   const double skew = std::exp(vary(rng, o, 0.0, 0.12));
   const double hold = vary(rng, o, 0.4, 0.1);
-  // Approach: a cubic Hermite from the start (heading at the top of the circle) to the top of the
-  // circle, arriving along the clockwise tangent (+x); then the arc from 90 deg down to end_deg.
-  const Vec2 top = add(object, Vec2{0.0, R});
-  const double approach_len = norm(sub(top, start));
-  const double arc_len = R * (0.5 * kPi - end_deg);
+  // Approach: the straight line from the start that touches the circle on its clockwise side (it
+  // arrives along the clockwise tangent), then the arc, clockwise, down to end_deg.
+  const Vec2 rel = sub(start, object);
+  const double d = std::max(norm(rel), 1.05 * R);
+  const double phi = std::atan2(rel[1], rel[0]);
+  const double th_touch = phi - std::acos(R / d);
+  const double th_end = std::min(end_deg, th_touch - 30.0 * kDeg);
+  const Vec2 touch = add(object, polar(R, th_touch));
+  const double approach_len = norm(sub(touch, start));
+  const double arc_len = R * (th_touch - th_end);
   const double split = approach_len / (approach_len + arc_len);
-  const Vec2 t0 = sub(top, start), t1{approach_len, 0.0};
   auto curve = [&](double u) {
-    if (u <= split) {
-      const double v = u / split, v2 = v * v, v3 = v2 * v;
-      const double h00 = 2 * v3 - 3 * v2 + 1, h10 = v3 - 2 * v2 + v, h01 = -2 * v3 + 3 * v2, h11 = v3 - v2;
-      return add(add(mul(start, h00), mul(t0, h10)), add(mul(top, h01), mul(t1, h11)));
-    }
-    const double th = 0.5 * kPi - (0.5 * kPi - end_deg) * (u - split) / (1.0 - split);
-    return add(object, polar(R, th));
+    if (u <= split) return add(start, mul(sub(touch, start), u / split));
+    return add(object, polar(R, th_touch - (th_touch - th_end) * (u - split) / (1.0 - split)));
   };
   const SmoothNoise noise(rng, o, curve_length(curve), /*taper_at_end=*/true);
   const Geometry g = build_geometry(curve, noise);

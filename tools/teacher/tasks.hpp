@@ -14,8 +14,8 @@
 //                           scene::kCenter, side ~0.32-0.38 m, then 1.05-1.3 counter-clockwise cycles.
 //   5 upper-middle loop:    out of the start on a short arc that heads upward (like a reach), onto a
 //                           clockwise circle of radius ~0.07 m centred on the start, 1.1-1.3 cycles.
-//   6 lower-middle around:  down towards the object, onto a half circle of radius ~0.1 m around
-//                           it, clockwise past its right side, ending at rest below it.
+//   6 lower-middle around:  down along the line that touches a circle of radius ~0.1 m around the
+//                           object, then clockwise on it past its right side, at rest below it.
 // Those are style A (tasks.cpp). Style B (style_b.cpp) is a second demonstrator of the same six
 // tasks, written on its own: other path details, sizes, curvature sides and speed profiles.
 // Tasks 3, 4 and 5 are cyclic: they end while the hand still moves along the cycle, so the
