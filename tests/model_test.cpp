@@ -205,7 +205,6 @@ void check_conditioning(ilogmr::Conditioning conditioning, const std::vector<std
   o.framings = framings;
   o.warm_start = false;
   o.conditioning = conditioning;
-  o.framing_error = ilogmr::FramingError::kTraining;  // the paper's E_f, checked below
   Model m(o);
   const int n = 300, sd = 3, od = 2, jd = 5;
   std::mt19937_64 rng(5);
@@ -326,107 +325,6 @@ TEST(Model, LocalModelsFitANonlinearFunction) {
   EXPECT_LT(se / sv, 0.01) << "nMSE";
 }
 
-// The default E_f (FramingError::kAcrossDemonstrations) against a reference computed here from the
-// framing's local set (Model::neighbors), the store's statistics and the demonstration ids.
-TEST(Model, AgreementErrorMatchesAReferenceFromTheLocalSet) {
-  Options o;
-  o.state_dim = 3;
-  o.output_dim = 2;
-  o.num_neighbors = 60;
-  o.num_components = 1;
-  o.framings = {{0, 2}, {1, 2}};  // dim 2 in both: it selects neighbours, it is no conditioning dim
-  o.agreement_points = 7;
-  o.framing_error_memory = 0;
-  Model m(o);
-  std::mt19937_64 rng(3);
-  std::uniform_real_distribution<double> u(-1.0, 1.0);
-  for (int demo = 0; demo < 4; ++demo) {
-    for (int i = 0; i < 40; ++i) {
-      const double x[3] = {u(rng), u(rng), 0.1 * demo + 0.01 * u(rng)};
-      const double a = 2.0 * x[0] + 0.7 * demo;
-      const bool rest = i % 3 == 0 && demo < 2;  // resting outputs: pairs with one rest, both rest
-      const double y[2] = {rest ? 0.0 : std::cos(a), rest ? 0.0 : std::sin(a)};
-      ASSERT_EQ(m.insert(x, y, 100 + demo), Status::kOk);
-    }
-  }
-  const double q[3] = {0.2, -0.3, 0.15};
-  Prediction p;
-  ASSERT_EQ(m.predict(q, p), Status::kOk);
-  double mean[5], sdev[5];
-  m.statistics(mean, sdev);
-  const double min_norm =
-      1e-3 * std::sqrt(sdev[3] * sdev[3] + mean[3] * mean[3] + sdev[4] * sdev[4] + mean[4] * mean[4]);
-  for (int f = 0; f < 2; ++f) {
-    std::vector<std::size_t> idx(60);
-    std::vector<double> dist(60);
-    const int n = m.neighbors(q, f, idx.data(), dist.data(), 60);
-    ASSERT_EQ(n, 60);
-    const int own = f;  // framing f conditions on dim f alone
-    auto z = [&](std::size_t row) {
-      double x[3];
-      m.sample(row, x, nullptr);
-      return (x[own] - mean[own]) / sdev[own];
-    };
-    const double zq = (q[own] - mean[own]) / sdev[own];
-    std::vector<std::size_t> by_query = idx;
-    std::sort(by_query.begin(), by_query.end(),
-              [&](std::size_t a, std::size_t b) { return std::abs(z(a) - zq) < std::abs(z(b) - zq); });
-    double sum = 0.0;
-    int counted = 0;
-    for (int k = 0; k < 7; ++k) {
-      const std::size_t i = by_query[static_cast<std::size_t>(k)];
-      std::size_t best = i;
-      double best_d = 1e300;
-      for (std::size_t j : idx)
-        if (m.demonstration(j) != m.demonstration(i) && std::abs(z(j) - z(i)) < best_d) {
-          best_d = std::abs(z(j) - z(i));
-          best = j;
-        }
-      double yi[2], yj[2];
-      m.sample(i, nullptr, yi);
-      m.sample(best, nullptr, yj);
-      const bool ri = std::hypot(yi[0], yi[1]) <= min_norm, rj = std::hypot(yj[0], yj[1]) <= min_norm;
-      if (ri && rj) continue;  // both rest: no direction
-      if (ri || rj) {          // one stops where the other moves on
-        sum += 0.5 * 3.14159265358979323846;
-        ++counted;
-        continue;
-      }
-      const double c = (yi[0] * yj[0] + yi[1] * yj[1]) / std::hypot(yi[0], yi[1]) / std::hypot(yj[0], yj[1]);
-      sum += std::acos(std::clamp(c, -1.0, 1.0));
-      ++counted;
-    }
-    ASSERT_GT(counted, 0);
-    EXPECT_NEAR(p.framings[static_cast<std::size_t>(f)].error, sum / counted, 1e-12) << "framing " << f;
-  }
-  EXPECT_EQ(m.demonstration(0), 100);
-  EXPECT_EQ(m.demonstration(159), 103);
-  EXPECT_EQ(m.demonstration(160), -1);
-}
-
-// One demonstration is no evidence about any framing: E_f is NaN and the framings weigh the same.
-TEST(Model, AgreementErrorWithOneDemonstrationIsNoEvidence) {
-  Options o;
-  o.state_dim = 2;
-  o.output_dim = 1;
-  o.num_neighbors = 20;
-  o.num_components = 1;
-  o.framings = {{0}, {1}};
-  Model m(o);
-  for (int i = 0; i < 50; ++i) {
-    const double x[2] = {0.01 * i, std::sin(0.1 * i)};
-    const double y[1] = {1.0 + 0.01 * i};
-    ASSERT_EQ(m.insert(x, y, 7), Status::kOk);
-  }
-  const double q[2] = {0.2, 0.5};
-  Prediction p;
-  ASSERT_EQ(m.predict(q, p), Status::kOk);
-  for (int f = 0; f < 2; ++f) EXPECT_TRUE(std::isnan(p.framings[static_cast<std::size_t>(f)].error));
-  EXPECT_NEAR(p.framings[0].weight, 0.5, 1e-12);
-  EXPECT_NEAR(p.framings[1].weight, 0.5, 1e-12);
-  EXPECT_TRUE(std::isfinite(p.mean[0]));
-}
-
 TEST(Model, NewSamplesAreUsedByTheNextQuery) {
   Options o;
   o.state_dim = 1;
@@ -471,8 +369,7 @@ struct SShapeScore {
 
 // Five S demonstrations from random starts (the paper's task 2), N = 200, M = 2; 40 queries
 // on the S from new starts. The ridge is small here (the S's local slopes matter).
-SShapeScore score_s_shape(ilogmr::Conditioning conditioning, double power = 1.0,
-                          ilogmr::FramingError error = ilogmr::FramingError::kTraining) {
+SShapeScore score_s_shape(ilogmr::Conditioning conditioning, double power = 1.0) {
   SShapeScore sc;
   Options o;
   o.state_dim = 4;
@@ -483,7 +380,6 @@ SShapeScore score_s_shape(ilogmr::Conditioning conditioning, double power = 1.0,
   o.covariance_regularization = 1e-3;
   o.conditioning = conditioning;
   o.framing_weight_power = power;
-  o.framing_error = error;
   o.framing_error_memory = 0;  // independent queries, not an episode: each weight from its own E_f
   Model m(o);
   std::mt19937_64 rng(12);
@@ -499,7 +395,7 @@ SShapeScore score_s_shape(ilogmr::Conditioning conditioning, double power = 1.0,
       const double hand[2] = {start[0] + p[0] + jitter(rng), start[1] + p[1] + jitter(rng)};
       const double x[4] = {hand[0] - start[0], hand[1] - start[1], hand[0], hand[1]};
       const double y[2] = {v[0] + vnoise(rng), v[1] + vnoise(rng)};
-      EXPECT_EQ(m.insert(x, y, demo), Status::kOk);
+      EXPECT_EQ(m.insert(x, y), Status::kOk);
     }
   }
   auto angle = [](const double* a, const double* b) {
@@ -519,7 +415,6 @@ SShapeScore score_s_shape(ilogmr::Conditioning conditioning, double power = 1.0,
     EXPECT_EQ(m.predict(x, pr), Status::kOk);
     EXPECT_EQ(pr.num_framings, 2);
     EXPECT_TRUE(pr.framings[0].ok && pr.framings[1].ok);
-    EXPECT_TRUE(std::isfinite(pr.framings[0].error) && std::isfinite(pr.framings[1].error));
     EXPECT_NEAR(pr.framings[0].weight + pr.framings[1].weight, 1.0, 1e-12);
     EXPECT_GE(pr.framings[0].error, 0.0);
     // the weights follow the paper's formula (raised to Options::framing_weight_power) from the reported errors
@@ -532,22 +427,11 @@ SShapeScore score_s_shape(ilogmr::Conditioning conditioning, double power = 1.0,
     sc.f1_err += angle(pr.framings[1].prediction.data(), v) / total;
   }
   std::printf(
-      "%s, conditioning %s: hand-start framing wins %d/%d, mean weight %.3f; angle error [rad] blended %.4f, "
+      "conditioning %s: hand-start framing wins %d/%d, mean weight %.3f; angle error [rad] blended %.4f, "
       "hand-start %.4f, hand-robot %.4f\n",
-      error == ilogmr::FramingError::kTraining ? "training E_f" : "E_f across demonstrations",
       conditioning == ilogmr::Conditioning::kFramingOwnDims ? "own" : "all", sc.wins, total, sc.w0, sc.blended_err,
       sc.f0_err, sc.f1_err);
   return sc;
-}
-
-TEST(Model, AgreementAcrossDemonstrationsPicksTheConsistentFraming) {
-  // The default E_f: where the five S demonstrations meet in the hand-start framing they move
-  // alike; in the hand-robot framing the S from other starts crosses at other angles.
-  const SShapeScore ad =
-      score_s_shape(ilogmr::Conditioning::kFramingOwnDims, 1.0, ilogmr::FramingError::kAcrossDemonstrations);
-  EXPECT_GE(ad.wins, 38) << "hand-start framing weighted highest at nearly every query";
-  EXPECT_GT(ad.w0, 0.85);
-  EXPECT_LT(ad.blended_err, 0.06);
 }
 
 TEST(Model, FramingWeightsPickTheConsistentFraming) {
@@ -581,7 +465,7 @@ void fill_random(Model& m, int n, std::uint64_t seed) {
     for (auto& v : x) v = g(rng);
     for (int k = 0; k < od; ++k)
       y[static_cast<std::size_t>(k)] = std::sin(x[static_cast<std::size_t>(k % sd)]) + 0.1 * g(rng);
-    ASSERT_EQ(m.insert(x.data(), y.data(), i / 100), Status::kOk);  // "demonstrations" of 100 samples
+    ASSERT_EQ(m.insert(x.data(), y.data()), Status::kOk);
   }
 }
 

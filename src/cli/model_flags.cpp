@@ -10,8 +10,6 @@ namespace ilogmr::cli {
 
 std::string conditioning_name(Conditioning c) { return c == Conditioning::kAllDims ? "all" : "own"; }
 
-std::string framing_error_name(FramingError e) { return e == FramingError::kTraining ? "training" : "across"; }
-
 std::string arm_framings_name(const Options& o) {
   if (o.framings == arm::paper_framings()) return "paper";
   if (o.framings == arm::all_dims_framing()) return "all";
@@ -33,18 +31,6 @@ void add_model_flags(CLI::App& app, Options& o) {
          "not the object's), all = every state dimension (the paper-literal reading)")
       ->check(CLI::IsMember({"own", "all"}))
       ->default_str(conditioning_name(o.conditioning));
-  app.add_option_function<std::string>(
-         "--framing-error",
-         [&o](const std::string& v) {
-           o.framing_error = v == "training" ? FramingError::kTraining : FramingError::kAcrossDemonstrations;
-         },
-         "What E_f measures: across = how differently the demonstrations move where they meet in the framing, "
-         "training = the framing's GMR error on its own local points (the paper's)")
-      ->check(CLI::IsMember({"across", "training"}))
-      ->default_str(framing_error_name(o.framing_error));
-  app.add_option("--agreement-points", o.agreement_points,
-                 "across: local points nearest the query at which the demonstrations' agreement is measured")
-      ->capture_default_str();
   app.add_option("--framing-error-memory", o.framing_error_memory,
                  "Framing weights from the running mean of each framing's E_f over this many predictions of the "
                  "episode (0: each prediction's own E_f, the paper's)")

@@ -19,8 +19,6 @@ namespace ilogmr::cli {
 //!   --num-components                 num_components
 //!   --covariance-regularization      covariance_regularization
 //!   --conditioning own|all           conditioning (kFramingOwnDims, kAllDims)
-//!   --framing-error across|training  framing_error (kAcrossDemonstrations, kTraining)
-//!   --agreement-points               agreement_points
 //!   --framing-error-memory           framing_error_memory
 //!   --framing-weight-power           framing_weight_power
 //!   --em-max-iterations              em_max_iterations
@@ -38,8 +36,6 @@ void add_arm_framings_flag(CLI::App& app, Options& o);
 
 //! Flag value of a conditioning ("own", "all").
 std::string conditioning_name(Conditioning c);
-//! Flag value of a framing error ("across", "training").
-std::string framing_error_name(FramingError e);
 //! Flag value of the arm framings in `o` ("paper", "all", or "custom" for any other set).
 std::string arm_framings_name(const Options& o);
 

@@ -32,7 +32,6 @@ namespace {
 
 // An int that is a dimension, a count or an index (never negative here) as a container index.
 constexpr std::size_t ix(int i) { return static_cast<std::size_t>(i); }
-constexpr double kPi = 3.14159265358979323846;
 
 }  // namespace
 
@@ -44,9 +43,6 @@ Workspace::Workspace(const Options& o, int num_framings)
       local(ix(joint_dim) * ix(o.num_neighbors)),
       predicted(ix(o.output_dim) * ix(o.num_neighbors)),
       target(ix(o.output_dim) * ix(o.num_neighbors)),
-      own_dist(ix(o.num_neighbors)),
-      local_demo(ix(o.num_neighbors)),
-      order(ix(o.num_neighbors)),
       em(joint_dim, o.num_neighbors, o.num_components),
       gmr(joint_dim, o.num_neighbors, o.num_components),
       framing(ix(num_framings)) {
@@ -102,7 +98,7 @@ struct Model::Impl {
         sd(opt.state_dim),
         od(opt.output_dim),
         jd(opt.state_dim + opt.output_dim),
-        store(jd + 1, opt.capacity),  // x, y, then the demonstration id
+        store(jd, opt.capacity),
         welford(jd),
         published(jd),
         index(store, framings),
@@ -116,15 +112,6 @@ struct Model::Impl {
     perm.resize(framings.size());
     dx.resize(framings.size());
     for (std::size_t f = 0; f < framings.size(); ++f) dx[f] = row_order(framings[f], perm[f]);
-    frame_rows.resize(framings.size());
-    for (std::size_t f = 0; f < framings.size(); ++f)
-      for (int r = 0; r < sd; ++r)
-        if (std::find(framings[f].begin(), framings[f].end(), perm[f][ix(r)]) != framings[f].end())
-          frame_rows[f].push_back(r);
-    for (std::size_t f = 0; f < framings.size(); ++f) {  // own dims only
-      frame_rows[f].clear();
-      for (int r = 0; r < dx[f]; ++r) frame_rows[f].push_back(r);
-    }
   }
 
   // Row order of a framing's local matrix and the number of dimensions its GMR conditions on
@@ -152,12 +139,11 @@ struct Model::Impl {
     return conditioned;
   }
 
-  Status insert_one(const double* x, const double* y, std::int64_t demo) {
+  Status insert_one(const double* x, const double* y) {
     if (x == nullptr || y == nullptr || !all_finite(x, sd) || !all_finite(y, od)) return Status::kInvalidInput;
-    std::array<double, kMaxJointDim + 1> row{};
+    std::array<double, kMaxJointDim> row{};
     std::copy(x, x + sd, row.begin());
     std::copy(y, y + od, row.begin() + sd);
-    row[ix(jd)] = static_cast<double>(demo);  // exact for |id| < 2^53
     if (!store.append_unpublished(row.data())) return Status::kStoreFull;
     index.append(row.data());
     welford.add(row.data());
@@ -186,12 +172,7 @@ struct Model::Impl {
   Query prepare_query(const double* xq, int only);
   void load_local_set(int f, int cnt);
   bool fit_and_regress(int f, FramingResult& fr);
-  void cap_to_local_outputs(int f, int cnt, FramingResult& fr) const;
   bool framing_error(int f, const Query& q, FramingResult& fr);
-  bool training_error(int f, const Query& q, FramingResult& fr);
-  void agreement_error(int f, const Query& q, FramingResult& fr);
-  double coverage(int f);
-  int nearest_other_demonstration(int i, int cnt, int f) const;
   void weigh(int f, const Query& q, FramingResult& fr);
   Status blend(Prediction& out) const;
 
@@ -201,7 +182,6 @@ struct Model::Impl {
   int sd, od, jd;
   std::vector<std::array<int, kMaxJointDim>> perm;  // per framing: local row r holds joint dim perm[r]
   std::vector<int> dx;                              // per framing: dimensions its GMR conditions on
-  std::vector<std::vector<int>> frame_rows;         // per framing: local rows of its dimensions
   EmOptions em;
   SampleStore store;
   Standardizer welford;
@@ -278,23 +258,6 @@ std::size_t Model::Impl::find_local_sets(const double* xq, int only) {
     ws.knn_count[fu] = index.search(slot, f, ws.query.data(), ws.weights.data(), n, k, rows,
                                     ws.knn_dist.data() + fu * N, ws.search, /*sorted=*/false, seed);
     ws.knn_valid[fu] = ws.knn_count[fu];
-    static const double gate = getenv("ILOGMR_GATE") ? atof(getenv("ILOGMR_GATE")) : 0.0;
-    if (gate > 0.0 && nf > 1) {
-      int kept = 0;
-      for (int j = 0; j < ws.knn_count[fu]; ++j) {
-        const double* row = store.row(rows[j]);
-        double d2 = 0.0;
-        for (int d = 0; d < sd; ++d)
-          if (in_every(d, framings)) d2 += (row[d] - xq[d]) * (row[d] - xq[d]);
-        if (d2 <= gate * gate) {
-          rows[kept] = rows[j];
-          ws.knn_dist[fu * N + ix(kept)] = ws.knn_dist[fu * N + ix(j)];
-          ++kept;
-        }
-      }
-      if (kept >= 2 * opt.num_components) ws.knn_count[fu] = kept;
-      ws.knn_valid[fu] = 0;
-    }
   }
   index.release(slot);
   return n;
@@ -356,162 +319,12 @@ bool Model::Impl::fit_and_regress(int f, FramingResult& fr) {
     const std::size_t u = ix(sd + i);
     fr.prediction[ix(i)] = ws.stats.mean[u] + ws.stats.scale[u] * ym[ix(i)];
   }
-  static const bool cap = getenv("ILOGMR_NOCAP") == nullptr;
-  if (cap) cap_to_local_outputs(f, cnt, fr);
   return true;
 }
 
-// The GMR's linear extrapolation can ask for more than the demonstrations ever did: framing f's
-// prediction is scaled down to the largest output norm among its local points.
-void Model::Impl::cap_to_local_outputs(int f, int cnt, FramingResult& fr) const {
-  const std::uint32_t* rows = ws.knn_index.data() + ix(f) * ix(opt.num_neighbors);
-  double max2 = 0.0;
-  for (int j = 0; j < cnt; ++j) {
-    const double* y = store.row(rows[j]) + sd;
-    double n2 = 0.0;
-    for (int i = 0; i < od; ++i) n2 += y[i] * y[i];
-    max2 = std::max(max2, n2);
-  }
-  double p2 = 0.0;
-  for (int i = 0; i < od; ++i) p2 += fr.prediction[ix(i)] * fr.prediction[ix(i)];
-  if (p2 <= max2) return;
-  const double k = std::sqrt(max2 / p2);
-  for (int i = 0; i < od; ++i) fr.prediction[ix(i)] *= k;
-}
-
-// Step vi, E_f (Options::framing_error). False when the framing has no usable error.
-bool Model::Impl::framing_error(int f, const Query& q, FramingResult& fr) {
-  if (opt.framing_error == FramingError::kTraining) return training_error(f, q, fr);
-  agreement_error(f, q, fr);
-  return true;
-}
-
-namespace {
-
-// [rad] the angle between two outputs; pi/2 when one rests (norm <= min_norm) and the other moves
-// (one demonstration stops where the other goes on); NaN when both rest (no direction to compare).
-double angle_between(const double* a, const double* b, int n, double min_norm) {
-  double ab = 0.0, aa = 0.0, bb = 0.0;
-  for (int i = 0; i < n; ++i) {
-    ab += a[i] * b[i];
-    aa += a[i] * a[i];
-    bb += b[i] * b[i];
-  }
-  const bool ra = aa <= min_norm * min_norm, rb = bb <= min_norm * min_norm;
-  if (ra || rb) return ra && rb ? std::numeric_limits<double>::quiet_NaN() : 0.5 * kPi;
-  return std::acos(std::clamp(ab / std::sqrt(aa * bb), -1.0, 1.0));
-}
-
-}  // namespace
-
-// The local point (column of ws.local) nearest local point i, in the first d rows, among those of
-// another demonstration; -1 if none.
-int Model::Impl::nearest_other_demonstration(int i, int cnt, int f) const {
-  ConstMatrixMap local(ws.local.data(), jd, cnt);
-  const std::vector<int>& fr = frame_rows[ix(f)];
-  const int d = static_cast<int>(fr.size());
-  const std::int64_t own = ws.local_demo[ix(i)];
-  double best = std::numeric_limits<double>::infinity();
-  int arg = -1;
-  for (int j = 0; j < cnt; ++j) {
-    if (ws.local_demo[ix(j)] == own) continue;
-    double s = 0.0;
-    for (int k = 0; k < d; ++k) {
-      const int r = fr[ix(k)];
-      s += (local(r, j) - local(r, i)) * (local(r, j) - local(r, i));
-    }
-    if (s < best) {
-      best = s;
-      arg = j;
-    }
-  }
-  return arg;
-}
-
-// Step vi, E_f across demonstrations: at the Options::agreement_points local points nearest x_q in
-// the framing's conditioning dimensions, the mean angle between the point's demonstrated output
-// and that of the nearest point of another demonstration (same dimensions). A framing in which the
-// demonstrations move alike where they meet has a small E_f. Pairs that both rest have no
-// direction and are skipped; with no pair left (one demonstration, or all at rest) E_f is NaN: no
-// evidence either way (weigh() then keeps the framing's memory).
-double Model::Impl::coverage(int f) {
-  // demos present in any framing's local set
-  static std::vector<std::int64_t> ids;
-  ids.clear();
-  const std::size_t N = ix(opt.num_neighbors);
-  for (int g = 0; g < nf; ++g)
-    for (int j = 0; j < ws.knn_count[ix(g)]; ++j) {
-      const std::int64_t id = static_cast<std::int64_t>(store.row(ws.knn_index[ix(g) * N + ix(j)])[jd]);
-      if (std::find(ids.begin(), ids.end(), id) == ids.end()) ids.push_back(id);
-    }
-  const std::size_t fu = ix(f);
-  const int cnt = ws.knn_count[fu];
-  const int* pf = perm[fu].data();
-  ConstMatrixMap local(ws.local.data(), jd, cnt);
-  const std::uint32_t* rows = ws.knn_index.data() + fu * N;
-  static std::vector<double> best;
-  best.assign(ids.size(), -1.0);
-  double radius = 0.0;
-  for (int j = 0; j < cnt; ++j) {
-    double s = 0.0;
-    for (int r = 0; r < dx[fu]; ++r) {
-      const double e = local(r, j) - ws.zquery[ix(pf[r])];
-      s += e * e;
-    }
-    radius = std::max(radius, s);
-    const std::int64_t id = static_cast<std::int64_t>(store.row(rows[j])[jd]);
-    const std::size_t k = static_cast<std::size_t>(std::find(ids.begin(), ids.end(), id) - ids.begin());
-    if (best[k] < 0 || s < best[k]) best[k] = s;
-  }
-  double sum = 0.0;
-  for (double b : best) sum += std::sqrt(b < 0 ? radius : b);
-  return ids.empty() ? std::numeric_limits<double>::quiet_NaN() : sum / ids.size();
-}
-
-void Model::Impl::agreement_error(int f, const Query& q, FramingResult& fr) {
-  static const bool cov = getenv("ILOGMR_COVERAGE") != nullptr;
-  if (cov) {
-    fr.error = coverage(f);
-    return;
-  }
-  const std::size_t fu = ix(f);
-  const int cnt = ws.knn_count[fu];
-  const int* pf = perm[fu].data();
-  const std::vector<int>& frows = frame_rows[fu];
-  const std::uint32_t* rows = ws.knn_index.data() + fu * ix(opt.num_neighbors);
-  ConstMatrixMap local(ws.local.data(), jd, cnt);
-  for (int j = 0; j < cnt; ++j) {
-    double s = 0.0;
-    for (int r : frows) {
-      const double e = local(r, j) - ws.zquery[ix(pf[r])];
-      s += e * e;
-    }
-    ws.own_dist[ix(j)] = s;
-    ws.order[ix(j)] = j;
-    ws.local_demo[ix(j)] = static_cast<std::int64_t>(store.row(rows[j])[jd]);
-  }
-  const int m = std::min(opt.agreement_points, cnt);
-  std::nth_element(ws.order.begin(), ws.order.begin() + (m - 1), ws.order.begin() + cnt, [this](int a, int b) {
-    const double da = ws.own_dist[ix(a)], db = ws.own_dist[ix(b)];
-    return da < db || (da == db && a < b);
-  });
-  double sum = 0.0;
-  int counted = 0;
-  for (int k = 0; k < m; ++k) {
-    const int i = ws.order[ix(k)];
-    const int j = nearest_other_demonstration(i, cnt, f);
-    if (j < 0) continue;
-    const double a = angle_between(store.row(rows[i]) + sd, store.row(rows[j]) + sd, od, q.min_norm);
-    if (std::isnan(a)) continue;
-    sum += a;
-    ++counted;
-  }
-  fr.error = counted > 0 ? sum / counted : std::numeric_limits<double>::quiet_NaN();
-}
-
-// E_f, kTraining: the mean training angle error of framing f's GMR on its own local set, with the
+// Step vi, E_f: the mean training angle error of framing f's GMR on its own local set, with the
 // same conditioning as its prediction (how well y follows from the framing's dimensions there).
-bool Model::Impl::training_error(int f, const Query& q, FramingResult& fr) {
+bool Model::Impl::framing_error(int f, const Query& q, FramingResult& fr) {
   const std::size_t fu = ix(f);
   const int cnt = ws.knn_count[fu];
   const Gmm& gmm = ws.framing[fu].gmm;
@@ -534,20 +347,15 @@ bool Model::Impl::training_error(int f, const Query& q, FramingResult& fr) {
 }
 
 // Step vi, w_f = (1 / (floor + E_f))^power, E_f from the framing's running mean when
-// Options::framing_error_memory > 0; 1 when E_f is not computed. An E_f that is NaN (no evidence:
-// kAcrossDemonstrations without two moving demonstrations) leaves the memory as it is; with no
-// memory either, the framing counts as uninformed (E_f = pi/2).
+// Options::framing_error_memory > 0; 1 when E_f is not computed; 0 when not finite.
 void Model::Impl::weigh(int f, const Query& q, FramingResult& fr) {
   FramingState& st = ws.framing[ix(f)];
   double e = fr.error;
-  if (q.want_error && opt.framing_error_memory > 0) {
-    if (std::isfinite(e)) {
-      st.error_count = std::min(st.error_count + 1, opt.framing_error_memory);
-      st.error_memory += (e - st.error_memory) / st.error_count;
-    }
-    if (st.error_count > 0) e = st.error_memory;
+  if (q.want_error && opt.framing_error_memory > 0 && std::isfinite(e)) {
+    st.error_count = std::min(st.error_count + 1, opt.framing_error_memory);
+    st.error_memory += (e - st.error_memory) / st.error_count;
+    e = st.error_memory;
   }
-  if (q.want_error && std::isnan(e)) e = 0.5 * kPi;
   fr.weight = q.want_error ? framing_weight(e, opt.framing_error_floor, opt.framing_weight_power) : 1.0;
   fr.ok = std::isfinite(fr.weight) && std::isfinite(fr.prediction[0]);
   if (!fr.ok) fr.weight = 0.0;
@@ -585,20 +393,19 @@ Status Model::Impl::blend(Prediction& out) const {
 Model::Model(const Options& options) : impl_(new Impl(options)) {}
 Model::~Model() = default;
 
-Status Model::insert(const double* x, const double* y, std::int64_t demonstration) {
-  const Status s = impl_->insert_one(x, y, demonstration);
+Status Model::insert(const double* x, const double* y) {
+  const Status s = impl_->insert_one(x, y);
   if (s == Status::kOk) impl_->maybe_rebuild();
   return s;
 }
 
-Status Model::insert_batch(const double* xs, const double* ys, std::size_t count, std::size_t* inserted,
-                           std::int64_t demonstration) {
+Status Model::insert_batch(const double* xs, const double* ys, std::size_t count, std::size_t* inserted) {
   std::size_t ok = 0;
   Status result = Status::kOk;
   const std::size_t sd = ix(impl_->sd);
   const std::size_t od = ix(impl_->od);
   for (std::size_t i = 0; i < count; ++i) {
-    const Status s = impl_->insert_one(xs + i * sd, ys + i * od, demonstration);
+    const Status s = impl_->insert_one(xs + i * sd, ys + i * od);
     if (s == Status::kOk) {
       ++ok;
     } else {
@@ -650,11 +457,6 @@ bool Model::sample(std::size_t i, double* x, double* y) const {
   if (x != nullptr) std::copy(row, row + impl_->sd, x);
   if (y != nullptr) std::copy(row + impl_->sd, row + impl_->jd, y);
   return true;
-}
-
-std::int64_t Model::demonstration(std::size_t i) const {
-  if (i >= impl_->store.size()) return -1;
-  return static_cast<std::int64_t>(impl_->store.row(i)[impl_->jd]);
 }
 
 std::size_t Model::size() const { return impl_->store.size(); }

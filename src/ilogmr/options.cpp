@@ -95,10 +95,6 @@ void check_weights_and_store(const Options& o) {
   if (!(o.framing_error_floor > 0.0) || !std::isfinite(o.framing_error_floor))
     fail("framing_error_floor", "finite and > 0" + got(o.framing_error_floor));
   if (o.framing_error_memory < 0) fail("framing_error_memory", ">= 0" + got(o.framing_error_memory));
-  if (o.framing_error != FramingError::kTraining && o.framing_error != FramingError::kAcrossDemonstrations)
-    fail("framing_error", "kTraining or kAcrossDemonstrations" + got(static_cast<int>(o.framing_error)));
-  if (o.agreement_points < 1 || o.agreement_points > kMaxNeighbors)
-    fail("agreement_points", "in [1, " + std::to_string(kMaxNeighbors) + "]" + got(o.agreement_points));
   if (!(o.framing_weight_power > 0.0) || !std::isfinite(o.framing_weight_power))
     fail("framing_weight_power", "finite and > 0" + got(o.framing_weight_power));
   if (o.capacity < 1 || o.capacity > static_cast<std::size_t>(std::numeric_limits<std::uint32_t>::max()))

@@ -33,9 +33,6 @@ struct Workspace {
   std::vector<double> local;                  //!< joint_dim x N, standardized local set
   std::vector<double> predicted;              //!< output_dim x N, raw training predictions
   std::vector<double> target;                 //!< output_dim x N, raw demonstrated outputs
-  std::vector<double> own_dist;               //!< N, squared distance to x_q in the conditioning dims
-  std::vector<std::int64_t> local_demo;       //!< N, demonstration of each local point
-  std::vector<int> order;                     //!< N, local points by own_dist
   EmWorkspace em;
   GmrWorkspace gmr;
   SearchScratch search;

@@ -25,11 +25,9 @@ const char* to_string(Status s);
 //! Per-framing diagnostics of one prediction.
 struct FramingResult {
   std::array<double, kMaxOutputDim> prediction{};  //!< y_f(x_q), raw output units
-  //! [rad] E_f of this prediction (Options::framing_error): kTraining, the mean training angle
-  //! error on its own N points (points whose demonstrated output is below 1e-3 of the store's RMS
-  //! output norm are skipped: no direction; see src/ilogmr/README.md#deviation-resting-samples);
-  //! kAcrossDemonstrations, the demonstrations' mean disagreement near x_q (pi/2 with no two
-  //! demonstrations in the local set).
+  //! [rad] E_f, mean training angle error on its own N points (points whose demonstrated
+  //! output is below 1e-3 of the store's RMS output norm are skipped: no direction; see
+  //! src/ilogmr/README.md#deviation-resting-samples).
   //! -1 when not computed (a single framing, unless Options::compute_single_framing_error).
   double error = 0.0;
   double weight = 0.0;        //!< [-] normalised w_f / sum(w) (1 for a lone framing)
@@ -72,18 +70,14 @@ class Model {
   Model(const Model&) = delete;
   Model& operator=(const Model&) = delete;
 
-  //! Stores one sample (x: state_dim values, y: output_dim values) of demonstration
-  //! `demonstration` (any id; samples of one demonstration share it; FramingError::
-  //! kAcrossDemonstrations compares samples of different ids). Rejects NaN/Inf with
+  //! Stores one sample (x: state_dim values, y: output_dim values). Rejects NaN/Inf with
   //! kInvalidInput. Usable by the next predict(). Writer thread; may allocate.
-  Status insert(const double* x, const double* y, std::int64_t demonstration = 0);
+  Status insert(const double* x, const double* y);
 
-  //! Stores `count` samples of one demonstration (xs: count x state_dim, ys: count x output_dim,
-  //! row-major) and rebuilds the neighbour trees once at the end. Invalid samples are skipped;
-  //! returns the first non-ok status (kStoreFull stops). inserted (nullable): samples stored.
-  //! Writer thread.
-  Status insert_batch(const double* xs, const double* ys, std::size_t count, std::size_t* inserted = nullptr,
-                      std::int64_t demonstration = 0);
+  //! Stores `count` samples (xs: count x state_dim, ys: count x output_dim, row-major) and
+  //! rebuilds the neighbour trees once at the end. Invalid samples are skipped; returns the
+  //! first non-ok status (kStoreFull stops). inserted (nullable): samples stored. Writer thread.
+  Status insert_batch(const double* xs, const double* ys, std::size_t count, std::size_t* inserted = nullptr);
 
   //! Algorithm 1 steps i-vii at x_q (state_dim values). Reader thread; never allocates.
   Status predict(const double* x_query, Prediction& out);
@@ -102,8 +96,6 @@ class Model {
   //! Copies stored sample i (i < size()) into x (state_dim) and y (output_dim), either
   //! nullable. False if i is out of range. Any thread.
   bool sample(std::size_t i, double* x, double* y) const;
-  //! The demonstration id stored with sample i (i < size()); -1 if out of range. Any thread.
-  std::int64_t demonstration(std::size_t i) const;
 
   std::size_t size() const;                               //!< samples stored (any thread)
   const Options& options() const;                         //!< validated options

@@ -28,18 +28,6 @@ enum class Conditioning : int {
   kFramingOwnDims = 2,
 };
 
-//! What E_f, each framing's error in Algorithm 1 step vi, measures.
-enum class FramingError : int {
-  //! The mean angle error of the framing's GMR on its own N local points: the paper's literal step vi.
-  kTraining = 1,
-  //! How differently the demonstrations move where they meet in the framing: at the framing's local
-  //! points nearest x_q (Options::agreement_points), the mean angle between each point's demonstrated
-  //! output and that of the nearest point (in the framing's conditioning dimensions) from another
-  //! demonstration. Needs demonstration ids (Model::insert). Default.
-  //! DEVIATION from the paper, see src/ilogmr/README.md#deviation-framing-error
-  kAcrossDemonstrations = 2,
-};
-
 struct Options {
   //! [-] dimensions of the state x, in [1, kMaxStateDim]. No default: 0 must be set.
   int state_dim = 0;
@@ -75,12 +63,6 @@ struct Options {
   bool warm_start = true;
   //! k-means++ seed; every cold start re-seeds, so results are deterministic. Default 0x1105eed.
   std::uint64_t seed = 0x1105eedULL;
-  //! What E_f measures (see FramingError). Default kAcrossDemonstrations.
-  //! DEVIATION from the paper, see src/ilogmr/README.md#deviation-framing-error
-  FramingError framing_error = FramingError::kAcrossDemonstrations;
-  //! [-] kAcrossDemonstrations: local points (nearest x_q) at which the demonstrations' agreement is
-  //! measured; the cost is agreement_points x N distance evaluations per framing. Default 32.
-  int agreement_points = 32;
   //! [predictions] > 0: each framing's weight uses the running mean of its E_f over its last
   //! this-many predictions (cumulative until then, exponential after; forgotten by
   //! Model::reset_warm_start). 0: each prediction's own E_f (the paper). Default 100.
