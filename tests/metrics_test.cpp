@@ -161,7 +161,9 @@ TEST(Frames, RelativePositions) {
   EXPECT_EQ(m::relevant_frame(2), m::Frame::kStart);
   EXPECT_EQ(m::relevant_frame(3), m::Frame::kObject);
   EXPECT_EQ(m::relevant_frame(4), m::Frame::kRobot);
-  EXPECT_THROW(m::relevant_frame(5), std::invalid_argument);
+  EXPECT_EQ(m::relevant_frame(5), m::Frame::kStart);
+  EXPECT_EQ(m::relevant_frame(6), m::Frame::kObject);
+  EXPECT_THROW(m::relevant_frame(7), std::invalid_argument);
 }
 
 TEST(Success, ReachTask) {
@@ -182,6 +184,27 @@ TEST(Success, ReachTask) {
   const m::Evaluation miss = m::evaluate(ref, traj(line(s, {(s[0] + obj[0]) / 2, (s[1] + obj[1]) / 2}, 80), s, obj));
   EXPECT_FALSE(miss.success);
   EXPECT_GT(miss.error, hit.error);
+}
+
+TEST(Success, AroundTaskEndsAtTheDemonstratedOffset) {
+  // Demonstrations end at rest 0.1 m below the object: the end offset, not the object, is the target.
+  const m::Point obj{0.0, 0.45};
+  std::vector<m::Trajectory> demos;
+  for (int k = 0; k < 3; ++k) {
+    const m::Point start{0.01 * k, 0.75};
+    demos.push_back(traj(line(start, {obj[0] + 0.002 * k, obj[1] - 0.1}, 100), start, obj));
+  }
+  const m::TaskReference ref = m::make_reference(6, demos);
+  EXPECT_NEAR(ref.demo_final_offset[0], 0.002, 1e-12);
+  EXPECT_NEAR(ref.demo_final_offset[1], -0.1, 1e-12);
+  const m::Point s{0.05, 0.7};
+  const m::Evaluation hit = m::evaluate(ref, traj(line(s, {obj[0] + 0.02, obj[1] - 0.1}, 80), s, obj));
+  EXPECT_TRUE(hit.success);
+  EXPECT_NEAR(hit.final_offset_error, 0.018, 1e-12);
+  // Ending on the object (a reach) is 0.1 m off the demonstrated end: more than 0.15 x ~0.31 m.
+  const m::Evaluation on_object = m::evaluate(ref, traj(line(s, obj, 80), s, obj));
+  EXPECT_FALSE(on_object.success);
+  EXPECT_NEAR(on_object.final_offset_error, std::hypot(0.002, 0.1), 1e-12);
 }
 
 TEST(Success, EncircleTask) {
