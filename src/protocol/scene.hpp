@@ -20,7 +20,9 @@ inline constexpr double kRegionHalf = 0.06;
 //! the start square, inside this one).
 inline constexpr double kOutsideHalf = 0.18;
 //! Largest factor by which the squares above may be scaled (teacher and experiment
-//! --start-scale / --object-scale): at 3 they all stay inside the workspace box below.
+//! --start-scale / --object-scale): at 3 they all stay inside the workspace box below. Object
+//! squares scaled above 2.5 overlap their neighbours (0.3 m apart); an object there belongs to the
+//! task of the nearest centre (region_of), so the evaluation may credit the other task.
 inline constexpr double kMaxSceneScale = 3.0;
 
 //! Tasks are selected by the object's region only (never labelled on the wire): the four corners
