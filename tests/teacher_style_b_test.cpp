@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "teacher/tasks.hpp"
+#include "teacher_test_util.hpp"
 
 using namespace ilogmr::teacher;
 using ilogmr::scene::Region;
@@ -36,23 +37,9 @@ TaskOptions style_b(double variability = 1.0) {
   return o;
 }
 
-//! Unwrapped angle of each position around `c` [rad].
-std::vector<double> unwrapped_angles(const std::vector<Vec2>& pos, const Vec2& c) {
-  std::vector<double> out;
-  for (const Vec2& p : pos) {
-    double a = std::atan2(p[1] - c[1], p[0] - c[0]);
-    if (!out.empty()) {
-      while (a - out.back() > kPi) a -= 2 * kPi;
-      while (a - out.back() < -kPi) a += 2 * kPi;
-    }
-    out.push_back(a);
-  }
-  return out;
-}
-
-struct Scene {
-  Vec2 start, object;
-};
+using test::extent_of;
+using test::Scene;
+using test::unwrapped_angles;
 
 Scene random_scene(Region r, Rng& rng) {
   Scene s;
@@ -302,15 +289,7 @@ TEST(TeacherStyleB, Task4IsASquarerSquareAroundTheCentreCounterClockwise) {
     const std::size_t k1 = one_turn_later(ang, k0);
     ASSERT_LT(k1, ang.size()) << what;
     EXPECT_LT(dist(p.pos[k1], p.pos[k0]), 0.012) << what << ": closed";
-    double xmin = 1e9, xmax = -1e9, ymin = 1e9, ymax = -1e9, rmin = 1e9, rmax = 0.0;
-    for (std::size_t k = k0; k < k1; ++k) {
-      xmin = std::min(xmin, p.pos[k][0]);
-      xmax = std::max(xmax, p.pos[k][0]);
-      ymin = std::min(ymin, p.pos[k][1]);
-      ymax = std::max(ymax, p.pos[k][1]);
-      rmin = std::min(rmin, dist(p.pos[k], c));
-      rmax = std::max(rmax, dist(p.pos[k], c));
-    }
+    const auto [xmin, xmax, ymin, ymax, rmin, rmax] = extent_of(p.pos, k0, k1 - 1, c);
     EXPECT_NEAR(0.5 * (xmin + xmax), c[0], 0.01) << what << ": centred on the scene's centre";
     EXPECT_NEAR(0.5 * (ymin + ymax), c[1], 0.01) << what;
     EXPECT_NEAR(0.5 * (xmax - xmin), 0.172, 0.015) << what << ": half side";

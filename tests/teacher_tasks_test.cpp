@@ -3,6 +3,7 @@
 // hand-start frame wherever it starts; task 3 sweeps >= 360 deg around the object at a near
 // constant radius; task 4 is a closed rounded square centred on the scene's centre.
 #include "teacher/tasks.hpp"
+#include "teacher_test_util.hpp"
 
 #include <gtest/gtest.h>
 
@@ -21,23 +22,9 @@ constexpr int kSeeds = 60;
 double dist(const Vec2& a, const Vec2& b) { return std::hypot(a[0] - b[0], a[1] - b[1]); }
 double norm_of(const Vec2& v) { return std::hypot(v[0], v[1]); }
 
-//! Unwrapped angle of each position around `c` [rad].
-std::vector<double> unwrapped_angles(const std::vector<Vec2>& pos, const Vec2& c) {
-  std::vector<double> out;
-  for (const Vec2& p : pos) {
-    double a = std::atan2(p[1] - c[1], p[0] - c[0]);
-    if (!out.empty()) {
-      while (a - out.back() > kPi) a -= 2 * kPi;
-      while (a - out.back() < -kPi) a += 2 * kPi;
-    }
-    out.push_back(a);
-  }
-  return out;
-}
-
-struct Scene {
-  Vec2 start, object;
-};
+using test::extent_of;
+using test::Scene;
+using test::unwrapped_angles;
 
 Scene random_scene(Region c, Rng& rng, bool outside = false) {
   Scene s;
@@ -330,15 +317,7 @@ TEST(TeacherTasks, Task4IsAClosedRoundedSquareAroundTheCentre) {
     EXPECT_LT(dist(p.pos[k1], p.pos[k0]), 0.012) << what;
     for (std::size_t k = k0 + 1; k < ang.size(); ++k) ASSERT_GT(ang[k], ang[k - 1]) << what << ": counter-clockwise";
     // Size and centre of the cycle; rounded corners (corner radius well above the edge radius).
-    double xmin = 1e9, xmax = -1e9, ymin = 1e9, ymax = -1e9, rmin = 1e9, rmax = 0.0;
-    for (std::size_t k = k0; k <= k1; ++k) {
-      xmin = std::min(xmin, p.pos[k][0]);
-      xmax = std::max(xmax, p.pos[k][0]);
-      ymin = std::min(ymin, p.pos[k][1]);
-      ymax = std::max(ymax, p.pos[k][1]);
-      rmin = std::min(rmin, dist(p.pos[k], c));
-      rmax = std::max(rmax, dist(p.pos[k], c));
-    }
+    const auto [xmin, xmax, ymin, ymax, rmin, rmax] = extent_of(p.pos, k0, k1, c);
     EXPECT_GT(xmax - xmin, 0.29) << what;
     EXPECT_LT(xmax - xmin, 0.41) << what;
     EXPECT_GT(ymax - ymin, 0.29) << what;

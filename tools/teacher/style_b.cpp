@@ -427,21 +427,10 @@ Plan plan_around(const Vec2& start, const Vec2& object, Rng& rng, const TaskOpti
   return plan;
 }
 
-void validate(const TaskOptions& o) {
-  if (!(o.dt > 0.0 && o.dt <= 0.1)) throw std::invalid_argument("style B: dt must be in (0, 0.1] s");
-  if (!(o.max_speed > 0.0 && o.max_speed <= scene::kMaxHandSpeed)) {
-    throw std::invalid_argument("style B: max_speed must be in (0, scene::kMaxHandSpeed] m/s");
-  }
-  if (!(o.onset >= 0.0 && o.onset < 1.0)) throw std::invalid_argument("style B: onset must be in [0, 1)");
-  if (!(o.variability >= 0.0 && o.variability <= 2.0)) {
-    throw std::invalid_argument("style B: variability must be in [0, 2]");
-  }
-}
-
 }  // namespace
 
 RefPath make_task_style_b(Region region, const Vec2& start, const Vec2& object, Rng& rng, const TaskOptions& options) {
-  validate(options);
+  check_options(options);
   Plan plan;
   switch (region) {
     case Region::kUpperLeft: plan = plan_reach(start, object, rng, options); break;

@@ -167,6 +167,8 @@ RefPath time_cruise(Region region, const Geometry& g, double cycle_arc, double c
   return p;
 }
 
+}  // namespace
+
 void check_options(const TaskOptions& o) {
   if (!(o.dt > 0.0 && o.dt <= 0.1)) throw std::invalid_argument("TaskOptions::dt must be in (0, 0.1] s");
   if (!(o.max_speed > 0.0 && o.max_speed <= scene::kMaxHandSpeed)) {
@@ -177,8 +179,6 @@ void check_options(const TaskOptions& o) {
     throw std::invalid_argument("TaskOptions::variability must be in [0, 2]");
   }
 }
-
-}  // namespace
 
 std::uint64_t Rng::next() {
   std::uint64_t z = (state_ += 0x9E3779B97F4A7C15ull);

@@ -96,6 +96,10 @@ struct TaskOptions {
   double onset = 0.3;
 };
 
+//! Throws std::invalid_argument naming the field unless dt is in (0, 0.1] s, max_speed in (0,
+//! scene::kMaxHandSpeed], onset in [0, 1) and variability in [0, 2]. Every generator calls it.
+void check_options(const TaskOptions& options);
+
 //! "reach", "S", "encircle", "square", "loop", "around" for regions 1..6.
 const char* task_name(Region region);
 //! Region from its number 1..scene::kNumRegions; throws std::invalid_argument otherwise.
