@@ -1,0 +1,15 @@
+# Tests of the measurement tools: tools/bench-peers (ilogmr against the Python local GMR) and
+# tools/bench-compare (its arguments only: building another commit takes minutes). They check
+# that the tools run and print well-formed, finite fields, never a timing.
+set(_bench_env "ILOGMR_BIN=${CMAKE_BINARY_DIR}/bin;ILOGMR_PYTHON=${ILOGMR_PYTHON}")
+set(_num "[0-9][0-9.e+-]*")
+add_test(NAME bench_peers_smoke COMMAND ${CMAKE_SOURCE_DIR}/tools/bench-peers --queries 5 --case arm)
+set_tests_properties(bench_peers_smoke PROPERTIES LABELS "core;script" TIMEOUT 180 ENVIRONMENT "${_bench_env}"
+  PASS_REGULAR_EXPRESSION "peers case=arm M=3 queries=5 python_p50_us=${_num} ilogmr_p50_us=${_num} ratio=${_num} max_rel_diff=${_num} median_rel_diff=${_num}\n(.|\n)*peers case=arm M=1 queries=5 python_p50_us=${_num} ilogmr_p50_us=${_num} ratio=${_num} max_rel_diff=${_num} median_rel_diff=${_num}\n")
+add_test(NAME bench_compare_help COMMAND ${CMAKE_SOURCE_DIR}/tools/bench-compare --help)
+set_tests_properties(bench_compare_help PROPERTIES LABELS "core;script" TIMEOUT 30
+  PASS_REGULAR_EXPRESSION "tools/bench-compare \\[options\\] REV \\[-- ilogmr-bench args\\]")
+# An unknown revision: exit status 2 and a message naming it, before any build.
+add_test(NAME bench_compare_bad_rev COMMAND bash -c
+  "out=$(${CMAKE_SOURCE_DIR}/tools/bench-compare no-such-rev-xyz 2>&1); rc=$?; echo \"$out\"; [[ $rc == 2 && $out == *\"unknown revision 'no-such-rev-xyz'\"* ]]")
+set_tests_properties(bench_compare_bad_rev PROPERTIES LABELS "core;script" TIMEOUT 30)
