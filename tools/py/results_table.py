@@ -31,7 +31,7 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("results", nargs="+", help="results.json of ilogmr-experiment runs")
     ap.add_argument("--label", action="append", default=[], help="column label per file, in order")
-    a = ap.parse_args()
+    a = ap.parse_intermixed_args()
     runs = [load(p) for p in a.results]
     labels = a.label + [p.rsplit("/", 2)[-2] for p in a.results[len(a.label):]]
     tasks = sorted({int(t) for r in runs for t in r.get("in_area", {})})
