@@ -2,6 +2,7 @@
 #include <unistd.h>
 #include <CLI/CLI.hpp>
 
+#include <algorithm>
 #include <climits>
 #include <cstdio>
 #include <string>
@@ -131,6 +132,8 @@ int main(int argc, char** argv) {
       "figures to --out."};
   add_options(app, cfg, no_plots);
   CLI11_PARSE(app, argc, argv);
+  std::sort(cfg.tasks.begin(), cfg.tasks.end());  // --tasks 2,1,2 teaches 1 and 2 (the teacher dedups too)
+  cfg.tasks.erase(std::unique(cfg.tasks.begin(), cfg.tasks.end()), cfg.tasks.end());
   apply_quick(app, cfg);
   if (no_plots) cfg.python.clear();
   ilogmr::runner::install_signal_handlers();
