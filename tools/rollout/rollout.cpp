@@ -138,6 +138,7 @@ void print_diagnosis(Model& m, const std::vector<Demo>& demos, int num_neighbors
       for (std::size_t k = 0; k + 1 < demo.ys.size() / 2; k += 10)
         diagnose_state(m, demo.xs.data() + arm::kStateDim * k, task, demos, demo_of, nb, p, d);
     }
+    if (d.count == 0) continue;  // a task not taught (--tasks)
     const double c = d.count;
     std::printf(
         "task %d: mean E_f at demonstrated states [rad] %.3f / %.3f / %.3f; demonstrations among the "
