@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -213,7 +214,8 @@ TEST(Learner, ConcurrentInsertsWhileTheControlThreadPredicts) {
   Learner learner(options(), demos, 100000);
   learner.start();
   std::atomic<bool> done{false};
-  std::int64_t predictions = 0, failures = 0;
+  std::atomic<std::int64_t> predictions{0};
+  std::int64_t failures = 0;
   std::thread control([&] {
     Prediction p;
     const auto x = query_of(demos[0]);
@@ -223,6 +225,14 @@ TEST(Learner, ConcurrentInsertsWhileTheControlThreadPredicts) {
       ++predictions;
     }
   });
+  // Counts, not time: the control thread must be predicting before the first insert and must
+  // keep predicting on the swapped-in models after the last one, however slow the machine.
+  const auto wait_for_predictions = [&](std::int64_t target) {
+    const auto deadline = std::chrono::steady_clock::now() + 20s;
+    while (predictions.load() < target && std::chrono::steady_clock::now() < deadline) std::this_thread::sleep_for(1ms);
+    return predictions.load() >= target;
+  };
+  ASSERT_TRUE(wait_for_predictions(1));
   const auto more = ctltest::reach_demos(8, 100, 99);
   for (const auto& d : more) {
     Demo renamed = d;
@@ -231,10 +241,10 @@ TEST(Learner, ConcurrentInsertsWhileTheControlThreadPredicts) {
     if (d.id == 3) learner.submit_delete(demos[1].id);
   }
   ASSERT_TRUE(learner.wait_idle(20s));
-  std::this_thread::sleep_for(30ms);
+  const bool kept_predicting = wait_for_predictions(predictions.load() + 10);
   done = true;
   control.join();
-  EXPECT_GT(predictions, 10);
+  EXPECT_TRUE(kept_predicting);
   EXPECT_EQ(failures, 0);
   EXPECT_EQ(learner.store_size(), 150 + 800);
   EXPECT_EQ(learner.demos(), 3 + 8);
