@@ -26,6 +26,7 @@ find_package(nanoflann REQUIRED)
 find_package(box2d REQUIRED)
 find_package(SQLite3 REQUIRED)
 find_package(CLI11 REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
 find_package(Threads REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(LCM REQUIRED IMPORTED_TARGET lcm)   # Debian's LCM 1.3.1 ships pkg-config only
