@@ -155,6 +155,47 @@ TEST(ControllerConfig, UnknownKeyInFileIsAnError) {
   }
 }
 
+TEST(ControllerConfig, TaskSpaceFileSetsTheFramings) {
+  ctltest::TempDir dir;
+  const std::string file = dir.file("two.json");
+  write(file, R"({"dim": 2, "points": ["hand", "start", "base", "object"], "controlled": "hand",
+    "state": ["hand - start", "hand - base", "hand - object", "object - base"],
+    "framings": [{"name": "start", "vectors": ["hand - start", "hand - base", "object - base"]},
+                 {"name": "object", "vectors": ["hand - object"]}]})");
+  ControllerConfig c;
+  const auto r = parse({"--task-space", file}, c);
+  ASSERT_TRUE(r.run) << r.message;
+  EXPECT_EQ(c.model.framings, (std::vector<std::vector<int>>{{0, 1, 2, 3, 6, 7}, {4, 5}}));
+  EXPECT_EQ(c.model.state_dim, ilogmr::arm::kStateDim);
+  ControllerConfig shipped;
+  ASSERT_TRUE(
+      parse({"--task-space", std::string(ILOGMR_SOURCE_DIR) + "/src/protocol/task_spaces/arm.json"}, shipped).run);
+  EXPECT_EQ(shipped.model.framings, ilogmr::arm::paper_framings());
+}
+
+TEST(ControllerConfig, TaskSpaceTheArmCannotCarryIsRefusedNamingTheKey) {
+  ctltest::TempDir dir;
+  const std::string file = dir.file("other.json");
+  write(file, R"({"dim": 2, "points": ["hand", "start", "base", "object"], "controlled": "hand",
+    "state": ["hand - object", "hand - start", "hand - base", "object - base"],
+    "framings": [{"name": "all", "vectors": ["hand - object", "hand - start", "hand - base", "object - base"]}]})");
+  ControllerConfig c;
+  auto r = parse({"--task-space", file}, c);
+  EXPECT_FALSE(r.run);
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.message.find(file + ": /state: must be the arm's [hand - start, hand - base"), std::string::npos)
+      << r.message;
+  write(file, "{\"dim\": 3}");
+  r = parse({"--task-space", file}, c);
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.message.find(file + ": /points: missing"), std::string::npos) << r.message;
+  r = parse({"--task-space", std::string(ILOGMR_SOURCE_DIR) + "/src/protocol/task_spaces/hand3d.json"}, c);
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.message.find("hand3d.json: /dim: arm_state_t carries 2-D points"), std::string::npos) << r.message;
+  r = parse({"--task-space", file, "--framings", "all"}, c);
+  EXPECT_EQ(r.exit_code, 2) << "--task-space and --framings exclude each other";
+}
+
 TEST(ControllerConfig, MissingFileIsAnError) {
   ControllerConfig c;
   const auto r = parse({"--config", "/nonexistent/ctl.toml"}, c);

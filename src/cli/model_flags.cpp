@@ -57,11 +57,12 @@ void add_model_flags(CLI::App& app, Options& o) {
   });
 }
 
-void add_arm_framings_flag(CLI::App& app, Options& o) {
-  app.add_option_function<std::string>(
-         "--framings",
-         [&o](const std::string& v) { o.framings = v == "all" ? arm::all_dims_framing() : arm::paper_framings(); },
-         "paper: the paper's F1, F2, F3; all: one framing over all 8 dimensions (the no-framing baseline)")
+CLI::Option* add_arm_framings_flag(CLI::App& app, Options& o) {
+  return app
+      .add_option_function<std::string>(
+          "--framings",
+          [&o](const std::string& v) { o.framings = v == "all" ? arm::all_dims_framing() : arm::paper_framings(); },
+          "paper: the paper's F1, F2, F3; all: one framing over all 8 dimensions (the no-framing baseline)")
       ->check(CLI::IsMember({"paper", "all"}))
       ->default_str(arm_framings_name(o));
 }

@@ -8,6 +8,7 @@
 
 namespace CLI {
 class App;
+class Option;
 }  // namespace CLI
 
 namespace ilogmr::cli {
@@ -32,7 +33,8 @@ void add_model_flags(CLI::App& app, Options& o);
 
 //! Adds --framings paper|all for the arm's 8-D state: paper = the paper's F1, F2, F3
 //! (arm::paper_framings()), all = one framing over all 8 dimensions (arm::all_dims_framing()).
-void add_arm_framings_flag(CLI::App& app, Options& o);
+//! Returns the option (e.g. for excludes()).
+CLI::Option* add_arm_framings_flag(CLI::App& app, Options& o);
 
 //! Flag value of a conditioning ("own", "all").
 std::string conditioning_name(Conditioning c);

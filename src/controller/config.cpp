@@ -9,12 +9,31 @@
 #include "cli/model_flags.hpp"
 #include "cli/parse_exit.hpp"
 #include "ilogmr/controller_mode_t.hpp"
+#include "protocol/task_space.hpp"
 
 namespace ilogmr::controller {
 
 namespace {
 
 [[noreturn]] void fail(const std::string& what) { throw std::invalid_argument("ControllerConfig::" + what); }
+
+// The framings of a task space read by a controller of arm_state_t: its states and the store's
+// samples are the arm's four vectors, so only the framings may differ from the paper's.
+std::vector<std::vector<int>> arm_framings_of(const task::TaskSpace& ts, const std::string& source) {
+  const task::TaskSpace arm = task::arm_task_space();
+  const auto names = [](const task::TaskSpace& t) {
+    std::string s;
+    for (const auto& v : t.state) s += (s.empty() ? "" : ", ") + v.name;
+    return s;
+  };
+  if (ts.dim != 2) throw std::invalid_argument(source + ": /dim: arm_state_t carries 2-D points");
+  if (ts.points[static_cast<std::size_t>(ts.controlled)] != "hand")
+    throw std::invalid_argument(source + ": /controlled: arm_state_t's commands move the hand");
+  if (names(ts) != names(arm))
+    throw std::invalid_argument(source + ": /state: must be the arm's [" + names(arm) + "] (got [" + names(ts) +
+                                "]): arm_state_t and the store's samples carry that state");
+  return ts.framing_dims();
+}
 
 std::string num(double v) {
   std::ostringstream os;
@@ -145,7 +164,12 @@ ParseResult parse_command_line(int argc, const char* const* argv, ControllerConf
   app.add_option("--mode", mode, "Initial mode: idle, teach (both silent) or reproduce (commands the arm)")
       ->check(CLI::IsMember({"idle", "teach", "reproduce"}))
       ->capture_default_str();
-  cli::add_arm_framings_flag(app, c.model);
+  auto* framings_flag = cli::add_arm_framings_flag(app, c.model);
+  app.add_option("--task-space", c.task_space_path,
+                 "Task space file (JSON: points, state vectors, framings; see src/protocol/task_spaces/). With "
+                 "arm_state_t its state must be the arm's four vectors; the framings are free")
+      ->check(CLI::ExistingFile)
+      ->excludes(framings_flag);
   cli::add_model_flags(app, c.model);
   app.add_option("--capacity", c.model.capacity, "Most samples the model holds (stored in chunks as they arrive)")
       ->capture_default_str();
@@ -190,6 +214,16 @@ ParseResult parse_command_line(int argc, const char* const* argv, ControllerConf
   c.initial_mode = controller_mode_t::IDLE;
   if (mode == "teach") c.initial_mode = controller_mode_t::TEACH;
   if (mode == "reproduce") c.initial_mode = controller_mode_t::REPRODUCE;
+  if (!c.task_space_path.empty()) {
+    try {
+      c.model.framings = arm_framings_of(task::load_task_space(c.task_space_path), c.task_space_path);
+      c.model.validate();
+    } catch (const std::invalid_argument& e) {
+      result.exit_code = cli::kExitUsage;
+      result.message = std::string("ilogmr-controller: invalid task space: ") + e.what() + "\n";
+      return result;
+    }
+  }
   c.limits.workspace_min = {workspace[0], workspace[1]};
   c.limits.workspace_max = {workspace[2], workspace[3]};
   try {

@@ -39,6 +39,9 @@ struct ControllerConfig {
   double teach_timeout_s = 300.0;               //!< [s] a BEGIN without END gives up TEACH after this (0: never)
   bool quiet = false;                           //!< no progress lines (errors and the exit summary stay)
   std::string config_file;                      //!< the configuration file read (empty: none)
+  //! Task space file (--task-space; empty: the arm's built-in space). With arm_state_t only its
+  //! framings may differ from the arm's (see src/protocol/task_space.hpp).
+  std::string task_space_path;
 
   //! Throws std::invalid_argument naming the field and the broken constraint (the model's by
   //! Options::validate()).
