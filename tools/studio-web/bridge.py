@@ -36,6 +36,7 @@ FINISH_TOL = 0.003  # [m] after release, track the last pointer point until this
 FINISH_S = 1.0
 MIN_STATES = 10  # a stroke shorter than this many states is a click: cancelled, not stored
 PHASE_TIMEOUT_S = 10.0  # reset / settle must finish within this
+AUTO_RESET_S = 0.5  # [s] after END the hand is put back at the start, ready for the next one
 MISSING_S = 1.0  # a process is reported missing after this long without its messages
 
 
@@ -59,9 +60,8 @@ class Stroke:
 
     def __init__(self, owner, x, y, now):
         self.owner = owner
-        self.phase = "reset"  # reset -> settle -> run -> finish -> (END)
+        self.phase = "settle"  # settle (hand at rest at the start) -> run -> finish (released) -> END
         self.phase_since = now
-        self.episode_before = None
         self.episode = None
         self.target = (x, y)
         self.history = [(now, x, y)]  # pointer positions with their arrival time (bridge clock)
@@ -110,7 +110,7 @@ class Bridge:
         self.pending_commit = None  # wall time of an END not yet confirmed by a COMMITTED
         self.recorder_missing = False
         self.last_message = ""
-        self.episode_points = []
+        self.reset_at = None
 
     # ---------------------------------------------------------------- LCM in
     def on_state(self, _chan, data):
@@ -202,17 +202,16 @@ class Bridge:
             return "a demonstration is already in progress"
         if math.hypot(x - s.hand[0], y - s.hand[1]) > GRAB_RADIUS:
             return "press on the hand to teach"
-        now = time.monotonic()
-        st = Stroke(ws, x, y, now)
         if self.status is not None and self.status.mode == self.t.controller_mode_t.REPRODUCE:
             self.publish_mode(self.t.controller_mode_t.IDLE)  # the person takes over
-        st.episode_before = s.episode_id
-        st.start = (s.start[0], s.start[1])
-        st.object = (s.object[0], s.object[1])
-        # Every demonstration starts at the scene's start, at rest: the hand is put back there first.
-        self.publish_reset(st.object, st.start)
+        if math.hypot(s.hand[0] - s.start[0], s.hand[1] - s.start[1]) > SETTLE_TOL:
+            # Every demonstration starts at the scene's start: the hand is put back there first.
+            self.publish_reset(s.object, s.start)
+            return "the hand is back at the start: press on it to teach"
+        now = time.monotonic()
+        st = Stroke(ws, x, y, now)
+        st.episode = s.episode_id
         self.stroke = st
-        log("stroke: resetting the scene, then BEGIN")
         return ""
 
     def stroke_cancel(self, why):
@@ -235,7 +234,7 @@ class Bridge:
         if st is None or st.released_at is not None:
             return
         st.released_at = time.monotonic()
-        if st.phase in ("reset", "settle"):
+        if st.phase == "settle":
             self.stroke_cancel("released before the hand was ready")
         else:
             st.phase = "finish"
@@ -244,11 +243,6 @@ class Bridge:
         st = self.stroke
         now = time.monotonic()
         hand = (s.hand[0], s.hand[1])
-        if st.phase == "reset":
-            if s.episode_id != st.episode_before:
-                st.phase, st.phase_since, st.episode = "settle", now, s.episode_id
-            self.command(s, 0.0, 0.0)
-            return
         if s.episode_id != st.episode:
             return self.stroke_cancel("the scene was reset during the demonstration")
         if st.phase == "settle":
@@ -275,6 +269,7 @@ class Bridge:
                 self.publish_event(self.t.demo_event_t.END)
                 self.counts["demos_ended"] += 1
                 self.pending_commit = now
+                self.reset_at = now + AUTO_RESET_S  # then the hand goes back to the start
                 self.last_message = "demonstration of %.2f s sent to the recorder" % (st.states * 0.01)
                 log("END after %d states" % st.states)
                 return
@@ -427,8 +422,12 @@ class Bridge:
             ticks += 1
             st = self.stroke
             now = time.monotonic()
+            if self.reset_at is not None and now >= self.reset_at:
+                self.reset_at = None
+                if st is None and self.state is not None:
+                    self.publish_reset(self.state.object, self.state.start)
             if st is not None:
-                if st.phase in ("reset", "settle") and now - st.phase_since > PHASE_TIMEOUT_S:
+                if st.phase == "settle" and now - st.phase_since > PHASE_TIMEOUT_S:
                     self.stroke_cancel("the arm did not reach the start within %.0f s" % PHASE_TIMEOUT_S)
                 elif now - self.state_wall > MISSING_S:
                     self.stroke_cancel("no arm state for %.0f s" % MISSING_S)

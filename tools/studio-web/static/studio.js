@@ -3,7 +3,7 @@
 // (published on the canvas as data-x0, data-y1, data-scale for tests and tools).
 "use strict";
 (function () {
-  const X0 = -0.85, Y1 = 1.40, S = 400;
+  const X0 = -0.80, Y1 = 1.38, S = 360;
   const LINKS = [0.55, 0.45, 0.35];
   const WS_MIN = [-0.75, 0.15], WS_MAX = [0.75, 1.30];
   const MODES = ["IDLE", "TEACH", "REPRODUCE", "LOADING"];

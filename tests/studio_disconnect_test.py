@@ -1,0 +1,143 @@
+"""The studio's bridge against the real sim, recorder and controller (tools/studio on a private bus), driven
+by a WebSocket client in place of the page:
+  1. a WebSocket from another origin is refused (403) and counted; a malformed and an oversized message are
+     rejected and counted, and the connection goes on;
+  2. a complete stroke is stored (the recorder commits one demonstration): the control for 3;
+  3. a browser killed (SIGKILL) mid-stroke: the bridge publishes CANCEL, no END, and the store still holds
+     one demonstration only; nothing half-stored.
+Checked on the bus and in the store, not in the bridge's words.
+"""
+
+import asyncio
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import studio_lib as L  # noqa: E402
+
+
+async def stroke_client(http, origin, seconds, finish, ready_file=None):
+    """Presses on the hand, drags it up-left for `seconds`, releases if finish. Writes ready_file once the
+    bridge reports the demonstration running."""
+    import aiohttp
+    async with aiohttp.ClientSession() as s:
+        async with s.ws_connect(http + "ws", headers={"Origin": origin}) as ws:
+            frame = {}
+
+            async def reader():
+                async for m in ws:
+                    d = json.loads(m.data)
+                    if d["type"] == "frame":
+                        frame.update(d)
+            task = asyncio.create_task(reader())
+            t0 = time.monotonic()
+            while "state" not in frame or abs(frame["state"]["hand"][0] - frame["state"]["start"][0]) > 0.003 \
+                    or abs(frame["state"]["hand"][1] - frame["state"]["start"][1]) > 0.003:
+                await asyncio.sleep(0.05)
+                if time.monotonic() - t0 > 30:
+                    raise SystemExit("client: no state with the hand at the start")
+            h = frame["state"]["hand"]
+            await ws.send_str(json.dumps({"type": "stroke_begin", "x": h[0], "y": h[1]}))
+            t0 = time.monotonic()
+            announced = False
+            while time.monotonic() - t0 < seconds:
+                u = (time.monotonic() - t0) / seconds
+                await ws.send_str(json.dumps({"type": "stroke_move", "x": h[0] - 0.25 * u, "y": h[1] + 0.25 * u}))
+                if ready_file and not announced and frame.get("stroke") == "run":
+                    open(ready_file, "w").close()
+                    announced = True
+                await asyncio.sleep(0.016)
+            if finish:
+                await ws.send_str(json.dumps({"type": "stroke_end"}))
+                t0 = time.monotonic()
+                while frame.get("stroke") is not None and time.monotonic() - t0 < 10:
+                    await asyncio.sleep(0.05)
+            else:
+                await asyncio.sleep(60)  # killed here
+            task.cancel()
+
+
+async def bad_input(studio):
+    import aiohttp
+    origin = "http://127.0.0.1:%d" % studio.port
+    async with aiohttp.ClientSession() as s:
+        try:
+            async with s.ws_connect(studio.http + "ws", headers={"Origin": "http://evil.example:%d" % studio.port}):
+                L.fail("a WebSocket from another origin was accepted")
+        except aiohttp.WSServerHandshakeError as e:
+            if e.status != 403:
+                L.fail("other origin: status %d, expected 403" % e.status)
+        async with s.ws_connect(studio.http + "ws", headers={"Origin": origin}) as ws:
+            await ws.send_str("{not json")
+            await ws.send_str(json.dumps({"type": "scene", "object": [0.1, 0.2], "start": "x" * 2000}))
+            await ws.send_bytes(b"\x00\x01")
+            await ws.send_str(json.dumps({"type": "reproduce", "on": 1}))
+            await asyncio.sleep(0.5)
+            if ws.closed:
+                L.fail("the bridge closed the connection on a bad message")
+        async with s.get(studio.http + "stats.json") as r:
+            stats = await r.json()
+    if stats["rejected_origin"] < 1:
+        L.fail("the refused origin was not counted: %s" % stats)
+    want = {"malformed": 1, "oversized": 1, "binary": 1, "wrong_type": 1}
+    for k, n in want.items():
+        if stats["rejected"][k] != n:
+            L.fail("rejected[%s] = %d, expected %d: %s" % (k, stats["rejected"][k], n, stats))
+    print("ok: other origin refused, 4 bad messages rejected and counted: %s" % stats["rejected"])
+
+
+def main():
+    if len(sys.argv) > 1 and sys.argv[1] == "--client":
+        http, origin, ready = sys.argv[2:5]
+        asyncio.run(stroke_client(http, origin, 30.0, False, ready))
+        return
+    wd = L.workdir("studio-disconnect")
+    studio = L.Studio(wd)
+    bus = L.Bus(studio.url)
+    origin = "http://127.0.0.1:%d" % studio.port
+    try:
+        L.wait_for(lambda: bus.last_state() is not None, 30, "a state from ilogmr-sim")
+        asyncio.run(bad_input(studio))
+        # 2. a complete stroke is stored
+        t0 = time.monotonic()
+        asyncio.run(stroke_client(studio.http, origin, 1.5, True))
+        E = bus.t.demo_event_t
+        L.wait_for(lambda: E.COMMITTED in bus.event_types(t0), 30, "the recorder's COMMITTED")
+        if len(studio.stored_demos()) != 1:
+            L.fail("a complete stroke: %d demonstrations stored, expected 1" % len(studio.stored_demos()))
+        print("ok: a complete stroke is stored: %s" % studio.stored_demos())
+        # 3. a browser killed mid-stroke
+        ready = os.path.join(wd, "running")
+        t1 = time.monotonic()
+        child = subprocess.Popen([sys.executable, os.path.abspath(__file__), "--client", studio.http, origin, ready])
+        L.wait_for(lambda: os.path.exists(ready) or child.poll() is not None, 60, "the stroke to run")
+        if child.poll() is not None:
+            L.fail("the stroke client exited with %s before its stroke ran" % child.returncode)
+        time.sleep(0.7)  # well inside the demonstration
+        child.send_signal(signal.SIGKILL)
+        child.wait()
+        L.wait_for(lambda: E.CANCEL in bus.event_types(t1), 20, "CANCEL after the browser was killed")
+        time.sleep(2.0)  # a commit, if one were wrongly made, is published within this
+        types = bus.event_types(t1)
+        if E.BEGIN not in types:
+            L.fail("no BEGIN: the killed stroke never started (test broken)")
+        if E.END in types or E.COMMITTED in types:
+            L.fail("a killed stroke was ended or committed: events %s" % types)
+        if len(studio.stored_demos()) != 1:
+            L.fail("after the kill the store holds %s, expected only the first demonstration" % studio.stored_demos())
+        print("ok: a browser killed mid-stroke: CANCEL, nothing stored (events %s)" % types)
+    except SystemExit:
+        studio.dump()
+        raise
+    finally:
+        bus.close()
+        studio.stop()
+    print("studio_disconnect_test: passed")
+
+
+if __name__ == "__main__":
+    main()
