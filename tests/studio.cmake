@@ -14,3 +14,6 @@ endfunction()
 ilogmr_add_studio_test(studio_decoder_test studio_decoder_test.py TIMEOUT 300)
 # Bad WebSocket input counted; a complete stroke stored; a browser killed mid-stroke stores nothing.
 ilogmr_add_studio_test(studio_disconnect_test studio_disconnect_test.py TIMEOUT 300)
+# The real-browser test: headless Chromium teaches two tasks by pointer, reproduces each on a new scene,
+# checks on the bus. Screenshots: build/tests/studio_browser_test/. Skipped (77) only without Chromium.
+ilogmr_add_studio_test(studio_browser_test studio_browser_test.py TIMEOUT 400)

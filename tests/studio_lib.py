@@ -153,19 +153,18 @@ class Bus:
         with self.lock:
             return self.states[-1] if self.states else None
 
-    def episode_states(self, since, obj, tol=1e-6):
-        """States after `since` of the first episode showing the object at obj."""
+    def episode_states(self, after_episode):
+        """States of the first episode numbered above after_episode (the next scene reset's)."""
         with self.lock:
             out, ep = [], None
             for st in self.states:
-                if st[0] < since:
+                if st[1] <= after_episode:
                     continue
-                if ep is None and abs(st[4][0] - obj[0]) < tol and abs(st[4][1] - obj[1]) < tol:
+                if ep is None:
                     ep = st[1]
-                if ep is not None and st[1] == ep:
-                    out.append(st)
-                elif ep is not None and st[1] != ep:
+                if st[1] != ep:
                     break
+                out.append(st)
             return out
 
     def close(self):

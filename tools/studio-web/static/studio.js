@@ -21,7 +21,7 @@
   const toPx = (p) => [(p[0] - X0) * S, (Y1 - p[1]) * S];
   function toRobot(ev) {
     const r = canvas.getBoundingClientRect();
-    return [X0 + (ev.clientX - r.left) / S, Y1 - (ev.clientY - r.top) / S];
+    return [X0 + (ev.clientX - r.left - canvas.clientLeft) / S, Y1 - (ev.clientY - r.top - canvas.clientTop) / S];
   }
   const dist = (a, b) => Math.hypot(a[0] - b[0], a[1] - b[1]);
   function send(m) { if (ws && ws.readyState === 1) ws.send(JSON.stringify(m)); }
