@@ -4,7 +4,8 @@ by a WebSocket client in place of the page:
      rejected and counted, and the connection goes on;
   2. a complete stroke is stored (the recorder commits one demonstration): the control for 3;
   3. a browser killed (SIGKILL) mid-stroke: the bridge publishes CANCEL, no END, and the store still holds
-     one demonstration only; nothing half-stored.
+     one demonstration only; nothing half-stored;
+  4. export CSV returns the stored demonstration; delete removes it from the store and publishes DELETED.
 Checked on the bus and in the store, not in the bridge's words.
 """
 
@@ -90,6 +91,27 @@ async def bad_input(studio):
     print("ok: other origin refused, 4 bad messages rejected and counted: %s" % stats["rejected"])
 
 
+async def export_and_delete(studio, bus):
+    import aiohttp
+    async with aiohttp.ClientSession() as s:
+        async with s.get(studio.http + "export.csv") as r:
+            text = await r.text()
+        rows = text.splitlines()
+        if r.status != 200 or not rows or not rows[0].startswith("demo,") or len(rows) < 100:
+            L.fail("export.csv: status %d, %d rows: %r" % (r.status, len(rows), text[:200]))
+        t0 = time.monotonic()
+        async with s.ws_connect(studio.http + "ws", headers={"Origin": "http://127.0.0.1:%d" % studio.port}) as ws:
+            demo_id = studio.stored_demos()[0][0]
+            await ws.send_str(json.dumps({"type": "delete", "id": demo_id}))
+            deadline = time.monotonic() + 20
+            while studio.stored_demos() and time.monotonic() < deadline:
+                await asyncio.sleep(0.1)
+    if studio.stored_demos():
+        L.fail("delete: the store still holds %s" % studio.stored_demos())
+    L.wait_for(lambda: bus.t.demo_event_t.DELETED in bus.event_types(t0), 10, "DELETED on the bus")
+    print("ok: export.csv has %d rows; delete removed demonstration %d and published DELETED" % (len(rows), demo_id))
+
+
 def main():
     if len(sys.argv) > 1 and sys.argv[1] == "--client":
         http, origin, ready = sys.argv[2:5]
@@ -130,6 +152,8 @@ def main():
         if len(studio.stored_demos()) != 1:
             L.fail("after the kill the store holds %s, expected only the first demonstration" % studio.stored_demos())
         print("ok: a browser killed mid-stroke: CANCEL, nothing stored (events %s)" % types)
+        # 4. export CSV and delete one, as the page's buttons do
+        asyncio.run(export_and_delete(studio, bus))
     except SystemExit:
         studio.dump()
         raise
