@@ -203,7 +203,7 @@ def main():
         stored = studio.stored_demos()
         if len(stored) != 4:
             L.fail("the store holds %s, expected 4 demonstrations" % stored)
-        L.wait_for(lambda: page.js("return window.studio.frame.status.demos") == 4, 30, "the controller to hold 4")
+        L.wait_for(lambda: page.js("const s = window.studio.frame.status; return s ? s.demos : -1") == 4, 30, "the controller to hold 4")
         # new scenes, not demonstrated
         new_a, new_b = (-0.30, 1.05), (0.30, 0.46)
         reach_a = sum(math.hypot(o[0] - START[0], o[1] - START[1]) for o in demos_a) / 2
