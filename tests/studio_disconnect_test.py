@@ -5,7 +5,8 @@ by a WebSocket client in place of the page:
   2. a complete stroke is stored (the recorder commits one demonstration): the control for 3;
   3. a browser killed (SIGKILL) mid-stroke: the bridge publishes CANCEL, no END, and the store still holds
      one demonstration only; nothing half-stored;
-  4. export CSV returns the stored demonstration; delete removes it from the store and publishes DELETED.
+  4. export CSV returns the stored demonstration; delete removes it from the store and publishes DELETED;
+  5. no banner while all run; the controller stopped -> its banner; the sim stopped -> the arm-state banner.
 Checked on the bus and in the store, not in the bridge's words.
 """
 
@@ -112,6 +113,31 @@ async def export_and_delete(studio, bus):
     print("ok: export.csv has %d rows; delete removed demonstration %d and published DELETED" % (len(rows), demo_id))
 
 
+async def banners(studio):
+    import aiohttp
+    async with aiohttp.ClientSession() as s:
+        async with s.ws_connect(studio.http + "ws", headers={"Origin": "http://127.0.0.1:%d" % studio.port}) as ws:
+            async def next_frame():
+                while True:
+                    m = json.loads((await ws.receive(timeout=10)).data)
+                    if m["type"] == "frame":
+                        return m
+            async def wait_banner(word, present, seconds):
+                deadline = time.monotonic() + seconds
+                while time.monotonic() < deadline:
+                    f = await next_frame()
+                    hits = [b for b in f["banners"] if word in b]
+                    if bool(hits) == present:
+                        return hits
+                L.fail("banner with %r %s after %.0f s" % (word, "never shown" if present else "still shown", seconds))
+            await wait_banner("", False, 10)  # all running: no banner
+            for name, word in (("ilogmr-controller", "controller"), ("ilogmr-sim", "arm state")):
+                t0 = time.monotonic()
+                os.kill(studio.pid(name), signal.SIGTERM)
+                shown = await wait_banner(word, True, 10)
+                print("ok: %s stopped -> banner %r after %.1f s" % (name, shown[0], time.monotonic() - t0))
+
+
 def main():
     if len(sys.argv) > 1 and sys.argv[1] == "--client":
         http, origin, ready = sys.argv[2:5]
@@ -154,6 +180,8 @@ def main():
         print("ok: a browser killed mid-stroke: CANCEL, nothing stored (events %s)" % types)
         # 4. export CSV and delete one, as the page's buttons do
         asyncio.run(export_and_delete(studio, bus))
+        # 5. a missing process is shown: the controller, then the sim, stopped
+        asyncio.run(banners(studio))
     except SystemExit:
         studio.dump()
         raise

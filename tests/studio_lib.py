@@ -90,6 +90,16 @@ class Studio:
                 os.killpg(self.proc.pid, signal.SIGKILL)
                 self.proc.wait()
 
+    def pid(self, name):
+        """The pid of one of the launcher's processes (ilogmr-sim, ilogmr-recorder, ilogmr-controller, bridge)."""
+        path = os.path.join(self.logs, "pids")
+        wait_for(lambda: os.path.exists(path), 30, "the launcher's pids file")
+        for line in open(path):
+            n, p = line.split()
+            if n == name:
+                return int(p)
+        fail("no %s in %s" % (name, path))
+
     def stored_demos(self):
         """[(id, samples)] from the store (read-only)."""
         import sqlite3
