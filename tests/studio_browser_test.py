@@ -5,7 +5,8 @@ pointer events only:
           the object (a reach: the experiment's task 1);
   task B, lower-right corner: the object dragged there, two demonstrations drawn to a point 0.1 m below
           the object, passing left of it (ends at an offset from the object: the experiment's task 6 idea);
-then for a new scene of each (the object dragged to a place not demonstrated) presses Reproduce and checks ON
+a stroke cancelled by Escape in between stores nothing; then for a new scene of each (the object dragged to a
+place not demonstrated) presses Reproduce (the button for A, Space for B) and checks ON
 THE BUS (its own LCM subscriber) that the hand did the task, with the experiment's criteria
 (tools/runner/metrics.hpp): A ends within 0.15 x the reach size of the object; B ends within 0.15 x the reach
 size of the demonstrations' final offset from the object, and not on the object. It also checks that the page
@@ -94,6 +95,30 @@ class Page:
         ab.pointer_action.pointer_up()
         ab.perform()
 
+    def press_key(self, key):
+        from selenium.webdriver.common.action_chains import ActionChains
+        ActionChains(self.d).send_keys(key).perform()
+
+    def cancelled_stroke(self, path, step_ms):
+        """Presses on path[0] and moves along path, presses Escape while still holding, then releases."""
+        from selenium.webdriver.common.actions.action_builder import ActionBuilder
+        from selenium.webdriver.common.actions.pointer_input import PointerInput
+        from selenium.webdriver.common.actions import interaction
+        from selenium.webdriver.common.keys import Keys
+        mouse = PointerInput(interaction.POINTER_MOUSE, "mouse")
+        ab = ActionBuilder(self.d, mouse=mouse, duration=step_ms)
+        px = self.pixels(path)
+        ab.pointer_action.move_to_location(*px[0])
+        ab.pointer_action.pointer_down()
+        for x, y in px[1:]:
+            ab.pointer_action.move_to_location(x, y)
+        ab.perform()  # the button stays pressed
+        self.press_key(Keys.ESCAPE)
+        time.sleep(0.3)
+        up = ActionBuilder(self.d, mouse=mouse)
+        up.pointer_action.pointer_up()
+        up.perform()
+
     def move_object(self, target):
         s = self.state()
         self.drag([s["object"], ((s["object"][0] + target[0]) / 2, (s["object"][1] + target[1]) / 2), target], 50)
@@ -151,12 +176,33 @@ def teach(page, bus, end, bulge, name):
     print("ok: taught %s" % name, flush=True)
 
 
-def reproduce(page, bus, obj, seconds, name):
+def escape_cancels(page, bus, studio, end):
+    """A stroke cancelled with Escape while the button is still held: BEGIN, CANCEL, nothing stored."""
+    E = bus.t.demo_event_t
+    L.wait_for(page.hand_at_start, 30, "the hand at the start before the Escape stroke")
+    before = studio.stored_demos()
+    s = page.state()
+    t0 = time.monotonic()
+    page.cancelled_stroke(path_to(s["hand"], end, 0.06, 1.0, 20, hold_s=0.0), 20)
+    L.wait_for(lambda: E.CANCEL in bus.event_types(t0), 20, "CANCEL after Escape")
+    time.sleep(2.0)  # a commit, if one were wrongly made, is published within this
+    ev = bus.event_types(t0)
+    if E.BEGIN not in ev or E.END in ev or E.COMMITTED in ev or studio.stored_demos() != before:
+        L.fail("Escape: events %s, store %s (was %s)" % (ev, studio.stored_demos(), before))
+    print("ok: Escape cancelled a stroke in progress (events %s), nothing stored" % ev, flush=True)
+
+
+def reproduce(page, bus, obj, seconds, name, use_space=False):
     """Moves the object to obj (a new scene), presses Reproduce, returns the episode's states from the bus."""
     obj = page.move_object(obj)
     L.wait_for(page.hand_at_start, 30, "the hand at the start before reproducing %s" % name)
+    from selenium.webdriver.common.keys import Keys
+    toggle = (lambda: page.press_key(Keys.SPACE)) if use_space else page.click_reproduce
     episode = bus.last_state()[1]
-    page.click_reproduce()  # resets the scene (a new episode), then REPRODUCE
+    t0 = time.monotonic()
+    frames0 = page.js("return window.studio.frames")
+    toggle()  # resets the scene (a new episode), then REPRODUCE
+    L.wait_for(lambda: 2 in [m for _, m in bus.modes if _ >= t0], 10, "REPRODUCE requested on the bus")
     L.wait_for(lambda: page.js("const s = window.studio.frame.status; return s && s.mode === 2"), 10,
                "the controller in REPRODUCE")
     time.sleep(1.0)
@@ -165,7 +211,9 @@ def reproduce(page, bus, obj, seconds, name):
     bars = page.js("return Array.from(document.querySelectorAll('#weights .fill')).map(e => e.style.width)")
     time.sleep(seconds - 1.0)
     page.shot("reproduced_" + name)
-    page.click_reproduce()  # back to IDLE
+    fps = (page.js("return window.studio.frames") - frames0) / (time.monotonic() - t0)
+    print("  the page received %.0f frames/s while reproducing (the bridge sends at most 60)" % fps, flush=True)
+    toggle()  # back to IDLE
     L.wait_for(lambda: page.js("const s = window.studio.frame.status; return s && s.mode === 0"), 10,
                "the controller back in IDLE")
     states = bus.episode_states(episode)
@@ -194,6 +242,8 @@ def main():
         for i, obj in enumerate(demos_a):
             demos_a[i] = obj = page.move_object(obj)
             teach(page, bus, obj, 0.06, "A%d" % (i + 1))
+            if i == 0:
+                escape_cancels(page, bus, studio, obj)
         # task B: lower-right, to 0.1 m below the object, passing left of it
         offset_b = (0.0, -0.10)
         demos_b = [(0.27, 0.48), (0.33, 0.44)]
@@ -215,7 +265,7 @@ def main():
               % (d, REACH_TOL * reach_a), flush=True)
         if d > REACH_TOL * reach_a:
             L.fail("task A not reproduced: the hand ends %.3f m from the object" % d)
-        sb, new_b = reproduce(page, bus, new_b, 5.0, "B")
+        sb, new_b = reproduce(page, bus, new_b, 5.0, "B", use_space=True)  # the keyboard's toggle
         hand = sb[-1][2]
         off = (hand[0] - new_b[0], hand[1] - new_b[1])
         e = math.hypot(off[0] - offset_b[0], off[1] - offset_b[1])
