@@ -29,7 +29,6 @@ import studio_protocol as proto  # noqa: E402
 
 MAX_HAND_SPEED = 0.6  # [m/s] scene::kMaxHandSpeed
 WORKSPACE = ((-0.75, 0.15), (0.75, 1.30))  # scene::kWorkspaceMin / Max
-LINKS = (0.55, 0.45, 0.35)  # scene::kLinkLengths
 SETTLE_TOL = 0.005  # [m] the teacher's --settle-tol
 GRAB_RADIUS = 0.06  # [m] a stroke must start this close to the hand
 FINISH_TOL = 0.003  # [m] after release, track the last pointer point until this close (or FINISH_S)
@@ -155,9 +154,9 @@ class Bridge:
         if e.type == E.COMMITTED:
             self.pending_commit = None
             self.recorder_missing = False
-            asyncio.get_event_loop().create_task(self.refresh_demos())
+            asyncio.get_running_loop().create_task(self.refresh_demos())
         elif e.type == E.DELETED:
-            asyncio.get_event_loop().create_task(self.refresh_demos())
+            asyncio.get_running_loop().create_task(self.refresh_demos())
 
     # ---------------------------------------------------------------- LCM out
     def publish_event(self, kind):
@@ -385,6 +384,9 @@ class Bridge:
             if self.stroke is not None:
                 self.stroke_cancel("Escape")
         elif k == "scene":
+            (lo, hi) = WORKSPACE
+            if not all(lo[i] <= p[i] <= hi[i] for p in (m["object"], m["start"]) for i in (0, 1)):
+                return "the object and the start must stay inside the workspace box"
             self.stroke_cancel("new scene")
             self.publish_reset(m["object"], m["start"])
             log("scene: object (%.3f, %.3f), start (%.3f, %.3f)" % (m["object"] + m["start"]))
@@ -397,7 +399,7 @@ class Bridge:
             self.publish_mode(M.REPRODUCE if m["on"] else M.IDLE)
             log("mode %s" % ("REPRODUCE" if m["on"] else "IDLE"))
         elif k == "delete":
-            asyncio.get_event_loop().create_task(self.delete_demo(m["id"]))
+            asyncio.get_running_loop().create_task(self.delete_demo(m["id"]))
         return None
 
     async def sender(self, ws, ev):
@@ -475,7 +477,7 @@ def make_app(bridge, allowed_hosts):
         ev = asyncio.Event()
         ev.set()
         bridge.clients[ws] = ev
-        task = asyncio.get_event_loop().create_task(bridge.sender(ws, ev))
+        task = asyncio.get_running_loop().create_task(bridge.sender(ws, ev))
         log("browser connected (%d)" % len(bridge.clients))
         try:
             async for msg in ws:
@@ -526,7 +528,7 @@ async def amain(a):
     lc.subscribe("ILOGMR_STATUS", bridge.on_status)
     lc.subscribe("ILOGMR_COMMAND", bridge.on_command)
     lc.subscribe("ILOGMR_DEMO_EVENT", bridge.on_event)
-    loop = asyncio.get_event_loop()
+    loop = asyncio.get_running_loop()
 
     def readable():
         for _ in range(200):  # drain what is queued, then let the browsers run
