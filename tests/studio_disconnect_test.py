@@ -2,7 +2,8 @@
 by a WebSocket client in place of the page:
   1. a WebSocket from another origin is refused (403) and counted; a malformed and an oversized message are
      rejected and counted, and the connection goes on;
-  2. a complete stroke is stored (the recorder commits one demonstration): the control for 3;
+  2. a complete stroke is stored (the recorder commits one demonstration): the control for 3; meanwhile a
+     second browser that never reads is connected, and every state is still answered (the bus never waits);
   3. a browser killed (SIGKILL) mid-stroke: the bridge publishes CANCEL, no END, and the store still holds
      one demonstration only; nothing half-stored;
   4. export CSV returns the stored demonstration; delete removes it from the store and publishes DELETED;
@@ -61,6 +62,29 @@ async def stroke_client(http, origin, seconds, finish, ready_file=None):
             else:
                 await asyncio.sleep(60)  # killed here
             task.cancel()
+
+
+def stats(studio):
+    import urllib.request
+    with urllib.request.urlopen(studio.http + "stats.json", timeout=5) as r:
+        return json.loads(r.read())
+
+
+def stalled_client(studio, origin):
+    """A WebSocket client that completes the handshake and then never reads (a frozen tab)."""
+    import base64
+    import socket
+    sock = socket.socket(socket.AF_INET, socket.SOCK_STREAM)
+    sock.setsockopt(socket.SOL_SOCKET, socket.SO_RCVBUF, 4096)
+    sock.connect(("127.0.0.1", studio.port))
+    key = base64.b64encode(os.urandom(16)).decode()
+    sock.sendall(("GET /ws HTTP/1.1\r\nHost: 127.0.0.1:%d\r\nUpgrade: websocket\r\nConnection: Upgrade\r\n"
+                  "Sec-WebSocket-Key: %s\r\nSec-WebSocket-Version: 13\r\nOrigin: %s\r\n\r\n"
+                  % (studio.port, key, origin)).encode())
+    head = sock.recv(1024)
+    if not head.startswith(b"HTTP/1.1 101"):
+        L.fail("stalled client: handshake answered %r" % head[:60])
+    return sock
 
 
 async def bad_input(studio):
@@ -150,14 +174,26 @@ def main():
     try:
         L.wait_for(lambda: bus.last_state() is not None, 30, "a state from ilogmr-sim")
         asyncio.run(bad_input(studio))
-        # 2. a complete stroke is stored
+        # 2. a complete stroke is stored, while another browser takes no frame at all (the bridge must not
+        #    wait for it: one command per state all the same)
+        stalled = stalled_client(studio, origin)
+        L.wait_for(lambda: stats(studio)["clients_stalled"] >= 1, 60, "the bridge's sends to the stalled client to wait")
         t0 = time.monotonic()
+        commands0 = bus.teacher_commands
         asyncio.run(stroke_client(studio.http, origin, 1.5, True))
+        if stats(studio)["clients_stalled"] < 1:
+            L.fail("the stalled client was not stalled any more at the stroke's end (test broken)")
         E = bus.t.demo_event_t
         L.wait_for(lambda: E.COMMITTED in bus.event_types(t0), 30, "the recorder's COMMITTED")
-        if len(studio.stored_demos()) != 1:
-            L.fail("a complete stroke: %d demonstrations stored, expected 1" % len(studio.stored_demos()))
-        print("ok: a complete stroke is stored: %s" % studio.stored_demos())
+        stored = studio.stored_demos()
+        if len(stored) != 1:
+            L.fail("a complete stroke: %d demonstrations stored, expected 1" % len(stored))
+        commands = bus.teacher_commands - commands0
+        if commands < stored[0][1]:
+            L.fail("%d teacher commands for a demonstration of %d samples: states went unanswered" % (commands, stored[0][1]))
+        stalled.close()
+        print("ok: a complete stroke is stored: %s, %d FLAG_TEACHER commands, with a stalled browser connected"
+              % (stored, commands))
         # 3. a browser killed mid-stroke
         ready = os.path.join(wd, "running")
         t1 = time.monotonic()

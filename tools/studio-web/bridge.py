@@ -18,6 +18,7 @@ import asyncio
 import json
 import math
 import os
+import socket
 import sqlite3
 import sys
 import tempfile
@@ -36,6 +37,7 @@ FINISH_S = 1.0
 MIN_STATES = 10  # a stroke shorter than this many states is a click: cancelled, not stored
 PHASE_TIMEOUT_S = 10.0  # reset / settle must finish within this
 AUTO_RESET_S = 0.5  # [s] after END the hand is put back at the start, ready for the next one
+SEND_BUFFER_BYTES = 32 * 1024  # [B] per browser: ~20 frames
 MISSING_S = 1.0  # a process is reported missing after this long without its messages
 
 
@@ -100,6 +102,7 @@ class Bridge:
         self.cov_wall = 0.0
         self.stroke = None
         self.clients = {}  # ws -> asyncio.Event (new data to send)
+        self.send_started = {}  # ws -> when its frame being sent was started (None: not sending)
         self.counts = {"rejected_origin": 0, "rejected_messages": 0, "states": 0, "frames_sent": 0,
                        "frames_skipped": 0, "demos_ended": 0, "demos_cancelled": 0, "commands": 0}
         self.rejected = {r: 0 for r in proto.REASONS}
@@ -410,10 +413,12 @@ class Bridge:
             except asyncio.TimeoutError:
                 pass
             ev.clear()
+            self.send_started[ws] = time.monotonic()
             if sent_demos != self.demos_version:
                 sent_demos = self.demos_version
                 await ws.send_str(json.dumps({"type": "demos", "demos": self.demos, "error": self.demos_error}))
             await ws.send_str(json.dumps(self.frame()))  # waits while the browser is slow
+            self.send_started[ws] = None
             self.counts["frames_sent"] += 1
             await asyncio.sleep(1.0 / self.a.max_fps)
 
@@ -472,7 +477,12 @@ def make_app(bridge, allowed_hosts):
             bridge.counts["rejected_origin"] += 1
             log("refused a WebSocket from Origin %r" % request.headers.get("Origin"))
             return web.Response(status=403, text="WebSocket from another origin refused\n")
-        ws = web.WebSocketResponse(max_msg_size=64 * 1024, heartbeat=5.0)
+        ws = web.WebSocketResponse(max_msg_size=64 * 1024, heartbeat=10.0)  # no pong: closed after ~15 s
+        sock = request.transport.get_extra_info("socket") if request.transport else None
+        if sock is not None:
+            # A fixed, small send buffer (no autotuning to megabytes): a slow browser makes its sender wait
+            # after a few frames, instead of being fed a backlog of old scenes from the kernel's buffer.
+            sock.setsockopt(socket.SOL_SOCKET, socket.SO_SNDBUF, SEND_BUFFER_BYTES)
         await ws.prepare(request)
         ev = asyncio.Event()
         ev.set()
@@ -498,12 +508,16 @@ def make_app(bridge, allowed_hosts):
                 bridge.rejected["oversized"] += 1
                 log("rejected an oversized message (connection closed): %s" % ws.exception())
             bridge.clients.pop(ws, None)
+            bridge.send_started.pop(ws, None)
             task.cancel()
             log("browser disconnected (%d)" % len(bridge.clients))
         return ws
 
     async def stats(_request):
+        now = time.monotonic()
+        slow = sum(1 for t in bridge.send_started.values() if t is not None and now - t > 0.5)
         return web.json_response(dict(bridge.counts, rejected=bridge.rejected, clients=len(bridge.clients),
+                                      clients_stalled=slow,
                                       stroke=None if bridge.stroke is None else bridge.stroke.phase))
 
     app = web.Application(middlewares=[host_check])
