@@ -14,7 +14,8 @@
   const $ = (id) => document.getElementById(id);
 
   const studio = { frames: 0, frame: null, demos: [], connected: false, trace: [], teachPath: [],
-                   traceEpisode: null, weightsShown: null, drawn: 0 };
+                   traceEpisode: null, weightsShown: null, drawn: 0,
+                   demoPath: [], demoPaths: [] };
   window.studio = studio;
   let ws = null, drag = null, stroking = false;
 
@@ -48,6 +49,12 @@
         if (!last || dist(last, s.hand) > 0.002) studio.trace.push(s.hand.slice());
         if (studio.trace.length > 5000) studio.trace.shift();
       }
+    }
+    if (s && (f.stroke === "run" || f.stroke === "finish")) studio.demoPath.push(s.hand.slice());
+    if (!f.stroke && studio.demoPath.length) {  // this session's demonstrations, drawn faintly
+      studio.demoPaths.push(studio.demoPath);
+      if (studio.demoPaths.length > 12) studio.demoPaths.shift();
+      studio.demoPath = [];
     }
     if (!f.stroke && !stroking) studio.teachPath = [];
     updatePanels(f);
@@ -141,6 +148,8 @@
     pts.forEach((q) => circle(q, 5, "#555"));
     circle(start, 10, null, "#2a2");
     circle(object, 12, "#e80", "#a50");
+    studio.demoPaths.forEach((d) => polyline(d, "rgba(50,110,200,0.3)", 2));
+    polyline(studio.demoPath, "rgba(50,110,200,0.6)", 2);
     polyline(studio.trace, "#d22", 2);
     polyline(studio.teachPath, "#37c", 2);
     if (f.cov && f.status && f.status.mode === 2) drawEllipse(s.hand, f.cov);
