@@ -53,7 +53,7 @@ class Studio:
         env = dict(os.environ, ILOGMR_BUILD_DIR=BUILD, ILOGMR_STUDIO_LOGS=self.logs)
         self.out = open(os.path.join(workdir, "studio.out"), "w+")
         self.proc = subprocess.Popen([os.path.join(SOURCE, "tools", "studio"), "--no-setup", "--store", self.store,
-                                      "--port", "0", "--lcm-url", self.url], stdout=self.out,
+                                      "--port", "0", "--lcm-url", self.url, "--exit-with", str(os.getpid())], stdout=self.out,
                                      stderr=subprocess.STDOUT, env=env, start_new_session=True)
         deadline = time.monotonic() + 60
         self.http = None

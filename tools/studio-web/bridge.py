@@ -556,8 +556,10 @@ async def amain(a):
     await site.start()
     port = site._server.sockets[0].getsockname()[1]
     allowed.update({"%s:%d" % (a.bind, port), "127.0.0.1:%d" % port, "localhost:%d" % port})
+    allowed.update("%s:%d" % (h, port) for h in a.allow_host)
     if a.bind != "127.0.0.1":
-        log("WARNING: serving on %s:%d (--bind): reachable from other machines, no authentication" % (a.bind, port))
+        log("WARNING: serving on %s:%d (--bind): reachable from other machines, no authentication; pages "
+            "accepted under Host %s" % (a.bind, port, ", ".join(sorted(allowed))))
     await bridge.refresh_demos()
     loop.create_task(bridge.periodic())
     print("studio: open http://%s:%d/  (LCM %s, store %s)" % ("127.0.0.1" if a.bind in ("127.0.0.1", "0.0.0.0")
@@ -582,6 +584,9 @@ def main(argv=None):
     p.add_argument("--lcm-types", default="", help="folder holding the lcm-gen Python package ilogmr")
     p.add_argument("--port", type=int, default=8767, help="HTTP port (0: any free one)")
     p.add_argument("--bind", default="127.0.0.1", help="address to serve on (default: this machine only)")
+    p.add_argument("--allow-host", action="append", default=[], metavar="NAME",
+                   help="also accept pages loaded as http://NAME:PORT/ (with --bind: this machine's name or "
+                   "address as other machines reach it); repeatable")
     p.add_argument("--gain", type=float, default=8.0, help="tracking gain [1/s], as ilogmr-teacher --gain")
     p.add_argument("--max-fps", type=float, default=60.0, help="most frames per second sent to a browser")
     a = p.parse_args(argv)
