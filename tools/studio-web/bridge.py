@@ -23,6 +23,7 @@ import sqlite3
 import sys
 import tempfile
 import time
+import urllib.request
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, HERE)
@@ -30,6 +31,7 @@ import studio_protocol as proto  # noqa: E402
 
 MAX_HAND_SPEED = 0.6  # [m/s] scene::kMaxHandSpeed
 WORKSPACE = ((-0.75, 0.15), (0.75, 1.30))  # scene::kWorkspaceMin / Max
+EDGE_MARGIN = 0.01  # [m] the pointer's reference is clamped this far inside the workspace box
 SETTLE_TOL = 0.005  # [m] the teacher's --settle-tol
 GRAB_RADIUS = 0.06  # [m] a stroke must start this close to the hand
 FINISH_TOL = 0.003  # [m] after release, track the last pointer point until this close (or FINISH_S)
@@ -68,9 +70,13 @@ class Stroke:
         self.history = [(now, x, y)]  # pointer positions with their arrival time (bridge clock)
         self.states = 0
         self.released_at = None
-        self.max_error = 0.0
+        self.begin_utime = 0  # [us] sim clock of the state BEGIN answered
 
     def pointer(self, x, y, now):
+        # The hand is kept EDGE_MARGIN inside the workspace box, whatever the pointer does.
+        (lo, hi) = WORKSPACE
+        x = min(max(x, lo[0] + EDGE_MARGIN), hi[0] - EDGE_MARGIN)
+        y = min(max(y, lo[1] + EDGE_MARGIN), hi[1] - EDGE_MARGIN)
         self.target = (x, y)
         self.history.append((now, x, y))
         while len(self.history) > 2 and now - self.history[1][0] > 0.06:
@@ -251,7 +257,7 @@ class Bridge:
             if math.hypot(hand[0] - s.start[0], hand[1] - s.start[1]) < SETTLE_TOL and \
                     math.hypot(*s.hand_velocity) < 0.02:
                 self.publish_event(self.t.demo_event_t.BEGIN)  # starts with the next state
-                st.phase, st.phase_since = "run", now
+                st.phase, st.phase_since, st.begin_utime = "run", now, s.utime
                 log("BEGIN")
             self.command(s, 0.0, 0.0)
             return
@@ -272,7 +278,7 @@ class Bridge:
                 self.counts["demos_ended"] += 1
                 self.pending_commit = now
                 self.reset_at = now + AUTO_RESET_S  # then the hand goes back to the start
-                self.last_message = "demonstration of %.2f s sent to the recorder" % (st.states * 0.01)
+                self.last_message = "demonstration of %.2f s sent to the recorder" % ((s.utime - st.begin_utime) * 1e-6)
                 log("END after %d states" % st.states)
                 return
         vx, vy = st.v_ref(now)
@@ -283,7 +289,8 @@ class Bridge:
         path = self.a.store
         if not os.path.exists(path):
             return [], "no store yet (%s)" % path
-        con = sqlite3.connect("file:%s?mode=ro" % path, uri=True, timeout=2.0)
+        con = sqlite3.connect("file:%s?mode=ro" % urllib.request.pathname2url(os.path.abspath(path)), uri=True,
+                              timeout=2.0)
         try:
             rows = con.execute("SELECT id, num_samples, substr(samples, 1, 8), "
                                "substr(samples, length(samples) - 87, 8) FROM demos ORDER BY id").fetchall()
