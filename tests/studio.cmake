@@ -12,6 +12,8 @@ endfunction()
 
 # The bridge's WebSocket message decoder: property and fuzz test (hypothesis), no processes.
 ilogmr_add_studio_test(studio_decoder_test studio_decoder_test.py TIMEOUT 300)
+# The bridge's teaching logic against a fake LCM and a simulated hand: the teacher's rules, no processes.
+ilogmr_add_studio_test(studio_bridge_test studio_bridge_test.py TIMEOUT 120)
 # Bad WebSocket input counted; a complete stroke stored; a browser killed mid-stroke stores nothing.
 ilogmr_add_studio_test(studio_disconnect_test studio_disconnect_test.py TIMEOUT 300)
 # The real-browser test: headless Chromium teaches two tasks by pointer, reproduces each on a new scene,
