@@ -194,6 +194,24 @@ class BridgeTest(unittest.TestCase):
         arm.step()  # at rest now
         self.assertEqual(events(lc), [E.BEGIN])
 
+    def test_return_to_start_after_end_unless_a_new_scene(self):
+        import time
+        b, lc, arm = make()
+        self.stroke(b, arm, [(-0.002 * k, 0.75 + 0.002 * k) for k in range(60)])
+        self.assertEqual(events(lc), [E.BEGIN, E.END])
+        n = len(lc.of("ILOGMR_RESET"))
+        b.return_to_start(time.monotonic() + 1.0)
+        self.assertEqual(len(lc.of("ILOGMR_RESET")), n + 1)  # back to the start, same scene
+        r = lc.of("ILOGMR_RESET")[-1]
+        self.assertEqual((list(r.object), list(r.start)), ([-0.3, 1.05], [0.0, 0.75]))
+        # a new scene set right after END is not overridden by the pending return (a race the browser test hit)
+        arm.step()
+        self.stroke(b, arm, [(-0.002 * k, 0.75 + 0.002 * k) for k in range(60)])
+        msg(b, '{"type": "scene", "object": [0.3, 0.45], "start": [0.0, 0.75]}')
+        n = len(lc.of("ILOGMR_RESET"))
+        b.return_to_start(time.monotonic() + 1.0)
+        self.assertEqual(len(lc.of("ILOGMR_RESET")), n)
+
     def test_bad_messages_counted_by_reason(self):
         b, lc, arm = make()
         msg(b, "{")

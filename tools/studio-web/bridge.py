@@ -119,6 +119,7 @@ class Bridge:
         self.recorder_missing = False
         self.last_message = ""
         self.reset_at = None
+        self.reset_scene = None
 
     # ---------------------------------------------------------------- LCM in
     def on_state(self, _chan, data):
@@ -182,6 +183,7 @@ class Bridge:
         self.lc.publish("ILOGMR_MODE", m.encode())
 
     def publish_reset(self, obj, start):
+        self.reset_at = None  # a later scene replaces the pending return to the start
         r = self.t.scene_reset_t()
         r.utime = int(time.time() * 1e6)
         r.object = [float(obj[0]), float(obj[1])]
@@ -277,7 +279,8 @@ class Bridge:
                 self.publish_event(self.t.demo_event_t.END)
                 self.counts["demos_ended"] += 1
                 self.pending_commit = now
-                self.reset_at = now + AUTO_RESET_S  # then the hand goes back to the start
+                self.reset_at = now + AUTO_RESET_S  # then the hand goes back to the start (this scene's)
+                self.reset_scene = ((s.object[0], s.object[1]), (s.start[0], s.start[1]))
                 self.last_message = "demonstration of %.2f s sent to the recorder" % ((s.utime - st.begin_utime) * 1e-6)
                 log("END after %d states" % st.states)
                 return
@@ -429,6 +432,14 @@ class Bridge:
             self.counts["frames_sent"] += 1
             await asyncio.sleep(1.0 / self.a.max_fps)
 
+    def return_to_start(self, now):
+        """After END (AUTO_RESET_S later) the hand goes back to the start of the scene it was taught in,
+        unless a scene was set since (publish_reset clears reset_at) or a new stroke runs."""
+        if self.reset_at is not None and now >= self.reset_at:
+            self.reset_at = None
+            if self.stroke is None:
+                self.publish_reset(*self.reset_scene)
+
     async def periodic(self):
         ticks = 0
         while True:
@@ -436,10 +447,7 @@ class Bridge:
             ticks += 1
             st = self.stroke
             now = time.monotonic()
-            if self.reset_at is not None and now >= self.reset_at:
-                self.reset_at = None
-                if st is None and self.state is not None:
-                    self.publish_reset(self.state.object, self.state.start)
+            self.return_to_start(now)
             if st is not None:
                 if st.phase == "settle" and now - st.phase_since > PHASE_TIMEOUT_S:
                     self.stroke_cancel("the arm did not reach the start within %.0f s" % PHASE_TIMEOUT_S)
