@@ -207,6 +207,9 @@
     send({ type: "reproduce", on: !(st && st.mode === 2) });
   }
   $("reproduce").addEventListener("click", toggleReproduce);
+  // Buttons give up the focus once clicked: a focused one would also take Space as a click (toggling twice,
+  // or deleting a demonstration).
+  document.addEventListener("click", (ev) => { if (ev.target.tagName === "BUTTON") ev.target.blur(); }, true);
   document.addEventListener("keydown", (ev) => {
     if (ev.key === "Escape") { send({ type: "cancel" }); stroking = false; drag = null; }
     else if (ev.key === " " || ev.code === "Space") { ev.preventDefault(); toggleReproduce(); }
