@@ -126,15 +126,22 @@ async def export_and_delete(studio, bus):
             L.fail("export.csv: status %d, %d rows: %r" % (r.status, len(rows), text[:200]))
         t0 = time.monotonic()
         async with s.ws_connect(studio.http + "ws", headers={"Origin": "http://127.0.0.1:%d" % studio.port}) as ws:
+            async def controller_demos(want):
+                deadline = time.monotonic() + 20
+                while time.monotonic() < deadline:
+                    m = json.loads((await ws.receive(timeout=10)).data)
+                    if m["type"] == "frame" and m.get("status", {}).get("demos") == want:
+                        return
+                L.fail("the controller does not hold %d demonstration(s)" % want)
+            await controller_demos(1)
             demo_id = studio.stored_demos()[0][0]
             await ws.send_str(json.dumps({"type": "delete", "id": demo_id}))
-            deadline = time.monotonic() + 20
-            while studio.stored_demos() and time.monotonic() < deadline:
-                await asyncio.sleep(0.1)
+            await controller_demos(0)  # it forgot the deleted one
     if studio.stored_demos():
         L.fail("delete: the store still holds %s" % studio.stored_demos())
     L.wait_for(lambda: bus.t.demo_event_t.DELETED in bus.event_types(t0), 10, "DELETED on the bus")
-    print("ok: export.csv has %d rows; delete removed demonstration %d and published DELETED" % (len(rows), demo_id))
+    print("ok: export.csv has %d rows; delete removed demonstration %d, published DELETED, the controller forgot it"
+          % (len(rows), demo_id))
 
 
 async def banners(studio):
