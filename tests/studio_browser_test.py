@@ -24,8 +24,8 @@ import time
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import studio_lib as L  # noqa: E402
 
-CHROMIUM = shutil.which("chromium") or "/usr/bin/chromium"
-DRIVER = shutil.which("chromedriver") or "/usr/bin/chromedriver"
+CHROMIUM = os.environ.get("ILOGMR_CHROMIUM") or shutil.which("chromium") or "/usr/bin/chromium"
+DRIVER = os.environ.get("ILOGMR_CHROMEDRIVER") or shutil.which("chromedriver") or "/usr/bin/chromedriver"
 OUT = os.environ.get("ILOGMR_TEST_OUT") or L.workdir("studio-browser-out")
 START = (0.0, 0.75)
 REACH_TOL = 0.15  # metrics::Criteria::reach_tolerance
