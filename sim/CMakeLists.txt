@@ -8,8 +8,8 @@ target_link_libraries(ilogmr_sim_lib PUBLIC ilogmr::protocol ilogmr::lcmtypes PR
 
 add_executable(ilogmr-sim main.cpp)
 ilogmr_target_defaults(ilogmr-sim)
-target_link_libraries(ilogmr-sim PRIVATE ilogmr::sim CLI11::CLI11)
+target_link_libraries(ilogmr-sim PRIVATE ilogmr::sim ilogmr::cli_app CLI11::CLI11)
 
 add_executable(ilogmr-sim-bench sim_bench.cpp)
 ilogmr_target_defaults(ilogmr-sim-bench)
-target_link_libraries(ilogmr-sim-bench PRIVATE ilogmr::sim CLI11::CLI11 Threads::Threads)
+target_link_libraries(ilogmr-sim-bench PRIVATE ilogmr::sim ilogmr::cli_app CLI11::CLI11 Threads::Threads)

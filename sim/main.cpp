@@ -11,6 +11,7 @@
 #include <sstream>
 #include <string>
 
+#include "cli/app.hpp"
 #include "protocol/channels.hpp"
 #include "protocol/udpm_port.hpp"
 #include "sim/sim_node.hpp"
@@ -79,12 +80,13 @@ int main(int argc, char** argv) {
       ->check(CLI::NonNegativeNumber);
   app.add_flag("--quiet", opt.quiet,
                "no start-up or progress lines (a non-default URL and the exit summary are still printed)");
+  ilogmr::cli::add_version_flag(app, "ilogmr-sim");
   try {
     app.parse(argc, argv);
     if (!object_text.empty()) opt.object = parse_point(object_text, "--object");
     if (!start_text.empty()) opt.start = parse_point(start_text, "--start");
   } catch (const CLI::ParseError& e) {
-    return app.exit(e);
+    return ilogmr::cli::parse_error_exit_code(app, e, std::cout, std::cerr);
   }
 
   std::signal(SIGINT, on_signal);

@@ -15,6 +15,7 @@
 #include <thread>
 #include <vector>
 
+#include "cli/app.hpp"
 #include "protocol/channels.hpp"
 #include "sim/sim_node.hpp"
 
@@ -92,7 +93,8 @@ int main(int argc, char** argv) {
   app.add_option("--udpm-url", udpm, "URL for the two-instance lockstep run ('' to skip)")->capture_default_str();
   app.add_option("--respond", respond_url,
                  "be the peer of an ilogmr-sim --lockstep process on this URL instead of benchmarking");
-  CLI11_PARSE(app, argc, argv);
+  ilogmr::cli::add_version_flag(app, "ilogmr-sim-bench");
+  ILOGMR_CLI_PARSE(app, argc, argv);
 
   if (!respond_url.empty()) {
     std::signal(SIGINT, on_signal);

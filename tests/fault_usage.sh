@@ -2,7 +2,7 @@
 # The controller's usage errors and start-up checks, as a process:
 #  - every usage error exits 2 (a missing --config file, a misspelt key, a non-numeric value, an
 #    unknown flag, a value out of range), with a message; --version prints the project's version
-#    and exits 0;
+#    and exits 0; the same two for every program of the project (--version, an unknown flag);
 #  - a URL with ttl=1 is warned about (its packets leave the host; LCM has no authentication),
 #    ttl=0 is not;
 #  - a --store that does not exist (a typo) exits 3 naming the path; with --allow-empty-store the
@@ -43,6 +43,22 @@ run version --version
 grep -qx "ilogmr-controller $version" "$T/version.log" || fail "--version does not print $version: $(cat "$T/version.log")"
 echo "  --version: $(cat "$T/version.log")"
 
+# Every program of the project: --version prints "<program> <version>" and exits 0; an unknown flag
+# exits 2 with CLI11's message (not CLI11's own code 109).
+programs=(ilogmr-controller ilogmr-sim ilogmr-sim-bench ilogmr-recorder ilogmr-teacher ilogmr-experiment
+          ilogmr-rollout ilogmr-sarcos ilogmr-bench)
+for prog in "${programs[@]}"; do
+  RC=0
+  timeout 60 "$BIN/$prog" --version >"$T/$prog.version.log" 2>&1 || RC=$?
+  [[ $RC -eq 0 ]] || fail "$prog --version: exit status $RC: $(cat "$T/$prog.version.log")"
+  grep -qx "$prog $version" "$T/$prog.version.log" || fail "$prog --version does not print '$prog $version': $(cat "$T/$prog.version.log")"
+  RC=0
+  timeout 60 "$BIN/$prog" --no-such-flag >"$T/$prog.flag.log" 2>&1 || RC=$?
+  [[ $RC -eq 2 ]] || fail "$prog --no-such-flag: exit status $RC, expected 2: $(cat "$T/$prog.flag.log")"
+  grep -q "not expected: --no-such-flag" "$T/$prog.flag.log" || fail "$prog --no-such-flag: not CLI11's message: $(cat "$T/$prog.flag.log")"
+done
+echo "  ${#programs[@]} programs: --version exits 0 with the version, an unknown flag exits 2 with CLI11's message"
+
 # A typo in --store, on a ttl=1 URL: the warning, then exit 3 naming the path before LCM is opened.
 typo=$T/demso.db
 run ttl1 --url "udpm://239.255.76.67:7874?ttl=1" --store "$typo" --mode reproduce
@@ -65,4 +81,4 @@ lcmf wait --url "$URL" --cond "demos == 0 and store_size == 0 and mode == 0" --t
 stop_pid "$pid" TERM || fail "--allow-empty-store: no exit 0 on SIGTERM"
 [[ ! -e $typo ]] || fail "the controller created $typo"
 grep -q "note: no demonstration store at $typo" "$T/empty.log" || fail "no note about the missing store"
-echo "fault_usage: OK (${#usage[@]} usage errors exit 2; --version; ttl=1 warned; a missing store exits 3 unless --allow-empty-store)"
+echo "fault_usage: OK (${#usage[@]} usage errors exit 2; --version; --version and a bad flag of ${#programs[@]} programs; ttl=1 warned; a missing store exits 3 unless --allow-empty-store)"

@@ -2,5 +2,5 @@
 # heap allocations per call (the counting allocator of src/controller/alloc_counter.hpp).
 add_executable(ilogmr_bench main.cpp)
 set_target_properties(ilogmr_bench PROPERTIES OUTPUT_NAME ilogmr-bench)
-target_link_libraries(ilogmr_bench PRIVATE ilogmr::core ilogmr::counting_malloc CLI11::CLI11)
+target_link_libraries(ilogmr_bench PRIVATE ilogmr::core ilogmr::counting_malloc ilogmr::cli_app CLI11::CLI11)
 ilogmr_target_defaults(ilogmr_bench)

@@ -20,6 +20,7 @@
 #include <string>
 #include <vector>
 
+#include "cli/app.hpp"
 #include "controller/alloc_counter.hpp"
 #include "flops.hpp"
 #include "ilogmr/model.hpp"
@@ -406,7 +407,8 @@ int main(int argc, char** argv) {
                  "write each case's stored samples, timed queries, ilogmr's predictions (CSV) and settings into "
                  "this existing folder (tools/bench-peers)")
       ->check(CLI::ExistingDirectory);
-  CLI11_PARSE(app, argc, argv);
+  ilogmr::cli::add_version_flag(app, "ilogmr-bench");
+  ILOGMR_CLI_PARSE(app, argc, argv);
   if (quick) {
     calls = 1000;
     warmup = 100;

@@ -26,8 +26,6 @@ add_library(ilogmr::controller_base ALIAS ilogmr_controller_base)
 ilogmr_target_defaults(ilogmr_controller_base)
 target_include_directories(ilogmr_controller_base PUBLIC ${PROJECT_SOURCE_DIR}/src)
 target_link_libraries(ilogmr_controller_base PUBLIC ilogmr::protocol ilogmr::cli CLI11::CLI11 Threads::Threads)
-# --version prints the project's version.
-target_compile_definitions(ilogmr_controller_base PRIVATE ILOGMR_VERSION="${PROJECT_VERSION}")
 
 add_library(ilogmr_controller STATIC
   control_loop.cpp

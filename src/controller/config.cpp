@@ -6,6 +6,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "cli/app.hpp"
 #include "cli/model_flags.hpp"
 #include "cli/parse_exit.hpp"
 #include "ilogmr/controller_mode_t.hpp"
@@ -119,7 +120,7 @@ ParseResult parse_command_line(int argc, const char* const* argv, ControllerConf
       "workspace = [-0.75, 0.15, 0.75, 1.3]); flags given on the command line override it.",
       "ilogmr-controller"};
   app.set_config("--config", "", "Configuration file (key = value, TOML syntax)");
-  app.set_version_flag("--version", std::string("ilogmr-controller ") + ILOGMR_VERSION);
+  cli::add_version_flag(app, "ilogmr-controller");
   app.allow_config_extras(CLI::config_extras_mode::error);
 
   std::string mode = mode_name(c.initial_mode);

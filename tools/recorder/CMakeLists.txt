@@ -8,4 +8,4 @@ target_link_libraries(ilogmr_recorder PUBLIC ilogmr::store ilogmr::protocol Thre
 
 add_executable(ilogmr-recorder recorder_main.cpp)
 ilogmr_target_defaults(ilogmr-recorder)
-target_link_libraries(ilogmr-recorder PRIVATE ilogmr::recorder ilogmr::store CLI11::CLI11)
+target_link_libraries(ilogmr-recorder PRIVATE ilogmr::recorder ilogmr::store ilogmr::cli_app CLI11::CLI11)

@@ -11,6 +11,7 @@
 #include <iostream>
 #include <mutex>
 
+#include "cli/app.hpp"
 #include "ilogmr/demo_event_t.hpp"
 #include "protocol/channels.hpp"
 #include "protocol/clock.hpp"
@@ -274,7 +275,8 @@ int main(int argc, char** argv) {
   del->add_option("id", del_ids, "Demonstration id(s)")->required();
   del->add_flag("--no-publish", del_no_publish, "Do not publish DELETED");
 
-  CLI11_PARSE(app, argc, argv);
+  ilogmr::cli::add_version_flag(app, "ilogmr-recorder");
+  ILOGMR_CLI_PARSE(app, argc, argv);
   try {
     if (app.got_subcommand("list")) return cmd_list(path);
     if (app.got_subcommand("export")) return cmd_export(path, csv, ids);

@@ -23,6 +23,7 @@
 #include <string>
 #include <vector>
 
+#include "cli/app.hpp"
 #include "cli/model_flags.hpp"
 #include "protocol/arm_features.hpp"
 #include "rollout.hpp"
@@ -162,7 +163,8 @@ int main(int argc, char** argv) {
       "metrics."};
   Settings s;
   add_flags(app, s);
-  CLI11_PARSE(app, argc, argv);
+  ilogmr::cli::add_version_flag(app, "ilogmr-rollout");
+  ILOGMR_CLI_PARSE(app, argc, argv);
   const auto t0 = std::chrono::steady_clock::now();
   const auto elapsed_s = [&t0] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); };
 

@@ -21,7 +21,7 @@ ilogmr_target_defaults(ilogmr_runner_lcm)
 target_link_libraries(ilogmr_runner_lcm PUBLIC ilogmr::runner ilogmr::protocol ilogmr::lcmtypes Threads::Threads)
 add_executable(ilogmr-experiment main.cpp experiment.cpp)
 ilogmr_target_defaults(ilogmr-experiment)
-target_link_libraries(ilogmr-experiment PRIVATE ilogmr::runner_lcm ilogmr::store CLI11::CLI11 Threads::Threads)
+target_link_libraries(ilogmr-experiment PRIVATE ilogmr::runner_lcm ilogmr::store ilogmr::cli_app CLI11::CLI11 Threads::Threads)
 # Debian's LCM 1.3.1 decodes doubles through an int64_t* (lcm_coretypes.h): without this, GCC -O2
 # may read a decoded double before it is written.
 target_compile_options(ilogmr_runner_lcm PRIVATE -fno-strict-aliasing)

@@ -8,6 +8,7 @@
 #include <string>
 #include <thread>
 
+#include "cli/app.hpp"
 #include "experiment.hpp"
 #include "process.hpp"
 #include "protocol/scene.hpp"
@@ -131,7 +132,8 @@ int main(int argc, char** argv) {
       "from two demonstrations (task 2), evaluates, and writes results.json, results.md, CSVs and PNG "
       "figures to --out."};
   add_options(app, cfg, no_plots);
-  CLI11_PARSE(app, argc, argv);
+  ilogmr::cli::add_version_flag(app, "ilogmr-experiment");
+  ILOGMR_CLI_PARSE(app, argc, argv);
   std::sort(cfg.tasks.begin(), cfg.tasks.end());  // --tasks 2,1,2 teaches 1 and 2 (the teacher dedups too)
   cfg.tasks.erase(std::unique(cfg.tasks.begin(), cfg.tasks.end()), cfg.tasks.end());
   apply_quick(app, cfg);

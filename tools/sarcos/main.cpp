@@ -13,6 +13,7 @@
 #include <thread>
 #include <vector>
 
+#include "cli/app.hpp"
 #include "cli/model_flags.hpp"
 #include "sarcos_bench.hpp"
 #include "sarcos_data.hpp"
@@ -189,7 +190,8 @@ int main(int argc, char** argv) {
   app.add_option("--python", python, "Python of the project venv (peers and plots)")->capture_default_str();
   app.add_option("--py-dir", py_dir, "folder of sarcos_peers.py and sarcos_plots.py")->capture_default_str();
   app.add_option("--jobs", jobs, "peers: parallel per-joint fits")->capture_default_str()->check(CLI::Range(1, 64));
-  CLI11_PARSE(app, argc, argv);
+  ilogmr::cli::add_version_flag(app, "ilogmr-sarcos");
+  ILOGMR_CLI_PARSE(app, argc, argv);
 
   std::string command = "ilogmr-sarcos";
   for (int i = 1; i < argc; ++i) command += std::string(" ") + argv[i];

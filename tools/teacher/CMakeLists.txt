@@ -8,4 +8,4 @@ target_link_libraries(ilogmr_teacher PUBLIC ilogmr::protocol)
 
 add_executable(ilogmr-teacher teacher_main.cpp)
 ilogmr_target_defaults(ilogmr-teacher)
-target_link_libraries(ilogmr-teacher PRIVATE ilogmr::teacher ilogmr::store ilogmr::protocol CLI11::CLI11 Threads::Threads)
+target_link_libraries(ilogmr-teacher PRIVATE ilogmr::teacher ilogmr::store ilogmr::protocol ilogmr::cli_app CLI11::CLI11 Threads::Threads)

@@ -17,6 +17,7 @@
 #include <string>
 #include <vector>
 
+#include "cli/app.hpp"
 #include "ilogmr/arm_state_t.hpp"
 #include "ilogmr/controller_mode_t.hpp"
 #include "ilogmr/demo_event_t.hpp"
@@ -575,7 +576,8 @@ int main(int argc, char** argv) {
   app.add_flag("--teach-mode", o.teach_mode, "Publish controller mode TEACH before teaching and IDLE at the end");
   app.add_option("--plan", o.plan_csv, "Write the planned reference paths to this CSV and exit (no LCM)");
   app.add_flag("-q,--quiet", o.quiet, "No line per demonstration (a non-default URL is still printed)");
-  CLI11_PARSE(app, argc, argv);
+  ilogmr::cli::add_version_flag(app, "ilogmr-teacher");
+  ILOGMR_CLI_PARSE(app, argc, argv);
 
   std::vector<Plan> plans;
   try {
