@@ -18,18 +18,24 @@ option(ILOGMR_NATIVE "Compile with -march=native (not portable)" OFF)
 option(ILOGMR_WERROR "Treat warnings as errors" OFF)
 option(ILOGMR_BUILD_FUZZERS "Build libFuzzer targets (needs clang)" OFF)
 set(ILOGMR_SANITIZE "" CACHE STRING "Sanitizers: empty, 'address,undefined' or 'thread'")
+# Only the library ilogmr::core (and its installed CMake package): needs Eigen and nanoflann, nothing
+# else (no LCM, Box2D, SQLite, CLI11, GoogleTest).
+option(ILOGMR_CORE_ONLY "Build only the core library ilogmr::core and its package" OFF)
 
 include(CTest)
 
+# The core's dependencies (also those of the installed package, src/ilogmr/ilogmrConfig.cmake.in).
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(nanoflann REQUIRED)
-find_package(box2d REQUIRED)
-find_package(SQLite3 REQUIRED)
-find_package(CLI11 REQUIRED)
 find_package(Threads REQUIRED)
-find_package(PkgConfig REQUIRED)
-pkg_check_modules(LCM REQUIRED IMPORTED_TARGET lcm)   # Debian's LCM 1.3.1 ships pkg-config only
-find_program(LCM_GEN lcm-gen REQUIRED)
+if(NOT ILOGMR_CORE_ONLY)
+  find_package(box2d REQUIRED)
+  find_package(SQLite3 REQUIRED)
+  find_package(CLI11 REQUIRED)
+  find_package(PkgConfig REQUIRED)
+  pkg_check_modules(LCM REQUIRED IMPORTED_TARGET lcm)   # Debian's LCM 1.3.1 ships pkg-config only
+  find_program(LCM_GEN lcm-gen REQUIRED)
+endif()
 
 # Strict warnings for our own targets only.
 function(ilogmr_target_defaults target)
@@ -55,10 +61,14 @@ endif()
 
 set(ILOGMR_PYTHON ${CMAKE_SOURCE_DIR}/.venv/bin/python CACHE FILEPATH "Python of the project venv")
 
-add_subdirectory(lcmtypes)
-add_subdirectory(src)
-add_subdirectory(sim)
-add_subdirectory(tools)
+if(ILOGMR_CORE_ONLY)
+  add_subdirectory(src/ilogmr)
+else()
+  add_subdirectory(lcmtypes)
+  add_subdirectory(src)
+  add_subdirectory(sim)
+  add_subdirectory(tools)
+endif()
 if(BUILD_TESTING)
   add_subdirectory(tests)
 endif()

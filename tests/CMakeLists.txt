@@ -1,3 +1,9 @@
+# The installed package, built and used by a consumer project (also in a core-only build).
+include(package.cmake)
+if(ILOGMR_CORE_ONLY)
+  return()
+endif()
+
 find_package(GTest REQUIRED)
 
 set(ILOGMR_SARCOS_DIR "${CMAKE_SOURCE_DIR}/../shared/data/sarcos" CACHE PATH "Folder holding sarcos_inv_test.csv.gz")
