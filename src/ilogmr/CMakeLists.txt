@@ -14,8 +14,8 @@ set_target_properties(ilogmr_core PROPERTIES EXPORT_NAME core OUTPUT_NAME ilogmr
 # Users include only the public headers (ilogmr/model.hpp, ilogmr/options.hpp); the internal
 # headers beside the sources are the library's own.
 target_include_directories(ilogmr_core
-  PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/src/ilogmr/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
-  PRIVATE ${PROJECT_SOURCE_DIR}/src)
+  PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
+  PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/..)
 target_link_libraries(ilogmr_core PUBLIC Eigen3::Eigen nanoflann::nanoflann Threads::Threads)
 ilogmr_target_defaults(ilogmr_core)
 # Every search path must compute bit-identical distances (the kNN results are canonical):
@@ -26,6 +26,9 @@ target_compile_options(ilogmr_core PUBLIC $<$<CXX_COMPILER_ID:GNU,Clang>:-ffp-co
 # <dir>/include/ilogmr, the library in <dir>/lib and ilogmrConfig.cmake (+ version file, targets) in
 # <dir>/lib/cmake/ilogmr; a consumer writes find_package(ilogmr CONFIG REQUIRED) and links
 # ilogmr::core (tests/package_consumer/).
+if(ILOGMR_NO_INSTALL_CORE)  # built inside the Python module's standalone build (src/python)
+  return()
+endif()
 include(CMakePackageConfigHelpers)
 set(ILOGMR_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/ilogmr)
 install(TARGETS ilogmr_core EXPORT ilogmrTargets
