@@ -74,19 +74,29 @@ struct PyPrediction {
   double compute_us = 0.0;
 };
 
+//! A new 1-D (cols == 0) or 2-D array holding a copy of rows (x cols) doubles.
+//! Every array is made from a shape container: Debian's pybind11 2.10 predates NumPy 2, whose dtype
+//! struct moved `elsize`; array_t(count) takes the item size from that struct (0 under NumPy 2:
+//! zero strides, every element aliasing the first) while array_t(shape) uses sizeof(double).
+py::array_t<double> new_array(py::ssize_t rows, py::ssize_t cols = 0) {
+  return cols == 0 ? py::array_t<double>(std::vector<py::ssize_t>{rows})
+                   : py::array_t<double>(std::vector<py::ssize_t>{rows, cols});
+}
+
+py::array_t<double> copy_array(const double* v, py::ssize_t rows, py::ssize_t cols = 0) {
+  py::array_t<double> a = new_array(rows, cols);
+  std::copy(v, v + rows * (cols == 0 ? 1 : cols), a.mutable_data());
+  return a;
+}
+
 PyPrediction to_python(const ilogmr::Prediction& p, int out_dim) {
   PyPrediction r;
-  r.mean = py::array_t<double>(out_dim);
-  r.covariance = py::array_t<double>({out_dim, out_dim});
-  for (int i = 0; i < out_dim; ++i) r.mean.mutable_at(i) = p.mean[i];
-  for (int i = 0; i < out_dim; ++i) {
-    for (int j = 0; j < out_dim; ++j) r.covariance.mutable_at(i, j) = p.covariance[i * out_dim + j];
-  }
+  r.mean = copy_array(p.mean.data(), out_dim);
+  r.covariance = copy_array(p.covariance.data(), out_dim, out_dim);
   for (int f = 0; f < p.num_framings; ++f) {
     const ilogmr::FramingResult& c = p.framings[f];
     PyFraming pf;
-    pf.prediction = py::array_t<double>(out_dim);
-    for (int i = 0; i < out_dim; ++i) pf.prediction.mutable_at(i) = c.prediction[i];
+    pf.prediction = copy_array(c.prediction.data(), out_dim);
     pf.error = c.error;
     pf.weight = c.weight;
     pf.neighbors = c.neighbors;
@@ -153,7 +163,7 @@ class PyModel {
     const Array xa = matrix_arg(xs, dims().state_dim, "X");
     const py::ssize_t rows = xa.shape(0);
     const int out_dim = dims().output_dim;
-    py::array_t<double> means({rows, static_cast<py::ssize_t>(out_dim)});
+    py::array_t<double> means = new_array(rows, out_dim);
     double* m = means.mutable_data();
     const double* x = xa.data();
     py::ssize_t failed = -1;
@@ -177,8 +187,8 @@ class PyModel {
 
   py::tuple statistics() {
     const int n = dims().state_dim + dims().output_dim;
-    py::array_t<double> mean(n);
-    py::array_t<double> stddev(n);
+    py::array_t<double> mean = new_array(n);
+    py::array_t<double> stddev = new_array(n);
     std::lock_guard<std::mutex> lock(writer_);
     model_.statistics(mean.mutable_data(), stddev.mutable_data());
     return py::make_tuple(mean, stddev);
