@@ -9,4 +9,7 @@ if(TARGET ilogmr_python)
            ${CMAKE_CURRENT_SOURCE_DIR}/python)
   set_tests_properties(python_bindings_test PROPERTIES TIMEOUT 600 LABELS "core;python"
     ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python;ILOGMR_PREDICT_DUMP=$<TARGET_FILE:predict_dump>")
+  add_test(NAME python_example_test COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/python/example_test.sh)
+  set_tests_properties(python_example_test PROPERTIES TIMEOUT 300 LABELS "python"
+    ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python;ILOGMR_PYTHON=${ILOGMR_PYTHON};ILOGMR_SOURCE=${CMAKE_SOURCE_DIR}")
 endif()
