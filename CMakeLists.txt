@@ -32,6 +32,7 @@ if(NOT ILOGMR_CORE_ONLY)
   find_package(box2d REQUIRED)
   find_package(SQLite3 REQUIRED)
   find_package(CLI11 REQUIRED)
+  find_package(nlohmann_json 3.10 REQUIRED)   # Debian nlohmann-json3-dev: results.json of the experiment
   find_package(PkgConfig REQUIRED)
   pkg_check_modules(LCM REQUIRED IMPORTED_TARGET lcm)   # Debian's LCM 1.3.1 ships pkg-config only
   find_program(LCM_GEN lcm-gen REQUIRED)

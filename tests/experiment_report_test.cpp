@@ -3,6 +3,8 @@
 // thresholds, the degradation pairs its levels, and results.json and results.md say the same.
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <optional>
 #include <stdexcept>
 #include <string>
 
@@ -68,9 +70,9 @@ bool has_target(const rn::Results& r, const std::string& key) {
 }
 
 // A member of a JSON object; throws if it is absent.
-const rn::Json& at(const rn::Json& j, const std::string& key) {
-  const rn::Json* m = j.find(key);
-  if (m == nullptr) throw std::runtime_error("no member " + key);
+rn::Json at(const rn::Json& j, const std::string& key) {
+  const std::optional<rn::Json> m = j.find(key);
+  if (!m) throw std::runtime_error("no member " + key);
   return *m;
 }
 
@@ -123,7 +125,7 @@ TEST(ExperimentReport, JsonAndMarkdownShowTheSameTargets) {
   const rn::ExperimentRecord rec = record();
   const rn::Results r = rn::analyse(rec);
   const rn::Json j = rn::results_json(rec, r);
-  const rn::Json& targets = at(j, "targets");
+  const rn::Json targets = at(j, "targets");
   EXPECT_FALSE(at(at(targets, "in_area_success_task2"), "met").boolean());
   EXPECT_TRUE(at(at(targets, "degradation_ratio_task1"), "met").boolean());
   EXPECT_NEAR(at(at(at(j, "degradation"), "1"), "ratio_all_over_only").number(), 1.05, 1e-12);
@@ -134,4 +136,25 @@ TEST(ExperimentReport, JsonAndMarkdownShowTheSameTargets) {
   EXPECT_NE(md.find("- framings_beat_none_task2: met ([0.05, 0.15])\n"), std::string::npos) << md;
   EXPECT_NE(md.find("| 1 | 0.100 [1] | 0.105 [1,2] | \n"), std::string::npos) << md;
   EXPECT_LT(md.find("in_area_success_task1"), md.find("outside_success_task1"));
+}
+
+// results.json's writer (nlohmann::ordered_json underneath): insertion order (a replaced member
+// keeps its place), 6 significant digits, whole doubles as integers, non-finite as null, escapes.
+TEST(ExperimentReport, JsonWriterKeepsTheFormat) {
+  rn::Json j = rn::Json::object()
+                   .set("b", 1)
+                   .set("a", 0.1234567891)
+                   .set("whole", 100.0)
+                   .set("nan", std::nan(""))
+                   .set("inf", HUGE_VAL)
+                   .set("s", "q\"\n\x01")
+                   .set("arr", rn::Json::array().push(1.5).push(std::size_t{2}).push(1e-7))
+                   .set("b", 3);
+  EXPECT_EQ(j.dump(0),
+            R"({"b":3,"a":0.123457,"whole":100,"nan":null,"inf":null,"s":"q\"\n\u0001","arr":[1.5,2,1e-07]})");
+  EXPECT_EQ(j.dump(2).find("{\n  \"b\": 3,\n  \"a\": 0.123457,"), 0u) << j.dump(2);
+  EXPECT_NEAR(at(j, "a").number(), 0.1234567891, 1e-15);  // exact until written
+  EXPECT_EQ(at(j, "arr").kind(), rn::Json::Kind::kArray);
+  EXPECT_FALSE(j.find("missing").has_value());
+  EXPECT_THROW(rn::Json::array().set("k", 1), std::logic_error);
 }

@@ -11,7 +11,7 @@ ilogmr_target_defaults(ilogmr_runner_metrics)
 add_library(ilogmr_runner STATIC process.cpp results.cpp analysis.cpp report.cpp)
 add_library(ilogmr::runner ALIAS ilogmr_runner)
 target_include_directories(ilogmr_runner PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(ilogmr_runner PUBLIC ilogmr::runner_metrics)
+target_link_libraries(ilogmr_runner PUBLIC ilogmr::runner_metrics nlohmann_json::nlohmann_json)
 ilogmr_target_defaults(ilogmr_runner)
 
 # The LCM side: the bus the orchestrator listens on, the pipelines of programs, their ports.

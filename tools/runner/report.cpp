@@ -185,6 +185,13 @@ Json target_value(const TargetCheck& t) {
   return a;
 }
 
+//! A target's values for the Markdown: "[0.05, 0.15]" (%.6g each).
+std::string target_list(const TargetCheck& t) {
+  std::string out = "[";
+  for (std::size_t i = 0; i < t.value.size(); ++i) out += (i ? ", " : "") + fmt("%.6g", t.value[i]);
+  return out + "]";
+}
+
 Json targets_json(const Results& r) {
   Json out = Json::object();
   for (const TargetCheck& t : r.targets)
@@ -282,7 +289,7 @@ void md_timing_and_targets(std::ostream& md, const Results& r) {
   md << "\nTargets:\n\n";
   for (const TargetCheck& c : r.targets)
     md << "- " << c.key << ": " << (c.met ? "met" : "**missed**") << " ("
-       << (c.value.size() == 1 ? fmt("%.3f", c.value.front()) : target_value(c).dump(0)) << ")\n";
+       << (c.value.size() == 1 ? fmt("%.3f", c.value.front()) : target_list(c)) << ")\n";
 }
 
 // ---- CSVs -------------------------------------------------------------------------------------

@@ -2,128 +2,73 @@
 
 #include <cerrno>
 #include <cmath>
+#include <cstdlib>
 #include <cstring>
 #include <stdexcept>
 
 namespace ilogmr::runner {
 
-Json Json::object() {
-  Json j;
-  j.kind_ = Kind::kObject;
-  return j;
-}
+Json Json::object() { return Json(nlohmann::ordered_json::object()); }
 
-Json Json::array() {
-  Json j;
-  j.kind_ = Kind::kArray;
-  return j;
-}
+Json Json::array() { return Json(nlohmann::ordered_json::array()); }
 
 Json& Json::set(const std::string& key, Json value) {
-  if (kind_ != Kind::kObject) throw std::logic_error("Json::set on a non-object");
-  for (auto& [k, v] : members_) {
-    if (k == key) {
-      v = std::move(value);
-      return *this;
-    }
-  }
-  members_.emplace_back(key, std::move(value));
+  if (!value_.is_object()) throw std::logic_error("Json::set on a non-object");
+  value_[key] = std::move(value.value_);  // an ordered_json keeps the first insertion's place
   return *this;
 }
 
 Json& Json::push(Json value) {
-  if (kind_ != Kind::kArray) throw std::logic_error("Json::push on a non-array");
-  items_.push_back(std::move(value));
+  if (!value_.is_array()) throw std::logic_error("Json::push on a non-array");
+  value_.push_back(std::move(value.value_));
   return *this;
 }
 
-const Json* Json::find(const std::string& key) const {
-  for (const auto& [k, v] : members_)
-    if (k == key) return &v;
-  return nullptr;
+std::optional<Json> Json::find(const std::string& key) const {
+  if (!value_.is_object()) return std::nullopt;
+  const auto it = value_.find(key);
+  if (it == value_.end()) return std::nullopt;
+  return Json(*it);
 }
 
-namespace {
-void escape(std::string& out, const std::string& s) {
-  out += '"';
-  for (const char c : s) {
-    switch (c) {
-      case '"': out += "\\\""; break;
-      case '\\': out += "\\\\"; break;
-      case '\n': out += "\\n"; break;
-      case '\t': out += "\\t"; break;
-      case '\r': out += "\\r"; break;
-      default:
-        if (static_cast<unsigned char>(c) < 0x20) {
-          char buf[8];
-          std::snprintf(buf, sizeof buf, "\\u%04x", c);
-          out += buf;
-        } else {
-          out += c;
-        }
-    }
+Json::Kind Json::kind() const {
+  switch (value_.type()) {
+    case nlohmann::ordered_json::value_t::boolean: return Kind::kBool;
+    case nlohmann::ordered_json::value_t::number_integer:
+    case nlohmann::ordered_json::value_t::number_unsigned:
+    case nlohmann::ordered_json::value_t::number_float: return Kind::kNumber;
+    case nlohmann::ordered_json::value_t::string: return Kind::kString;
+    case nlohmann::ordered_json::value_t::array: return Kind::kArray;
+    case nlohmann::ordered_json::value_t::object: return Kind::kObject;
+    default: return Kind::kNull;
   }
-  out += '"';
+}
+
+double Json::number() const { return value_.is_number() ? value_.get<double>() : 0.0; }
+
+namespace {
+//! The value as written: non-integers rounded to 6 significant digits (%.6g), non-finite ones null
+//! (nlohmann writes those as null too; explicit here).
+nlohmann::ordered_json rounded(const nlohmann::ordered_json& v) {
+  if (v.is_number_float()) {
+    const double d = v.get<double>();
+    if (!std::isfinite(d)) return nullptr;
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%.6g", d);
+    // "100" stays an integer in the text, as %.6g writes it ("1e+06" and "0.5" stay numbers with a point).
+    if (std::strpbrk(buf, ".e") == nullptr) return std::strtoll(buf, nullptr, 10);
+    return std::strtod(buf, nullptr);
+  }
+  if (v.is_array() || v.is_object()) {
+    nlohmann::ordered_json out = v;
+    for (auto& item : out) item = rounded(item);
+    return out;
+  }
+  return v;
 }
 }  // namespace
 
-void Json::dump_to(std::string& out, int indent, int depth) const {
-  const auto newline = [&](int d) {
-    if (indent <= 0) return;
-    out += '\n';
-    out.append(static_cast<std::size_t>(indent * d), ' ');
-  };
-  switch (kind_) {
-    case Kind::kNull: out += "null"; break;
-    case Kind::kBool: out += bool_ ? "true" : "false"; break;
-    case Kind::kNumber: {
-      if (!std::isfinite(number_)) {
-        out += "null";
-      } else if (integer_) {
-        out += std::to_string(static_cast<long long>(number_));
-      } else {
-        char buf[32];
-        std::snprintf(buf, sizeof buf, "%.6g", number_);
-        out += buf;
-      }
-      break;
-    }
-    case Kind::kString: escape(out, string_); break;
-    case Kind::kArray: {
-      out += '[';
-      // Arrays of scalars stay on one line.
-      bool scalars = true;
-      for (const Json& v : items_) scalars = scalars && v.kind_ != Kind::kArray && v.kind_ != Kind::kObject;
-      for (std::size_t i = 0; i < items_.size(); ++i) {
-        if (i) out += scalars ? ", " : ",";
-        if (!scalars) newline(depth + 1);
-        items_[i].dump_to(out, indent, depth + 1);
-      }
-      if (!scalars && !items_.empty()) newline(depth);
-      out += ']';
-      break;
-    }
-    case Kind::kObject: {
-      out += '{';
-      for (std::size_t i = 0; i < members_.size(); ++i) {
-        if (i) out += ',';
-        newline(depth + 1);
-        escape(out, members_[i].first);
-        out += indent > 0 ? ": " : ":";
-        members_[i].second.dump_to(out, indent, depth + 1);
-      }
-      if (!members_.empty()) newline(depth);
-      out += '}';
-      break;
-    }
-  }
-}
-
-std::string Json::dump(int indent) const {
-  std::string out;
-  dump_to(out, indent, 0);
-  return out;
-}
+std::string Json::dump(int indent) const { return rounded(value_).dump(indent > 0 ? indent : -1); }
 
 Json to_json(const metrics::Summary& s) {
   return Json::object()

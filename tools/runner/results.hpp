@@ -3,6 +3,8 @@
 
 #include <cstdint>
 #include <cstdio>
+#include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -11,18 +13,20 @@
 
 namespace ilogmr::runner {
 
-//! An ordered JSON value (objects keep insertion order). Non-finite numbers are written as null.
+//! An ordered JSON value (objects keep insertion order): a builder over nlohmann::ordered_json,
+//! which stores, escapes and serialises it. Non-finite numbers are written as null; other
+//! non-integers with 6 significant digits (what the experiment's figures need), integers exactly.
 class Json {
  public:
   enum class Kind { kNull, kBool, kNumber, kString, kArray, kObject };
-  Json() = default;                                                  //!< null
-  Json(bool b) : kind_(Kind::kBool), bool_(b) {}                     // NOLINT: implicit by design
-  Json(double v) : kind_(Kind::kNumber), number_(v) {}               // NOLINT
-  Json(int v) : kind_(Kind::kNumber), number_(v), integer_(true) {}  // NOLINT
-  Json(std::int64_t v) : kind_(Kind::kNumber), number_(static_cast<double>(v)), integer_(true) {}  // NOLINT
-  Json(std::size_t v) : Json(static_cast<std::int64_t>(v)) {}                                      // NOLINT
-  Json(const char* s) : kind_(Kind::kString), string_(s) {}                                        // NOLINT
-  Json(std::string s) : kind_(Kind::kString), string_(std::move(s)) {}                             // NOLINT
+  Json() = default;                                            //!< null
+  Json(bool b) : value_(b) {}                                  // NOLINT: implicit by design
+  Json(double v) : value_(v) {}                                // NOLINT
+  Json(int v) : value_(static_cast<std::int64_t>(v)) {}        // NOLINT
+  Json(std::int64_t v) : value_(v) {}                          // NOLINT
+  Json(std::size_t v) : Json(static_cast<std::int64_t>(v)) {}  // NOLINT
+  Json(const char* s) : value_(s) {}                           // NOLINT
+  Json(std::string s) : value_(std::move(s)) {}                // NOLINT
   static Json object();
   static Json array();
 
@@ -30,24 +34,19 @@ class Json {
   Json& set(const std::string& key, Json value);
   //! Appends to an array; returns *this.
   Json& push(Json value);
-  //! Member access of an object (null if absent).
-  const Json* find(const std::string& key) const;
-  Kind kind() const { return kind_; }
-  double number() const { return number_; }                       //!< value of a number (0 otherwise)
-  bool boolean() const { return kind_ == Kind::kBool && bool_; }  //!< true only for a true boolean
+  //! A copy of a member of an object (nullopt if absent or not an object).
+  std::optional<Json> find(const std::string& key) const;
+  Kind kind() const;
+  double number() const;                                                      //!< value of a number (0 otherwise)
+  bool boolean() const { return value_.is_boolean() && value_.get<bool>(); }  //!< true only for a true boolean
   //! Serialises with `indent` spaces per level (0: one line).
   std::string dump(int indent = 2) const;
+  //! The nlohmann value (exact numbers).
+  const nlohmann::ordered_json& value() const { return value_; }
 
  private:
-  void dump_to(std::string& out, int indent, int depth) const;
-
-  Kind kind_ = Kind::kNull;
-  bool bool_ = false;
-  double number_ = 0.0;
-  bool integer_ = false;
-  std::string string_;
-  std::vector<std::pair<std::string, Json>> members_;
-  std::vector<Json> items_;
+  explicit Json(nlohmann::ordered_json v) : value_(std::move(v)) {}
+  nlohmann::ordered_json value_;
 };
 
 //! Summary statistics as a JSON object {count, mean, median, p90, min, max}.
