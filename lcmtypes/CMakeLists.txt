@@ -25,3 +25,38 @@ target_link_libraries(ilogmr_lcmtypes INTERFACE PkgConfig::LCM)
 # GCC -O2 may reorder those loads and return stale values (seen: arm_state_t.hand[1] == 0.0).
 target_compile_options(ilogmr_lcmtypes INTERFACE -fno-strict-aliasing)
 set(ILOGMR_LCM_PYTHONPATH ${gen_py} PARENT_SCOPE)
+
+# Java types and a jar (for lcm-spy, see README.md), when a JDK and an lcm.jar are present:
+# build/java/ilogmr-lcmtypes.jar, from lcm-gen --java output in build/gen/java.
+find_package(Java 11 COMPONENTS Development QUIET)
+# lcm.jar: -DILOGMR_LCM_JAR=..., else the venv's lcm package's (the one its lcm-spy runs), else Debian's.
+file(GLOB ilogmr_venv_lcm_jar ${CMAKE_SOURCE_DIR}/.venv/lib/python3*/site-packages/share/java/lcm.jar)
+if(NOT ILOGMR_LCM_JAR)
+  if(ilogmr_venv_lcm_jar)
+    list(GET ilogmr_venv_lcm_jar 0 ILOGMR_LCM_JAR)
+  elseif(EXISTS /usr/share/java/lcm.jar)
+    set(ILOGMR_LCM_JAR /usr/share/java/lcm.jar)
+  endif()
+endif()
+if(Java_FOUND AND ILOGMR_LCM_JAR)
+  include(UseJava)
+  set(gen_java ${CMAKE_BINARY_DIR}/gen/java)
+  set(java_outputs "")
+  foreach(f ${ILOGMR_LCM_FILES})
+    get_filename_component(name ${f} NAME_WE)
+    list(APPEND java_outputs ${gen_java}/ilogmr/${name}.java)
+  endforeach()
+  add_custom_command(
+    OUTPUT ${java_outputs}
+    COMMAND ${CMAKE_COMMAND} -E make_directory ${gen_java}
+    COMMAND ${LCM_GEN} --java --jpath ${gen_java} ${ILOGMR_LCM_FILES}
+    DEPENDS ${ILOGMR_LCM_FILES}
+    COMMENT "lcm-gen: Java types for lcmtypes/")
+  add_jar(ilogmr_lcmtypes_java SOURCES ${java_outputs} INCLUDE_JARS ${ILOGMR_LCM_JAR}
+          OUTPUT_NAME ilogmr-lcmtypes OUTPUT_DIR ${CMAKE_BINARY_DIR}/java)
+  set(ILOGMR_LCM_TYPES_JAR ${CMAKE_BINARY_DIR}/java/ilogmr-lcmtypes.jar PARENT_SCOPE)
+  set(ILOGMR_LCM_JAR ${ILOGMR_LCM_JAR} PARENT_SCOPE)
+  message(STATUS "LCM Java types: build/java/ilogmr-lcmtypes.jar (against ${ILOGMR_LCM_JAR})")
+else()
+  message(STATUS "LCM Java types: skipped (JDK found: ${Java_FOUND}; lcm.jar: ${ILOGMR_LCM_JAR})")
+endif()
