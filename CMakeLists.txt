@@ -61,8 +61,9 @@ if(ILOGMR_SANITIZE)
 endif()
 
 set(ILOGMR_PYTHON ${CMAKE_SOURCE_DIR}/.venv/bin/python CACHE FILEPATH "Python of the project venv")
-# The Python module `ilogmr` (src/python, Debian's pybind11-dev), built for the venv's Python.
-if(ILOGMR_CORE_ONLY)
+# The Python module `ilogmr` (src/python, Debian's pybind11-dev), built for the venv's Python. Not in
+# sanitizer builds by default (an instrumented module needs the sanitizer runtime preloaded into python).
+if(ILOGMR_CORE_ONLY OR ILOGMR_SANITIZE)
   option(ILOGMR_PYTHON_BINDINGS "Build the Python module ilogmr (src/python; needs pybind11-dev)" OFF)
 else()
   option(ILOGMR_PYTHON_BINDINGS "Build the Python module ilogmr (src/python; needs pybind11-dev)" ON)

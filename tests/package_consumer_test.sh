@@ -2,7 +2,8 @@
 # The installed CMake package: `cmake --install` of this build into a temporary prefix, then a project
 # outside ilogmr (tests/package_consumer/) configured with find_package(ilogmr CONFIG REQUIRED)
 # against that prefix only, built and run (it learns a function and checks a prediction).
-# Environment: ILOGMR_BUILD (this build tree), ILOGMR_SOURCE, CXX_COMPILER (the build's compiler).
+# Environment: ILOGMR_BUILD (this build tree), ILOGMR_SOURCE, CXX_COMPILER (the build's compiler),
+# ILOGMR_SANITIZE (the build's sanitizers, if any).
 set -euo pipefail
 tmp=$(mktemp -d /tmp/ilogmr-package.XXXXXX)
 trap 'rm -rf "$tmp"' EXIT
@@ -20,9 +21,14 @@ done
   || fail "internal headers installed"
 echo "  installed: $(cd "$tmp/prefix" && find . -type f | sort | tr '\n' ' ')"
 
+# A sanitizer build installs an instrumented library: the consumer links the same runtime.
+san=()
+if [[ -n ${ILOGMR_SANITIZE:-} ]]; then
+  san=("-DCMAKE_CXX_FLAGS=-fsanitize=$ILOGMR_SANITIZE" "-DCMAKE_EXE_LINKER_FLAGS=-fsanitize=$ILOGMR_SANITIZE")
+fi
 cmake -S "$ILOGMR_SOURCE/tests/package_consumer" -B "$tmp/consumer" -DCMAKE_BUILD_TYPE=Release \
   -DCMAKE_CXX_COMPILER="$CXX_COMPILER" -DCMAKE_PREFIX_PATH="$tmp/prefix" -DCMAKE_FIND_PACKAGE_NO_PACKAGE_REGISTRY=ON \
-  >"$tmp/configure.log" 2>&1 || fail "configure: $(cat "$tmp/configure.log")"
+  "${san[@]}" >"$tmp/configure.log" 2>&1 || fail "configure: $(cat "$tmp/configure.log")"
 grep -q "ilogmr_DIR:PATH=$tmp/prefix/lib/cmake/ilogmr" "$tmp/consumer/CMakeCache.txt" \
   || fail "the consumer did not find the package in the prefix: $(grep ilogmr_DIR "$tmp/consumer/CMakeCache.txt")"
 cmake --build "$tmp/consumer" >"$tmp/build.log" 2>&1 || fail "build: $(cat "$tmp/build.log")"
