@@ -14,6 +14,10 @@ Methods (one row each in DIR/peers.tsv and DIR/peers.json):
             (EM, k-means++ init), E[y|x] by conditioning; K picked on the tuning fold
   local-gmr the Python reference local GMR (tools/py/local_gmr.py) at each --local N:M; its
             predictions go to DIR/local_gmr_N<N>_M<M>.csv (test rows of the folds, in order)
+  bindings  ilogmr itself through its Python bindings (src/python) at the first --local N:M, with
+            the C++ rows' options (--reg-covar, --tol, --em-max-iterations): not a peer, the cost
+            of the call boundary (ms_single: one model.predict(row) call from Python, the same
+            statistic as the C++ row's ms/predict; ms_batch: model.predict_batch per row)
 
 The tuning fold is the first of --folds (fold 0 in a full run); choices minimise the mean nMSE
 over the 7 joints on that fold, and are then evaluated on every fold, as ILO-GMR's grid is.
@@ -240,6 +244,60 @@ def run_local(data, folds, N, M, out_dir, reg_covar, tol):
     return res
 
 
+def import_bindings():
+    """The module `ilogmr` of the bindings; PYTHONPATH=build/gen/python puts the LCM types' package
+    of the same name first: skip the folders that hold that package. None if not installed."""
+    import importlib
+    try:
+        mod = importlib.import_module("ilogmr")
+        if hasattr(mod, "Model"):
+            return mod
+        sys.modules.pop("ilogmr", None)
+        saved = sys.path[:]
+        sys.path = [p for p in sys.path if not os.path.isfile(os.path.join(p or ".", "ilogmr", "__init__.py"))]
+        try:
+            mod = importlib.import_module("ilogmr")
+        finally:
+            sys.path = saved
+        return mod if hasattr(mod, "Model") else None
+    except ImportError:
+        return None
+
+
+def run_bindings(ilogmr, folds, N, M, reg_covar, tol, em_iterations):
+    per_fold, single, batch_s, n = [], [], 0.0, 0
+    for f in folds:
+        opt = ilogmr.Options(state_dim=N_INPUTS, output_dim=N_OUTPUTS, num_neighbors=N, num_components=M,
+                             covariance_regularization=reg_covar, em_tolerance=tol,
+                             em_max_iterations=em_iterations, capacity=len(f.Xtr) + 16)
+        model = ilogmr.Model(opt)
+        model.insert_batch(f.Xtr, f.Ytr)
+        p = np.empty((len(f.Xte), N_OUTPUTS))
+        for i, x in enumerate(f.Xte):  # one call per row, timed from Python, as the C++ row is
+            t0 = time.perf_counter()
+            p[i] = model.predict(x).mean
+            single.append(time.perf_counter() - t0)
+        again = ilogmr.Model(opt)  # the same predictions through predict_batch (one call per fold)
+        again.insert_batch(f.Xtr, f.Ytr)
+        t0 = time.perf_counter()
+        pb = again.predict_batch(f.Xte)
+        batch_s += time.perf_counter() - t0
+        n += len(f.Xte)
+        if not np.array_equal(p, pb):
+            raise SystemExit("sarcos_peers: bindings: predict and predict_batch disagree")
+        per_fold.append(nmse(f.sc.y_raw(p), f.Yte).tolist())
+    t = np.array(single)
+    res = {"method": "bindings", "params": f"N={N} M={M}",
+           "note": "ilogmr through Python (src/python), not a peer: ms/predict of one model.predict(row) call; "
+                   f"mean {1e3 * float(t.mean()):.3f} ms per call, {1e3 * batch_s / max(n, 1):.3f} ms per row "
+                   "through predict_batch (the same predictions)",
+           "N": N, "M": M, "nmse": np.mean(per_fold, axis=0).tolist(), "nmse_per_fold": per_fold,
+           "ms_single": 1e3 * float(np.median(t)), "ms_batch": 1e3 * batch_s / max(n, 1),
+           "ms_p99": 1e3 * float(np.percentile(t, 99)), "fit_s": 0.0, "queries": int(n)}
+    log(f"bindings N={N} M={M}: nMSE j1 {res['nmse'][0]:.4f}, {res['ms_single']:.3f} ms/predict from Python")
+    return res
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0],
                                  epilog=__doc__.split("\n\n", 1)[1],
@@ -254,7 +312,9 @@ def main():
     ap.add_argument("--reg-covar", type=float, default=1e-4,
                     help="local GMR: added to covariance diagonals, standardized units (default 1e-4)")
     ap.add_argument("--tol", type=float, default=1e-3, help="local GMR: EM tolerance (default 1e-3)")
-    ap.add_argument("--methods", default="linear,knn,gpr,nu-svr,gmr,local-gmr",
+    ap.add_argument("--em-max-iterations", type=int, default=50,
+                    help="bindings: Options::em_max_iterations (default 50, ilogmr-sarcos's)")
+    ap.add_argument("--methods", default="linear,knn,gpr,nu-svr,gmr,local-gmr,bindings",
                     help="methods to run, comma-separated")
     ap.add_argument("--gpr-opt-rows", type=int, default=500,
                     help="rows for the GPR hyperparameter optimisation (default 500)")
@@ -309,6 +369,14 @@ def main():
         for cfg in a.local.split(","):
             N, M = (int(v) for v in cfg.split(":"))
             results.append(run_local(data, folds, N, M, a.out, a.reg_covar, a.tol))
+
+    if "bindings" in methods:
+        ilogmr = import_bindings()
+        if ilogmr is None:
+            log("bindings: the module ilogmr (src/python) is not installed: row skipped (tools/setup installs it)")
+        else:
+            N, M = (int(v) for v in a.local.split(",")[0].split(":"))
+            results.append(run_bindings(ilogmr, folds, N, M, a.reg_covar, a.tol, a.em_max_iterations))
 
     doc = {"rows": len(data), "n_folds": a.n_folds, "folds": fold_ids,
            "fold_ranges": [list(f.range) for f in folds], "max_queries": a.max_queries,

@@ -25,6 +25,8 @@ def methods(doc):
         rows.append((f"ilogmr N={c['N']} M={c['M']} ({tag})", c["nmse"]))
     peers = doc.get("peers") or {}
     for r in peers.get("results", []):
+        if r["method"] == "bindings":  # ilogmr itself, through Python: the same bars as ilogmr's
+            continue
         name = "python local-gmr" if r["method"] == "local-gmr" else r["method"]
         label = f"{name} {r['params']}" if r["method"] in ("local-gmr", "gmr", "knn") else name
         rows.append((label, r["nmse"]))

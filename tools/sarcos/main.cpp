@@ -310,12 +310,12 @@ int main(int argc, char** argv) {
       if (rep.tuned_n != fixed_n || rep.tuned_m != fixed_m) {
         local += "," + std::to_string(rep.tuned_n) + ":" + std::to_string(rep.tuned_m);
       }
-      const std::string cmd = shell_quote(python) + " " + shell_quote(py_dir + "/sarcos_peers.py") + " --data " +
-                              shell_quote(data_path) + " --out " + shell_quote(peers_dir) + " --n-folds " +
-                              std::to_string(n_folds) + " --folds " + folds_arg + " --max-queries " +
-                              std::to_string(rep.max_queries) + " --local " + local + " --reg-covar " +
-                              num_arg(model.covariance_regularization) + " --tol " + num_arg(model.em_tolerance) +
-                              " --jobs " + std::to_string(jobs) + (quick ? " --quick" : "");
+      const std::string cmd =
+          shell_quote(python) + " " + shell_quote(py_dir + "/sarcos_peers.py") + " --data " + shell_quote(data_path) +
+          " --out " + shell_quote(peers_dir) + " --n-folds " + std::to_string(n_folds) + " --folds " + folds_arg +
+          " --max-queries " + std::to_string(rep.max_queries) + " --local " + local + " --reg-covar " +
+          num_arg(model.covariance_regularization) + " --tol " + num_arg(model.em_tolerance) + " --em-max-iterations " +
+          std::to_string(model.em_max_iterations) + " --jobs " + std::to_string(jobs) + (quick ? " --quick" : "");
       if (peers_from.empty()) {
         std::fprintf(stderr, "ilogmr-sarcos: running peers: %s\n", cmd.c_str());
         const int rc = std::system(cmd.c_str());

@@ -263,8 +263,11 @@ void write_markdown(const Report& r, const std::string& path) {
       << (c.failures ? "; " + std::to_string(c.failures) + " failed predictions counted as the mean" : "") << " |\n";
   }
   for (const auto& p : r.peers) {
-    o << "| " << (p.method == "local-gmr" ? "python local-gmr" : p.method) << " | " << p.params << " |" << nrow(p.nmse)
-      << " " << fixed(p.ms_single, 3) << " | " << p.note << " |\n";
+    const std::string name = p.method == "local-gmr"  ? "python local-gmr"
+                             : p.method == "bindings" ? "**ilogmr** from Python (bindings)"
+                                                      : p.method;
+    o << "| " << name << " | " << p.params << " |" << nrow(p.nmse) << " " << fixed(p.ms_single, 3) << " | " << p.note
+      << " |\n";
   }
   if (!r.have_peers) o << "\n(peers not run: add `--peers`)\n";
   o << "\n";
@@ -356,7 +359,7 @@ void write_markdown(const Report& r, const std::string& path) {
     double best_peer = INFINITY;
     std::string best_name;
     for (const auto& p : r.peers) {
-      if (p.method == "local-gmr") continue;  // the same algorithm, not a peer
+      if (p.method == "local-gmr" || p.method == "bindings") continue;  // the same algorithm, not a peer
       if (p.nmse[0] < best_peer) {
         best_peer = p.nmse[0];
         best_name = p.method;
