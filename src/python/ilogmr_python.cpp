@@ -149,13 +149,14 @@ class PyModel {
   PyPrediction predict(const py::object& x) {
     const Array xa = vector_arg(x, dims().state_dim, "x");
     ilogmr::Status s = ilogmr::Status::kOk;
+    ilogmr::Prediction p;  // this call's own: another thread may predict as soon as the lock is released
     {
       py::gil_scoped_release release;
       std::lock_guard<std::mutex> lock(reader_);
-      s = model_.predict(xa.data(), prediction_);
+      s = model_.predict(xa.data(), p);
     }
     if (s != ilogmr::Status::kOk) throw StatusError("Model.predict", s);
-    return to_python(prediction_, dims().output_dim);
+    return to_python(p, dims().output_dim);
   }
 
   //! The means of predict() at each row of X, in order (rows x output_dim).
@@ -171,10 +172,11 @@ class PyModel {
     {
       py::gil_scoped_release release;
       std::lock_guard<std::mutex> lock(reader_);
+      ilogmr::Prediction p;
       for (py::ssize_t r = 0; r < rows && failed < 0; ++r) {
-        s = model_.predict(x + r * dims().state_dim, prediction_);
+        s = model_.predict(x + r * dims().state_dim, p);
         if (s != ilogmr::Status::kOk) failed = r;
-        for (int i = 0; i < out_dim; ++i) m[r * out_dim + i] = prediction_.mean[i];
+        for (int i = 0; i < out_dim; ++i) m[r * out_dim + i] = p.mean[i];
       }
     }
     if (failed >= 0) throw StatusError("Model.predict_batch (row " + std::to_string(failed) + ")", s);
@@ -203,7 +205,6 @@ class PyModel {
   const ilogmr::Options& dims() const { return model_.options(); }
 
   ilogmr::Model model_;
-  ilogmr::Prediction prediction_;
   std::mutex writer_;
   std::mutex reader_;
 };

@@ -184,3 +184,38 @@ def test_gil_released_during_predict_batch():
     t.join()
     assert elapsed > 0.05, "too fast to tell"
     assert during >= 5, f"the other thread ticked {during} times in {elapsed:.2f} s"
+
+
+def test_threads_insert_and_predict_at_once():
+    """One thread inserts batches while two predict (the C++ contract: one writer, one reader at a
+    time, kept by the bindings' locks): no error, no deadlock, every prediction finite."""
+    rng = np.random.default_rng(5)
+    x, y = _field(rng, 4000)
+    model = ilogmr.Model(ilogmr.Options(state_dim=3, output_dim=2, num_neighbors=60))
+    model.insert_batch(x[:1000], y[:1000])
+    q = rng.uniform(-0.9, 0.9, size=(300, 3))
+    errors, results = [], []
+
+    def writer():
+        try:
+            for k in range(1000, 4000, 500):
+                model.insert_batch(x[k:k + 500], y[k:k + 500])
+        except Exception as e:  # noqa: BLE001 - reported below
+            errors.append(e)
+
+    def reader():
+        try:
+            results.append(model.predict_batch(q))
+            results.append(np.array([model.predict(row).mean for row in q[:50]]))
+        except Exception as e:  # noqa: BLE001
+            errors.append(e)
+
+    threads = [threading.Thread(target=f) for f in (writer, reader, reader)]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join(timeout=120)
+    assert not any(t.is_alive() for t in threads), "deadlock"
+    assert not errors, errors
+    assert len(model) == 4000 and len(results) == 4
+    assert all(np.all(np.isfinite(r)) for r in results)
