@@ -13,6 +13,7 @@
 #include <thread>
 #include <vector>
 
+#include "cli/app.hpp"
 #include "cli/model_flags.hpp"
 #include "sarcos_bench.hpp"
 #include "sarcos_data.hpp"
@@ -189,7 +190,8 @@ int main(int argc, char** argv) {
   app.add_option("--python", python, "Python of the project venv (peers and plots)")->capture_default_str();
   app.add_option("--py-dir", py_dir, "folder of sarcos_peers.py and sarcos_plots.py")->capture_default_str();
   app.add_option("--jobs", jobs, "peers: parallel per-joint fits")->capture_default_str()->check(CLI::Range(1, 64));
-  CLI11_PARSE(app, argc, argv);
+  ilogmr::cli::add_version_flag(app, "ilogmr-sarcos");
+  ILOGMR_CLI_PARSE(app, argc, argv);
 
   std::string command = "ilogmr-sarcos";
   for (int i = 1; i < argc; ++i) command += std::string(" ") + argv[i];
@@ -308,12 +310,12 @@ int main(int argc, char** argv) {
       if (rep.tuned_n != fixed_n || rep.tuned_m != fixed_m) {
         local += "," + std::to_string(rep.tuned_n) + ":" + std::to_string(rep.tuned_m);
       }
-      const std::string cmd = shell_quote(python) + " " + shell_quote(py_dir + "/sarcos_peers.py") + " --data " +
-                              shell_quote(data_path) + " --out " + shell_quote(peers_dir) + " --n-folds " +
-                              std::to_string(n_folds) + " --folds " + folds_arg + " --max-queries " +
-                              std::to_string(rep.max_queries) + " --local " + local + " --reg-covar " +
-                              num_arg(model.covariance_regularization) + " --tol " + num_arg(model.em_tolerance) +
-                              " --jobs " + std::to_string(jobs) + (quick ? " --quick" : "");
+      const std::string cmd =
+          shell_quote(python) + " " + shell_quote(py_dir + "/sarcos_peers.py") + " --data " + shell_quote(data_path) +
+          " --out " + shell_quote(peers_dir) + " --n-folds " + std::to_string(n_folds) + " --folds " + folds_arg +
+          " --max-queries " + std::to_string(rep.max_queries) + " --local " + local + " --reg-covar " +
+          num_arg(model.covariance_regularization) + " --tol " + num_arg(model.em_tolerance) + " --em-max-iterations " +
+          std::to_string(model.em_max_iterations) + " --jobs " + std::to_string(jobs) + (quick ? " --quick" : "");
       if (peers_from.empty()) {
         std::fprintf(stderr, "ilogmr-sarcos: running peers: %s\n", cmd.c_str());
         const int rc = std::system(cmd.c_str());
