@@ -80,8 +80,8 @@ class Page:
         return [(int(round(left + (p[0] - self.x0) * self.s)), int(round(top + (self.y1 - p[1]) * self.s)))
                 for p in path]
 
-    def drag(self, path, step_ms):
-        """Presses at path[0], moves through path (step_ms per point), releases: real pointer events."""
+    def _stroke(self, path, step_ms):
+        """A mouse pressed at path[0] and moved through path (step_ms per point), not yet released."""
         from selenium.webdriver.common.actions.action_builder import ActionBuilder
         from selenium.webdriver.common.actions.pointer_input import PointerInput
         from selenium.webdriver.common.actions import interaction
@@ -92,6 +92,11 @@ class Page:
         ab.pointer_action.pointer_down()
         for x, y in px[1:]:
             ab.pointer_action.move_to_location(x, y)
+        return mouse, ab
+
+    def drag(self, path, step_ms):
+        """Presses at path[0], moves through path (step_ms per point), releases: real pointer events."""
+        _, ab = self._stroke(path, step_ms)
         ab.pointer_action.pointer_up()
         ab.perform()
 
@@ -102,16 +107,8 @@ class Page:
     def cancelled_stroke(self, path, step_ms):
         """Presses on path[0] and moves along path, presses Escape while still holding, then releases."""
         from selenium.webdriver.common.actions.action_builder import ActionBuilder
-        from selenium.webdriver.common.actions.pointer_input import PointerInput
-        from selenium.webdriver.common.actions import interaction
         from selenium.webdriver.common.keys import Keys
-        mouse = PointerInput(interaction.POINTER_MOUSE, "mouse")
-        ab = ActionBuilder(self.d, mouse=mouse, duration=step_ms)
-        px = self.pixels(path)
-        ab.pointer_action.move_to_location(*px[0])
-        ab.pointer_action.pointer_down()
-        for x, y in px[1:]:
-            ab.pointer_action.move_to_location(x, y)
+        mouse, ab = self._stroke(path, step_ms)
         ab.perform()  # the button stays pressed
         self.press_key(Keys.ESCAPE)
         time.sleep(0.3)
