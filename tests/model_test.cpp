@@ -512,7 +512,6 @@ TEST(Model, ErrorMemoryWeightsFollowTheRunningMeanOfTheErrors) {
   Options o = eight_by_two();
   o.framings = {{0, 1, 6, 7}, {2, 3, 6, 7}, {4, 5, 6, 7}};
   o.framing_error_memory = 0;
-  o.framing_weight_power = 1.0;  // the paper's weights: on random data the default's near-selection hides the memory
   Options om = o, o1 = o;
   constexpr int kMemory = 5;
   om.framing_error_memory = kMemory;

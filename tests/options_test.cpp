@@ -43,7 +43,7 @@ TEST(Options, DefaultsAreValidOnceTheDimensionsAreSet) {
   // Deviations from the paper (src/ilogmr/README.md).
   EXPECT_EQ(o.num_neighbors, 500);  // the paper: 200
   EXPECT_DOUBLE_EQ(o.covariance_regularization, 1e-4);
-  EXPECT_DOUBLE_EQ(o.framing_weight_power, 8.0);
+  EXPECT_DOUBLE_EQ(o.framing_weight_power, 2.0);
   EXPECT_EQ(o.framing_error_memory, 100);
   EXPECT_EQ(o.conditioning, ilogmr::Conditioning::kFramingOwnDims);
 }

@@ -70,9 +70,9 @@ struct Options {
   int framing_error_memory = 100;
   //! [rad] w_f = (1 / (floor + E_f))^power, paper Algorithm 1 step vi. Default 0.001 (the paper's).
   double framing_error_floor = 0.001;
-  //! [-] the power of w_f above. Default 8 (the paper: 1): the blend is nearly a selection.
+  //! [-] the power of w_f above. Default 2 (the paper: 1).
   //! DEVIATION from the paper, see src/ilogmr/README.md#deviation-weight-power
-  double framing_weight_power = 8.0;
+  double framing_weight_power = 2.0;
   //! [samples] maximum samples stored; the store never reallocates. Default 2^20.
   std::size_t capacity = 1u << 20;
   //! [samples] newest samples searched by brute force before the trees are rebuilt. Default 1024.
