@@ -134,8 +134,8 @@ TEST(Gmr, BatchEqualsPointwise) {
 }
 
 // n points in d dims, groups of points (j % groups) shifted by `shift` along dimension `axis`,
-// a mixture of m components fitted by EM and its responsibilities whitened (the state the
-// fitted-point paths of GMR expect).
+// a mixture of m components fitted by EM, which leaves the points in its workspace (the state
+// the fitted-point paths of GMR expect).
 struct FittedMixture {
   FittedMixture(int d, int m, int n, std::uint64_t seed, int groups, int axis, double shift)
       : data(d, n), ews(d, n, m), gws(d, n, m) {
@@ -145,7 +145,6 @@ struct FittedMixture {
       for (int i = 0; i < d; ++i) data(i, j) = g(rng) + (j % groups) * (i == axis ? shift : 0.0);
     ilogmr::EmOptions o;
     ok = ilogmr::fit_gmm(ConstMatrixMap(data.data(), d, n), m, o, false, gm, ews).ok;
-    if (ok && !ews.whitened_current) ilogmr::whiten(ConstMatrixMap(data.data(), d, n), gm, ews);
   }
   Eigen::MatrixXd data;
   ilogmr::EmWorkspace ews;
@@ -212,7 +211,7 @@ TEST(Gmr, MiddleDimensionsAreMarginalisedOut) {
     EXPECT_LT((out.col(j) - b).cwiseAbs().maxCoeff(), 1e-10);
   }
   ilogmr::EmWorkspace ews(d, n, m);
-  ilogmr::whiten(ConstMatrixMap(in.data(), d, n), gm, ews);
+  ilogmr::load_points(ConstMatrixMap(in.data(), d, n), ews);
   Eigen::MatrixXd fit(dy, n);
   ASSERT_TRUE(ilogmr::gmr_predict_fitted(gm, dx, dy, n, ews, ilogmr::MatrixMap(fit.data(), dy, n), ws));
   EXPECT_LT((fit - out).cwiseAbs().maxCoeff(), 1e-10);

@@ -1,5 +1,7 @@
 #include "ilogmr/gmm.hpp"
 
+#include "ilogmr/kernels.hpp"
+
 #include <Eigen/Cholesky>
 
 #include <algorithm>
@@ -79,17 +81,121 @@ EmWorkspace::EmWorkspace(int max_dim_, int max_points_, int max_components_)
     : max_dim(max_dim_),
       max_points(max_points_),
       max_components(max_components_),
+      points(static_cast<std::size_t>(max_dim_) * static_cast<std::size_t>(max_points_)),
       centered(static_cast<std::size_t>(max_dim_) * static_cast<std::size_t>(max_points_)),
-      whitened(static_cast<std::size_t>(max_components_) * static_cast<std::size_t>(max_dim_) *
-               static_cast<std::size_t>(max_points_)),
-      stacked(static_cast<std::size_t>(max_components_) * static_cast<std::size_t>(max_dim_) *
-              static_cast<std::size_t>(max_dim_)),
+      sums(static_cast<std::size_t>(max_dim_) * static_cast<std::size_t>(max_components_)),
       logp(static_cast<std::size_t>(max_points_) * static_cast<std::size_t>(max_components_)),
       resp(static_cast<std::size_t>(max_points_) * static_cast<std::size_t>(max_components_)),
       lse(static_cast<std::size_t>(max_points_)),
       scratch(static_cast<std::size_t>(max_points_)),
       centers(static_cast<std::size_t>(max_dim_) * static_cast<std::size_t>(max_components_)),
       assign(static_cast<std::size_t>(max_points_)) {}
+
+void load_points(ConstMatrixMap data, EmWorkspace& ws) {
+  ws.points_dim = static_cast<int>(data.rows());
+  ws.points_n = static_cast<int>(data.cols());
+  kernels::SoaMap(ws.points.data(), data.rows(), data.cols()) = data;
+}
+
+namespace {
+
+// log(alpha_k) + log N(z | mu_k, Sigma_k) of every point in ws.points into logp.col(c): the
+// whitened points u = L_k^-1 z - L_k^-1 mu_k are formed a block of points at a time (one pass
+// over the lower triangle of L_k^-1, no d x n product stored) and only their squared norms kept.
+void component_log_density(const Gmm& gmm, int c, const EmWorkspace& ws, MatrixMap logp) {
+  const auto k = static_cast<std::size_t>(c);
+  const int d = ws.points_dim;
+  const Eigen::Index n = ws.points_n;
+  VectorMax off(d);
+  off.noalias() = gmm.chol_inv[k].triangularView<Eigen::Lower>() * gmm.mean[k];
+  kernels::whiten_rows(ws.points.data(), n, n, d, gmm.chol_inv[k].data(), gmm.chol_inv[k].outerStride(), off.data(),
+                       &logp(0, c), nullptr, 0);
+  const double base = -0.5 * static_cast<double>(d) * kLog2Pi + std::log(gmm.weight[k]) - gmm.half_log_det[k];
+  logp.col(c).array() = base - 0.5 * logp.col(c).array();
+}
+
+// E-step on the points in ws.points.
+double e_step_points(const Gmm& gmm, EmWorkspace& ws) {
+  const Eigen::Index n = ws.points_n;
+  const int m = gmm.components;
+  MatrixMap logp(ws.logp.data(), n, m);
+  MatrixMap resp(ws.resp.data(), n, m);
+  Eigen::Map<Eigen::VectorXd> lse(ws.lse.data(), n);
+  Eigen::Map<Eigen::VectorXd> sum(ws.scratch.data(), n);
+  bool first = true;
+  for (int c = 0; c < m; ++c) {
+    if (!gmm.active[static_cast<std::size_t>(c)]) continue;
+    component_log_density(gmm, c, ws, logp);
+    if (first)
+      lse = logp.col(c);
+    else
+      lse = lse.cwiseMax(logp.col(c));
+    first = false;
+  }
+  // log-sum-exp over components per point (arguments clamped at -700: exp underflows to
+  // ~1e-304 instead of taking libm's slow underflow path; such terms are negligible).
+  sum.setZero();
+  for (int c = 0; c < m; ++c) {
+    if (!gmm.active[static_cast<std::size_t>(c)]) {
+      resp.col(c).setZero();
+      continue;
+    }
+    resp.col(c).array() = (logp.col(c) - lse).array().max(-700.0).exp();
+    sum += resp.col(c);
+  }
+  for (int c = 0; c < m; ++c)
+    if (gmm.active[static_cast<std::size_t>(c)]) resp.col(c).array() /= sum.array();
+  lse.array() += sum.array().log();
+  return lse.sum() / static_cast<double>(n);
+}
+
+// Mean and covariance of component c from responsibilities r (n) over ws.points, whose mass
+// nk = sum r is given: mu = Z r / nk, Sigma = C C^T / nk + reg I with C = sqrt(r) (Z - mu), the
+// lower triangle as dot products of C's rows (Structure of Arrays: contiguous), then mirrored.
+void weighted_moments(const Eigen::Ref<const Eigen::VectorXd>& r, double nk, double regularization, VectorMax& mean,
+                      MatrixMax& cv, EmWorkspace& ws) {
+  const int d = ws.points_dim;
+  const Eigen::Index n = ws.points_n;
+  const kernels::ConstSoaMap Z(ws.points.data(), d, n);
+  kernels::SoaMap C(ws.centered.data(), d, n);
+  Eigen::Map<Eigen::RowVectorXd> sr(ws.scratch.data(), n);
+  for (int t = 0; t < d; ++t) mean[t] = Z.row(t).dot(r.transpose()) / nk;
+  sr = r.transpose().array().sqrt();
+  for (int t = 0; t < d; ++t) C.row(t).array() = (Z.row(t).array() - mean[t]) * sr.array();
+  const double s = 1.0 / nk;
+  for (int j = 0; j < d; ++j)
+    for (int i = j; i < d; ++i) cv(i, j) = s * C.row(i).dot(C.row(j));
+  symmetrize_from_lower(cv);
+  cv.diagonal().array() += regularization;
+}
+
+// M-step on the points in ws.points.
+void m_step_points(double regularization, Gmm& gmm, EmWorkspace& ws) {
+  const Eigen::Index n = ws.points_n;
+  const int m = gmm.components;
+  MatrixMap resp(ws.resp.data(), n, m);
+  const double min_mass = 1e-8 * static_cast<double>(n);
+  double total = 0.0;
+  for (int c = 0; c < m; ++c) {
+    const auto k = static_cast<std::size_t>(c);
+    if (!gmm.active[k]) continue;
+    const double nk = resp.col(c).sum();
+    if (!(nk > min_mass)) {
+      gmm.active[k] = false;
+      gmm.weight[k] = 0.0;
+      continue;
+    }
+    gmm.weight[k] = nk;
+    total += nk;
+    weighted_moments(resp.col(c), nk, regularization, gmm.mean[k], gmm.cov[k], ws);
+  }
+  for (int c = 0; c < m; ++c) {
+    const auto k = static_cast<std::size_t>(c);
+    if (gmm.active[k]) gmm.weight[k] /= total;
+  }
+}
+
+}  // namespace
 
 namespace {
 
@@ -171,7 +277,7 @@ void hard_m_step(ConstMatrixMap data, const int* assign, double regularization, 
     ++cnt[static_cast<std::size_t>(assign[i])];
   }
   for (std::size_t k = 0; k < static_cast<std::size_t>(m); ++k) gmm.active[k] = cnt[k] > 0;
-  m_step(data, regularization, gmm, ws);
+  m_step_points(regularization, gmm, ws);
   bool small = false;
   for (std::size_t k = 0; k < static_cast<std::size_t>(m); ++k) small |= cnt[k] > 0 && cnt[k] <= d;
   if (!small) return;
@@ -193,6 +299,7 @@ void kmeans_init(ConstMatrixMap data, int components, const EmOptions& options, 
   const int n = static_cast<int>(data.cols());
   const int m = components;
   gmm.resize(d, m);
+  load_points(data, ws);
   MatrixMap centers(ws.centers.data(), d, m);
   kmeans_seed(data, m, options.seed, centers, Eigen::Map<Eigen::VectorXd>(ws.scratch.data(), n));
   // Lloyd iterations; the last pass only assigns.
@@ -200,121 +307,19 @@ void kmeans_init(ConstMatrixMap data, int components, const EmOptions& options, 
   for (int it = 0; it <= options.kmeans_iterations; ++it) {
     const bool changed = kmeans_assign(data, ConstMatrixMap(ws.centers.data(), d, m), dist, ws.assign.data(), it == 0);
     if (it == options.kmeans_iterations || !changed) break;
-    kmeans_update(data, ws.assign.data(), MatrixMap(ws.stacked.data(), d, m), centers);  // stacked: free until EM
+    kmeans_update(data, ws.assign.data(), MatrixMap(ws.sums.data(), d, m), centers);
   }
   hard_m_step(data, ws.assign.data(), options.regularization, gmm, ws);
 }
 
-void whiten(ConstMatrixMap data, const Gmm& gmm, EmWorkspace& ws) {
-  const Eigen::Index d = data.rows();
-  const Eigen::Index n = data.cols();
-  const int m = gmm.components;
-  // u = L_k^-1 z - L_k^-1 mu_k. Small dimensions: one product for all components,
-  // [L_1^-1; ...; L_M^-1] z (measured faster); from 16 dimensions on, one triangular product
-  // per component (half the work, measured faster there).
-  MatrixMap U(ws.whitened.data(), m * d, n);
-  if (d >= 16) {
-    for (int c = 0; c < m; ++c) {
-      const auto k = static_cast<std::size_t>(c);
-      if (gmm.active[k]) U.middleRows(c * d, d).noalias() = gmm.chol_inv[k].triangularView<Eigen::Lower>() * data;
-    }
-  } else {
-    MatrixMap P(ws.stacked.data(), m * d, d);
-    for (int c = 0; c < m; ++c) {
-      const auto k = static_cast<std::size_t>(c);
-      if (gmm.active[k])
-        P.middleRows(c * d, d) = gmm.chol_inv[k];
-      else
-        P.middleRows(c * d, d).setZero();
-    }
-    U.noalias() = P * data;
-  }
-  for (int c = 0; c < m; ++c) {
-    const auto k = static_cast<std::size_t>(c);
-    if (!gmm.active[k]) continue;
-    VectorMax off(d);
-    off.noalias() = gmm.chol_inv[k].triangularView<Eigen::Lower>() * gmm.mean[k];
-    U.middleRows(c * d, d).colwise() -= off;
-  }
-  ws.whitened_current = true;
-}
-
 double e_step(ConstMatrixMap data, const Gmm& gmm, EmWorkspace& ws) {
-  const Eigen::Index d = data.rows();
-  const Eigen::Index n = data.cols();
-  const int m = gmm.components;
-  whiten(data, gmm, ws);
-  MatrixMap U(ws.whitened.data(), m * d, n);
-  MatrixMap logp(ws.logp.data(), n, m);
-  MatrixMap resp(ws.resp.data(), n, m);
-  Eigen::Map<Eigen::VectorXd> lse(ws.lse.data(), n);
-  Eigen::Map<Eigen::VectorXd> sum(ws.scratch.data(), n);
-  const double c0 = -0.5 * static_cast<double>(d) * kLog2Pi;
-  bool first = true;
-  for (int c = 0; c < m; ++c) {
-    const auto k = static_cast<std::size_t>(c);
-    if (!gmm.active[k]) continue;
-    const double base = c0 + std::log(gmm.weight[k]) - gmm.half_log_det[k];
-    logp.col(c).noalias() = U.middleRows(c * d, d).colwise().squaredNorm().transpose();
-    logp.col(c).array() = base - 0.5 * logp.col(c).array();
-    if (first)
-      lse = logp.col(c);
-    else
-      lse = lse.cwiseMax(logp.col(c));
-    first = false;
-  }
-  // log-sum-exp over components per point (arguments clamped at -700: exp underflows to
-  // ~1e-304 instead of taking libm's slow underflow path; such terms are negligible).
-  sum.setZero();
-  for (int c = 0; c < m; ++c) {
-    if (!gmm.active[static_cast<std::size_t>(c)]) {
-      resp.col(c).setZero();
-      continue;
-    }
-    resp.col(c).array() = (logp.col(c) - lse).array().max(-700.0).exp();
-    sum += resp.col(c);
-  }
-  for (int c = 0; c < m; ++c)
-    if (gmm.active[static_cast<std::size_t>(c)]) resp.col(c).array() /= sum.array();
-  lse.array() += sum.array().log();
-  return lse.sum() / static_cast<double>(n);
+  load_points(data, ws);
+  return e_step_points(gmm, ws);
 }
 
 void m_step(ConstMatrixMap data, double regularization, Gmm& gmm, EmWorkspace& ws) {
-  const Eigen::Index d = data.rows();
-  const Eigen::Index n = data.cols();
-  const int m = gmm.components;
-  MatrixMap centered(ws.centered.data(), d, n);
-  MatrixMap resp(ws.resp.data(), n, m);
-  Eigen::Map<Eigen::RowVectorXd> sr(ws.scratch.data(), n);
-  const double min_mass = 1e-8 * static_cast<double>(n);
-  double total = 0.0;
-  ws.whitened_current = false;
-  for (int c = 0; c < m; ++c) {
-    const auto k = static_cast<std::size_t>(c);
-    if (!gmm.active[k]) continue;
-    const double nk = resp.col(c).sum();
-    if (!(nk > min_mass)) {
-      gmm.active[k] = false;
-      gmm.weight[k] = 0.0;
-      continue;
-    }
-    gmm.weight[k] = nk;
-    total += nk;
-    gmm.mean[k].noalias() = data * resp.col(c);
-    gmm.mean[k] /= nk;
-    sr = resp.col(c).transpose().array().sqrt();
-    centered.array() = (data.colwise() - gmm.mean[k]).array().rowwise() * sr.array();
-    MatrixMax& cv = gmm.cov[k];
-    cv.setZero();
-    cv.selfadjointView<Eigen::Lower>().rankUpdate(centered, 1.0 / nk);
-    symmetrize_from_lower(cv);
-    cv.diagonal().array() += regularization;
-  }
-  for (int c = 0; c < m; ++c) {
-    const auto k = static_cast<std::size_t>(c);
-    if (gmm.active[k]) gmm.weight[k] /= total;
-  }
+  load_points(data, ws);
+  m_step_points(regularization, gmm, ws);
 }
 
 namespace {
@@ -369,6 +374,7 @@ EmStats fit_gmm(ConstMatrixMap data, int components, const EmOptions& options, b
     gmm.valid = false;
     return st;
   }
+  load_points(data, ws);
   bool warm = warm_start && gmm.valid && gmm.dim == d && gmm.components == components && gmm.finite();
   if (warm && !factorize_all(gmm, options.regularization)) warm = false;
   if (!warm && !cold_start(data, components, options, gmm, ws)) {
@@ -379,7 +385,7 @@ EmStats fit_gmm(ConstMatrixMap data, int components, const EmOptions& options, b
   double prev = -std::numeric_limits<double>::infinity();
   int it = 0;
   for (;;) {
-    const double ll = e_step(data, gmm, ws);
+    const double ll = e_step_points(gmm, ws);
     // A warm start whose mixture does not describe the new set (no finite likelihood, or a
     // component starved at the first E-step): start afresh from k-means++.
     if (std::isfinite(ll)) st.mean_log_likelihood = ll;
@@ -397,7 +403,7 @@ EmStats fit_gmm(ConstMatrixMap data, int components, const EmOptions& options, b
       break;
     }
     prev = ll;
-    m_step(data, options.regularization, gmm, ws);
+    m_step_points(options.regularization, gmm, ws);
     ++it;
     if (!factorize_all(gmm, options.regularization)) break;
     if (it >= (st.warm_started ? options.max_iterations_warm : options.max_iterations)) {

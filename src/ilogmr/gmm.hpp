@@ -65,35 +65,41 @@ struct EmStats {
 struct EmWorkspace {
   EmWorkspace(int max_dim, int max_points, int max_components);
   int max_dim, max_points, max_components;
-  std::vector<double> centered;   //!< max_dim x max_points
-  std::vector<double> whitened;   //!< (max_components x max_dim) x max_points: u_kn = L_k^-1 (z_n - mu_k)
-  std::vector<double> stacked;    //!< (max_components x max_dim) x max_dim: the L_k^-1 stacked
-  bool whitened_current = false;  //!< `whitened` belongs to the mixture's current parameters
-  std::vector<double> logp;       //!< max_points x max_components
-  std::vector<double> resp;       //!< max_points x max_components
-  std::vector<double> lse;        //!< max_points
-  std::vector<double> scratch;    //!< max_points
-  std::vector<double> centers;    //!< max_dim x max_components (k-means)
-  std::vector<int> assign;        //!< max_points (k-means)
+  //! The points of the last fit (or load_points), Structure of Arrays: points_dim x points_n,
+  //! row-major (row t: dimension t of every point, contiguous).
+  std::vector<double> points;
+  int points_dim = 0;            //!< [-] rows in `points`
+  int points_n = 0;              //!< [-] points in `points`
+  std::vector<double> centered;  //!< max_dim x max_points, row-major (M-step: sqrt(r) (z - mu))
+  std::vector<double> sums;      //!< max_dim x max_components (k-means)
+  std::vector<double> logp;      //!< max_points x max_components
+  std::vector<double> resp;      //!< max_points x max_components
+  std::vector<double> lse;       //!< max_points
+  std::vector<double> scratch;   //!< max_points
+  std::vector<double> centers;   //!< max_dim x max_components (k-means)
+  std::vector<int> assign;       //!< max_points (k-means)
 };
 
 //! Fits gmm to the columns of data (dim x n). With warm_start and a valid gmm of the same
 //! shape, EM starts from it (falling back to k-means++ when any component explains less
-//! than one point of the new data); otherwise from k-means++. Never allocates.
+//! than one point of the new data); otherwise from k-means++. Leaves data in ws.points
+//! (load_points) for gmr_predict_fitted. Never allocates.
 EmStats fit_gmm(ConstMatrixMap data, int components, const EmOptions& options, bool warm_start, Gmm& gmm,
                 EmWorkspace& ws);
 
-//! k-means++ seeding (deterministic for a seed) + Lloyd iterations + one hard M-step.
+//! k-means++ seeding (deterministic for a seed) + Lloyd iterations + one hard M-step. Loads
+//! data into ws.points (load_points).
 void kmeans_init(ConstMatrixMap data, int components, const EmOptions& options, Gmm& gmm, EmWorkspace& ws);
 
-//! Whitened points of every active component into ws.whitened (rows k*dim .. k*dim+dim-1).
-void whiten(ConstMatrixMap data, const Gmm& gmm, EmWorkspace& ws);
+//! Copies the columns of data (dim x n) into ws.points (Structure of Arrays), as fit_gmm does.
+void load_points(ConstMatrixMap data, EmWorkspace& ws);
 
 //! E-step on a factorized mixture: responsibilities into ws.resp (n x M), returns the mean
-//! log-likelihood per point. Leaves the whitened points in ws (ws.whitened_current).
+//! log-likelihood per point. Loads data into ws.points (load_points).
 double e_step(ConstMatrixMap data, const Gmm& gmm, EmWorkspace& ws);
 
-//! M-step from ws.resp; components whose mass falls below 1e-8 n points are deactivated.
+//! M-step from ws.resp; components whose mass falls below 1e-8 n points are deactivated. Loads
+//! data into ws.points (load_points).
 void m_step(ConstMatrixMap data, double regularization, Gmm& gmm, EmWorkspace& ws);
 
 //! Deterministic 64-bit generator (SplitMix64).

@@ -1,5 +1,7 @@
 #include "ilogmr/gmr.hpp"
 
+#include "ilogmr/kernels.hpp"
+
 #include <cmath>
 #include <limits>
 
@@ -133,26 +135,50 @@ bool gmr_predict_batch(const Gmm& gmm, int dx, int dy,
   return out.allFinite();
 }
 
+namespace {
+
+// Component c of the GMR at the points in ews.points: u = L_xx^-1 (x - mu_x) (the top-left block
+// of L^-1: L_xx^-1 x - (L^-1 mu)_x, as EM whitens), log h_c = log alpha_c - log|L_xx| - |u|^2 / 2
+// into logh.col(c) and E_c[y|x] = mu_y + L_yx u into p (dy x n, row-major).
+void fitted_component(const Gmm& gmm, int c, int dx, int dy, const EmWorkspace& ews, MatrixMap logh, kernels::SoaMap p,
+                      GmrWorkspace& ws) {
+  const auto k = static_cast<std::size_t>(c);
+  const Eigen::Index n = ews.points_n;
+  const MatrixMax& L = gmm.chol[k];
+  const MatrixMax& P = gmm.chol_inv[k];
+  VectorMax off(dx);
+  off.noalias() = P.topLeftCorner(dx, dx).triangularView<Eigen::Lower>() * gmm.mean[k].head(dx);
+  kernels::whiten_rows(ews.points.data(), n, n, dx, P.data(), P.outerStride(), off.data(), &logh(0, c), ws.u.data(), n);
+  double hld = 0.0;
+  for (int i = 0; i < dx; ++i) hld += std::log(L(i, i));
+  logh.col(c).array() = (std::log(gmm.weight[k]) - hld) - 0.5 * logh.col(c).array();
+  const kernels::ConstSoaMap u(ws.u.data(), dx, n);
+  const int y0 = gmm.dim - dy;
+  for (int i = 0; i < dy; ++i) {
+    p.row(i) = L(y0 + i, 0) * u.row(0);
+    for (int t = 1; t < dx; ++t) p.row(i) += L(y0 + i, t) * u.row(t);
+    p.row(i).array() += gmm.mean[k][y0 + i];
+  }
+}
+
+}  // namespace
+
 bool gmr_predict_fitted(const Gmm& gmm, int dx, int dy, int n, const EmWorkspace& ews, MatrixMap out,
                         GmrWorkspace& ws) {
-  const int d = gmm.dim;
-  const int y0 = d - dy;
+  const int y0 = gmm.dim - dy;
   const int m = gmm.components;
-  if (!gmm.valid || !ews.whitened_current || dx < 1 || dy < 1 || dx > y0 || n > ws.max_points || m > ws.max_components)
+  if (!gmm.valid || ews.points_dim != gmm.dim || ews.points_n != n || dx < 1 || dy < 1 || dx > y0 ||
+      n > ws.max_points || m > ws.max_components)
     return false;
-  Eigen::Map<const Eigen::MatrixXd> U(ews.whitened.data(), m * d, n);
   MatrixMap logh(ws.logh.data(), n, m);
   Eigen::Map<Eigen::VectorXd> lse(ws.lse.data(), n);
+  const auto pk = [&](int c) {
+    return kernels::SoaMap(ws.pk.data() + static_cast<std::size_t>(c) * static_cast<std::size_t>(dy * n), dy, n);
+  };
   bool first = true;
   for (int c = 0; c < m; ++c) {
-    const auto k = static_cast<std::size_t>(c);
-    if (!gmm.active[k]) continue;
-    const MatrixMax& L = gmm.chol[k];
-    double hld = 0.0;
-    for (int i = 0; i < dx; ++i) hld += std::log(L(i, i));
-    const auto ux = U.block(static_cast<Eigen::Index>(c) * d, 0, dx, n);
-    logh.col(c).noalias() = ux.colwise().squaredNorm().transpose();
-    logh.col(c).array() = (std::log(gmm.weight[k]) - hld) - 0.5 * logh.col(c).array();
+    if (!gmm.active[static_cast<std::size_t>(c)]) continue;
+    fitted_component(gmm, c, dx, dy, ews, logh, pk(c), ws);
     if (first)
       lse = logh.col(c);
     else
@@ -169,13 +195,9 @@ bool gmr_predict_fitted(const Gmm& gmm, int dx, int dy, int n, const EmWorkspace
   }
   out.setZero();
   for (int c = 0; c < m; ++c) {
-    const auto k = static_cast<std::size_t>(c);
-    if (!gmm.active[k]) continue;
-    MatrixMap p(ws.pk.data(), dy, n);
-    p.noalias() = gmm.chol[k].block(y0, 0, dy, dx) * U.block(static_cast<Eigen::Index>(c) * d, 0, dx, n);
-    p.colwise() += gmm.mean[k].tail(dy);
+    if (!gmm.active[static_cast<std::size_t>(c)]) continue;
     logh.col(c).array() /= sum.array();
-    out.array() += p.array().rowwise() * logh.col(c).transpose().array();
+    out.array() += pk(c).array().rowwise() * logh.col(c).transpose().array();
   }
   return out.allFinite();
 }

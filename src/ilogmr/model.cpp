@@ -330,7 +330,6 @@ bool Model::Impl::framing_error(int f, const Query& q, FramingResult& fr) {
   const Gmm& gmm = ws.framing[fu].gmm;
   MatrixMap pred(ws.predicted.data(), od, cnt);
   MatrixMap targ(ws.target.data(), od, cnt);
-  if (!ws.em.whitened_current) whiten(ConstMatrixMap(ws.local.data(), jd, cnt), gmm, ws.em);
   if (!gmr_predict_fitted(gmm, dx[fu], od, cnt, ws.em, pred, ws.gmr)) return false;
   const std::uint32_t* rows = ws.knn_index.data() + fu * ix(opt.num_neighbors);
   for (int j = 0; j < cnt; ++j) {
