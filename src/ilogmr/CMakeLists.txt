@@ -4,6 +4,7 @@ add_library(ilogmr_core STATIC
   standardizer.cpp
   sample_store.cpp
   neighbor_index.cpp
+  kernels.cpp
   gmm.cpp
   gmr.cpp
   local_model.cpp

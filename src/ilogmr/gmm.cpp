@@ -156,15 +156,11 @@ void weighted_moments(const Eigen::Ref<const Eigen::VectorXd>& r, double nk, dou
                       MatrixMax& cv, EmWorkspace& ws) {
   const int d = ws.points_dim;
   const Eigen::Index n = ws.points_n;
-  const kernels::ConstSoaMap Z(ws.points.data(), d, n);
-  kernels::SoaMap C(ws.centered.data(), d, n);
   Eigen::Map<Eigen::RowVectorXd> sr(ws.scratch.data(), n);
-  for (int t = 0; t < d; ++t) mean[t] = Z.row(t).dot(r.transpose()) / nk;
+  for (int t = 0; t < d; ++t) mean[t] = kernels::dot(ws.points.data() + t * n, r.data(), n) / nk;
   sr = r.transpose().array().sqrt();
-  for (int t = 0; t < d; ++t) C.row(t).array() = (Z.row(t).array() - mean[t]) * sr.array();
-  const double s = 1.0 / nk;
-  for (int j = 0; j < d; ++j)
-    for (int i = j; i < d; ++i) cv(i, j) = s * C.row(i).dot(C.row(j));
+  kernels::center_scale(ws.points.data(), n, d, n, mean.data(), sr.data(), ws.centered.data());
+  kernels::lower_gram(ws.centered.data(), n, d, n, 1.0 / nk, cv.data(), cv.outerStride());
   symmetrize_from_lower(cv);
   cv.diagonal().array() += regularization;
 }

@@ -1,49 +1,45 @@
 // Small kernels over Structure-of-Arrays point sets: a d x n set is stored row-major, row t
 // holding dimension t of every point (contiguous), so that one operation covers a block of
-// points (SIMD across points). A point's arithmetic is the same whether it falls in a block or in
-// the remainder, and no kernel sums across points inside a block: results do not depend on the
-// block width or the vector instructions.
+// points (SIMD across points).
+//
+// Results do not depend on the instruction set: a point's arithmetic is the same whether it falls
+// in a block or in the remainder, sums over points use kLanes fixed partial sums combined in a
+// fixed order, and nothing is contracted into FMAs (-ffp-contract=off, no FMA target). On x86-64
+// (GCC, Clang) each kernel is compiled twice, for the baseline and for AVX2, and the loader picks
+// one at start-up (target_clones): the AVX2 one only uses wider registers for the same additions
+// and multiplications, so both give bit-identical results.
 #pragma once
 
 #include <Eigen/Core>
 
+#include "ilogmr/standardizer.hpp"
+
 namespace ilogmr::kernels {
 
-inline constexpr int kBlock = 8;  //!< [-] points per kernel block
+inline constexpr int kBlock = 8;               //!< [-] points per kernel block, and partial sums of a dot product
+inline constexpr int kMaxRows = kMaxJointDim;  //!< [-] rows whiten_rows accepts
 
 //! d x n, row-major: row t is dimension t of the n points.
 using SoaMap = Eigen::Map<Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>;
 using ConstSoaMap = Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>;
 
-//! For B points at z (row stride ldz): w_i = sum_{t<=i} P(i,t) z_t - off_i for i < rows (P lower
-//! triangular, column-major with leading dimension ldp), sq = sum_i w_i^2; the w_i into rows of u
-//! (row stride ldu) when u is not null.
-template <int B>
-inline void whiten_block(const double* z, Eigen::Index ldz, int rows, const double* P, Eigen::Index ldp,
-                         const double* off, double* sq, double* u, Eigen::Index ldu) {
-  using Block = Eigen::Array<double, B, 1>;
-  using In = Eigen::Map<const Block>;
-  using Out = Eigen::Map<Block>;
-  Block acc = Block::Zero();
-  for (int i = 0; i < rows; ++i) {
-    Block w = P[i] * In(z);
-    for (int t = 1; t <= i; ++t) w += P[i + t * ldp] * In(z + t * ldz);
-    w -= off[i];
-    acc += w * w;
-    if (u != nullptr) Out(u + i * ldu) = w;
-  }
-  Out out(sq);
-  out = acc;
-}
+//! For each of the n points of the SoA set z (row stride ldz): w_i = sum_{t<=i} P(i,t) z_t - off_i
+//! for i < rows (P lower triangular, column-major, leading dimension ldp; summed in the order of
+//! t), sq = sum_i w_i^2 (in the order of i) into sq (n); the w_i into row i of u (row stride ldu)
+//! when u is not null. rows <= kMaxRows.
+void whiten_rows(const double* z, Eigen::Index ldz, Eigen::Index n, int rows, const double* P, Eigen::Index ldp,
+                 const double* off, double* sq, double* u, Eigen::Index ldu);
 
-//! whiten_block over all n points of the SoA set z (rows x n at least, row stride ldz): squared
-//! norms into sq (n), the whitened rows into u (rows x n, row stride ldu) when not null.
-inline void whiten_rows(const double* z, Eigen::Index ldz, Eigen::Index n, int rows, const double* P, Eigen::Index ldp,
-                        const double* off, double* sq, double* u, Eigen::Index ldu) {
-  Eigen::Index j = 0;
-  for (; j + kBlock <= n; j += kBlock)
-    whiten_block<kBlock>(z + j, ldz, rows, P, ldp, off, sq + j, u == nullptr ? nullptr : u + j, ldu);
-  for (; j < n; ++j) whiten_block<1>(z + j, ldz, rows, P, ldp, off, sq + j, u == nullptr ? nullptr : u + j, ldu);
-}
+//! sum_j a_j b_j over n values: kBlock partial sums (j mod kBlock over whole blocks) added
+//! pairwise in a fixed order, then the remainder in order.
+double dot(const double* a, const double* b, Eigen::Index n);
+
+//! out(i, j) = scale * dot(row i, row j) of the d x n SoA set c (row stride ldc) for j <= i (the
+//! lower triangle of scale c c^T; out column-major, leading dimension ldo).
+void lower_gram(const double* c, Eigen::Index ldc, int d, Eigen::Index n, double scale, double* out, Eigen::Index ldo);
+
+//! c_t = (z_t - mean_t) * s for the d rows of the SoA set z (n points, row stride ld, as c).
+void center_scale(const double* z, Eigen::Index ld, int d, Eigen::Index n, const double* mean, const double* s,
+                  double* c);
 
 }  // namespace ilogmr::kernels

@@ -1,0 +1,151 @@
+#include "ilogmr/kernels.hpp"
+
+// Two versions of each kernel on x86-64 Linux (see kernels.hpp): the baseline and AVX2 (no FMA).
+#if (defined(__GNUC__) || defined(__clang__)) && defined(__x86_64__) && defined(__linux__) && \
+    !defined(ILOGMR_NO_TARGET_CLONES)
+#define ILOGMR_CLONES __attribute__((target_clones("avx2", "default")))
+#else
+#define ILOGMR_CLONES
+#endif
+#if defined(__GNUC__) || defined(__clang__)
+#define ILOGMR_INLINE inline __attribute__((always_inline))  // compiled into each clone's own ISA
+#else
+#define ILOGMR_INLINE inline
+#endif
+
+#include <cstring>
+
+namespace ilogmr::kernels {
+namespace {
+
+using Index = Eigen::Index;
+// 4 lanes of doubles (GCC/Clang vector extension): lane-wise IEEE operations, one AVX2 register
+// or two SSE2 ones. A block of kBlock = 8 points is a pair of them (lo: points 0-3, hi: 4-7).
+typedef double V4 __attribute__((vector_size(4 * sizeof(double))));
+struct V8 {
+  V4 lo, hi;
+};
+
+ILOGMR_INLINE void load(V8& v, const double* p) {
+  std::memcpy(&v.lo, p, sizeof v.lo);
+  std::memcpy(&v.hi, p + 4, sizeof v.hi);
+}
+ILOGMR_INLINE void store(double* p, const V8& v) {
+  std::memcpy(p, &v.lo, sizeof v.lo);
+  std::memcpy(p + 4, &v.hi, sizeof v.hi);
+}
+ILOGMR_INLINE void set_mul(V8& w, double a, const V8& z) {  // w = a z
+  w.lo = a * z.lo;
+  w.hi = a * z.hi;
+}
+ILOGMR_INLINE void add_mul(V8& w, double a, const V8& z) {  // w += a z
+  w.lo += a * z.lo;
+  w.hi += a * z.hi;
+}
+ILOGMR_INLINE void sub_sq(V8& acc, V8& w, double off) {  // w -= off; acc += w^2
+  w.lo -= off;
+  w.hi -= off;
+  acc.lo += w.lo * w.lo;
+  acc.hi += w.hi * w.hi;
+}
+
+// Row i of the whitening of kBlock points, alone (the last row when rows is odd).
+ILOGMR_INLINE void whiten_row(const double* z, Index ldz, int i, const double* P, Index ldp, const double* off, V8& acc,
+                              double* u, Index ldu) {
+  V8 zt, w;
+  load(zt, z);
+  set_mul(w, P[i], zt);
+  for (int t = 1; t <= i; ++t) {
+    load(zt, z + t * ldz);
+    add_mul(w, P[i + t * ldp], zt);
+  }
+  sub_sq(acc, w, off[i]);
+  if (u != nullptr) store(u + i * ldu, w);
+}
+
+// whiten_rows for kBlock points, two rows at a time (each z_t loaded once for both).
+ILOGMR_INLINE void whiten_block(const double* z, Index ldz, int rows, const double* P, Index ldp, const double* off,
+                                double* sq, double* u, Index ldu) {
+  V8 acc{}, zt, w0, w1;
+  int i = 0;
+  for (; i + 1 < rows; i += 2) {
+    const double* pi = P + i;  // P(i, t) = pi[t ldp], P(i + 1, t) = pi[t ldp + 1]
+    load(zt, z);
+    set_mul(w0, pi[0], zt);
+    set_mul(w1, pi[1], zt);
+    for (int t = 1; t <= i; ++t) {
+      load(zt, z + t * ldz);
+      add_mul(w0, pi[t * ldp], zt);
+      add_mul(w1, pi[t * ldp + 1], zt);
+    }
+    load(zt, z + (i + 1) * ldz);
+    add_mul(w1, pi[(i + 1) * ldp + 1], zt);
+    sub_sq(acc, w0, off[i]);
+    sub_sq(acc, w1, off[i + 1]);
+    if (u != nullptr) {
+      store(u + i * ldu, w0);
+      store(u + (i + 1) * ldu, w1);
+    }
+  }
+  if (i < rows) whiten_row(z, ldz, i, P, ldp, off, acc, u, ldu);
+  store(sq, acc);
+}
+
+// whiten_block on the last n < kBlock points, through a zero-padded copy.
+ILOGMR_INLINE void whiten_tail(const double* z, Index ldz, Index n, int rows, const double* P, Index ldp,
+                               const double* off, double* sq, double* u, Index ldu) {
+  double zp[kMaxRows * kBlock] = {}, up[kMaxRows * kBlock], sp[kBlock];
+  for (int t = 0; t < rows; ++t)
+    for (Index j = 0; j < n; ++j) zp[t * kBlock + j] = z[t * ldz + j];
+  whiten_block(zp, kBlock, rows, P, ldp, off, sp, u == nullptr ? nullptr : up, kBlock);
+  for (Index j = 0; j < n; ++j) sq[j] = sp[j];
+  if (u != nullptr)
+    for (int t = 0; t < rows; ++t)
+      for (Index j = 0; j < n; ++j) u[t * ldu + j] = up[t * kBlock + j];
+}
+
+ILOGMR_INLINE double dot_impl(const double* a, const double* b, Index n) {
+  V4 s0 = {}, s1 = {}, a0, a1, b0, b1;
+  Index j = 0;
+  for (; j + kBlock <= n; j += kBlock) {
+    std::memcpy(&a0, a + j, sizeof a0);
+    std::memcpy(&a1, a + j + 4, sizeof a1);
+    std::memcpy(&b0, b + j, sizeof b0);
+    std::memcpy(&b1, b + j + 4, sizeof b1);
+    s0 += a0 * b0;
+    s1 += a1 * b1;
+  }
+  const V4 s = s0 + s1;  // lanes l and l + 4
+  double r = (s[0] + s[2]) + (s[1] + s[3]);
+  for (; j < n; ++j) r += a[j] * b[j];
+  return r;
+}
+
+}  // namespace
+
+ILOGMR_CLONES void whiten_rows(const double* z, Index ldz, Index n, int rows, const double* P, Index ldp,
+                               const double* off, double* sq, double* u, Index ldu) {
+  Index j = 0;
+  for (; j + kBlock <= n; j += kBlock)
+    whiten_block(z + j, ldz, rows, P, ldp, off, sq + j, u == nullptr ? nullptr : u + j, ldu);
+  if (j < n) whiten_tail(z + j, ldz, n - j, rows, P, ldp, off, sq + j, u == nullptr ? nullptr : u + j, ldu);
+}
+
+ILOGMR_CLONES double dot(const double* a, const double* b, Index n) { return dot_impl(a, b, n); }
+
+ILOGMR_CLONES void lower_gram(const double* c, Index ldc, int d, Index n, double scale, double* out, Index ldo) {
+  for (int j = 0; j < d; ++j)
+    for (int i = j; i < d; ++i) out[i + j * ldo] = scale * dot_impl(c + i * ldc, c + j * ldc, n);
+}
+
+ILOGMR_CLONES void center_scale(const double* z, Index ld, int d, Index n, const double* mean, const double* s,
+                                double* c) {
+  for (int t = 0; t < d; ++t) {
+    const double m = mean[t];
+    const double* zt = z + t * ld;
+    double* ct = c + t * ld;
+    for (Index j = 0; j < n; ++j) ct[j] = (zt[j] - m) * s[j];
+  }
+}
+
+}  // namespace ilogmr::kernels
