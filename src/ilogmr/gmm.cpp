@@ -140,8 +140,7 @@ double e_step_points(const Gmm& gmm, EmWorkspace& ws) {
       resp.col(c).setZero();
       continue;
     }
-    resp.col(c).array() = (logp.col(c) - lse).array().max(-700.0).exp();
-    sum += resp.col(c);
+    kernels::exp_shifted(&logp(0, c), lse.data(), n, &resp(0, c), sum.data());
   }
   for (int c = 0; c < m; ++c)
     if (gmm.active[static_cast<std::size_t>(c)]) resp.col(c).array() /= sum.array();

@@ -190,8 +190,7 @@ bool gmr_predict_fitted(const Gmm& gmm, int dx, int dy, int n, const EmWorkspace
   sum.setZero();
   for (int c = 0; c < m; ++c) {
     if (!gmm.active[static_cast<std::size_t>(c)]) continue;
-    logh.col(c).array() = (logh.col(c) - lse).array().max(-700.0).exp();
-    sum += logh.col(c);
+    kernels::exp_shifted(&logh(0, c), lse.data(), n, &logh(0, c), sum.data());
   }
   out.setZero();
   for (int c = 0; c < m; ++c) {

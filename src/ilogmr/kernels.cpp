@@ -121,6 +121,59 @@ ILOGMR_INLINE double dot_impl(const double* a, const double* b, Index n) {
   return r;
 }
 
+typedef long long V4l __attribute__((vector_size(4 * sizeof(long long))));
+
+// exp(x) for x in [-708, 709], the operations of Eigen 3.4's pexp_double (Cephes: x = g + n log 2,
+// a rational approximation of exp(g), times 2^n) one by one: the values Eigen's array exp() gave
+// EM on SSE2 without FMA for its vectorised elements (Eigen took std::exp for an array's unaligned
+// head and its tail; ~1 ulp apart). floor by the 1.5 2^52 rounding trick (exact for |v| < 2^51),
+// 2^n built from the bits of n + 1023 (exact for n >= -1022).
+ILOGMR_INLINE void exp4(V4& x) {            // in place (a V4 argument or result by value would change the ABI)
+  const double round = 6755399441055744.0;  // 1.5 2^52
+  const V4 v = 1.4426950408889634073599 * x + 0.5;
+  const V4 r = (v + round) - round;  // v rounded to nearest
+  V4l gt = r > v, one_bits;
+  const V4 one = {1.0, 1.0, 1.0, 1.0};
+  std::memcpy(&one_bits, &one, sizeof one);
+  gt &= one_bits;
+  V4 corr;
+  std::memcpy(&corr, &gt, sizeof gt);
+  const V4 fx = r - corr;  // floor(v)
+  x = x - fx * 0.693145751953125;
+  x = x - fx * 1.42860682030941723212e-6;
+  const V4 x2 = x * x;
+  V4 px = 1.26177193074810590878e-4 * x2 + 3.02994407707441961300e-2;
+  px = px * x2 + 9.99999999999999999910e-1;
+  px = px * x;
+  V4 qx = 3.00198505138664455042e-6 * x2 + 2.52448340349684104192e-3;
+  qx = qx * x2 + 2.27265548208155028766e-1;
+  qx = qx * x2 + 2.00000000000000000009e0;
+  x = px / (qx - px);
+  x = 2.0 * x + 1.0;
+  const V4 k = fx + (4503599627370496.0 + 1023.0);  // 2^52 + n + 1023: n + 1023 in the low mantissa bits
+  V4l bits;
+  std::memcpy(&bits, &k, sizeof k);
+  bits <<= 52;
+  V4 scale;
+  std::memcpy(&scale, &bits, sizeof bits);
+  x = x * scale;
+}
+
+// out = exp(max(a - m, -700)) and sum += out for 4 values.
+ILOGMR_INLINE void exp_shifted4(const double* a, const double* m, double* out, double* sum) {
+  V4 va, vm, vs;
+  std::memcpy(&va, a, sizeof va);
+  std::memcpy(&vm, m, sizeof vm);
+  std::memcpy(&vs, sum, sizeof vs);
+  V4 x = va - vm;
+  const V4 lo = {-700.0, -700.0, -700.0, -700.0};
+  x = x < lo ? lo : x;
+  exp4(x);
+  vs += x;
+  std::memcpy(out, &x, sizeof x);
+  std::memcpy(sum, &vs, sizeof vs);
+}
+
 }  // namespace
 
 ILOGMR_CLONES void whiten_rows(const double* z, Index ldz, Index n, int rows, const double* P, Index ldp,
@@ -145,6 +198,23 @@ ILOGMR_CLONES void center_scale(const double* z, Index ld, int d, Index n, const
     const double* zt = z + t * ld;
     double* ct = c + t * ld;
     for (Index j = 0; j < n; ++j) ct[j] = (zt[j] - m) * s[j];
+  }
+}
+
+ILOGMR_CLONES void exp_shifted(const double* a, const double* m, Index n, double* out, double* sum) {
+  Index j = 0;
+  for (; j + 4 <= n; j += 4) exp_shifted4(a + j, m + j, out + j, sum + j);
+  if (j == n) return;
+  double pa[4] = {}, pm[4] = {}, po[4], ps[4] = {};
+  for (Index i = 0; j + i < n; ++i) {
+    pa[i] = a[j + i];
+    pm[i] = m[j + i];
+    ps[i] = sum[j + i];
+  }
+  exp_shifted4(pa, pm, po, ps);
+  for (Index i = 0; j + i < n; ++i) {
+    out[j + i] = po[i];
+    sum[j + i] = ps[i];
   }
 }
 

@@ -1,0 +1,79 @@
+// The SoA kernels of src/ilogmr/kernels.cpp against plain Eigen expressions.
+#include "ilogmr/kernels.hpp"
+
+#include <gtest/gtest.h>
+
+#include <Eigen/Core>
+
+#include <cmath>
+#include <random>
+#include <vector>
+
+namespace {
+
+namespace kernels = ilogmr::kernels;
+
+TEST(Kernels, ExpShiftedMatchesExpWithinTwoUlp) {
+  // The kernel is Eigen 3.4's packet exp (what EM used for most points before; Eigen computed the
+  // unaligned head and the tail of an array with std::exp), so it agrees with both to ~1 ulp.
+  for (const int n : {1, 3, 4, 7, 8, 501}) {
+    std::mt19937_64 rng(static_cast<std::uint64_t>(n));
+    std::uniform_real_distribution<double> u(-800.0, 0.0), s(-1.0, 1.0);
+    Eigen::ArrayXd a(n), m(n), sum(n);
+    for (int j = 0; j < n; ++j) {
+      const double x = j % 5 == 0 ? u(rng) : 40.0 * s(rng);  // wide and near zero
+      m[j] = 3.0 * s(rng);
+      a[j] = m[j] + std::min(x, 0.0);
+      sum[j] = s(rng);
+    }
+    const Eigen::ArrayXd want = (a - m).max(-700.0).unaryExpr([](double x) { return std::exp(x); });
+    const Eigen::ArrayXd want_sum = sum + want;
+    Eigen::ArrayXd out(n), got_sum = sum;
+    kernels::exp_shifted(a.data(), m.data(), n, out.data(), got_sum.data());
+    for (int j = 0; j < n; ++j) {
+      EXPECT_LE(std::abs(out[j] - want[j]), 4.5e-16 * want[j]) << "n " << n << " j " << j << " x " << a[j] - m[j];
+      EXPECT_NEAR(got_sum[j], want_sum[j], 1e-15 * (1.0 + std::abs(want_sum[j])));
+    }
+  }
+}
+
+TEST(Kernels, WhitenRowsEqualsTheTriangularProduct) {
+  const int d = 7;
+  for (const int n : {1, 5, 8, 13, 64}) {
+    std::mt19937_64 rng(static_cast<std::uint64_t>(n) + 17);
+    std::normal_distribution<double> g(0.0, 1.0);
+    Eigen::MatrixXd P = Eigen::MatrixXd::Zero(d, d);
+    for (int j = 0; j < d; ++j)
+      for (int i = j; i < d; ++i) P(i, j) = g(rng) + (i == j ? 3.0 : 0.0);
+    Eigen::VectorXd off(d);
+    for (int i = 0; i < d; ++i) off[i] = g(rng);
+    Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> z(d, n), u(d, n);
+    for (int i = 0; i < d; ++i)
+      for (int j = 0; j < n; ++j) z(i, j) = g(rng);
+    std::vector<double> sq(static_cast<std::size_t>(n));
+    for (const int rows : {d, 3}) {
+      kernels::whiten_rows(z.data(), n, n, rows, P.data(), d, off.data(), sq.data(), u.data(), n);
+      const Eigen::MatrixXd want = (P.topLeftCorner(rows, rows) * z.topRows(rows)).colwise() - off.head(rows);
+      EXPECT_LT((u.topRows(rows) - want).cwiseAbs().maxCoeff(), 1e-12) << n << " " << rows;
+      for (int j = 0; j < n; ++j) EXPECT_NEAR(sq[static_cast<std::size_t>(j)], want.col(j).squaredNorm(), 1e-10);
+    }
+  }
+}
+
+TEST(Kernels, DotAndLowerGram) {
+  const int d = 4, n = 29;
+  std::mt19937_64 rng(5);
+  std::normal_distribution<double> g(0.0, 1.0);
+  Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> c(d, n);
+  for (int i = 0; i < d; ++i)
+    for (int j = 0; j < n; ++j) c(i, j) = g(rng);
+  EXPECT_NEAR(kernels::dot(c.row(0).data(), c.row(1).data(), n), c.row(0).dot(c.row(1)), 1e-12);
+  Eigen::MatrixXd out = Eigen::MatrixXd::Zero(d, d);
+  kernels::lower_gram(c.data(), n, d, n, 0.5, out.data(), d);
+  const Eigen::MatrixXd want = 0.5 * c * c.transpose();
+  for (int j = 0; j < d; ++j)
+    for (int i = j; i < d; ++i) EXPECT_NEAR(out(i, j), want(i, j), 1e-12);
+  EXPECT_EQ(out(0, 1), 0.0);  // the upper triangle is not written
+}
+
+}  // namespace
