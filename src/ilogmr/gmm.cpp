@@ -194,14 +194,16 @@ void m_step_points(double regularization, Gmm& gmm, EmWorkspace& ws) {
 
 namespace {
 
-// k-means++ seeding into centers (d x m): first centre uniform, then proportional to the squared
-// distance to the nearest chosen centre. Re-seeded on every call: deterministic. d2: n scratch.
-void kmeans_seed(ConstMatrixMap data, int m, std::uint64_t seed, MatrixMap centers, Eigen::Map<Eigen::VectorXd> d2) {
-  const int n = static_cast<int>(data.cols());
+// k-means++ seeding into centers (d x m) from the points in ws.points: first centre uniform, then
+// proportional to the squared distance to the nearest chosen centre. Re-seeded on every call:
+// deterministic. d2: n scratch.
+void kmeans_seed(const EmWorkspace& ws, int m, std::uint64_t seed, MatrixMap centers, Eigen::Map<Eigen::VectorXd> d2) {
+  const int n = ws.points_n;
+  const kernels::ConstSoaMap Z(ws.points.data(), ws.points_dim, n);
   SplitMix64 rng(seed);
   const int first = static_cast<int>(rng.next() % static_cast<std::uint64_t>(n));
-  centers.col(0) = data.col(first);
-  for (int i = 0; i < n; ++i) d2[i] = (data.col(i) - centers.col(0)).squaredNorm();
+  centers.col(0) = Z.col(first);
+  kernels::sq_distances(ws.points.data(), n, ws.points_dim, n, centers.col(0).data(), d2.data(), false);
   for (int c = 1; c < m; ++c) {
     const double total = d2.sum();
     int pick = 0;
@@ -217,18 +219,19 @@ void kmeans_seed(ConstMatrixMap data, int m, std::uint64_t seed, MatrixMap cente
         }
       }
     }
-    centers.col(c) = data.col(pick);
-    for (int i = 0; i < n; ++i) d2[i] = std::min(d2[i], (data.col(i) - centers.col(c)).squaredNorm());
+    centers.col(c) = Z.col(pick);
+    kernels::sq_distances(ws.points.data(), n, ws.points_dim, n, centers.col(c).data(), d2.data(), true);
   }
 }
 
-// One Lloyd assignment: each point to its nearest centre (ties to the lower centre), distances
-// per centre as whole-row operations (vectorised). True if an assignment changed (or `first`).
-bool kmeans_assign(ConstMatrixMap data, ConstMatrixMap centers, MatrixMap dist, int* assign, bool first) {
-  const Eigen::Index n = data.cols();
+// One Lloyd assignment of the points in ws.points: each to its nearest centre (ties to the lower
+// centre), distances per centre over the Structure of Arrays. True if an assignment changed (or
+// `first`).
+bool kmeans_assign(const EmWorkspace& ws, ConstMatrixMap centers, MatrixMap dist, int* assign, bool first) {
+  const Eigen::Index n = ws.points_n;
   const Eigen::Index m = centers.cols();
   for (Eigen::Index c = 0; c < m; ++c)
-    dist.col(c).noalias() = (data.colwise() - centers.col(c)).colwise().squaredNorm().transpose();
+    kernels::sq_distances(ws.points.data(), n, ws.points_dim, n, centers.col(c).data(), &dist(0, c), false);
   bool changed = false;
   for (Eigen::Index i = 0; i < n; ++i) {
     int best = 0;
@@ -296,11 +299,11 @@ void kmeans_init(ConstMatrixMap data, int components, const EmOptions& options, 
   gmm.resize(d, m);
   load_points(data, ws);
   MatrixMap centers(ws.centers.data(), d, m);
-  kmeans_seed(data, m, options.seed, centers, Eigen::Map<Eigen::VectorXd>(ws.scratch.data(), n));
+  kmeans_seed(ws, m, options.seed, centers, Eigen::Map<Eigen::VectorXd>(ws.scratch.data(), n));
   // Lloyd iterations; the last pass only assigns.
   MatrixMap dist(ws.logp.data(), n, m);
   for (int it = 0; it <= options.kmeans_iterations; ++it) {
-    const bool changed = kmeans_assign(data, ConstMatrixMap(ws.centers.data(), d, m), dist, ws.assign.data(), it == 0);
+    const bool changed = kmeans_assign(ws, ConstMatrixMap(ws.centers.data(), d, m), dist, ws.assign.data(), it == 0);
     if (it == options.kmeans_iterations || !changed) break;
     kmeans_update(data, ws.assign.data(), MatrixMap(ws.sums.data(), d, m), centers);
   }

@@ -13,6 +13,7 @@
 #define ILOGMR_INLINE inline
 #endif
 
+#include <algorithm>
 #include <cstring>
 
 namespace ilogmr::kernels {
@@ -198,6 +199,24 @@ ILOGMR_CLONES void center_scale(const double* z, Index ld, int d, Index n, const
     const double* zt = z + t * ld;
     double* ct = c + t * ld;
     for (Index j = 0; j < n; ++j) ct[j] = (zt[j] - m) * s[j];
+  }
+}
+
+ILOGMR_CLONES void sq_distances(const double* z, Index ld, int d, Index n, const double* c, double* out, bool min) {
+  for (Index j0 = 0; j0 < n; j0 += 64) {  // 64 points at a time: the partial sums stay in L1
+    const Index len = std::min<Index>(64, n - j0);
+    double acc[64];
+    for (Index j = 0; j < len; ++j) acc[j] = 0.0;
+    for (int t = 0; t < d; ++t) {
+      const double* zt = z + t * ld + j0;
+      const double ct = c[t];
+      for (Index j = 0; j < len; ++j) acc[j] += (zt[j] - ct) * (zt[j] - ct);
+    }
+    double* o = out + j0;
+    if (min)
+      for (Index j = 0; j < len; ++j) o[j] = std::min(o[j], acc[j]);
+    else
+      for (Index j = 0; j < len; ++j) o[j] = acc[j];
   }
 }
 

@@ -42,6 +42,10 @@ void lower_gram(const double* c, Eigen::Index ldc, int d, Eigen::Index n, double
 void center_scale(const double* z, Eigen::Index ld, int d, Eigen::Index n, const double* mean, const double* s,
                   double* c);
 
+//! out_j = sum_t (z_t,j - c_t)^2 (in the order of t) for the n points of the d x n SoA set z (row
+//! stride ld); with `min`, out_j = min(out_j, that).
+void sq_distances(const double* z, Eigen::Index ld, int d, Eigen::Index n, const double* c, double* out, bool min);
+
 //! out_j = exp(max(a_j - m_j, -700)), sum_j += out_j (n values; out may be a). The operations of
 //! Eigen 3.4's packet exp (within ~1 ulp of std::exp), for every point.
 void exp_shifted(const double* a, const double* m, Eigen::Index n, double* out, double* sum);
