@@ -97,7 +97,42 @@ struct Results {
   std::map<int, rollout::Tally> in_area, outside, alone, same_scenes;
   std::map<int, int> steps;
   double worst_us = 0.0;
+  std::vector<double> cpu_us;        //!< [us] thread CPU time of every prediction
+  std::vector<double> first_cpu_us;  //!< [us] of the first prediction of each reproduction (a cold start)
+  double warm_max_us = 0.0;          //!< [us] largest thread CPU time of a prediction with no cold start
+  double cold_mid_max_us = 0.0;      //!< [us] largest of a prediction after the first with a cold start
+  int cold_mid = 0;                  //!< [-] predictions after the first of a reproduction with a cold start
 };
+
+void add_ticks(Results& res, const rollout::Run& r) {
+  res.cpu_us.insert(res.cpu_us.end(), r.cpu_us.begin(), r.cpu_us.end());
+  if (!r.cpu_us.empty()) res.first_cpu_us.push_back(r.cpu_us.front());
+  for (std::size_t k = 0; k < r.cpu_us.size(); ++k) {
+    if (r.cold[k] == 0) {
+      res.warm_max_us = std::max(res.warm_max_us, r.cpu_us[k]);
+    } else if (k > 0) {
+      ++res.cold_mid;
+      res.cold_mid_max_us = std::max(res.cold_mid_max_us, r.cpu_us[k]);
+    }
+  }
+}
+
+// Thread CPU time of the predictions (preemption does not count): p50, p99, max, max / p99, and
+// the largest first prediction of a reproduction.
+void print_tick_cpu(Results& res) {
+  auto& v = res.cpu_us;
+  if (v.empty()) return;
+  std::sort(v.begin(), v.end());
+  const auto at = [&](double q) { return v[static_cast<std::size_t>(q * static_cast<double>(v.size() - 1) + 0.5)]; };
+  const double p99 = at(0.99);
+  const double first =
+      res.first_cpu_us.empty() ? 0.0 : *std::max_element(res.first_cpu_us.begin(), res.first_cpu_us.end());
+  std::printf(
+      "tick cpu [us] (thread CPU time, %zu predictions): p50 %.0f p99 %.0f max %.0f max/p99 %.2f; first tick of a "
+      "reproduction max %.0f; ticks without a cold start max %.0f; %d later ticks with a cold start, max %.0f\n",
+      v.size(), at(0.5), p99, v.back(), p99 > 0.0 ? v.back() / p99 : 0.0, first, res.warm_max_us, res.cold_mid,
+      res.cold_mid_max_us);
+}
 
 // In-area, outside and single-task reproductions of one task.
 void run_task(int task, const Settings& s, Model& all, const std::vector<rollout::Demo>& demos,
@@ -115,6 +150,7 @@ void run_task(int task, const Settings& s, Model& all, const std::vector<rollout
     traced.trace_every = (static_cast<int>(i) == s.trace_run && task == s.trace_task) ? 10 : 0;
     const rollout::Run r = rollout::rollout(all, scenes[i].first, scenes[i].second, traced);
     res.worst_us = std::max(res.worst_us, r.max_us);
+    add_ticks(res, r);
     const auto e = metrics::evaluate(ref, r.traj);
     if (s.verbose) rollout::print_run("in_area", task, e, r);
     res.in_area[task].add(e, r);
@@ -123,6 +159,7 @@ void run_task(int task, const Settings& s, Model& all, const std::vector<rollout
   for (int i = 0; i < s.out_runs; ++i) {
     const scene::Vec2 start = teacher::random_outside_start(rng, s.scales.start);
     const rollout::Run r = rollout::rollout(all, start, teacher::random_object(region, rng, s.scales.object), spec);
+    add_ticks(res, r);
     const auto e = metrics::evaluate(ref, r.traj);
     if (s.verbose) rollout::print_run("outside", task, e, r);
     res.outside[task].add(e, r);
@@ -204,5 +241,6 @@ int main(int argc, char** argv) {
   std::printf("steps per task:");
   for (int task : s.tasks) std::printf(" %d", res.steps[task]);
   std::printf("; worst predict %.0f us; wall %.0f s\n", res.worst_us, elapsed_s());
+  print_tick_cpu(res);
   return 0;
 }

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <ctime>
 
 #include "protocol/arm_features.hpp"
 
@@ -48,8 +49,20 @@ void print_trace(int k, const double hand[2], const scene::Vec2& object, const d
 
 }  // namespace
 
+namespace {
+
+double thread_cpu_us() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) * 1e6 + static_cast<double>(ts.tv_nsec) * 1e-3;
+}
+
+}  // namespace
+
 Run rollout(Model& m, const scene::Vec2& start, const scene::Vec2& object, const RolloutSpec& spec) {
   Run r;
+  r.cpu_us.reserve(static_cast<std::size_t>(std::max(spec.steps, 0)));
+  r.cold.reserve(static_cast<std::size_t>(std::max(spec.steps, 0)));
   r.traj.start = {start[0], start[1]};
   r.traj.object = {object[0], object[1]};
   m.reset_warm_start();
@@ -60,8 +73,16 @@ Run rollout(Model& m, const scene::Vec2& start, const scene::Vec2& object, const
     r.traj.hand.push_back({hand[0], hand[1]});
     const auto x = arm::make_state(hand, start.data(), object.data());
     double v[2] = {0.0, 0.0};
+    const double cpu0 = thread_cpu_us();
     const Status st =
         spec.only_framing >= 0 ? m.predict_single_framing(x.data(), spec.only_framing, p) : m.predict(x.data(), p);
+    r.cpu_us.push_back(thread_cpu_us() - cpu0);
+    int cold = 0;
+    for (int f = 0; f < p.num_framings; ++f) {
+      const auto& fr = p.framings[static_cast<std::size_t>(f)];
+      cold += fr.neighbors > 0 && !fr.warm_started ? 1 : 0;
+    }
+    r.cold.push_back(cold);
     if (st == Status::kOk) {
       v[0] = p.mean[0];
       v[1] = p.mean[1];

@@ -46,7 +46,9 @@ struct RolloutSpec {
 struct Run {
   metrics::Trajectory traj;
   std::array<double, kMaxFramings> mean_weight{};
-  double max_us = 0.0;  //!< [us] longest prediction
+  double max_us = 0.0;         //!< [us] longest prediction
+  std::vector<double> cpu_us;  //!< [us] thread CPU time of each prediction, in step order
+  std::vector<int> cold;       //!< framings of each prediction whose EM started from k-means++
 };
 
 //! Reproduces from `start` with `object` by Euler integration of the model's prediction (speed
