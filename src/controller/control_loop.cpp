@@ -309,9 +309,14 @@ void Controller::tick(const StateSlot* fresh, std::int64_t now_us, std::int32_t 
       if (reset_warm_start_) {
         model->reset_warm_start();
         reset_warm_start_ = false;
+        episode_max_us_ = 0.0;  // a new episode of the model: its first prediction is a cold start
+        episode_cpu_max_us_ = 0.0;
+        in_episode_ = true;
       }
       const auto x = arm::make_state(state_.hand, state_.start, state_.object);
+      const std::int64_t cpu0 = thread_cpu_ns();
       const Status status = model->predict(x.data(), prediction_);
+      episode_cpu_max_us_ = std::max(episode_cpu_max_us_, static_cast<double>(thread_cpu_ns() - cpu0) * 1e-3);
       predictions_.fetch_add(1, std::memory_order_relaxed);
       double v[2] = {0.0, 0.0};
       const bool usable = status == Status::kOk && all_finite(prediction_.mean.data(), 2) &&
@@ -363,6 +368,7 @@ void Controller::tick(const StateSlot* fresh, std::int64_t now_us, std::int32_t 
   if (config_.debug_allocate_in_tick) alloc::debug_allocate(64);
 
   const double compute_us = static_cast<double>(monotonic_ns() - t0) * 1e-3;
+  if (in_episode_) episode_max_us_ = std::max(episode_max_us_, compute_us);
   window_.add(compute_us);
   histogram_.add(compute_us);
   ticks_.fetch_add(1, std::memory_order_relaxed);
@@ -384,6 +390,8 @@ void Controller::maybe_snapshot_status(std::int64_t now_ns, bool force) {
   st.tick_compute_us = static_cast<std::int32_t>(std::lround(w.last_us));
   st.tick_compute_p99_us = static_cast<std::int32_t>(std::lround(w.p99_us));
   st.tick_compute_max_us = static_cast<std::int32_t>(std::lround(w.max_us));
+  st.tick_compute_episode_max_us = static_cast<std::int32_t>(std::lround(episode_max_us_));
+  st.tick_cpu_episode_max_us = static_cast<std::int32_t>(std::lround(episode_cpu_max_us_));
   st.tick_allocations = alloc::tick_allocations();
   st.num_framings = last_num_framings_;
   static_assert(std::extent_v<decltype(st.framing_weight)> == kMaxFramings &&

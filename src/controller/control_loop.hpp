@@ -122,6 +122,9 @@ class Controller {
   bool have_state_ = false;
   bool was_stale_ = true;
   bool reset_warm_start_ = true;
+  bool in_episode_ = false;          // a prediction has run since the model's memory was last reset
+  double episode_max_us_ = 0.0;      // [us] longest tick since then (controller_status_t)
+  double episode_cpu_max_us_ = 0.0;  // [us] longest prediction since then, thread CPU time
   std::int32_t last_mode_ = -1;
   std::int64_t next_status_ns_ = 0;
   std::int64_t status_period_ns_ = 0;

@@ -122,6 +122,7 @@ struct Fig12 {
 struct Timing {
   std::size_t tick_samples = 0;
   double tick_p50_us = 0.0, tick_p99_us = 0.0, tick_p99_worst_window_us = 0.0, tick_max_us = 0.0;
+  double tick_cpu_episode_max_us = 0.0;  //!< [us] longest prediction of any episode, thread CPU time
   std::size_t bus_samples = 0;
   double bus_p50_us = 0.0, bus_p99_us = 0.0, bus_max_us = 0.0;
   std::int64_t reproduction_steps = 0, commands = 0, commands_valid = 0, commands_clamped = 0;

@@ -296,6 +296,7 @@ void add_controller_feedback(const Bus::Batch& b, std::int64_t first_seq, int st
     ep.tick_us.push_back(r.msg.tick_compute_us);
     ep.tick_p99_us.push_back(r.msg.tick_compute_p99_us);
     ep.tick_max_us.push_back(r.msg.tick_compute_max_us);
+    ep.tick_cpu_episode_max_us.push_back(r.msg.tick_cpu_episode_max_us);
   }
   for (const CommandRecord& c : b.commands) {
     if (c.state_seq < first_seq || c.state_seq >= first_seq + steps) continue;

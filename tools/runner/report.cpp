@@ -159,14 +159,16 @@ Json timing_json(const Timing& t) {
       .set("note",
            "controller_tick_us: the controller's self-reported compute per tick (3 framings), "
            "sampled by its 10 Hz status: p50 of the sampled last-tick values, p99 = median of its "
-           "per-window p99, max = max of its per-window max. bus_round_trip_us: state published "
+           "per-window p99, max = max of its per-window max, cpu_episode_max = the longest prediction of any "
+           "episode in the controller's thread CPU time (its status). bus_round_trip_us: state published "
            "-> command received, measured by the experiment on every step.")
       .set("controller_tick_us", Json::object()
                                      .set("samples", t.tick_samples)
                                      .set("p50", t.tick_p50_us)
                                      .set("p99", t.tick_p99_us)
                                      .set("p99_worst_window", t.tick_p99_worst_window_us)
-                                     .set("max", t.tick_max_us))
+                                     .set("max", t.tick_max_us)
+                                     .set("cpu_episode_max", t.tick_cpu_episode_max_us))
       .set("bus_round_trip_us", Json::object()
                                     .set("samples", t.bus_samples)
                                     .set("p50", t.bus_p50_us)
@@ -276,9 +278,10 @@ void md_timing_and_targets(std::ostream& md, const Results& r) {
   const Timing& t = r.timing;
   md << "\nController tick compute (its status): p50 " << fmt("%.0f", t.tick_p50_us) << " us, p99 "
      << fmt("%.0f", t.tick_p99_us) << " us (worst window " << fmt("%.0f", t.tick_p99_worst_window_us) << " us), max "
-     << fmt("%.0f", t.tick_max_us) << " us. State -> command round trip on the bus: p50 " << fmt("%.0f", t.bus_p50_us)
-     << " us, p99 " << fmt("%.0f", t.bus_p99_us) << " us, max " << fmt("%.0f", t.bus_max_us) << " us over "
-     << static_cast<long long>(t.reproduction_steps) << " steps.\n";
+     << fmt("%.0f", t.tick_max_us) << " us; longest prediction of an episode (thread CPU time) "
+     << fmt("%.0f", t.tick_cpu_episode_max_us) << " us. State -> command round trip on the bus: p50 "
+     << fmt("%.0f", t.bus_p50_us) << " us, p99 " << fmt("%.0f", t.bus_p99_us) << " us, max "
+     << fmt("%.0f", t.bus_max_us) << " us over " << static_cast<long long>(t.reproduction_steps) << " steps.\n";
   md << "\nTargets:\n\n";
   for (const TargetCheck& c : r.targets)
     md << "- " << c.key << ": " << (c.met ? "met" : "**missed**") << " ("
