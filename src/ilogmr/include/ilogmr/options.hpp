@@ -42,8 +42,11 @@ struct Options {
   //! Framings: each a list of distinct state-dimension indices used for the neighbour search.
   //! Default empty: one framing over all state dimensions.
   std::vector<std::vector<int>> framings;
-  //! [-] EM iteration cap when EM starts from k-means++. Default 10.
-  int em_max_iterations = 10;
+  //! [-] EM iteration cap when EM starts from k-means++. Default 2: with warm_start the next calls
+  //! continue from this mixture, so a new episode's cold start costs about one call more, not five
+  //! (tools/runner/EXPERIMENTS.md, 2026-12-23). Without warm_start every call starts cold: 10 was
+  //! the default until then.
+  int em_max_iterations = 2;
   //! [-] EM iteration cap when EM starts from the previous call's mixture (warm_start). Default 2.
   int em_max_iterations_warm = 2;
   //! [-] EM stops when the mean log-likelihood per point gains less. Default 1e-3.
