@@ -22,14 +22,13 @@ struct FitShape {
   int em_cap = 10, em_cap_warm = 2, kmeans_iterations = 5;
 };
 
-//! whiten(): u_k = L_k^-1 z - L_k^-1 mu_k for n points (gmm.cpp).
+//! The E-step's whitening: u_k = L_k^-1 z - L_k^-1 mu_k for n points (kernels::whiten_rows, the
+//! lower triangle of L_k^-1 only).
 inline double whiten_flops(const FitShape& s, double n) {
   const double d = s.d, m = s.m;
-  const double product = d >= 16 ? m * d * (d + 1) * n   // per component, lower-triangular x (d x n)
-                                 : 2.0 * m * d * d * n;  // stacked (m d x d) x (d x n), full product
-  return product                                         // the products above
-         + m * d * (d + 1)                               // offsets L_k^-1 mu_k
-         + m * d * n;                                    // subtracting them
+  return m * d * (d + 1) * n  // lower-triangular (d x d) x (d x n): d (d + 1) / 2 multiply-adds per point
+         + m * d * (d + 1)    // offsets L_k^-1 mu_k
+         + m * d * n;         // subtracting them
 }
 
 //! e_step(): whiten, then per component squared norms, log densities, log-sum-exp, normalise.
@@ -90,18 +89,18 @@ inline double gmr_query_flops(const FitShape& s) {
          + dy * (dy + 1);                        // minus E E^T
 }
 
-//! framing_error(): GMR at the framing's own n points (reusing the whitened points), back to raw
-//! units, and the mean angle error (Kahan's form) on them.
-inline double framing_error_flops(const FitShape& s, double n, bool rewhiten) {
+//! framing_error(): GMR at the framing's own n points (whitening only the dx conditioning rows, the
+//! top-left block of L_k^-1), back to raw units, and the mean angle error (Kahan's form) on them.
+inline double framing_error_flops(const FitShape& s, double n) {
   const double dx = s.dx, dy = s.dy, m = s.m;
-  return (rewhiten ? whiten_flops(s, n) : 0.0)     // EM stopped at its cap: the points are whitened again
-         + m * (2.0 * dx * n + 2.0 * n)            // log h_k: |u_x|^2, constants
-         + m * n                                   // running max
-         + m * 4.0 * n                             // subtract, clamp, exp, sum
-         + m * (2.0 * dy * dx * n + dy * n)        // mu_y + L_yx u_x
-         + m * (n + 2.0 * dy * n)                  // normalise h_k, accumulate
-         + 2.0 * dy * n                            // raw units
-         + n * (4.0 * dy + 4.0 + 8.0 * dy + 4.0);  // norms, 1/sqrt, per-dim (u-v)^2 (u+v)^2, atan2, mean
+  return m * (dx * (dx + 1) * n + dx * (dx + 1) + dx * n)  // u_x = L_xx^-1 x - (L^-1 mu)_x
+         + m * (2.0 * dx * n + 2.0 * n)                    // log h_k: |u_x|^2, constants
+         + m * n                                           // running max
+         + m * 4.0 * n                                     // subtract, clamp, exp, sum
+         + m * (2.0 * dy * dx * n + dy * n)                // mu_y + L_yx u_x
+         + m * (n + 2.0 * dy * n)                          // normalise h_k, accumulate
+         + 2.0 * dy * n                                    // raw units
+         + n * (4.0 * dy + 4.0 + 8.0 * dy + 4.0);          // norms, 1/sqrt, per-dim (u-v)^2 (u+v)^2, atan2, mean
 }
 
 //! One framing of one predict call: standardize its local set, EM (cold or warm), the GMR at the
@@ -116,8 +115,8 @@ inline double framing_flops(const FitShape& s, int neighbors, int em_iterations,
   double f = 2.0 * s.d * n;  // load_local_set: (row - mean) / scale
   f += warm_started ? factorize_flops(s) : cold_start_flops(s, n);
   f += e_steps * e_step_flops(s, n) + em_iterations * (m_step_flops(s, n) + factorize_flops(s));
-  f += gmr_query_flops(s) + 2.0 * s.dy;                          // and back to raw units
-  if (with_error) f += framing_error_flops(s, n, capped) + 8.0;  // + the weight w_f and its memory
+  f += gmr_query_flops(s) + 2.0 * s.dy;                  // and back to raw units
+  if (with_error) f += framing_error_flops(s, n) + 8.0;  // + the weight w_f and its memory
   return f;
 }
 
