@@ -61,19 +61,28 @@ TEST(Kernels, WhitenRowsEqualsTheTriangularProduct) {
 }
 
 TEST(Kernels, DotAndLowerGram) {
-  const int d = 4, n = 29;
-  std::mt19937_64 rng(5);
-  std::normal_distribution<double> g(0.0, 1.0);
-  Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> c(d, n);
-  for (int i = 0; i < d; ++i)
-    for (int j = 0; j < n; ++j) c(i, j) = g(rng);
-  EXPECT_NEAR(kernels::dot(c.row(0).data(), c.row(1).data(), n), c.row(0).dot(c.row(1)), 1e-12);
-  Eigen::MatrixXd out = Eigen::MatrixXd::Zero(d, d);
-  kernels::lower_gram(c.data(), n, d, n, 0.5, out.data(), d);
-  const Eigen::MatrixXd want = 0.5 * c * c.transpose();
-  for (int j = 0; j < d; ++j)
-    for (int i = j; i < d; ++i) EXPECT_NEAR(out(i, j), want(i, j), 1e-12);
-  EXPECT_EQ(out(0, 1), 0.0);  // the upper triangle is not written
+  for (const int d : {1, 4, 5, 10}) {
+    const int n = 29;
+    std::mt19937_64 rng(static_cast<std::uint64_t>(d) + 5);
+    std::normal_distribution<double> g(0.0, 1.0);
+    Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> c(d, n);
+    for (int i = 0; i < d; ++i)
+      for (int j = 0; j < n; ++j) c(i, j) = g(rng);
+    EXPECT_NEAR(kernels::dot(c.row(0).data(), c.row(d - 1).data(), n), c.row(0).dot(c.row(d - 1)), 1e-12);
+    Eigen::MatrixXd out = Eigen::MatrixXd::Zero(d, d);
+    kernels::lower_gram(c.data(), n, d, n, 0.5, out.data(), d);
+    const Eigen::MatrixXd want = 0.5 * c * c.transpose();
+    for (int j = 0; j < d; ++j)
+      for (int i = 0; i < d; ++i) {
+        if (i >= j) {
+          EXPECT_NEAR(out(i, j), want(i, j), 1e-12) << d << ": " << i << "," << j;
+          // the same sums as dot(): bit-identical
+          EXPECT_EQ(out(i, j), 0.5 * kernels::dot(c.row(i).data(), c.row(j).data(), n));
+        } else {
+          EXPECT_EQ(out(i, j), 0.0);  // the upper triangle is not written
+        }
+      }
+  }
 }
 
 }  // namespace

@@ -192,12 +192,14 @@ bool gmr_predict_fitted(const Gmm& gmm, int dx, int dy, int n, const EmWorkspace
     if (!gmm.active[static_cast<std::size_t>(c)]) continue;
     kernels::exp_shifted(&logh(0, c), lse.data(), n, &logh(0, c), sum.data());
   }
-  out.setZero();
+  kernels::SoaMap acc(ws.u.data(), dy, n);  // u is free again (dy <= max_dim rows)
+  acc.setZero();
   for (int c = 0; c < m; ++c) {
     if (!gmm.active[static_cast<std::size_t>(c)]) continue;
     logh.col(c).array() /= sum.array();
-    out.array() += pk(c).array().rowwise() * logh.col(c).transpose().array();
+    acc.array() += pk(c).array().rowwise() * logh.col(c).transpose().array();
   }
+  out = acc;
   return out.allFinite();
 }
 

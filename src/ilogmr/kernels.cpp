@@ -187,9 +187,59 @@ ILOGMR_CLONES void whiten_rows(const double* z, Index ldz, Index n, int rows, co
 
 ILOGMR_CLONES double dot(const double* a, const double* b, Index n) { return dot_impl(a, b, n); }
 
+namespace {
+
+// The four dot products of rows a0, a1 with rows b0, b1 over n values, each summed as dot_impl
+// sums (kBlock partial sums added pairwise, then the remainder): each row block loaded once.
+ILOGMR_INLINE void dot2x2(const double* a0, const double* a1, const double* b0, const double* b1, Index n, double* r) {
+  V8 s00{}, s01{}, s10{}, s11{}, x0, x1, y0, y1;
+  Index j = 0;
+  for (; j + kBlock <= n; j += kBlock) {
+    load(x0, a0 + j);
+    load(x1, a1 + j);
+    load(y0, b0 + j);
+    load(y1, b1 + j);
+    s00.lo += x0.lo * y0.lo;
+    s00.hi += x0.hi * y0.hi;
+    s01.lo += x0.lo * y1.lo;
+    s01.hi += x0.hi * y1.hi;
+    s10.lo += x1.lo * y0.lo;
+    s10.hi += x1.hi * y0.hi;
+    s11.lo += x1.lo * y1.lo;
+    s11.hi += x1.hi * y1.hi;
+  }
+  const V8* s[4] = {&s00, &s01, &s10, &s11};
+  const double* a[4] = {a0, a0, a1, a1};
+  const double* b[4] = {b0, b1, b0, b1};
+  for (int q = 0; q < 4; ++q) {
+    const V4 t = s[q]->lo + s[q]->hi;  // lanes l and l + 4
+    double v = (t[0] + t[2]) + (t[1] + t[3]);
+    for (Index k = j; k < n; ++k) v += a[q][k] * b[q][k];
+    r[q] = v;
+  }
+}
+
+}  // namespace
+
 ILOGMR_CLONES void lower_gram(const double* c, Index ldc, int d, Index n, double scale, double* out, Index ldo) {
-  for (int j = 0; j < d; ++j)
-    for (int i = j; i < d; ++i) out[i + j * ldo] = scale * dot_impl(c + i * ldc, c + j * ldc, n);
+  // 2 x 2 tiles of the lower triangle (a diagonal tile's upper entry is computed, not written);
+  // the last row and column alone when d is odd.
+  int j = 0;
+  for (; j + 1 < d; j += 2) {
+    for (int i = j; i + 1 < d; i += 2) {
+      double r[4];
+      dot2x2(c + i * ldc, c + (i + 1) * ldc, c + j * ldc, c + (j + 1) * ldc, n, r);
+      out[i + j * ldo] = scale * r[0];
+      if (i > j) out[i + (j + 1) * ldo] = scale * r[1];
+      out[i + 1 + j * ldo] = scale * r[2];
+      out[i + 1 + (j + 1) * ldo] = scale * r[3];
+    }
+    if (d % 2 == 1) {
+      out[d - 1 + j * ldo] = scale * dot_impl(c + (d - 1) * ldc, c + j * ldc, n);
+      out[d - 1 + (j + 1) * ldo] = scale * dot_impl(c + (d - 1) * ldc, c + (j + 1) * ldc, n);
+    }
+  }
+  if (j < d) out[j + j * ldo] = scale * dot_impl(c + j * ldc, c + j * ldc, n);
 }
 
 ILOGMR_CLONES void center_scale(const double* z, Index ld, int d, Index n, const double* mean, const double* s,
