@@ -2,8 +2,6 @@
 
 #include "ilogmr/kernels.hpp"
 
-#include <Eigen/Cholesky>
-
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -18,6 +16,40 @@ void symmetrize_from_lower(MatrixMax& m) {
   const Eigen::Index d = m.rows();
   for (Eigen::Index j = 1; j < d; ++j)
     for (Eigen::Index i = 0; i < j; ++i) m(i, j) = m(j, i);
+}
+
+// In-place Cholesky of the lower triangle of the d x d matrix L (Sigma = L L^T, right-looking by
+// columns, sums in the order of k); the strict upper triangle is left alone. False when a pivot is
+// not positive (or not a number). Plain loops: at d <= 40 Eigen's blocked routines spend most of
+// their time on set-up.
+bool cholesky_lower(MatrixMax& L, int d) {
+  for (int j = 0; j < d; ++j) {
+    double x = L(j, j);
+    for (int k = 0; k < j; ++k) x -= L(j, k) * L(j, k);
+    if (!(x > 0.0)) return false;
+    const double ljj = std::sqrt(x);
+    L(j, j) = ljj;
+    for (int i = j + 1; i < d; ++i) {
+      double v = L(i, j);
+      for (int k = 0; k < j; ++k) v -= L(i, k) * L(j, k);
+      L(i, j) = v / ljj;
+    }
+  }
+  return true;
+}
+
+// P = L^-1 for the lower triangular d x d L (forward substitution on the unit vectors: column j
+// of P is zero above j); P's strict upper triangle is zeroed.
+void lower_inverse(const MatrixMax& L, int d, MatrixMax& P) {
+  P.setZero(d, d);
+  for (int j = 0; j < d; ++j) {
+    P(j, j) = 1.0 / L(j, j);
+    for (int i = j + 1; i < d; ++i) {
+      double v = 0.0;
+      for (int k = j; k < i; ++k) v += L(i, k) * P(k, j);
+      P(i, j) = -v / L(i, i);
+    }
+  }
 }
 
 }  // namespace
@@ -46,17 +78,15 @@ bool Gmm::factorize(int k, double reg) {
   for (int attempt = 0; attempt < 8; ++attempt) {
     L = cov[i];
     if (boost > 0.0) L.diagonal().array() += boost;
-    if (Eigen::internal::llt_inplace<double, Eigen::Lower>::blocked(L) < 0) {
+    if (cholesky_lower(L, dim)) {
       double h = 0.0;
       for (int d = 0; d < dim; ++d) h += std::log(L(d, d));
       if (std::isfinite(h)) {
         if (boost > 0.0) cov[i].diagonal().array() += boost;  // keep cov consistent with L
         L.triangularView<Eigen::StrictlyUpper>().setZero();
         half_log_det[i] = h;
-        MatrixMax& P = chol_inv[i];
-        P.setIdentity(dim, dim);
-        L.triangularView<Eigen::Lower>().solveInPlace(P);
-        return P.allFinite();
+        lower_inverse(L, dim, chol_inv[i]);
+        return chol_inv[i].allFinite();
       }
     }
     boost = boost == 0.0 ? step : boost * 100.0;
