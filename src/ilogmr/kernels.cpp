@@ -1,7 +1,8 @@
 #include "ilogmr/kernels.hpp"
 
-// Two versions of each kernel on x86-64 Linux (see kernels.hpp): the baseline and AVX2 (no FMA).
-#if (defined(__GNUC__) || defined(__clang__)) && defined(__x86_64__) && defined(__linux__) && \
+// Two versions of each kernel on x86-64 Linux with GCC (see kernels.hpp): the baseline and AVX2 (no
+// FMA). Clang 14 accepts the attribute but emits one version: it is left to the baseline there.
+#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && defined(__linux__) && \
     !defined(ILOGMR_NO_TARGET_CLONES)
 #define ILOGMR_CLONES __attribute__((target_clones("avx2", "default")))
 #else

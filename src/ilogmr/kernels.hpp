@@ -3,11 +3,11 @@
 // points (SIMD across points).
 //
 // Results do not depend on the instruction set: a point's arithmetic is the same whether it falls
-// in a block or in the remainder, sums over points use kLanes fixed partial sums combined in a
+// in a block or in the remainder, sums over points use kBlock fixed partial sums combined in a
 // fixed order, and nothing is contracted into FMAs (-ffp-contract=off, no FMA target). On x86-64
-// (GCC, Clang) each kernel is compiled twice, for the baseline and for AVX2, and the loader picks
+// Linux with GCC each kernel is compiled twice, for the baseline and for AVX2, and the loader picks
 // one at start-up (target_clones): the AVX2 one only uses wider registers for the same additions
-// and multiplications, so both give bit-identical results.
+// and multiplications, so both give bit-identical results (Clang 14 builds the baseline only).
 #pragma once
 
 #include <Eigen/Core>
