@@ -161,6 +161,12 @@ TEST(Gmr, FittedPointsReuseTheEStepAndEqualTheBatch) {
   ASSERT_TRUE(ilogmr::gmr_predict_fitted(f.gm, dx, dy, n, f.ews, ilogmr::MatrixMap(a.data(), dy, n), f.gws));
   ASSERT_TRUE(ilogmr::gmr_predict_batch(f.gm, dx, dy, f.data, ilogmr::MatrixMap(b.data(), dy, n), f.gws));
   EXPECT_LT((a - b).cwiseAbs().maxCoeff(), 1e-10);
+  // another fit on the same workspace replaces the points: the first mixture's fitted path refuses
+  Gmm other;
+  ASSERT_TRUE(
+      ilogmr::fit_gmm(ConstMatrixMap(f.data.data(), dx + dy, n - 1), m, ilogmr::EmOptions{}, false, other, f.ews).ok);
+  EXPECT_FALSE(ilogmr::gmr_predict_fitted(f.gm, dx, dy, n - 1, f.ews, ilogmr::MatrixMap(a.data(), dy, n - 1), f.gws));
+  EXPECT_TRUE(ilogmr::gmr_predict_fitted(other, dx, dy, n - 1, f.ews, ilogmr::MatrixMap(a.data(), dy, n - 1), f.gws));
 }
 
 // The marginal of mixture component k over dims `keep` (a Gaussian's marginal: the blocks).
@@ -212,8 +218,10 @@ TEST(Gmr, MiddleDimensionsAreMarginalisedOut) {
   }
   ilogmr::EmWorkspace ews(d, n, m);
   ilogmr::load_points(ConstMatrixMap(in.data(), d, n), ews);
+  Gmm gl = gm;  // as if fitted on `in`
+  gl.fitted_points = ews.points_serial;
   Eigen::MatrixXd fit(dy, n);
-  ASSERT_TRUE(ilogmr::gmr_predict_fitted(gm, dx, dy, n, ews, ilogmr::MatrixMap(fit.data(), dy, n), ws));
+  ASSERT_TRUE(ilogmr::gmr_predict_fitted(gl, dx, dy, n, ews, ilogmr::MatrixMap(fit.data(), dy, n), ws));
   EXPECT_LT((fit - out).cwiseAbs().maxCoeff(), 1e-10);
   // sizes that do not fit are refused
   double mean[2];

@@ -124,6 +124,7 @@ EmWorkspace::EmWorkspace(int max_dim_, int max_points_, int max_components_)
 void load_points(ConstMatrixMap data, EmWorkspace& ws) {
   ws.points_dim = static_cast<int>(data.rows());
   ws.points_n = static_cast<int>(data.cols());
+  ++ws.points_serial;
   kernels::SoaMap(ws.points.data(), data.rows(), data.cols()) = data;
 }
 
@@ -440,6 +441,7 @@ EmStats fit_gmm(ConstMatrixMap data, int components, const EmOptions& options, b
     }
   }
   st.iterations = it;
+  gmm.fitted_points = ws.points_serial;
   gmm.valid = st.ok && gmm.finite();
   st.ok = gmm.valid;
   return st;

@@ -32,6 +32,7 @@ struct Gmm {
   std::array<MatrixMax, kMaxComponents> chol;         //!< lower L_k, Sigma_k = L_k L_k^T
   std::array<MatrixMax, kMaxComponents> chol_inv;     //!< lower L_k^-1 (whitens: u = L^-1 (z - mu))
   std::array<double, kMaxComponents> half_log_det{};  //!< 0.5 log|Sigma_k| = sum log diag L_k
+  std::uint64_t fitted_points = 0;  //!< EmWorkspace::points_serial of the fit that gave it (gmr_predict_fitted)
 
   //! Sizes every member (no allocation: fixed ceilings); marks the mixture invalid.
   void resize(int d, int m);
@@ -68,16 +69,17 @@ struct EmWorkspace {
   //! The points of the last fit (or load_points), Structure of Arrays: points_dim x points_n,
   //! row-major (row t: dimension t of every point, contiguous).
   std::vector<double> points;
-  int points_dim = 0;            //!< [-] rows in `points`
-  int points_n = 0;              //!< [-] points in `points`
-  std::vector<double> centered;  //!< max_dim x max_points, row-major (M-step: sqrt(r) (z - mu))
-  std::vector<double> sums;      //!< max_dim x max_components (k-means)
-  std::vector<double> logp;      //!< max_points x max_components
-  std::vector<double> resp;      //!< max_points x max_components
-  std::vector<double> lse;       //!< max_points
-  std::vector<double> scratch;   //!< max_points
-  std::vector<double> centers;   //!< max_dim x max_components (k-means)
-  std::vector<int> assign;       //!< max_points (k-means)
+  int points_dim = 0;               //!< [-] rows in `points`
+  int points_n = 0;                 //!< [-] points in `points`
+  std::uint64_t points_serial = 0;  //!< [-] loads of `points` so far (a mixture's fit records it)
+  std::vector<double> centered;     //!< max_dim x max_points, row-major (M-step: sqrt(r) (z - mu))
+  std::vector<double> sums;         //!< max_dim x max_components (k-means)
+  std::vector<double> logp;         //!< max_points x max_components
+  std::vector<double> resp;         //!< max_points x max_components
+  std::vector<double> lse;          //!< max_points
+  std::vector<double> scratch;      //!< max_points
+  std::vector<double> centers;      //!< max_dim x max_components (k-means)
+  std::vector<int> assign;          //!< max_points (k-means)
 };
 
 //! Fits gmm to the columns of data (dim x n). With warm_start and a valid gmm of the same

@@ -167,8 +167,8 @@ bool gmr_predict_fitted(const Gmm& gmm, int dx, int dy, int n, const EmWorkspace
                         GmrWorkspace& ws) {
   const int y0 = gmm.dim - dy;
   const int m = gmm.components;
-  if (!gmm.valid || ews.points_dim != gmm.dim || ews.points_n != n || dx < 1 || dy < 1 || dx > y0 ||
-      n > ws.max_points || m > ws.max_components)
+  if (!gmm.valid || gmm.fitted_points != ews.points_serial || ews.points_dim != gmm.dim || ews.points_n != n ||
+      dx < 1 || dy < 1 || dx > y0 || n > ws.max_points || m > ws.max_components)
     return false;
   MatrixMap logh(ws.logh.data(), n, m);
   Eigen::Map<Eigen::VectorXd> lse(ws.lse.data(), n);

@@ -41,8 +41,8 @@ bool gmr_predict_batch(const Gmm& gmm, int dx, int dy,
 //! E[y|x] at the n points an EM fit was run on (ews.points: fit_gmm leaves them there, or
 //! load_points), into out (dy x n); y the last dy dimensions of the mixture. Since L_k^-1 is lower
 //! triangular, only its top-left dx x dx block whitens the inputs: u = L_xx^-1 (x - mu_x), a
-//! block of points at a time (Structure of Arrays). False when ews does not hold n points of the
-//! mixture's dimension.
+//! block of points at a time (Structure of Arrays). False when ews does not hold the n points
+//! the mixture was fitted on (another fit or load_points came since: Gmm::fitted_points).
 bool gmr_predict_fitted(const Gmm& gmm, int dx, int dy, int n, const EmWorkspace& ews, MatrixMap out, GmrWorkspace& ws);
 
 }  // namespace ilogmr
