@@ -1,6 +1,6 @@
 #include "ilogmr/gmm.hpp"
 
-#include <Eigen/Cholesky>
+#include "ilogmr/kernels.hpp"
 
 #include <algorithm>
 #include <array>
@@ -16,6 +16,40 @@ void symmetrize_from_lower(MatrixMax& m) {
   const Eigen::Index d = m.rows();
   for (Eigen::Index j = 1; j < d; ++j)
     for (Eigen::Index i = 0; i < j; ++i) m(i, j) = m(j, i);
+}
+
+// In-place Cholesky of the lower triangle of the d x d matrix L (Sigma = L L^T, right-looking by
+// columns, sums in the order of k); the strict upper triangle is left alone. False when a pivot is
+// not positive (or not a number). Plain loops: at d <= 40 Eigen's blocked routines spend most of
+// their time on set-up.
+bool cholesky_lower(MatrixMax& L, int d) {
+  for (int j = 0; j < d; ++j) {
+    double x = L(j, j);
+    for (int k = 0; k < j; ++k) x -= L(j, k) * L(j, k);
+    if (!(x > 0.0)) return false;
+    const double ljj = std::sqrt(x);
+    L(j, j) = ljj;
+    for (int i = j + 1; i < d; ++i) {
+      double v = L(i, j);
+      for (int k = 0; k < j; ++k) v -= L(i, k) * L(j, k);
+      L(i, j) = v / ljj;
+    }
+  }
+  return true;
+}
+
+// P = L^-1 for the lower triangular d x d L (forward substitution on the unit vectors: column j
+// of P is zero above j); P's strict upper triangle is zeroed.
+void lower_inverse(const MatrixMax& L, int d, MatrixMax& P) {
+  P.setZero(d, d);
+  for (int j = 0; j < d; ++j) {
+    P(j, j) = 1.0 / L(j, j);
+    for (int i = j + 1; i < d; ++i) {
+      double v = 0.0;
+      for (int k = j; k < i; ++k) v += L(i, k) * P(k, j);
+      P(i, j) = -v / L(i, i);
+    }
+  }
 }
 
 }  // namespace
@@ -44,17 +78,15 @@ bool Gmm::factorize(int k, double reg) {
   for (int attempt = 0; attempt < 8; ++attempt) {
     L = cov[i];
     if (boost > 0.0) L.diagonal().array() += boost;
-    if (Eigen::internal::llt_inplace<double, Eigen::Lower>::blocked(L) < 0) {
+    if (cholesky_lower(L, dim)) {
       double h = 0.0;
       for (int d = 0; d < dim; ++d) h += std::log(L(d, d));
       if (std::isfinite(h)) {
         if (boost > 0.0) cov[i].diagonal().array() += boost;  // keep cov consistent with L
         L.triangularView<Eigen::StrictlyUpper>().setZero();
         half_log_det[i] = h;
-        MatrixMax& P = chol_inv[i];
-        P.setIdentity(dim, dim);
-        L.triangularView<Eigen::Lower>().solveInPlace(P);
-        return P.allFinite();
+        lower_inverse(L, dim, chol_inv[i]);
+        return chol_inv[i].allFinite();
       }
     }
     boost = boost == 0.0 ? step : boost * 100.0;
@@ -79,11 +111,9 @@ EmWorkspace::EmWorkspace(int max_dim_, int max_points_, int max_components_)
     : max_dim(max_dim_),
       max_points(max_points_),
       max_components(max_components_),
+      points(static_cast<std::size_t>(max_dim_) * static_cast<std::size_t>(max_points_)),
       centered(static_cast<std::size_t>(max_dim_) * static_cast<std::size_t>(max_points_)),
-      whitened(static_cast<std::size_t>(max_components_) * static_cast<std::size_t>(max_dim_) *
-               static_cast<std::size_t>(max_points_)),
-      stacked(static_cast<std::size_t>(max_components_) * static_cast<std::size_t>(max_dim_) *
-              static_cast<std::size_t>(max_dim_)),
+      sums(static_cast<std::size_t>(max_dim_) * static_cast<std::size_t>(max_components_)),
       logp(static_cast<std::size_t>(max_points_) * static_cast<std::size_t>(max_components_)),
       resp(static_cast<std::size_t>(max_points_) * static_cast<std::size_t>(max_components_)),
       lse(static_cast<std::size_t>(max_points_)),
@@ -91,16 +121,120 @@ EmWorkspace::EmWorkspace(int max_dim_, int max_points_, int max_components_)
       centers(static_cast<std::size_t>(max_dim_) * static_cast<std::size_t>(max_components_)),
       assign(static_cast<std::size_t>(max_points_)) {}
 
+void load_points(ConstMatrixMap data, EmWorkspace& ws) {
+  ws.points_dim = static_cast<int>(data.rows());
+  ws.points_n = static_cast<int>(data.cols());
+  ++ws.points_serial;
+  kernels::SoaMap(ws.points.data(), data.rows(), data.cols()) = data;
+}
+
 namespace {
 
-// k-means++ seeding into centers (d x m): first centre uniform, then proportional to the squared
-// distance to the nearest chosen centre. Re-seeded on every call: deterministic. d2: n scratch.
-void kmeans_seed(ConstMatrixMap data, int m, std::uint64_t seed, MatrixMap centers, Eigen::Map<Eigen::VectorXd> d2) {
-  const int n = static_cast<int>(data.cols());
+// log(alpha_k) + log N(z | mu_k, Sigma_k) of every point in ws.points into logp.col(c): the
+// whitened points u = L_k^-1 z - L_k^-1 mu_k are formed a block of points at a time (one pass
+// over the lower triangle of L_k^-1, no d x n product stored) and only their squared norms kept.
+void component_log_density(const Gmm& gmm, int c, const EmWorkspace& ws, MatrixMap logp) {
+  const auto k = static_cast<std::size_t>(c);
+  const int d = ws.points_dim;
+  const Eigen::Index n = ws.points_n;
+  VectorMax off(d);
+  off.noalias() = gmm.chol_inv[k].triangularView<Eigen::Lower>() * gmm.mean[k];
+  kernels::whiten_rows(ws.points.data(), n, n, d, gmm.chol_inv[k].data(), gmm.chol_inv[k].outerStride(), off.data(),
+                       &logp(0, c), nullptr, 0);
+  const double base = -0.5 * static_cast<double>(d) * kLog2Pi + std::log(gmm.weight[k]) - gmm.half_log_det[k];
+  logp.col(c).array() = base - 0.5 * logp.col(c).array();
+}
+
+// E-step on the points in ws.points.
+double e_step_points(const Gmm& gmm, EmWorkspace& ws) {
+  const Eigen::Index n = ws.points_n;
+  const int m = gmm.components;
+  MatrixMap logp(ws.logp.data(), n, m);
+  MatrixMap resp(ws.resp.data(), n, m);
+  Eigen::Map<Eigen::VectorXd> lse(ws.lse.data(), n);
+  Eigen::Map<Eigen::VectorXd> sum(ws.scratch.data(), n);
+  bool first = true;
+  for (int c = 0; c < m; ++c) {
+    if (!gmm.active[static_cast<std::size_t>(c)]) continue;
+    component_log_density(gmm, c, ws, logp);
+    if (first)
+      lse = logp.col(c);
+    else
+      lse = lse.cwiseMax(logp.col(c));
+    first = false;
+  }
+  // log-sum-exp over components per point (arguments clamped at -700: exp underflows to
+  // ~1e-304 instead of taking libm's slow underflow path; such terms are negligible).
+  sum.setZero();
+  for (int c = 0; c < m; ++c) {
+    if (!gmm.active[static_cast<std::size_t>(c)]) {
+      resp.col(c).setZero();
+      continue;
+    }
+    kernels::exp_shifted(&logp(0, c), lse.data(), n, &resp(0, c), sum.data());
+  }
+  for (int c = 0; c < m; ++c)
+    if (gmm.active[static_cast<std::size_t>(c)]) resp.col(c).array() /= sum.array();
+  lse.array() += sum.array().log();
+  return lse.sum() / static_cast<double>(n);
+}
+
+// Mean and covariance of component c from responsibilities r (n) over ws.points, whose mass
+// nk = sum r is given: mu = Z r / nk, Sigma = C C^T / nk + reg I with C = sqrt(r) (Z - mu), the
+// lower triangle as dot products of C's rows (Structure of Arrays: contiguous), then mirrored.
+void weighted_moments(const Eigen::Ref<const Eigen::VectorXd>& r, double nk, double regularization, VectorMax& mean,
+                      MatrixMax& cv, EmWorkspace& ws) {
+  const int d = ws.points_dim;
+  const Eigen::Index n = ws.points_n;
+  Eigen::Map<Eigen::RowVectorXd> sr(ws.scratch.data(), n);
+  for (int t = 0; t < d; ++t) mean[t] = kernels::dot(ws.points.data() + t * n, r.data(), n) / nk;
+  sr = r.transpose().array().sqrt();
+  kernels::center_scale(ws.points.data(), n, d, n, mean.data(), sr.data(), ws.centered.data());
+  kernels::lower_gram(ws.centered.data(), n, d, n, 1.0 / nk, cv.data(), cv.outerStride());
+  symmetrize_from_lower(cv);
+  cv.diagonal().array() += regularization;
+}
+
+// M-step on the points in ws.points.
+void m_step_points(double regularization, Gmm& gmm, EmWorkspace& ws) {
+  const Eigen::Index n = ws.points_n;
+  const int m = gmm.components;
+  MatrixMap resp(ws.resp.data(), n, m);
+  const double min_mass = 1e-8 * static_cast<double>(n);
+  double total = 0.0;
+  for (int c = 0; c < m; ++c) {
+    const auto k = static_cast<std::size_t>(c);
+    if (!gmm.active[k]) continue;
+    const double nk = resp.col(c).sum();
+    if (!(nk > min_mass)) {
+      gmm.active[k] = false;
+      gmm.weight[k] = 0.0;
+      continue;
+    }
+    gmm.weight[k] = nk;
+    total += nk;
+    weighted_moments(resp.col(c), nk, regularization, gmm.mean[k], gmm.cov[k], ws);
+  }
+  for (int c = 0; c < m; ++c) {
+    const auto k = static_cast<std::size_t>(c);
+    if (gmm.active[k]) gmm.weight[k] /= total;
+  }
+}
+
+}  // namespace
+
+namespace {
+
+// k-means++ seeding into centers (d x m) from the points in ws.points: first centre uniform, then
+// proportional to the squared distance to the nearest chosen centre. Re-seeded on every call:
+// deterministic. d2: n scratch.
+void kmeans_seed(const EmWorkspace& ws, int m, std::uint64_t seed, MatrixMap centers, Eigen::Map<Eigen::VectorXd> d2) {
+  const int n = ws.points_n;
+  const kernels::ConstSoaMap Z(ws.points.data(), ws.points_dim, n);
   SplitMix64 rng(seed);
   const int first = static_cast<int>(rng.next() % static_cast<std::uint64_t>(n));
-  centers.col(0) = data.col(first);
-  for (int i = 0; i < n; ++i) d2[i] = (data.col(i) - centers.col(0)).squaredNorm();
+  centers.col(0) = Z.col(first);
+  kernels::sq_distances(ws.points.data(), n, ws.points_dim, n, centers.col(0).data(), d2.data(), false);
   for (int c = 1; c < m; ++c) {
     const double total = d2.sum();
     int pick = 0;
@@ -116,18 +250,19 @@ void kmeans_seed(ConstMatrixMap data, int m, std::uint64_t seed, MatrixMap cente
         }
       }
     }
-    centers.col(c) = data.col(pick);
-    for (int i = 0; i < n; ++i) d2[i] = std::min(d2[i], (data.col(i) - centers.col(c)).squaredNorm());
+    centers.col(c) = Z.col(pick);
+    kernels::sq_distances(ws.points.data(), n, ws.points_dim, n, centers.col(c).data(), d2.data(), true);
   }
 }
 
-// One Lloyd assignment: each point to its nearest centre (ties to the lower centre), distances
-// per centre as whole-row operations (vectorised). True if an assignment changed (or `first`).
-bool kmeans_assign(ConstMatrixMap data, ConstMatrixMap centers, MatrixMap dist, int* assign, bool first) {
-  const Eigen::Index n = data.cols();
+// One Lloyd assignment of the points in ws.points: each to its nearest centre (ties to the lower
+// centre), distances per centre over the Structure of Arrays. True if an assignment changed (or
+// `first`).
+bool kmeans_assign(const EmWorkspace& ws, ConstMatrixMap centers, MatrixMap dist, int* assign, bool first) {
+  const Eigen::Index n = ws.points_n;
   const Eigen::Index m = centers.cols();
   for (Eigen::Index c = 0; c < m; ++c)
-    dist.col(c).noalias() = (data.colwise() - centers.col(c)).colwise().squaredNorm().transpose();
+    kernels::sq_distances(ws.points.data(), n, ws.points_dim, n, centers.col(c).data(), &dist(0, c), false);
   bool changed = false;
   for (Eigen::Index i = 0; i < n; ++i) {
     int best = 0;
@@ -171,7 +306,7 @@ void hard_m_step(ConstMatrixMap data, const int* assign, double regularization, 
     ++cnt[static_cast<std::size_t>(assign[i])];
   }
   for (std::size_t k = 0; k < static_cast<std::size_t>(m); ++k) gmm.active[k] = cnt[k] > 0;
-  m_step(data, regularization, gmm, ws);
+  m_step_points(regularization, gmm, ws);
   bool small = false;
   for (std::size_t k = 0; k < static_cast<std::size_t>(m); ++k) small |= cnt[k] > 0 && cnt[k] <= d;
   if (!small) return;
@@ -193,128 +328,27 @@ void kmeans_init(ConstMatrixMap data, int components, const EmOptions& options, 
   const int n = static_cast<int>(data.cols());
   const int m = components;
   gmm.resize(d, m);
+  load_points(data, ws);
   MatrixMap centers(ws.centers.data(), d, m);
-  kmeans_seed(data, m, options.seed, centers, Eigen::Map<Eigen::VectorXd>(ws.scratch.data(), n));
+  kmeans_seed(ws, m, options.seed, centers, Eigen::Map<Eigen::VectorXd>(ws.scratch.data(), n));
   // Lloyd iterations; the last pass only assigns.
   MatrixMap dist(ws.logp.data(), n, m);
   for (int it = 0; it <= options.kmeans_iterations; ++it) {
-    const bool changed = kmeans_assign(data, ConstMatrixMap(ws.centers.data(), d, m), dist, ws.assign.data(), it == 0);
+    const bool changed = kmeans_assign(ws, ConstMatrixMap(ws.centers.data(), d, m), dist, ws.assign.data(), it == 0);
     if (it == options.kmeans_iterations || !changed) break;
-    kmeans_update(data, ws.assign.data(), MatrixMap(ws.stacked.data(), d, m), centers);  // stacked: free until EM
+    kmeans_update(data, ws.assign.data(), MatrixMap(ws.sums.data(), d, m), centers);
   }
   hard_m_step(data, ws.assign.data(), options.regularization, gmm, ws);
 }
 
-void whiten(ConstMatrixMap data, const Gmm& gmm, EmWorkspace& ws) {
-  const Eigen::Index d = data.rows();
-  const Eigen::Index n = data.cols();
-  const int m = gmm.components;
-  // u = L_k^-1 z - L_k^-1 mu_k. Small dimensions: one product for all components,
-  // [L_1^-1; ...; L_M^-1] z (measured faster); from 16 dimensions on, one triangular product
-  // per component (half the work, measured faster there).
-  MatrixMap U(ws.whitened.data(), m * d, n);
-  if (d >= 16) {
-    for (int c = 0; c < m; ++c) {
-      const auto k = static_cast<std::size_t>(c);
-      if (gmm.active[k]) U.middleRows(c * d, d).noalias() = gmm.chol_inv[k].triangularView<Eigen::Lower>() * data;
-    }
-  } else {
-    MatrixMap P(ws.stacked.data(), m * d, d);
-    for (int c = 0; c < m; ++c) {
-      const auto k = static_cast<std::size_t>(c);
-      if (gmm.active[k])
-        P.middleRows(c * d, d) = gmm.chol_inv[k];
-      else
-        P.middleRows(c * d, d).setZero();
-    }
-    U.noalias() = P * data;
-  }
-  for (int c = 0; c < m; ++c) {
-    const auto k = static_cast<std::size_t>(c);
-    if (!gmm.active[k]) continue;
-    VectorMax off(d);
-    off.noalias() = gmm.chol_inv[k].triangularView<Eigen::Lower>() * gmm.mean[k];
-    U.middleRows(c * d, d).colwise() -= off;
-  }
-  ws.whitened_current = true;
-}
-
 double e_step(ConstMatrixMap data, const Gmm& gmm, EmWorkspace& ws) {
-  const Eigen::Index d = data.rows();
-  const Eigen::Index n = data.cols();
-  const int m = gmm.components;
-  whiten(data, gmm, ws);
-  MatrixMap U(ws.whitened.data(), m * d, n);
-  MatrixMap logp(ws.logp.data(), n, m);
-  MatrixMap resp(ws.resp.data(), n, m);
-  Eigen::Map<Eigen::VectorXd> lse(ws.lse.data(), n);
-  Eigen::Map<Eigen::VectorXd> sum(ws.scratch.data(), n);
-  const double c0 = -0.5 * static_cast<double>(d) * kLog2Pi;
-  bool first = true;
-  for (int c = 0; c < m; ++c) {
-    const auto k = static_cast<std::size_t>(c);
-    if (!gmm.active[k]) continue;
-    const double base = c0 + std::log(gmm.weight[k]) - gmm.half_log_det[k];
-    logp.col(c).noalias() = U.middleRows(c * d, d).colwise().squaredNorm().transpose();
-    logp.col(c).array() = base - 0.5 * logp.col(c).array();
-    if (first)
-      lse = logp.col(c);
-    else
-      lse = lse.cwiseMax(logp.col(c));
-    first = false;
-  }
-  // log-sum-exp over components per point (arguments clamped at -700: exp underflows to
-  // ~1e-304 instead of taking libm's slow underflow path; such terms are negligible).
-  sum.setZero();
-  for (int c = 0; c < m; ++c) {
-    if (!gmm.active[static_cast<std::size_t>(c)]) {
-      resp.col(c).setZero();
-      continue;
-    }
-    resp.col(c).array() = (logp.col(c) - lse).array().max(-700.0).exp();
-    sum += resp.col(c);
-  }
-  for (int c = 0; c < m; ++c)
-    if (gmm.active[static_cast<std::size_t>(c)]) resp.col(c).array() /= sum.array();
-  lse.array() += sum.array().log();
-  return lse.sum() / static_cast<double>(n);
+  load_points(data, ws);
+  return e_step_points(gmm, ws);
 }
 
 void m_step(ConstMatrixMap data, double regularization, Gmm& gmm, EmWorkspace& ws) {
-  const Eigen::Index d = data.rows();
-  const Eigen::Index n = data.cols();
-  const int m = gmm.components;
-  MatrixMap centered(ws.centered.data(), d, n);
-  MatrixMap resp(ws.resp.data(), n, m);
-  Eigen::Map<Eigen::RowVectorXd> sr(ws.scratch.data(), n);
-  const double min_mass = 1e-8 * static_cast<double>(n);
-  double total = 0.0;
-  ws.whitened_current = false;
-  for (int c = 0; c < m; ++c) {
-    const auto k = static_cast<std::size_t>(c);
-    if (!gmm.active[k]) continue;
-    const double nk = resp.col(c).sum();
-    if (!(nk > min_mass)) {
-      gmm.active[k] = false;
-      gmm.weight[k] = 0.0;
-      continue;
-    }
-    gmm.weight[k] = nk;
-    total += nk;
-    gmm.mean[k].noalias() = data * resp.col(c);
-    gmm.mean[k] /= nk;
-    sr = resp.col(c).transpose().array().sqrt();
-    centered.array() = (data.colwise() - gmm.mean[k]).array().rowwise() * sr.array();
-    MatrixMax& cv = gmm.cov[k];
-    cv.setZero();
-    cv.selfadjointView<Eigen::Lower>().rankUpdate(centered, 1.0 / nk);
-    symmetrize_from_lower(cv);
-    cv.diagonal().array() += regularization;
-  }
-  for (int c = 0; c < m; ++c) {
-    const auto k = static_cast<std::size_t>(c);
-    if (gmm.active[k]) gmm.weight[k] /= total;
-  }
+  load_points(data, ws);
+  m_step_points(regularization, gmm, ws);
 }
 
 namespace {
@@ -369,6 +403,7 @@ EmStats fit_gmm(ConstMatrixMap data, int components, const EmOptions& options, b
     gmm.valid = false;
     return st;
   }
+  load_points(data, ws);
   bool warm = warm_start && gmm.valid && gmm.dim == d && gmm.components == components && gmm.finite();
   if (warm && !factorize_all(gmm, options.regularization)) warm = false;
   if (!warm && !cold_start(data, components, options, gmm, ws)) {
@@ -379,7 +414,7 @@ EmStats fit_gmm(ConstMatrixMap data, int components, const EmOptions& options, b
   double prev = -std::numeric_limits<double>::infinity();
   int it = 0;
   for (;;) {
-    const double ll = e_step(data, gmm, ws);
+    const double ll = e_step_points(gmm, ws);
     // A warm start whose mixture does not describe the new set (no finite likelihood, or a
     // component starved at the first E-step): start afresh from k-means++.
     if (std::isfinite(ll)) st.mean_log_likelihood = ll;
@@ -397,7 +432,7 @@ EmStats fit_gmm(ConstMatrixMap data, int components, const EmOptions& options, b
       break;
     }
     prev = ll;
-    m_step(data, options.regularization, gmm, ws);
+    m_step_points(options.regularization, gmm, ws);
     ++it;
     if (!factorize_all(gmm, options.regularization)) break;
     if (it >= (st.warm_started ? options.max_iterations_warm : options.max_iterations)) {
@@ -406,6 +441,7 @@ EmStats fit_gmm(ConstMatrixMap data, int components, const EmOptions& options, b
     }
   }
   st.iterations = it;
+  gmm.fitted_points = ws.points_serial;
   gmm.valid = st.ok && gmm.finite();
   st.ok = gmm.valid;
   return st;

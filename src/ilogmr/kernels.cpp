@@ -1,0 +1,291 @@
+#include "ilogmr/kernels.hpp"
+
+// Two versions of each kernel on x86-64 Linux with GCC (see kernels.hpp): the baseline and AVX2 (no
+// FMA). Clang 14 accepts the attribute but emits one version: it is left to the baseline there.
+#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && defined(__linux__) && \
+    !defined(ILOGMR_NO_TARGET_CLONES)
+#define ILOGMR_CLONES __attribute__((target_clones("avx2", "default")))
+#else
+#define ILOGMR_CLONES
+#endif
+#if defined(__GNUC__) || defined(__clang__)
+#define ILOGMR_INLINE inline __attribute__((always_inline))  // compiled into each clone's own ISA
+#else
+#define ILOGMR_INLINE inline
+#endif
+
+#include <algorithm>
+#include <cstring>
+
+namespace ilogmr::kernels {
+namespace {
+
+using Index = Eigen::Index;
+// 4 lanes of doubles (GCC/Clang vector extension): lane-wise IEEE operations, one AVX2 register
+// or two SSE2 ones. A block of kBlock = 8 points is a pair of them (lo: points 0-3, hi: 4-7).
+typedef double V4 __attribute__((vector_size(4 * sizeof(double))));
+struct V8 {
+  V4 lo, hi;
+};
+
+ILOGMR_INLINE void load(V8& v, const double* p) {
+  std::memcpy(&v.lo, p, sizeof v.lo);
+  std::memcpy(&v.hi, p + 4, sizeof v.hi);
+}
+ILOGMR_INLINE void store(double* p, const V8& v) {
+  std::memcpy(p, &v.lo, sizeof v.lo);
+  std::memcpy(p + 4, &v.hi, sizeof v.hi);
+}
+ILOGMR_INLINE void set_mul(V8& w, double a, const V8& z) {  // w = a z
+  w.lo = a * z.lo;
+  w.hi = a * z.hi;
+}
+ILOGMR_INLINE void add_mul(V8& w, double a, const V8& z) {  // w += a z
+  w.lo += a * z.lo;
+  w.hi += a * z.hi;
+}
+ILOGMR_INLINE void sub_sq(V8& acc, V8& w, double off) {  // w -= off; acc += w^2
+  w.lo -= off;
+  w.hi -= off;
+  acc.lo += w.lo * w.lo;
+  acc.hi += w.hi * w.hi;
+}
+
+// Row i of the whitening of kBlock points, alone (the last row when rows is odd).
+ILOGMR_INLINE void whiten_row(const double* z, Index ldz, int i, const double* P, Index ldp, const double* off, V8& acc,
+                              double* u, Index ldu) {
+  V8 zt, w;
+  load(zt, z);
+  set_mul(w, P[i], zt);
+  for (int t = 1; t <= i; ++t) {
+    load(zt, z + t * ldz);
+    add_mul(w, P[i + t * ldp], zt);
+  }
+  sub_sq(acc, w, off[i]);
+  if (u != nullptr) store(u + i * ldu, w);
+}
+
+// whiten_rows for kBlock points, two rows at a time (each z_t loaded once for both).
+ILOGMR_INLINE void whiten_block(const double* z, Index ldz, int rows, const double* P, Index ldp, const double* off,
+                                double* sq, double* u, Index ldu) {
+  V8 acc{}, zt, w0, w1;
+  int i = 0;
+  for (; i + 1 < rows; i += 2) {
+    const double* pi = P + i;  // P(i, t) = pi[t ldp], P(i + 1, t) = pi[t ldp + 1]
+    load(zt, z);
+    set_mul(w0, pi[0], zt);
+    set_mul(w1, pi[1], zt);
+    for (int t = 1; t <= i; ++t) {
+      load(zt, z + t * ldz);
+      add_mul(w0, pi[t * ldp], zt);
+      add_mul(w1, pi[t * ldp + 1], zt);
+    }
+    load(zt, z + (i + 1) * ldz);
+    add_mul(w1, pi[(i + 1) * ldp + 1], zt);
+    sub_sq(acc, w0, off[i]);
+    sub_sq(acc, w1, off[i + 1]);
+    if (u != nullptr) {
+      store(u + i * ldu, w0);
+      store(u + (i + 1) * ldu, w1);
+    }
+  }
+  if (i < rows) whiten_row(z, ldz, i, P, ldp, off, acc, u, ldu);
+  store(sq, acc);
+}
+
+// whiten_block on the last n < kBlock points, through a zero-padded copy.
+ILOGMR_INLINE void whiten_tail(const double* z, Index ldz, Index n, int rows, const double* P, Index ldp,
+                               const double* off, double* sq, double* u, Index ldu) {
+  double zp[kMaxRows * kBlock] = {}, up[kMaxRows * kBlock], sp[kBlock];
+  for (int t = 0; t < rows; ++t)
+    for (Index j = 0; j < n; ++j) zp[t * kBlock + j] = z[t * ldz + j];
+  whiten_block(zp, kBlock, rows, P, ldp, off, sp, u == nullptr ? nullptr : up, kBlock);
+  for (Index j = 0; j < n; ++j) sq[j] = sp[j];
+  if (u != nullptr)
+    for (int t = 0; t < rows; ++t)
+      for (Index j = 0; j < n; ++j) u[t * ldu + j] = up[t * kBlock + j];
+}
+
+ILOGMR_INLINE double dot_impl(const double* a, const double* b, Index n) {
+  V4 s0 = {}, s1 = {}, a0, a1, b0, b1;
+  Index j = 0;
+  for (; j + kBlock <= n; j += kBlock) {
+    std::memcpy(&a0, a + j, sizeof a0);
+    std::memcpy(&a1, a + j + 4, sizeof a1);
+    std::memcpy(&b0, b + j, sizeof b0);
+    std::memcpy(&b1, b + j + 4, sizeof b1);
+    s0 += a0 * b0;
+    s1 += a1 * b1;
+  }
+  const V4 s = s0 + s1;  // lanes l and l + 4
+  double r = (s[0] + s[2]) + (s[1] + s[3]);
+  for (; j < n; ++j) r += a[j] * b[j];
+  return r;
+}
+
+typedef long long V4l __attribute__((vector_size(4 * sizeof(long long))));
+
+// exp(x) for x in [-708, 709], the operations of Eigen 3.4's pexp_double (Cephes: x = g + n log 2,
+// a rational approximation of exp(g), times 2^n) one by one: the values Eigen's array exp() gave
+// EM on SSE2 without FMA for its vectorised elements (Eigen took std::exp for an array's unaligned
+// head and its tail; ~1 ulp apart). floor by the 1.5 2^52 rounding trick (exact for |v| < 2^51),
+// 2^n built from the bits of n + 1023 (exact for n >= -1022).
+ILOGMR_INLINE void exp4(V4& x) {            // in place (a V4 argument or result by value would change the ABI)
+  const double round = 6755399441055744.0;  // 1.5 2^52
+  const V4 v = 1.4426950408889634073599 * x + 0.5;
+  const V4 r = (v + round) - round;  // v rounded to nearest
+  V4l gt = r > v, one_bits;
+  const V4 one = {1.0, 1.0, 1.0, 1.0};
+  std::memcpy(&one_bits, &one, sizeof one);
+  gt &= one_bits;
+  V4 corr;
+  std::memcpy(&corr, &gt, sizeof gt);
+  const V4 fx = r - corr;  // floor(v)
+  x = x - fx * 0.693145751953125;
+  x = x - fx * 1.42860682030941723212e-6;
+  const V4 x2 = x * x;
+  V4 px = 1.26177193074810590878e-4 * x2 + 3.02994407707441961300e-2;
+  px = px * x2 + 9.99999999999999999910e-1;
+  px = px * x;
+  V4 qx = 3.00198505138664455042e-6 * x2 + 2.52448340349684104192e-3;
+  qx = qx * x2 + 2.27265548208155028766e-1;
+  qx = qx * x2 + 2.00000000000000000009e0;
+  x = px / (qx - px);
+  x = 2.0 * x + 1.0;
+  const V4 k = fx + (4503599627370496.0 + 1023.0);  // 2^52 + n + 1023: n + 1023 in the low mantissa bits
+  V4l bits;
+  std::memcpy(&bits, &k, sizeof k);
+  bits <<= 52;
+  V4 scale;
+  std::memcpy(&scale, &bits, sizeof bits);
+  x = x * scale;
+}
+
+// out = exp(max(a - m, -700)) and sum += out for 4 values.
+ILOGMR_INLINE void exp_shifted4(const double* a, const double* m, double* out, double* sum) {
+  V4 va, vm, vs;
+  std::memcpy(&va, a, sizeof va);
+  std::memcpy(&vm, m, sizeof vm);
+  std::memcpy(&vs, sum, sizeof vs);
+  V4 x = va - vm;
+  const V4 lo = {-700.0, -700.0, -700.0, -700.0};
+  x = x < lo ? lo : x;
+  exp4(x);
+  vs += x;
+  std::memcpy(out, &x, sizeof x);
+  std::memcpy(sum, &vs, sizeof vs);
+}
+
+}  // namespace
+
+ILOGMR_CLONES void whiten_rows(const double* z, Index ldz, Index n, int rows, const double* P, Index ldp,
+                               const double* off, double* sq, double* u, Index ldu) {
+  Index j = 0;
+  for (; j + kBlock <= n; j += kBlock)
+    whiten_block(z + j, ldz, rows, P, ldp, off, sq + j, u == nullptr ? nullptr : u + j, ldu);
+  if (j < n) whiten_tail(z + j, ldz, n - j, rows, P, ldp, off, sq + j, u == nullptr ? nullptr : u + j, ldu);
+}
+
+ILOGMR_CLONES double dot(const double* a, const double* b, Index n) { return dot_impl(a, b, n); }
+
+namespace {
+
+// The four dot products of rows a0, a1 with rows b0, b1 over n values, each summed as dot_impl
+// sums (kBlock partial sums added pairwise, then the remainder): each row block loaded once.
+ILOGMR_INLINE void dot2x2(const double* a0, const double* a1, const double* b0, const double* b1, Index n, double* r) {
+  V8 s00{}, s01{}, s10{}, s11{}, x0, x1, y0, y1;
+  Index j = 0;
+  for (; j + kBlock <= n; j += kBlock) {
+    load(x0, a0 + j);
+    load(x1, a1 + j);
+    load(y0, b0 + j);
+    load(y1, b1 + j);
+    s00.lo += x0.lo * y0.lo;
+    s00.hi += x0.hi * y0.hi;
+    s01.lo += x0.lo * y1.lo;
+    s01.hi += x0.hi * y1.hi;
+    s10.lo += x1.lo * y0.lo;
+    s10.hi += x1.hi * y0.hi;
+    s11.lo += x1.lo * y1.lo;
+    s11.hi += x1.hi * y1.hi;
+  }
+  const V8* s[4] = {&s00, &s01, &s10, &s11};
+  const double* a[4] = {a0, a0, a1, a1};
+  const double* b[4] = {b0, b1, b0, b1};
+  for (int q = 0; q < 4; ++q) {
+    const V4 t = s[q]->lo + s[q]->hi;  // lanes l and l + 4
+    double v = (t[0] + t[2]) + (t[1] + t[3]);
+    for (Index k = j; k < n; ++k) v += a[q][k] * b[q][k];
+    r[q] = v;
+  }
+}
+
+}  // namespace
+
+ILOGMR_CLONES void lower_gram(const double* c, Index ldc, int d, Index n, double scale, double* out, Index ldo) {
+  // 2 x 2 tiles of the lower triangle (a diagonal tile's upper entry is computed, not written);
+  // the last row and column alone when d is odd.
+  int j = 0;
+  for (; j + 1 < d; j += 2) {
+    for (int i = j; i + 1 < d; i += 2) {
+      double r[4];
+      dot2x2(c + i * ldc, c + (i + 1) * ldc, c + j * ldc, c + (j + 1) * ldc, n, r);
+      out[i + j * ldo] = scale * r[0];
+      if (i > j) out[i + (j + 1) * ldo] = scale * r[1];
+      out[i + 1 + j * ldo] = scale * r[2];
+      out[i + 1 + (j + 1) * ldo] = scale * r[3];
+    }
+    if (d % 2 == 1) {
+      out[d - 1 + j * ldo] = scale * dot_impl(c + (d - 1) * ldc, c + j * ldc, n);
+      out[d - 1 + (j + 1) * ldo] = scale * dot_impl(c + (d - 1) * ldc, c + (j + 1) * ldc, n);
+    }
+  }
+  if (j < d) out[j + j * ldo] = scale * dot_impl(c + j * ldc, c + j * ldc, n);
+}
+
+ILOGMR_CLONES void center_scale(const double* z, Index ld, int d, Index n, const double* mean, const double* s,
+                                double* c) {
+  for (int t = 0; t < d; ++t) {
+    const double m = mean[t];
+    const double* zt = z + t * ld;
+    double* ct = c + t * ld;
+    for (Index j = 0; j < n; ++j) ct[j] = (zt[j] - m) * s[j];
+  }
+}
+
+ILOGMR_CLONES void sq_distances(const double* z, Index ld, int d, Index n, const double* c, double* out, bool min) {
+  for (Index j0 = 0; j0 < n; j0 += 64) {  // 64 points at a time: the partial sums stay in L1
+    const Index len = std::min<Index>(64, n - j0);
+    double acc[64];
+    for (Index j = 0; j < len; ++j) acc[j] = 0.0;
+    for (int t = 0; t < d; ++t) {
+      const double* zt = z + t * ld + j0;
+      const double ct = c[t];
+      for (Index j = 0; j < len; ++j) acc[j] += (zt[j] - ct) * (zt[j] - ct);
+    }
+    double* o = out + j0;
+    if (min)
+      for (Index j = 0; j < len; ++j) o[j] = std::min(o[j], acc[j]);
+    else
+      for (Index j = 0; j < len; ++j) o[j] = acc[j];
+  }
+}
+
+ILOGMR_CLONES void exp_shifted(const double* a, const double* m, Index n, double* out, double* sum) {
+  Index j = 0;
+  for (; j + 4 <= n; j += 4) exp_shifted4(a + j, m + j, out + j, sum + j);
+  if (j == n) return;
+  double pa[4] = {}, pm[4] = {}, po[4], ps[4] = {};
+  for (Index i = 0; j + i < n; ++i) {
+    pa[i] = a[j + i];
+    pm[i] = m[j + i];
+    ps[i] = sum[j + i];
+  }
+  exp_shifted4(pa, pm, po, ps);
+  for (Index i = 0; j + i < n; ++i) {
+    out[j + i] = po[i];
+    sum[j + i] = ps[i];
+  }
+}
+
+}  // namespace ilogmr::kernels

@@ -1,0 +1,53 @@
+// Small kernels over Structure-of-Arrays point sets: a d x n set is stored row-major, row t
+// holding dimension t of every point (contiguous), so that one operation covers a block of
+// points (SIMD across points).
+//
+// Results do not depend on the instruction set: a point's arithmetic is the same whether it falls
+// in a block or in the remainder, sums over points use kBlock fixed partial sums combined in a
+// fixed order, and nothing is contracted into FMAs (-ffp-contract=off, no FMA target). On x86-64
+// Linux with GCC each kernel is compiled twice, for the baseline and for AVX2, and the loader picks
+// one at start-up (target_clones): the AVX2 one only uses wider registers for the same additions
+// and multiplications, so both give bit-identical results (Clang 14 builds the baseline only).
+#pragma once
+
+#include <Eigen/Core>
+
+#include "ilogmr/standardizer.hpp"
+
+namespace ilogmr::kernels {
+
+inline constexpr int kBlock = 8;               //!< [-] points per kernel block, and partial sums of a dot product
+inline constexpr int kMaxRows = kMaxJointDim;  //!< [-] rows whiten_rows accepts
+
+//! d x n, row-major: row t is dimension t of the n points.
+using SoaMap = Eigen::Map<Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>;
+using ConstSoaMap = Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>;
+
+//! For each of the n points of the SoA set z (row stride ldz): w_i = sum_{t<=i} P(i,t) z_t - off_i
+//! for i < rows (P lower triangular, column-major, leading dimension ldp; summed in the order of
+//! t), sq = sum_i w_i^2 (in the order of i) into sq (n); the w_i into row i of u (row stride ldu)
+//! when u is not null. rows <= kMaxRows.
+void whiten_rows(const double* z, Eigen::Index ldz, Eigen::Index n, int rows, const double* P, Eigen::Index ldp,
+                 const double* off, double* sq, double* u, Eigen::Index ldu);
+
+//! sum_j a_j b_j over n values: kBlock partial sums (j mod kBlock over whole blocks) added
+//! pairwise in a fixed order, then the remainder in order.
+double dot(const double* a, const double* b, Eigen::Index n);
+
+//! out(i, j) = scale * dot(row i, row j) of the d x n SoA set c (row stride ldc) for j <= i (the
+//! lower triangle of scale c c^T; out column-major, leading dimension ldo).
+void lower_gram(const double* c, Eigen::Index ldc, int d, Eigen::Index n, double scale, double* out, Eigen::Index ldo);
+
+//! c_t = (z_t - mean_t) * s for the d rows of the SoA set z (n points, row stride ld, as c).
+void center_scale(const double* z, Eigen::Index ld, int d, Eigen::Index n, const double* mean, const double* s,
+                  double* c);
+
+//! out_j = sum_t (z_t,j - c_t)^2 (in the order of t) for the n points of the d x n SoA set z (row
+//! stride ld); with `min`, out_j = min(out_j, that).
+void sq_distances(const double* z, Eigen::Index ld, int d, Eigen::Index n, const double* c, double* out, bool min);
+
+//! out_j = exp(max(a_j - m_j, -700)), sum_j += out_j (n values; out may be a). The operations of
+//! Eigen 3.4's packet exp (within ~1 ulp of std::exp), for every point.
+void exp_shifted(const double* a, const double* m, Eigen::Index n, double* out, double* sum);
+
+}  // namespace ilogmr::kernels
