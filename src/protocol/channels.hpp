@@ -12,6 +12,12 @@ inline constexpr const char* kSample = "ILOGMR_SAMPLE";  //!< demo_sample_t, rec
 inline constexpr const char* kMode = "ILOGMR_MODE";      //!< controller_mode_t, user/experiment -> controller
 inline constexpr const char* kStatus = "ILOGMR_STATUS";  //!< controller_status_t, controller -> all
 
+// A declared task space's robot (controller --task-space FILE whose state is not the arm's):
+inline constexpr const char* kTaskState = "ILOGMR_TASK_STATE";  //!< task_state_t, robot/sim3d -> all
+inline constexpr const char* kTaskCommand =
+    "ILOGMR_TASK_COMMAND";  //!< task_command_t, controller/teacher -> robot/sim3d
+inline constexpr const char* kTaskSample = "ILOGMR_TASK_SAMPLE";  //!< task_sample_t, recorder -> controller
+
 //! UDP multicast on the host only: ttl=0 keeps every packet on this machine.
 inline constexpr const char* kDefaultUrl = "udpm://239.255.76.67:7667?ttl=0";
 
