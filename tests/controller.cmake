@@ -19,6 +19,8 @@ ilogmr_add_test(controller_learner_test SOURCES controller_learner_test.cpp
 ilogmr_add_test(controller_loop_test SOURCES controller_loop_test.cpp
                 LIBS ilogmr::controller ilogmr::counting_malloc LABELS "controller;threads" TIMEOUT 180)
 # The daemon as a separate process: signals, store errors, allocation guard; its rate loop.
+ilogmr_add_test(controller_task_space_test SOURCES controller_task_space_test.cpp
+                LIBS ilogmr::controller ilogmr::counting_malloc LABELS "controller;threads" TIMEOUT 120)
 ilogmr_add_test(controller_daemon_test SOURCES controller_daemon_test.cpp
                 LIBS ilogmr::controller LABELS controller TIMEOUT 300)
 add_dependencies(controller_daemon_test ilogmr-controller)

@@ -173,7 +173,9 @@ TEST(ControllerConfig, TaskSpaceFileSetsTheFramings) {
   EXPECT_EQ(shipped.model.framings, ilogmr::arm::paper_framings());
 }
 
-TEST(ControllerConfig, TaskSpaceTheArmCannotCarryIsRefusedNamingTheKey) {
+// Until issue 16 a space whose state was not the arm's was refused; now it takes the generic path
+// (task_state_t in, task_command_t out) with the space's dims and framings.
+TEST(ControllerConfig, TaskSpaceOtherThanTheArmsTakesTheGenericPath) {
   ctltest::TempDir dir;
   const std::string file = dir.file("other.json");
   write(file, R"({"dim": 2, "points": ["hand", "start", "base", "object"], "controlled": "hand",
@@ -181,19 +183,55 @@ TEST(ControllerConfig, TaskSpaceTheArmCannotCarryIsRefusedNamingTheKey) {
     "framings": [{"name": "all", "vectors": ["hand - object", "hand - start", "hand - base", "object - base"]}]})");
   ControllerConfig c;
   auto r = parse({"--task-space", file}, c);
-  EXPECT_FALSE(r.run);
-  EXPECT_EQ(r.exit_code, 2);
-  EXPECT_NE(r.message.find(file + ": /state: must be the arm's [hand - start, hand - base"), std::string::npos)
-      << r.message;
+  ASSERT_TRUE(r.run) << r.message;
+  EXPECT_TRUE(c.generic) << "a reordered state is not arm_state_t's";
+  EXPECT_EQ(c.model.state_dim, 8);
+  EXPECT_EQ(c.command_dim(), 2);
   write(file, "{\"dim\": 3}");
   r = parse({"--task-space", file}, c);
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.message.find(file + ": /points: missing"), std::string::npos) << r.message;
-  r = parse({"--task-space", std::string(ILOGMR_SOURCE_DIR) + "/src/protocol/task_spaces/hand3d.json"}, c);
-  EXPECT_EQ(r.exit_code, 2);
-  EXPECT_NE(r.message.find("hand3d.json: /dim: arm_state_t carries 2-D points"), std::string::npos) << r.message;
   r = parse({"--task-space", file, "--framings", "all"}, c);
   EXPECT_EQ(r.exit_code, 2) << "--task-space and --framings exclude each other";
+}
+
+TEST(ControllerConfig, Hand3dIsGenericWithA3dWorkspace) {
+  const std::string hand3d = std::string(ILOGMR_SOURCE_DIR) + "/src/protocol/task_spaces/hand3d.json";
+  ControllerConfig c;
+  auto r = parse({"--task-space", hand3d}, c);
+  ASSERT_TRUE(r.run) << r.message;
+  EXPECT_TRUE(c.generic);
+  EXPECT_EQ(c.model.state_dim, 12);
+  EXPECT_EQ(c.model.output_dim, 3);
+  EXPECT_EQ(c.model.framings.size(), 3u);
+  EXPECT_EQ(c.command_dim(), 3);
+  EXPECT_EQ(c.limits.workspace3_min, ilogmr::scene3d::kWorkspaceMin) << "the 3-D default box";
+  EXPECT_EQ(c.space.points[static_cast<std::size_t>(c.space.controlled)], "hand");
+  ControllerConfig box;
+  r = parse({"--task-space", hand3d, "--workspace", "-2", "-2", "-1", "2", "2", "3"}, box);
+  ASSERT_TRUE(r.run) << r.message;
+  EXPECT_EQ(box.limits.workspace3_min, (std::array<double, 3>{-2, -2, -1}));
+  EXPECT_EQ(box.limits.workspace3_max, (std::array<double, 3>{2, 2, 3}));
+  ControllerConfig bad;
+  r = parse({"--task-space", hand3d, "--workspace", "-2", "-2", "2", "2"}, bad);
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.message.find("workspace: a 3-D task space takes 6 values"), std::string::npos) << r.message;
+  r = parse({"--task-space", hand3d, "--workspace", "-2", "-2", "1", "2", "2", "0"}, bad);
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.message.find("workspace3_min must be < workspace3_max"), std::string::npos) << r.message;
+  ControllerConfig arm6;
+  r = parse({"--workspace", "-1", "0", "0", "1", "1", "1"}, arm6);
+  EXPECT_EQ(r.exit_code, 2) << "the arm takes 4 values";
+  EXPECT_NE(r.message.find("workspace: a 2-D task space takes 4 values"), std::string::npos) << r.message;
+  ControllerConfig alone;
+  r = parse({"--task-state"}, alone);
+  EXPECT_EQ(r.exit_code, 2) << "--task-state needs --task-space";
+  ControllerConfig arm;
+  r = parse({"--task-space", std::string(ILOGMR_SOURCE_DIR) + "/src/protocol/task_spaces/arm.json", "--task-state"},
+            arm);
+  ASSERT_TRUE(r.run) << r.message;
+  EXPECT_TRUE(arm.generic) << "--task-state: the arm's space over task_state_t";
+  EXPECT_EQ(arm.model.framings, ilogmr::arm::paper_framings());
 }
 
 TEST(ControllerConfig, MissingFileIsAnError) {

@@ -10,6 +10,7 @@
 #include "cli/model_flags.hpp"
 #include "cli/parse_exit.hpp"
 #include "ilogmr/controller_mode_t.hpp"
+#include "ilogmr/task_state_t.hpp"
 #include "protocol/task_space.hpp"
 
 namespace ilogmr::controller {
@@ -40,6 +41,45 @@ std::string num(double v) {
   std::ostringstream os;
   os << v;
   return os.str();
+}
+
+// The arm's space, by what a controller of arm_state_t can feed it: 2-D, the hand commanded, the
+// arm's four state vectors (its framings may differ).
+bool is_arm_state(const task::TaskSpace& ts) {
+  const task::TaskSpace arm = task::arm_task_space();
+  if (ts.dim != 2 || ts.points[static_cast<std::size_t>(ts.controlled)] != "hand") return false;
+  if (ts.state.size() != arm.state.size()) return false;
+  for (std::size_t i = 0; i < ts.state.size(); ++i)
+    if (ts.state[i].name != arm.state[i].name) return false;
+  return true;
+}
+
+// The generic path's model: the space's dims and framings, the flags' other settings.
+void use_generic_space(ControllerConfig& c, task::TaskSpace ts) {
+  c.generic = true;
+  c.model.state_dim = ts.state_dim();
+  c.model.output_dim = ts.output_dim();
+  c.model.framings = ts.framing_dims();
+  c.space = std::move(ts);
+}
+
+// --workspace: 4 values (xmin ymin xmax ymax) for 2-D, 6 (xmin ymin zmin xmax ymax zmax) for 3-D;
+// a 3-D space without --workspace keeps the 3-D default box (protocol/scene3d.hpp).
+void set_workspace(ControllerConfig& c, const std::vector<double>& w, bool given) {
+  const int dim = c.command_dim();
+  if (dim == 3 && !given) return;
+  if (w.size() != static_cast<std::size_t>(2 * dim)) {
+    throw std::invalid_argument(
+        "workspace: a " + std::to_string(dim) + "-D task space takes " + std::to_string(2 * dim) + " values (" +
+        (dim == 3 ? "xmin ymin zmin xmax ymax zmax" : "xmin ymin xmax ymax") + "), got " + std::to_string(w.size()));
+  }
+  if (dim == 2) {
+    c.limits.workspace_min = {w[0], w[1]};
+    c.limits.workspace_max = {w[2], w[3]};
+  } else {
+    c.limits.workspace3_min = {w[0], w[1], w[2]};
+    c.limits.workspace3_max = {w[3], w[4], w[5]};
+  }
 }
 
 }  // namespace
@@ -78,6 +118,7 @@ void ControllerConfig::validate() const {
            num(limits.workspace_min[i]) + " vs " + num(limits.workspace_max[i]) + ")");
     }
   }
+  if (generic) validate_generic();
   if (!(status_hz > 0.0 && status_hz <= 100.0)) fail("status_hz must be in (0, 100] (got " + num(status_hz) + ")");
   if (sched_fifo < 0 || sched_fifo > 99) fail("sched_fifo must be in [0, 99] (got " + std::to_string(sched_fifo) + ")");
   if (max_pending_samples < 1) fail("max_pending_samples must be >= 1");
@@ -90,6 +131,29 @@ void ControllerConfig::validate() const {
   }
   if (!(teach_timeout_s >= 0.0 && teach_timeout_s <= 1e6)) {
     fail("teach_timeout_s must be in [0, 1e6] (got " + num(teach_timeout_s) + ")");
+  }
+}
+
+void ControllerConfig::validate_generic() const {
+  const int points = static_cast<int>(space.points.size());
+  if (space.dim != 2 && space.dim != 3) fail("space.dim must be 2 or 3 (got " + std::to_string(space.dim) + ")");
+  if (points < 1 || points > task_state_t::MAX_POINTS) {
+    fail("space.points: task_state_t carries 1.." + std::to_string(task_state_t::MAX_POINTS) + " points (got " +
+         std::to_string(points) + ")");
+  }
+  if (space.controlled < 0 || space.controlled >= points) fail("space.controlled must name one of the points");
+  if (model.state_dim != space.state_dim() || model.output_dim != space.output_dim()) {
+    fail("model.state_dim and output_dim must be the space's (" + std::to_string(space.state_dim()) + ", " +
+         std::to_string(space.output_dim()) + ")");
+  }
+  if (space.dim == 3) {
+    for (std::size_t i = 0; i < 3; ++i) {
+      if (!std::isfinite(limits.workspace3_min[i]) || !std::isfinite(limits.workspace3_max[i]) ||
+          !(limits.workspace3_min[i] < limits.workspace3_max[i])) {
+        fail("limits.workspace3_min must be < workspace3_max on every axis (axis " + std::to_string(i) + ": " +
+             num(limits.workspace3_min[i]) + " vs " + num(limits.workspace3_max[i]) + ")");
+      }
+    }
   }
 }
 
@@ -167,17 +231,24 @@ ParseResult parse_command_line(int argc, const char* const* argv, ControllerConf
       ->capture_default_str();
   auto* framings_flag = cli::add_arm_framings_flag(app, c.model);
   app.add_option("--task-space", c.task_space_path,
-                 "Task space file (JSON: points, state vectors, framings; see src/protocol/task_spaces/). With "
-                 "arm_state_t its state must be the arm's four vectors; the framings are free")
+                 "Task space file (JSON: points, state vectors, framings; see src/protocol/task_spaces/). A space "
+                 "whose state is the arm's four 2-D vectors keeps arm_state_t (its framings are free); any other "
+                 "space takes task_state_t on ILOGMR_TASK_STATE and publishes task_command_t on ILOGMR_TASK_COMMAND")
       ->check(CLI::ExistingFile)
       ->excludes(framings_flag);
+  bool task_state = false;
+  app.add_flag("--task-state", task_state,
+               "With --task-space: use task_state_t / task_command_t even for a space of the arm's state");
   cli::add_model_flags(app, c.model);
   app.add_option("--capacity", c.model.capacity, "Most samples the model holds (stored in chunks as they arrive)")
       ->capture_default_str();
   app.add_option("--max-speed", c.limits.max_speed, "Hand speed limit [m/s]")->capture_default_str();
-  app.add_option("--workspace", workspace, "Workspace box the hand is kept in: xmin ymin xmax ymax [m]")
-      ->expected(4)
-      ->capture_default_str();
+  auto* workspace_flag =
+      app.add_option("--workspace", workspace,
+                     "Workspace box the commanded point is kept in [m]: xmin ymin xmax ymax (2-D), or xmin ymin zmin "
+                     "xmax ymax zmax for a 3-D task space (default there: -1 -1 0 1 1 1.5)")
+          ->expected(4, 6)
+          ->capture_default_str();
   app.add_option("--status-rate", c.status_hz, "Status message rate [Hz]")->capture_default_str();
   app.add_flag("--mlockall", c.mlockall, "Lock the process's memory (warns and goes on when not permitted)");
   app.add_option("--sched-fifo", c.sched_fifo,
@@ -215,9 +286,19 @@ ParseResult parse_command_line(int argc, const char* const* argv, ControllerConf
   c.initial_mode = controller_mode_t::IDLE;
   if (mode == "teach") c.initial_mode = controller_mode_t::TEACH;
   if (mode == "reproduce") c.initial_mode = controller_mode_t::REPRODUCE;
+  if (task_state && c.task_space_path.empty()) {
+    result.exit_code = cli::kExitUsage;
+    result.message = "ilogmr-controller: --task-state needs --task-space FILE\n";
+    return result;
+  }
   if (!c.task_space_path.empty()) {
     try {
-      c.model.framings = arm_framings_of(task::load_task_space(c.task_space_path), c.task_space_path);
+      task::TaskSpace ts = task::load_task_space(c.task_space_path);
+      if (is_arm_state(ts) && !task_state) {
+        c.model.framings = arm_framings_of(ts, c.task_space_path);
+      } else {
+        use_generic_space(c, std::move(ts));
+      }
       c.model.validate();
     } catch (const std::invalid_argument& e) {
       result.exit_code = cli::kExitUsage;
@@ -225,9 +306,8 @@ ParseResult parse_command_line(int argc, const char* const* argv, ControllerConf
       return result;
     }
   }
-  c.limits.workspace_min = {workspace[0], workspace[1]};
-  c.limits.workspace_max = {workspace[2], workspace[3]};
   try {
+    set_workspace(c, workspace, workspace_flag->count() > 0);
     c.validate();
   } catch (const std::invalid_argument& e) {
     result.exit_code = cli::kExitUsage;

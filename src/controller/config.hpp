@@ -11,6 +11,7 @@
 #include "ilogmr/options.hpp"
 #include "protocol/arm_features.hpp"
 #include "protocol/channels.hpp"
+#include "protocol/task_space.hpp"
 
 namespace ilogmr::controller {
 
@@ -42,14 +43,24 @@ struct ControllerConfig {
   //! Task space file (--task-space; empty: the arm's built-in space). With arm_state_t only its
   //! framings may differ from the arm's (see src/protocol/task_space.hpp).
   std::string task_space_path;
+  //! True: the generic path of a declared task space (`space`): task_state_t in on
+  //! channels::kTaskState, task_command_t of space.dim out on kTaskCommand, task_sample_t learned
+  //! from kTaskSample. Set by parse_command_line for a --task-space whose state is not the arm's
+  //! (or any space with --task-state); false: arm_state_t in, velocity_command_t out, as before.
+  bool generic = false;
+  task::TaskSpace space;  //!< the declared space (generic only; empty otherwise)
 
   //! Throws std::invalid_argument naming the field and the broken constraint (the model's by
   //! Options::validate()).
   void validate() const;
+  //! The generic path's part of validate(): the space, its model dims, the 3-D box.
+  void validate_generic() const;
   //! [s] control period (1 / rate_hz).
   double period_s() const { return 1.0 / rate_hz; }
   //! [us] watchdog timeout (watchdog_ms, or 3 periods).
   std::int64_t watchdog_timeout_us() const;
+  //! [-] coordinates of the commanded point: space.dim (generic) or 2 (the arm).
+  int command_dim() const { return generic ? space.dim : 2; }
   //! Limits with the lookahead set to one control period.
   Limits effective_limits() const;
 };

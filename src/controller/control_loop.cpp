@@ -44,6 +44,15 @@ std::int64_t thread_cpu_ns() {
   return static_cast<std::int64_t>(ts.tv_sec) * 1000000000 + ts.tv_nsec;
 }
 
+// The controller builds task_command_t and publishes the arm's as velocity_command_t: one meaning.
+static_assert(int{task_command_t::FLAG_VALID} == int{velocity_command_t::FLAG_VALID} &&
+                  int{task_command_t::FLAG_STALE} == int{velocity_command_t::FLAG_STALE} &&
+                  int{task_command_t::FLAG_CLAMPED} == int{velocity_command_t::FLAG_CLAMPED} &&
+                  int{task_command_t::FLAG_NO_DATA} == int{velocity_command_t::FLAG_NO_DATA} &&
+                  int{task_command_t::FLAG_TEACHER} == int{velocity_command_t::FLAG_TEACHER} &&
+                  int{task_command_t::FLAG_SHUTDOWN} == int{velocity_command_t::FLAG_SHUTDOWN},
+              "task_command_t.lcm's FLAG_* are velocity_command_t.lcm's");
+
 ControllerConfig validated(const ControllerConfig& c) {
   c.validate();
   return c;
@@ -283,6 +292,7 @@ void Controller::tick(const StateSlot* fresh, std::int64_t now_us, std::int32_t 
       reset_warm_start_ = true;
     }
     state_ = fresh->state;
+    if (config_.generic) positions_ = fresh->positions;
     have_state_ = true;
     // Lockstep: a state is fresh when its tick runs (a replay may queue many at once).
     watchdog_.feed(config_.lockstep ? now_us : fresh->arrival_us);
@@ -300,10 +310,11 @@ void Controller::tick(const StateSlot* fresh, std::int64_t now_us, std::int32_t 
   if (stale) stale_ticks_.fetch_add(1, std::memory_order_relaxed);
 
   if (mode == controller_mode_t::REPRODUCE) {
-    velocity_command_t cmd{};
+    task_command_t cmd{};
+    cmd.dim = config_.command_dim();
     cmd.state_seq = -1;
     if (stale) {
-      cmd.flags = velocity_command_t::FLAG_STALE;
+      cmd.flags = task_command_t::FLAG_STALE;
       cmd.utime = wall_utime();
     } else {
       if (reset_warm_start_) {
@@ -313,48 +324,7 @@ void Controller::tick(const StateSlot* fresh, std::int64_t now_us, std::int32_t 
         episode_cpu_max_us_ = 0.0;
         in_episode_ = true;
       }
-      const auto x = arm::make_state(state_.hand, state_.start, state_.object);
-      const std::int64_t cpu0 = thread_cpu_ns();
-      const Status status = model->predict(x.data(), prediction_);
-      episode_cpu_max_us_ = std::max(episode_cpu_max_us_, static_cast<double>(thread_cpu_ns() - cpu0) * 1e-3);
-      predictions_.fetch_add(1, std::memory_order_relaxed);
-      double v[2] = {0.0, 0.0};
-      const bool usable = status == Status::kOk && all_finite(prediction_.mean.data(), 2) &&
-                          all_finite(prediction_.covariance.data(), 4);
-      last_prediction_status_ = usable                  ? controller_status_t::PREDICTION_OK
-                                : status == Status::kOk ? controller_status_t::PREDICTION_NONFINITE_OUTPUT
-                                                        : static_cast<std::int32_t>(status);
-      if (usable) {
-        v[0] = prediction_.mean[0];
-        v[1] = prediction_.mean[1];
-        // output_dim is 2: the first four entries are the row-major 2x2 covariance.
-        static_assert(std::extent_v<decltype(cmd.covariance)> == arm::kOutputDim * arm::kOutputDim &&
-                          arm::kOutputDim <= kMaxOutputDim,
-                      "the command holds the arm's velocity and its covariance");
-        for (int i = 0; i < 4; ++i) cmd.covariance[i] = prediction_.covariance[static_cast<std::size_t>(i)];
-        cmd.flags = velocity_command_t::FLAG_VALID;
-        last_num_framings_ = std::min(prediction_.num_framings, kMaxFramings);
-        for (int f = 0; f < last_num_framings_; ++f) {
-          last_weight_[f] = prediction_.framings[static_cast<std::size_t>(f)].weight;
-          last_error_[f] = prediction_.framings[static_cast<std::size_t>(f)].error;
-        }
-      } else if (status == Status::kEmptyStore) {
-        cmd.flags = velocity_command_t::FLAG_NO_DATA;
-      } else {
-        prediction_failures_.fetch_add(1, std::memory_order_relaxed);  // zero, without FLAG_VALID
-        last_failure_ = last_prediction_status_;
-      }
-      const LimitReport limited = apply_limits(limits_, state_.hand, v);
-      if (limited.nonfinite) {
-        cmd.flags &= ~velocity_command_t::FLAG_VALID;
-        for (double& c : cmd.covariance) c = 0.0;
-      }
-      if (limited.clamped()) {
-        cmd.flags |= velocity_command_t::FLAG_CLAMPED;
-        clamped_.fetch_add(1, std::memory_order_relaxed);
-      }
-      cmd.velocity[0] = v[0];
-      cmd.velocity[1] = v[1];
+      predict_command(*model, cmd);
       cmd.state_seq = state_.seq;
       // Lockstep: stamped with the answered state's clock, so a replay gives identical bytes.
       cmd.utime = config_.lockstep ? state_.utime : wall_utime();
@@ -375,6 +345,62 @@ void Controller::tick(const StateSlot* fresh, std::int64_t now_us, std::int32_t 
   // One non-blocking write(2): the I/O thread publishes the command now rather than at its
   // next poll timeout.
   if (mode == controller_mode_t::REPRODUCE) ex_->io_wakeup.notify();
+}
+
+// The prediction for the newest state, limited, into cmd (velocity, covariance, flags). The arm's
+// x from arm::make_state and its limits by apply_limits, exactly as before the generic path; a
+// task space's x from TaskSpace::make_state of the state's points, the limits on its controlled point.
+void Controller::predict_command(Model& model, task_command_t& cmd) {
+  const int dim = cmd.dim;
+  const double* x = nullptr;
+  std::array<double, arm::kStateDim> arm_x{};
+  if (config_.generic) {
+    config_.space.make_state(positions_.data(), x_.data());
+    x = x_.data();
+  } else {
+    arm_x = arm::make_state(state_.hand, state_.start, state_.object);
+    x = arm_x.data();
+  }
+  const std::int64_t cpu0 = thread_cpu_ns();
+  const Status status = model.predict(x, prediction_);
+  episode_cpu_max_us_ = std::max(episode_cpu_max_us_, static_cast<double>(thread_cpu_ns() - cpu0) * 1e-3);
+  predictions_.fetch_add(1, std::memory_order_relaxed);
+  double v[3] = {0.0, 0.0, 0.0};
+  const bool usable = status == Status::kOk && all_finite(prediction_.mean.data(), dim) &&
+                      all_finite(prediction_.covariance.data(), dim * dim);
+  last_prediction_status_ = usable                  ? controller_status_t::PREDICTION_OK
+                            : status == Status::kOk ? controller_status_t::PREDICTION_NONFINITE_OUTPUT
+                                                    : static_cast<std::int32_t>(status);
+  if (usable) {
+    for (int i = 0; i < dim; ++i) v[i] = prediction_.mean[static_cast<std::size_t>(i)];
+    // Prediction::covariance holds the row-major output_dim x output_dim matrix first.
+    for (int i = 0; i < dim * dim; ++i) cmd.covariance[i] = prediction_.covariance[static_cast<std::size_t>(i)];
+    cmd.flags = task_command_t::FLAG_VALID;
+    last_num_framings_ = std::min(prediction_.num_framings, kMaxFramings);
+    for (int f = 0; f < last_num_framings_; ++f) {
+      last_weight_[f] = prediction_.framings[static_cast<std::size_t>(f)].weight;
+      last_error_[f] = prediction_.framings[static_cast<std::size_t>(f)].error;
+    }
+  } else if (status == Status::kEmptyStore) {
+    cmd.flags = task_command_t::FLAG_NO_DATA;
+  } else {
+    prediction_failures_.fetch_add(1, std::memory_order_relaxed);  // zero, without FLAG_VALID
+    last_failure_ = last_prediction_status_;
+  }
+  const LimitReport limited =
+      config_.generic
+          ? apply_limits_nd(limits_, dim,
+                            positions_.data() + static_cast<std::ptrdiff_t>(config_.space.controlled * dim), v)
+          : apply_limits(limits_, state_.hand, v);
+  if (limited.nonfinite) {
+    cmd.flags &= ~task_command_t::FLAG_VALID;
+    for (double& c : cmd.covariance) c = 0.0;
+  }
+  if (limited.clamped()) {
+    cmd.flags |= task_command_t::FLAG_CLAMPED;
+    clamped_.fetch_add(1, std::memory_order_relaxed);
+  }
+  for (int i = 0; i < dim; ++i) cmd.velocity[i] = v[i];
 }
 
 void Controller::maybe_snapshot_status(std::int64_t now_ns, bool force) {
@@ -410,9 +436,10 @@ void Controller::maybe_snapshot_status(std::int64_t now_ns, bool force) {
 }
 
 void Controller::queue_stop_command() {
-  velocity_command_t cmd{};
+  task_command_t cmd{};
+  cmd.dim = config_.command_dim();
   cmd.state_seq = -1;
-  cmd.flags = velocity_command_t::FLAG_SHUTDOWN;
+  cmd.flags = task_command_t::FLAG_SHUTDOWN;
   cmd.utime = config_.lockstep && have_state_ ? state_.utime : wall_utime();
   if (ex_->commands.push(cmd)) {
     commands_queued_.fetch_add(1, std::memory_order_relaxed);
@@ -427,9 +454,10 @@ void Controller::finish_control() {
   // in teach mode, where a demonstrator drives the arm.
   const std::int32_t mode = ex_->mode.load(std::memory_order_relaxed);
   if (mode != controller_mode_t::TEACH) {
-    velocity_command_t cmd{};
+    task_command_t cmd{};
+    cmd.dim = config_.command_dim();
     cmd.state_seq = -1;
-    cmd.flags = velocity_command_t::FLAG_SHUTDOWN;
+    cmd.flags = task_command_t::FLAG_SHUTDOWN;
     cmd.utime = config_.lockstep && have_state_ ? state_.utime : wall_utime();
     while (!ex_->commands.push(cmd)) {  // make room: the I/O thread is still publishing
       ex_->io_wakeup.notify();

@@ -10,6 +10,7 @@
 // The tick never allocates (counted by controller/alloc_counter.hpp), never locks, never logs.
 #pragma once
 
+#include <array>
 #include <atomic>
 #include <cstdint>
 #include <memory>
@@ -94,6 +95,7 @@ class Controller {
   void run_fixed_rate();
   void run_lockstep();
   void tick(const StateSlot* fresh, std::int64_t now_us, std::int32_t mode);
+  void predict_command(Model& model, task_command_t& cmd);
   void maybe_snapshot_status(std::int64_t now_ns, bool force);
   void queue_stop_command();  // one zero FLAG_SHUTDOWN command (leaving REPRODUCE for IDLE)
   void finish_control();
@@ -119,6 +121,8 @@ class Controller {
   TickWindow window_;
   TickHistogram histogram_;
   arm_state_t state_{};
+  std::array<double, 24> positions_{};    // [m] the newest task_state_t's points (generic path)
+  std::array<double, kMaxStateDim> x_{};  // the generic path's x
   bool have_state_ = false;
   bool was_stale_ = true;
   bool reset_warm_start_ = true;

@@ -16,6 +16,7 @@
 #include "controller/stop_signals.hpp"
 #include "ilogmr/controller_mode_t.hpp"
 #include "ilogmr/controller_status_t.hpp"
+#include "ilogmr/task_command_t.hpp"
 #include "ilogmr/velocity_command_t.hpp"
 #include "protocol/channels.hpp"
 #include "protocol/clock.hpp"
@@ -96,13 +97,33 @@ void LoadingBeacon::stop(bool final_command) {
   bus_.reset();
 }
 
-void LoadingBeacon::publish_shutdown() {
-  if (config_.initial_mode == controller_mode_t::TEACH) return;
+namespace {
+
+// A zero command with these flags on the configuration's command channel: velocity_command_t on
+// the arm's, task_command_t of the space's dim on the generic path's.
+int publish_zero(lcm::LCM& lcm, const ControllerConfig& c, std::int32_t flags) {
+  if (c.generic) {
+    task_command_t cmd{};
+    cmd.dim = c.command_dim();
+    cmd.state_seq = -1;
+    cmd.flags = flags;
+    cmd.utime = wall_utime();
+    return lcm.publish(channels::kTaskCommand, &cmd);
+  }
   velocity_command_t cmd{};
   cmd.state_seq = -1;
-  cmd.flags = velocity_command_t::FLAG_SHUTDOWN;
+  cmd.flags = flags;
   cmd.utime = wall_utime();
-  if (bus_->lcm.publish(channels::kCommand, &cmd) == 0) published_.fetch_add(1, std::memory_order_relaxed);
+  return lcm.publish(channels::kCommand, &cmd);
+}
+
+}  // namespace
+
+void LoadingBeacon::publish_shutdown() {
+  if (config_.initial_mode == controller_mode_t::TEACH) return;
+  if (publish_zero(bus_->lcm, config_, velocity_command_t::FLAG_SHUTDOWN) == 0) {
+    published_.fetch_add(1, std::memory_order_relaxed);
+  }
 }
 
 void LoadingBeacon::run() {
@@ -114,8 +135,6 @@ void LoadingBeacon::run() {
   const auto publish = [this](const std::string& channel, const auto& msg) {
     if (bus_->lcm.publish(channel, &msg) == 0) published_.fetch_add(1, std::memory_order_relaxed);
   };
-  velocity_command_t cmd{};
-  cmd.state_seq = -1;
   controller_status_t st{};
   st.mode = controller_mode_t::LOADING;
   st.stale = 1;
@@ -123,9 +142,9 @@ void LoadingBeacon::run() {
   while (!stop_.load(std::memory_order_acquire)) {
     const std::int64_t now = monotonic_ns();
     if (commands && now >= next_command) {
-      cmd.flags = velocity_command_t::FLAG_NO_DATA;
-      cmd.utime = wall_utime();
-      publish(channels::kCommand, cmd);
+      if (publish_zero(bus_->lcm, config_, velocity_command_t::FLAG_NO_DATA) == 0) {
+        published_.fetch_add(1, std::memory_order_relaxed);
+      }
       ++sent;
       next_command = std::max(next_command + command_period, now);
     }

@@ -4,12 +4,15 @@
 
 #include <semaphore.h>
 
+#include <array>
 #include <atomic>
 #include <cstdint>
 
 #include "controller/boxes.hpp"
 #include "ilogmr/arm_state_t.hpp"
 #include "ilogmr/controller_status_t.hpp"
+#include "ilogmr/task_command_t.hpp"
+#include "ilogmr/task_state_t.hpp"
 #include "ilogmr/velocity_command_t.hpp"
 #include "protocol/clock.hpp"  // wall_utime(): a message's utime
 
@@ -17,9 +20,12 @@ namespace ilogmr::controller {
 
 //! An admitted state with its arrival time and the mode in force when it arrived.
 struct StateSlot {
-  arm_state_t state{};          //!< the decoded, admitted state
-  std::int64_t arrival_us = 0;  //!< [us] monotonic clock at admission
-  std::int32_t mode = 0;        //!< controller_mode_t constant at admission
+  //! The decoded, admitted arm state; on the generic path (a task_state_t) only its utime, seq
+  //! and episode_id are set, and the points are in `positions`.
+  arm_state_t state{};
+  std::array<double, 24> positions{};  //!< [m] generic path: task_state_t::position (point i at [i * dim])
+  std::int64_t arrival_us = 0;         //!< [us] monotonic clock at admission
+  std::int32_t mode = 0;               //!< controller_mode_t constant at admission
   std::int32_t pad = 0;
 };
 
@@ -67,15 +73,17 @@ struct Exchange {
   static constexpr std::size_t kStateQueue = 1024;   //!< lockstep states in flight
   static constexpr std::size_t kCommandQueue = 256;  //!< commands awaiting publication
 
-  SeqlockBox<StateSlot> latest_state;                    //!< I/O -> control (fixed rate)
-  SpscRing<StateSlot, kStateQueue> state_queue;          //!< I/O -> control (lockstep)
-  SpscRing<velocity_command_t, kCommandQueue> commands;  //!< control -> I/O
-  SeqlockBox<controller_status_t> status;                //!< control -> I/O, tick fields
-  std::atomic<std::int32_t> mode{0};                     //!< current mode (I/O writes)
-  std::atomic<bool> input_ended{false};                  //!< file:// input reached its end
-  std::atomic<bool> control_done{false};                 //!< control thread queued its last output
-  Wakeup io_wakeup;                                      //!< control -> I/O: something to publish
-  Semaphore control_wakeup;                              //!< I/O -> control: a state arrived (lockstep)
+  SeqlockBox<StateSlot> latest_state;            //!< I/O -> control (fixed rate)
+  SpscRing<StateSlot, kStateQueue> state_queue;  //!< I/O -> control (lockstep)
+  //! control -> I/O. The arm's commands too: the I/O thread publishes a velocity_command_t of its
+  //! first two velocity and four covariance entries (the same values, so the same bytes).
+  SpscRing<task_command_t, kCommandQueue> commands;
+  SeqlockBox<controller_status_t> status;  //!< control -> I/O, tick fields
+  std::atomic<std::int32_t> mode{0};       //!< current mode (I/O writes)
+  std::atomic<bool> input_ended{false};    //!< file:// input reached its end
+  std::atomic<bool> control_done{false};   //!< control thread queued its last output
+  Wakeup io_wakeup;                        //!< control -> I/O: something to publish
+  Semaphore control_wakeup;                //!< I/O -> control: a state arrived (lockstep)
 };
 
 }  // namespace ilogmr::controller

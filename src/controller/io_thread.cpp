@@ -87,7 +87,7 @@ IoThread::IoThread(const ControllerConfig& config, Exchange& exchange, Learner& 
     : config_(config),
       ex_(exchange),
       learner_(learner),
-      command_channel_(channels::kCommand),
+      command_channel_(config.generic ? channels::kTaskCommand : channels::kCommand),
       status_channel_(channels::kStatus),
       gate_(config.watchdog_timeout_us()),
       learn_tokens_(config.max_learn_rate * kLearnBurstS),
@@ -111,11 +111,13 @@ void IoThread::start(lcm::LCM& input, lcm::LCM& output, bool handle_input) {
   const bool raised = config_.sched_fifo > 0 && handle_input &&
                       pthread_getschedparam(pthread_self(), &policy, &before) == 0 &&
                       set_fifo_priority(pthread_self(), io_priority(config_.sched_fifo)).empty();
-  subs_[0] = input.subscribe(channels::kState, &IoThread::on_state, this);
+  subs_[0] = config_.generic ? input.subscribe(channels::kTaskState, &IoThread::on_state, this)
+                             : input.subscribe(channels::kState, &IoThread::on_state, this);
   if (raised) pthread_setschedparam(pthread_self(), policy, &before);
   subs_[1] = input.subscribe(channels::kMode, &IoThread::on_mode, this);
   subs_[2] = input.subscribe(channels::kDemoEvent, &IoThread::on_event, this);
-  subs_[3] = input.subscribe(channels::kSample, &IoThread::on_sample, this);
+  subs_[3] = config_.generic ? input.subscribe(channels::kTaskSample, &IoThread::on_task_sample, this)
+                             : input.subscribe(channels::kSample, &IoThread::on_sample, this);
   // Other controllers' statuses (a file:// replay holds the recorded controller's: not another one).
   subs_[4] = input.subscribe(channels::kStatus, &IoThread::on_status, this);
   for (lcm::Subscription* s : subs_)
@@ -253,10 +255,26 @@ void IoThread::run() {
   if (handle_input_ && !input_is_file_) report_input();
 }
 
+// The generic path publishes the task_command_t as it is; the arm's, as the velocity_command_t of
+// its first two velocity and four covariance entries (the values the tick computed, unchanged).
 void IoThread::publish_commands() {
-  velocity_command_t cmd;
+  task_command_t cmd;
   while (ex_.commands.pop(cmd)) {
-    if (command_buf_.encode(cmd) && output_->publish(command_channel_, command_buf_.data(), command_buf_.size()) == 0) {
+    bool encoded = false;
+    if (config_.generic) {
+      encoded = task_command_buf_.encode(cmd);
+    } else {
+      velocity_command_t arm{};
+      arm.utime = cmd.utime;
+      arm.state_seq = cmd.state_seq;
+      for (int i = 0; i < 2; ++i) arm.velocity[i] = cmd.velocity[i];
+      for (int i = 0; i < 4; ++i) arm.covariance[i] = cmd.covariance[i];
+      arm.flags = cmd.flags;
+      encoded = command_buf_.encode(arm);
+    }
+    const auto& buf = config_.generic ? task_command_buf_.data() : command_buf_.data();
+    const auto size = config_.generic ? task_command_buf_.size() : command_buf_.size();
+    if (encoded && output_->publish(command_channel_, buf, size) == 0) {
       bump(commands_published_);
     } else {
       bump(publish_failures_);
@@ -306,20 +324,43 @@ void IoThread::on_state(const lcm::ReceiveBuffer* rbuf, const std::string&) {
   }
 }
 
+// The generic path: a task_state_t of the space's dim and points, its stream fields into the
+// slot's arm_state_t (what the tick's episode logic reads), its points into slot.positions.
+bool IoThread::admit_task_state(const lcm::ReceiveBuffer* rbuf, std::int64_t now_us, StateSlot& slot) {
+  if (!decode_input(rbuf, task_state_in_)) return false;
+  const int dim = config_.space.dim;
+  const int points = static_cast<int>(config_.space.points.size());
+  const Rejection r = gate_.admit(task_state_in_, dim, points, now_us);
+  if (r != Rejection::kNone) {
+    reject(r);
+    return false;
+  }
+  slot.state = arm_state_t{};
+  slot.state.utime = task_state_in_.utime;
+  slot.state.seq = task_state_in_.seq;
+  slot.state.episode_id = task_state_in_.episode_id;
+  std::copy(task_state_in_.position, task_state_in_.position + dim * points, slot.positions.begin());
+  return true;
+}
+
 void IoThread::handle_state(const lcm::ReceiveBuffer* rbuf) {
   const std::int64_t now_us = monotonic_us();
   check_teach_timeout(now_us);
   const std::int64_t resyncs_before = gate_.resyncs();
-  if (!decode_input(rbuf, state_in_)) return;
-  const Rejection r = gate_.admit(state_in_, now_us);
-  if (r != Rejection::kNone) {
-    reject(r);
-    return;
+  StateSlot slot;
+  if (config_.generic) {
+    if (!admit_task_state(rbuf, now_us, slot)) return;
+  } else {
+    if (!decode_input(rbuf, state_in_)) return;
+    const Rejection r = gate_.admit(state_in_, now_us);
+    if (r != Rejection::kNone) {
+      reject(r);
+      return;
+    }
+    slot.state = state_in_;
   }
   if (gate_.resyncs() != resyncs_before) bump(resyncs_);
   bump(states_);
-  StateSlot slot;
-  slot.state = state_in_;
   slot.arrival_us = now_us;
   slot.mode = ex_.mode.load(std::memory_order_relaxed);
   if (!config_.lockstep) {
@@ -471,6 +512,42 @@ void IoThread::on_sample(const lcm::ReceiveBuffer* rbuf, const std::string&) {
     check_teach_timeout(monotonic_us());
     if (!decode_input(rbuf, sample_in_)) return;
     handle_sample();
+  } catch (...) {
+    bump(callback_errors_);
+  }
+}
+
+// The generic path's samples: the same admission as handle_sample's (values, announcement, rate),
+// then x from the sample's points by the space's make_state.
+void IoThread::handle_task_sample() {
+  const task_sample_t& s = task_sample_in_;
+  const int dim = config_.space.dim;
+  const int points = static_cast<int>(config_.space.points.size());
+  if (s.dim == dim && s.num_points == points && all_finite(s.position, dim * points) && all_finite(s.velocity, dim)) {
+    for (int i = 0; i < dim * points; ++i) {
+      if (!bounds_.position(s.position[i])) return bump(rejected_implausible_);
+    }
+    const double speed =
+        dim == 3 ? std::hypot(s.velocity[0], s.velocity[1], s.velocity[2]) : std::hypot(s.velocity[0], s.velocity[1]);
+    if (speed > config_.max_sample_speed_factor * config_.limits.max_speed) return bump(rejected_too_fast_);
+  }
+  const Rejection r = check_task_sample_values(s, dim, points, config_.max_samples_per_demo);
+  if (r != Rejection::kNone) return reject(r);
+  const auto it = announced_.find(s.demo_id);
+  if (it == announced_.end() || it->second.count != s.count || it->second.source_id != s.source_id) {
+    return bump(rejected_uncommitted_);
+  }
+  if (!take_learning_token(monotonic_us())) return bump(rejected_rate_);
+  double x[kMaxStateDim] = {};
+  config_.space.make_state(s.position, x);
+  if (learner_.submit_xy(s.demo_id, s.index, s.count, x, s.velocity)) bump(samples_);
+}
+
+void IoThread::on_task_sample(const lcm::ReceiveBuffer* rbuf, const std::string&) {
+  try {
+    check_teach_timeout(monotonic_us());
+    if (!decode_input(rbuf, task_sample_in_)) return;
+    handle_task_sample();
   } catch (...) {
     bump(callback_errors_);
   }

@@ -39,6 +39,8 @@
 #include "ilogmr/controller_status_t.hpp"
 #include "ilogmr/demo_event_t.hpp"
 #include "ilogmr/demo_sample_t.hpp"
+#include "ilogmr/task_sample_t.hpp"
+#include "ilogmr/task_state_t.hpp"
 #include "protocol/lcm_codec.hpp"
 #include "store/plausibility.hpp"
 
@@ -111,6 +113,9 @@ class IoThread {
   void on_mode(const lcm::ReceiveBuffer* rbuf, const std::string& channel);
   void on_event(const lcm::ReceiveBuffer* rbuf, const std::string& channel);
   void on_sample(const lcm::ReceiveBuffer* rbuf, const std::string& channel);
+  void on_task_sample(const lcm::ReceiveBuffer* rbuf, const std::string& channel);
+  void handle_task_sample();
+  bool admit_task_state(const lcm::ReceiveBuffer* rbuf, std::int64_t now_us, StateSlot& slot);
   void on_status(const lcm::ReceiveBuffer* rbuf, const std::string& channel);
   void handle_sample();
   void announce(const demo_event_t& e);
@@ -141,6 +146,8 @@ class IoThread {
   controller_mode_t mode_in_{};
   demo_event_t event_in_{};
   demo_sample_t sample_in_{};
+  task_state_t task_state_in_{};
+  task_sample_t task_sample_in_{};
   bool teaching_ = false;  // TEACH entered by a BEGIN event
   std::int32_t mode_before_teach_ = 0;
   std::int64_t teach_since_us_ = 0;  // [us] monotonic time of the BEGIN
@@ -158,6 +165,7 @@ class IoThread {
 
   // Publisher-thread state.
   EncodeBuffer<256> command_buf_;
+  EncodeBuffer<256> task_command_buf_;
   EncodeBuffer<512> status_buf_;
   std::uint64_t status_version_ = 0;
 

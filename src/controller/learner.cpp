@@ -1,5 +1,6 @@
 #include "controller/learner.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 #include <utility>
@@ -17,14 +18,18 @@ Learner::Learner(const Options& options, std::vector<Demo> demos, std::size_t ma
     if (!e.samples.empty()) throw std::runtime_error("demonstration " + std::to_string(d.id) + " appears twice");
     e.count = static_cast<std::int32_t>(d.samples.size());
     for (std::size_t i = 0; i < d.samples.size(); ++i) {
-      if (const char* why = implausible_reason(d.samples[i].state, d.samples[i].velocity)) {
+      X x{};
+      Y y{};
+      std::copy(d.samples[i].state.begin(), d.samples[i].state.end(), x.begin());
+      std::copy(d.samples[i].velocity.begin(), d.samples[i].velocity.end(), y.begin());
+      if (const char* why = implausible_reason(x, y)) {
         if (implausible_.fetch_add(1, std::memory_order_relaxed) < 5) {
           warnings_.push_back("demonstration " + std::to_string(d.id) + " sample " + std::to_string(i) +
                               " left out: " + why);
         }
         continue;
       }
-      e.samples.emplace(static_cast<std::int32_t>(i), std::make_pair(d.samples[i].state, d.samples[i].velocity));
+      e.samples.emplace(static_cast<std::int32_t>(i), std::make_pair(x, y));
     }
     if (e.samples.empty()) demos_map_.erase(d.id);
   }
@@ -48,11 +53,14 @@ Learner::Learner(const Options& options, std::vector<Demo> demos, std::size_t ma
 
 Learner::~Learner() { stop(); }
 
-const char* Learner::implausible_reason(const std::array<double, 8>& x, const std::array<double, 2>& y) const {
-  for (double v : x)
+const char* Learner::implausible_reason(const X& x, const Y& y) const {
+  for (int i = 0; i < options_.state_dim; ++i) {
+    const double v = x[static_cast<std::size_t>(i)];
     if (std::isfinite(v) && !bounds_.position(v)) return "a position beyond +-1000 m (store::Plausibility)";
+  }
   // Non-finite values are not judged here: the model refuses them (a corrupt store is an error).
-  const double speed = std::hypot(y[0], y[1]);
+  // Two components by std::hypot of two, as always for the arm; three by std::hypot of three.
+  const double speed = options_.output_dim == 3 ? std::hypot(y[0], y[1], y[2]) : std::hypot(y[0], y[1]);
   if (std::isfinite(speed) && speed > max_sample_speed_) return "a speed beyond the sample speed bound";
   return nullptr;
 }
@@ -76,15 +84,33 @@ void Learner::stop() {
 }
 
 bool Learner::submit_sample(const demo_sample_t& sample) {
+  Item item;
+  item.demo_id = sample.demo_id;
+  item.index = sample.index;
+  item.count = sample.count;
+  for (int i = 0; i < 8; ++i) item.x[static_cast<std::size_t>(i)] = sample.state[i];
+  for (int i = 0; i < 2; ++i) item.y[static_cast<std::size_t>(i)] = sample.velocity[i];
+  return submit(item);
+}
+
+bool Learner::submit_xy(std::int64_t demo_id, std::int32_t index, std::int32_t count, const double* x,
+                        const double* y) {
+  Item item;
+  item.demo_id = demo_id;
+  item.index = index;
+  item.count = count;
+  std::copy(x, x + options_.state_dim, item.x.begin());
+  std::copy(y, y + options_.output_dim, item.y.begin());
+  return submit(item);
+}
+
+bool Learner::submit(const Item& item) {
   {
     std::lock_guard<std::mutex> lock(mu_);
     if (queue_.size() >= max_pending_) {
       queue_full_.fetch_add(1, std::memory_order_relaxed);
       return false;
     }
-    Item item;
-    item.sample = sample;
-    item.demo_id = sample.demo_id;
     queue_.push_back(item);
     ++submitted_;
   }
@@ -194,7 +220,7 @@ void Learner::process(std::vector<Item>& batch) {
       }
       continue;
     }
-    const demo_sample_t& s = item.sample;
+    const Item& s = item;
     if (deleted_.count(s.demo_id) > 0) {
       late_.fetch_add(1, std::memory_order_relaxed);
       continue;
@@ -210,10 +236,8 @@ void Learner::process(std::vector<Item>& batch) {
         continue;
       }
     }
-    std::array<double, 8> x{};
-    std::array<double, 2> y{};
-    for (int i = 0; i < 8; ++i) x[static_cast<std::size_t>(i)] = s.state[i];
-    for (int i = 0; i < 2; ++i) y[static_cast<std::size_t>(i)] = s.velocity[i];
+    const X& x = s.x;
+    const Y& y = s.y;
     if (implausible_reason(x, y) != nullptr) {  // the I/O thread checks too; this keeps the model's own guarantee
       implausible_.fetch_add(1, std::memory_order_relaxed);
       continue;

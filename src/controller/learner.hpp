@@ -75,6 +75,9 @@ class Learner {
   //! Queues a value-checked sample for insertion; false (counted) when max_pending are queued.
   //! Any thread except the control thread (takes a mutex).
   bool submit_sample(const demo_sample_t& sample);
+  //! The same for a sample given as x (options.state_dim values) and y (output_dim values): the
+  //! generic path, whose x the I/O thread builds from a task_sample_t's points.
+  bool submit_xy(std::int64_t demo_id, std::int32_t index, std::int32_t count, const double* x, const double* y);
   //! Queues the deletion of a demonstration; false (counted as queue_full) when 2 x max_pending
   //! items are queued. Any thread except the control thread.
   bool submit_delete(std::int64_t demo_id);
@@ -98,14 +101,19 @@ class Learner {
   const std::vector<std::string>& warnings() const { return warnings_; }
 
  private:
+  using X = std::array<double, kMaxStateDim>;   // x in its first options_.state_dim entries
+  using Y = std::array<double, kMaxOutputDim>;  // y in its first options_.output_dim entries
   struct Item {
     bool is_delete = false;
-    demo_sample_t sample{};
     std::int64_t demo_id = 0;
+    std::int32_t index = 0;
+    std::int32_t count = 0;
+    X x{};
+    Y y{};
   };
   struct DemoEntry {
-    std::int32_t count = 0;  // samples announced by the demonstration
-    std::map<std::int32_t, std::pair<std::array<double, 8>, std::array<double, 2>>> samples;  // by index
+    std::int32_t count = 0;                           // samples announced by the demonstration
+    std::map<std::int32_t, std::pair<X, Y>> samples;  // by index
   };
 
   void run();
@@ -117,7 +125,8 @@ class Learner {
   void update_gauges();
 
   //! Position within store::Plausibility and speed within max_sample_speed_; else the reason.
-  const char* implausible_reason(const std::array<double, 8>& x, const std::array<double, 2>& y) const;
+  const char* implausible_reason(const X& x, const Y& y) const;
+  bool submit(const Item& item);
 
   Options options_;
   std::size_t max_pending_;

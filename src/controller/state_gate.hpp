@@ -7,6 +7,8 @@
 
 #include "ilogmr/arm_state_t.hpp"
 #include "ilogmr/demo_sample_t.hpp"
+#include "ilogmr/task_sample_t.hpp"
+#include "ilogmr/task_state_t.hpp"
 #include "protocol/stream_order.hpp"
 
 namespace ilogmr::controller {
@@ -41,6 +43,15 @@ Rejection check_state_values(const arm_state_t& s);
 //! 0 <= index < count <= max_samples_per_demo.
 Rejection check_sample_values(const demo_sample_t& s, std::int32_t max_samples_per_demo);
 
+//! Value checks of a decoded task_state_t for a space of `dim` coordinates and `num_points` points:
+//! dim and num_points equal to the space's and every point marked valid (else kSize), seq >= 0
+//! (kSize), the points' coordinates finite and plausible (kNonFinite; unused entries ignored).
+Rejection check_task_state_values(const task_state_t& s, int dim, int num_points);
+
+//! Value checks of a decoded task_sample_t for such a space: dim and num_points (kSize), demo_id,
+//! index and count as check_sample_values, finite and plausible points and velocity (kNonFinite).
+Rejection check_task_sample_values(const task_sample_t& s, int dim, int num_points, std::int32_t max_samples_per_demo);
+
 //! Admits arm states in stream order (protocol/stream_order.hpp, the rule the recorder applies
 //! too): a state is accepted if its values are valid and it continues the stream of the newest
 //! accepted one (seq and utime increase, utime >= 0, no leap beyond protocol::kMaxSeqStep or
@@ -63,6 +74,8 @@ class StateGate {
   Rejection admit_bytes(const void* data, std::int64_t size, std::int64_t now_us, arm_state_t& out);
   //! Admits a decoded state. now_us [us] is a monotonic clock.
   Rejection admit(const arm_state_t& s, std::int64_t now_us);
+  //! Admits a decoded task_state_t of a space of `dim` and `num_points` by the same stream rule.
+  Rejection admit(const task_state_t& s, int dim, int num_points, std::int64_t now_us);
 
   //! Sequence number of the newest accepted state (-1 before the first).
   std::int64_t last_seq() const { return have_newest_ ? newest_.seq : -1; }
@@ -73,6 +86,8 @@ class StateGate {
   std::int64_t jumps() const { return jumps_; }
 
  private:
+  Rejection admit_order(std::int64_t seq, std::int64_t utime, std::int64_t now_us);
+
   std::int64_t resync_timeout_us_;
   protocol::StreamPoint newest_{};
   bool have_newest_ = false;

@@ -14,8 +14,8 @@ inline constexpr const char* kStatus = "ILOGMR_STATUS";  //!< controller_status_
 
 // A declared task space's robot (controller --task-space FILE whose state is not the arm's):
 inline constexpr const char* kTaskState = "ILOGMR_TASK_STATE";  //!< task_state_t, robot/sim3d -> all
-inline constexpr const char* kTaskCommand =
-    "ILOGMR_TASK_COMMAND";  //!< task_command_t, controller/teacher -> robot/sim3d
+//! task_command_t, controller/teacher -> robot/sim3d
+inline constexpr const char* kTaskCommand = "ILOGMR_TASK_COMMAND";
 inline constexpr const char* kTaskSample = "ILOGMR_TASK_SAMPLE";  //!< task_sample_t, recorder -> controller
 
 //! UDP multicast on the host only: ttl=0 keeps every packet on this machine.
