@@ -13,12 +13,14 @@
 
 #include "controller/alloc_counter.hpp"
 #include "controller/control_loop.hpp"
+#include "controller/demo_loader.hpp"
 #include "controller_test_util.hpp"
 #include "ilogmr/controller_mode_t.hpp"
 #include "ilogmr/demo_event_t.hpp"
 #include "ilogmr/task_command_t.hpp"
 #include "ilogmr/task_sample_t.hpp"
 #include "ilogmr/task_state_t.hpp"
+#include "store/demo_store.hpp"
 
 namespace {
 
@@ -254,6 +256,46 @@ TEST(ControllerTaskSpace, TheAllocationGuardFiresInTheGenericTick) {
   ASSERT_TRUE(wait_for([&] { return ctl.summary().ticks >= 10; }, 10s));
   ctl.stop();
   EXPECT_GE(ctl.summary().tick_allocations - before, 10);
+}
+
+// A store of the space is loaded as points and x built from them; the arm's store is refused
+// naming both spaces (so is a 3-D store by an arm controller).
+TEST(ControllerTaskSpace, LoadsItsSpacesStoreAndRefusesAnotherSpacesNamingBoth) {
+  ctltest::TempDir dir;
+  const ControllerConfig cfg = config();
+  const std::string path = dir.file("hand3d.db");
+  ilogmr::store::PendingPointDemo demo;
+  demo.source = "test";
+  for (int i = 0; i < 30; ++i) {
+    ilogmr::store::PointSample p;
+    p.position.resize(12);
+    put_points(p.position.data(), {0.01 * i, 0.0, 0.5}, {0.0, 0.0, 0.5}, {0.3, 0.3, 0.2});
+    p.velocity = {0.1, 0.0, -0.01};
+    demo.samples.push_back(p);
+  }
+  {
+    ilogmr::store::DemoStore st(path, false, cfg.space);
+    st.commit_points({demo, demo});
+  }
+  auto loaded = ilogmr::controller::load_demos(path, 1000, false, cfg.space);
+  ASSERT_EQ(loaded.demos.size(), 2u);
+  ASSERT_EQ(loaded.demos[0].xs.size(), 30u * 12u);
+  EXPECT_DOUBLE_EQ(loaded.demos[0].xs[12 + 0], 0.01) << "sample 1's hand - start, x";
+  EXPECT_DOUBLE_EQ(loaded.demos[0].xs[12 + 3 * 3 + 2], 0.2) << "cup - base, z";
+  Controller ctl(cfg, std::move(loaded.demos));
+  EXPECT_EQ(ctl.learner().store_size(), 60);
+
+  const std::string arm = dir.file("arm.db");
+  { ilogmr::store::DemoStore st(arm); }
+  try {
+    ilogmr::controller::load_demos(arm, 1000, false, cfg.space);
+    ADD_FAILURE() << "the arm's store was accepted";
+  } catch (const ilogmr::store::StoreError& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("points hand, start, base, object"), std::string::npos) << m;
+    EXPECT_NE(m.find("points hand, start, base, cup"), std::string::npos) << m;
+  }
+  EXPECT_THROW(ilogmr::controller::load_demos(path, 1000, false), ilogmr::store::StoreError);
 }
 
 }  // namespace

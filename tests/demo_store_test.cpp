@@ -16,6 +16,8 @@
 #include <random>
 #include <thread>
 
+#include "protocol/arm_features.hpp"
+
 namespace fs = std::filesystem;
 using ilogmr::store::DemoStore;
 using ilogmr::store::PendingDemo;
@@ -42,12 +44,16 @@ class TempDir {
   fs::path dir_;
 };
 
+// Schema 2 stores points: a state is the arm's of random points (hand, start, object; marker: all
+// three at the marker), as arm::make_state computes it.
 std::vector<Sample> make_demo(std::mt19937_64& rng, std::size_t n, double marker = 0.0) {
   std::normal_distribution<double> g(0.0, 1.0);
   std::vector<Sample> out(n);
   for (std::size_t i = 0; i < n; ++i) {
     out[i].utime = 1'000'000 + static_cast<std::int64_t>(i) * 10'000;
-    for (double& v : out[i].state) v = marker != 0.0 ? marker : g(rng);
+    double p[6];
+    for (double& v : p) v = marker != 0.0 ? marker : g(rng);
+    out[i].state = ilogmr::arm::make_state(p, p + 2, p + 4);
     for (double& v : out[i].velocity) v = g(rng);
   }
   return out;
@@ -326,9 +332,9 @@ TEST(DemoStore, ForeignSqliteDatabaseOrOtherSchemaVersionIsRefused) {
 
   const std::string newer = tmp.file("newer.db");
   { DemoStore s(newer); }
-  raw_exec(newer, "PRAGMA user_version=2;");
+  raw_exec(newer, "PRAGMA user_version=3;");  // schema 2 since issue 16
   msg = error_of([&] { DemoStore s(newer, true); });
-  EXPECT_NE(msg.find(newer + ": not an ilogmr store (schema 2"), std::string::npos) << msg;
+  EXPECT_NE(msg.find(newer + ": not an ilogmr store (schema 3"), std::string::npos) << msg;
 
   const std::string notable = tmp.file("notable.db");
   { DemoStore s(notable); }

@@ -1,5 +1,7 @@
 # Tests of the demonstration tools: store, CSV reader, recorder, teacher tasks.
 ilogmr_add_test(demo_store_test SOURCES demo_store_test.cpp LIBS ilogmr::store SQLite::SQLite3 LABELS tools store)
+ilogmr_add_test(demo_store_migration_test SOURCES demo_store_migration_test.cpp LIBS ilogmr::store SQLite::SQLite3
+                LABELS tools store)
 ilogmr_add_test(demo_csv_test SOURCES demo_csv_test.cpp LIBS ilogmr::store LABELS tools store)
 ilogmr_add_test(teacher_tasks_test SOURCES teacher_tasks_test.cpp LIBS ilogmr::teacher LABELS tools teacher)
 ilogmr_add_test(teacher_style_b_test SOURCES teacher_style_b_test.cpp LIBS ilogmr::teacher LABELS tools teacher)

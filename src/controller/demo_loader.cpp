@@ -24,6 +24,53 @@
 
 namespace ilogmr::controller {
 
+namespace {
+
+// Whether the store exists; a missing one is an error unless allow_missing (then `note`).
+bool store_exists(const std::string& path, bool allow_missing, LoadedDemos& out) {
+  std::error_code ec;
+  const bool exists = std::filesystem::exists(path, ec);
+  if (ec) throw store::StoreError(path + ": cannot check the store file: " + ec.message());
+  if (exists) return true;
+  if (!allow_missing) {
+    throw store::StoreError(path +
+                            ": no such store (file does not exist; --allow-empty-store starts with "
+                            "no demonstrations, --no-store without a store)");
+  }
+  out.note = "no demonstration store at " + path + ": starting with no demonstrations (--allow-empty-store)";
+  return false;
+}
+
+}  // namespace
+
+LoadedDemos load_demos(const std::string& path, std::size_t capacity, bool allow_missing,
+                       const task::TaskSpace& space) {
+  LoadedDemos out;
+  if (!store_exists(path, allow_missing, out)) return out;
+  const store::DemoStore st(path, /*read_only=*/true, space);
+  std::int64_t recorded = 0;
+  for (const store::DemoInfo& info : st.list()) recorded += std::max<std::int64_t>(info.num_samples, 0);
+  if (recorded > static_cast<std::int64_t>(capacity)) {
+    throw store::StoreError(path + ": holds " + std::to_string(recorded) +
+                            " samples, more than the model's capacity of " + std::to_string(capacity) +
+                            " (--capacity)");
+  }
+  const auto sx = static_cast<std::size_t>(space.state_dim());
+  std::vector<double> x(sx);
+  for (auto& [info, samples] : st.load_all_points()) {
+    Demo d;
+    d.id = info.id;
+    for (const store::PointSample& p : samples) {
+      space.make_state(p.position.data(), x.data());
+      d.xs.insert(d.xs.end(), x.begin(), x.end());
+      d.ys.insert(d.ys.end(), p.velocity.begin(), p.velocity.begin() + space.dim);
+    }
+    out.samples += static_cast<std::int64_t>(samples.size());
+    out.demos.push_back(std::move(d));
+  }
+  return out;
+}
+
 LoadedDemos load_demos(const std::string& path, std::size_t capacity, bool allow_missing) {
   LoadedDemos out;
   std::error_code ec;
@@ -57,7 +104,7 @@ LoadedDemos load_demos(const std::string& path, std::size_t capacity, bool allow
                               std::to_string(info.num_samples));
     }
     out.samples += static_cast<std::int64_t>(samples.size());
-    out.demos.push_back(Demo{info.id, std::move(samples)});
+    out.demos.push_back(Demo{info.id, std::move(samples), {}, {}});
   }
   return out;
 }

@@ -32,6 +32,9 @@ struct LoadedDemos {
 //! if it is not a valid store or any demonstration is corrupt: the controller must never run on
 //! silently wrong data.
 LoadedDemos load_demos(const std::string& path, std::size_t capacity, bool allow_missing);
+//! The same for the generic path: the store must record `space`'s signature (else StoreError
+//! naming both spaces); each demonstration's points become x by space.make_state (Demo::xs, ys).
+LoadedDemos load_demos(const std::string& path, std::size_t capacity, bool allow_missing, const task::TaskSpace& space);
 
 //! While the model is being built (Controller's constructor), publishes on the command-and-status
 //! URL a controller_status_t with mode LOADING at the status rate and, when the initial mode is

@@ -13,15 +13,28 @@ constexpr std::size_t kMaxDeletedRemembered = 4096;
 
 Learner::Learner(const Options& options, std::vector<Demo> demos, std::size_t max_pending, double max_sample_speed)
     : options_(options), max_pending_(max_pending), max_sample_speed_(max_sample_speed) {
+  const auto sx = static_cast<std::size_t>(options_.state_dim), sy = static_cast<std::size_t>(options_.output_dim);
   for (auto& d : demos) {
     DemoEntry& e = demos_map_[d.id];
     if (!e.samples.empty()) throw std::runtime_error("demonstration " + std::to_string(d.id) + " appears twice");
-    e.count = static_cast<std::int32_t>(d.samples.size());
-    for (std::size_t i = 0; i < d.samples.size(); ++i) {
+    const std::size_t n = d.samples.empty() ? d.xs.size() / sx : d.samples.size();
+    if (d.samples.empty() && (d.xs.size() != n * sx || d.ys.size() != n * sy)) {
+      throw std::runtime_error("demonstration " + std::to_string(d.id) +
+                               " has x and y of other sizes than the model's");
+    }
+    e.count = static_cast<std::int32_t>(n);
+    for (std::size_t i = 0; i < n; ++i) {
       X x{};
       Y y{};
-      std::copy(d.samples[i].state.begin(), d.samples[i].state.end(), x.begin());
-      std::copy(d.samples[i].velocity.begin(), d.samples[i].velocity.end(), y.begin());
+      if (d.samples.empty()) {
+        std::copy(d.xs.begin() + static_cast<std::ptrdiff_t>(i * sx),
+                  d.xs.begin() + static_cast<std::ptrdiff_t>((i + 1) * sx), x.begin());
+        std::copy(d.ys.begin() + static_cast<std::ptrdiff_t>(i * sy),
+                  d.ys.begin() + static_cast<std::ptrdiff_t>((i + 1) * sy), y.begin());
+      } else {
+        std::copy(d.samples[i].state.begin(), d.samples[i].state.end(), x.begin());
+        std::copy(d.samples[i].velocity.begin(), d.samples[i].velocity.end(), y.begin());
+      }
       if (const char* why = implausible_reason(x, y)) {
         if (implausible_.fetch_add(1, std::memory_order_relaxed) < 5) {
           warnings_.push_back("demonstration " + std::to_string(d.id) + " sample " + std::to_string(i) +

@@ -29,7 +29,10 @@ namespace ilogmr::controller {
 //! One stored demonstration, as loaded at start-up.
 struct Demo {
   std::int64_t id = 0;                 //!< [-] demonstration id (the store's)
-  std::vector<store::Sample> samples;  //!< in index order
+  std::vector<store::Sample> samples;  //!< in index order (the arm's)
+  //! A task space's samples when `samples` is empty: x (state_dim values each) and y (output_dim
+  //! values each), flat, in index order; built from the stored points by TaskSpace::make_state.
+  std::vector<double> xs, ys;
 };
 
 //! What the learner did with the samples and deletions it was given (monotonic counters).

@@ -76,18 +76,14 @@ int main(int argc, char** argv) {
   std::timespec t0{};
   clock_gettime(CLOCK_MONOTONIC, &t0);
   ctl::LoadedDemos loaded;
-  if (config.generic && !config.no_store) {
-    // Schema 1 stores hold the arm's 8-D samples only; a declared space's store is schema 2.
-    std::cerr << kName << ": error: " << config.store_path << ": the task space " << config.task_space_path
-              << " needs a store of its own space; this build starts it with --no-store only\n";
-    return kExitStore;
-  }
   if (config.no_store) {
     if (!config.quiet) std::cerr << kName << ": --no-store: starting with no demonstrations\n";
   } else {
     try {
       if (!config.quiet) std::cerr << kName << ": loading demonstrations from " << config.store_path << " ...\n";
-      loaded = ctl::load_demos(config.store_path, config.model.capacity, config.allow_empty_store);
+      loaded = config.generic
+                   ? ctl::load_demos(config.store_path, config.model.capacity, config.allow_empty_store, config.space)
+                   : ctl::load_demos(config.store_path, config.model.capacity, config.allow_empty_store);
     } catch (const ilogmr::store::StoreError& e) {
       std::cerr << kName << ": error: cannot use the demonstration store: " << e.what() << "\n";
       return kExitStore;

@@ -198,6 +198,29 @@ Options TaskSpace::model_options() const {
   return o;
 }
 
+std::string signature(const TaskSpace& ts) {
+  return "dim " + std::to_string(ts.dim) + "; points " + join(ts.points) + "; controlled " +
+         (ts.controlled >= 0 ? ts.points[static_cast<std::size_t>(ts.controlled)] : std::string("?"));
+}
+
+std::string canonical_json(const TaskSpace& ts) {
+  json j;
+  j["dim"] = ts.dim;
+  j["points"] = ts.points;
+  j["controlled"] = ts.points.at(static_cast<std::size_t>(ts.controlled));
+  json state = json::array();
+  for (const auto& v : ts.state) state.push_back(v.name);
+  j["state"] = state;
+  json framings = json::array();
+  for (const auto& f : ts.framings) {
+    json vs = json::array();
+    for (int v : f.vectors) vs.push_back(ts.state.at(static_cast<std::size_t>(v)).name);
+    framings.push_back({{"name", f.name}, {"vectors", vs}});
+  }
+  j["framings"] = framings;
+  return j.dump();
+}
+
 TaskSpace parse_task_space(const std::string& text, const std::string& source) {
   json j;
   try {

@@ -44,6 +44,14 @@ struct TaskSpace {
   Options model_options() const;
 };
 
+//! What a stored demonstration depends on: "dim 2; points hand, start, base, object; controlled
+//! hand" (the state vectors and framings are built from the points, so they may differ). Two
+//! spaces with the same signature can share a store.
+std::string signature(const TaskSpace& ts);
+//! The space as canonical JSON (keys dim, points, controlled, state, framings; one line): what a
+//! store records. parse_task_space() of it gives the same space.
+std::string canonical_json(const TaskSpace& ts);
+
 //! Parses a task space from JSON text; `source` names it in errors (a path). Throws
 //! std::invalid_argument "source: /key: what is wrong" or "source:LINE:COL: ..." for bad JSON.
 TaskSpace parse_task_space(const std::string& text, const std::string& source);
