@@ -48,7 +48,7 @@ elif what == "nan_sample":            # a NaN written with a valid checksum: the
 elif what == "count_mismatch":
     db.execute("UPDATE demos SET num_samples=num_samples+1 WHERE id=?", (demo_id,))
 elif what == "schema_version":
-    db.execute("PRAGMA user_version=2")
+    db.execute("PRAGMA user_version=3")  # schema 2 is current since issue 16
 db.commit()
 db.execute("PRAGMA wal_checkpoint(TRUNCATE)")
 db.close()

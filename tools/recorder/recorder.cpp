@@ -1,5 +1,7 @@
 #include "recorder/recorder.hpp"
 
+#include "ilogmr/task_sample_t.hpp"
+
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -324,6 +326,41 @@ std::int64_t publish_samples(lcm::LCM& lcm, std::int64_t demo_id, const std::vec
     m.velocity[0] = samples[i].velocity[0];
     m.velocity[1] = samples[i].velocity[1];
     if (buf.encode(m) && lcm.publish(channels::kSample, buf.data(), buf.size()) == 0) ++published;
+  }
+  return published;
+}
+
+std::int64_t publish_point_samples(lcm::LCM& lcm, std::int64_t demo_id, const task::TaskSpace& space,
+                                   const std::vector<store::PointSample>& samples, double rate_hz,
+                                   std::int64_t source_id) {
+  EncodeBuffer<512> buf;
+  std::int64_t published = 0;
+  demo_event_t committed{};
+  committed.utime = wall_utime();
+  committed.type = demo_event_t::COMMITTED;
+  committed.demo_id = demo_id;
+  committed.count = static_cast<std::int32_t>(samples.size());
+  committed.source_id = source_id;
+  for (int i = 0; i < 2; ++i)
+    if (buf.encode(committed)) lcm.publish(channels::kDemoEvent, buf.data(), buf.size());
+  const auto t0 = std::chrono::steady_clock::now();
+  task_sample_t m{};
+  m.demo_id = demo_id;
+  m.count = static_cast<std::int32_t>(samples.size());
+  m.source_id = source_id;
+  m.dim = space.dim;
+  m.num_points = static_cast<std::int32_t>(space.points.size());
+  for (std::size_t i = 0; i < samples.size(); ++i) {
+    if (rate_hz > 0.0 && i % 32 == 0 && i > 0) {
+      std::this_thread::sleep_until(t0 + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                                             std::chrono::duration<double>(static_cast<double>(i) / rate_hz)));
+    }
+    m.utime = samples[i].utime;
+    m.index = static_cast<std::int32_t>(i);
+    const std::size_t n = std::min<std::size_t>(samples[i].position.size(), 24);
+    for (std::size_t k = 0; k < n; ++k) m.position[k] = samples[i].position[k];
+    for (int k = 0; k < 3; ++k) m.velocity[k] = samples[i].velocity[static_cast<std::size_t>(k)];
+    if (buf.encode(m) && lcm.publish(channels::kTaskSample, buf.data(), buf.size()) == 0) ++published;
   }
   return published;
 }

@@ -19,6 +19,7 @@
 #include "recorder/recorder.hpp"
 #include "store/demo_csv.hpp"
 #include "store/demo_store.hpp"
+#include "store/points_csv.hpp"
 
 namespace {
 
@@ -176,8 +177,68 @@ int cmd_import(const std::string& url, const std::string& path, const std::strin
   return 0;
 }
 
-int cmd_delete(const std::string& url, const std::string& path, const std::vector<std::int64_t>& ids, bool publish) {
-  ilogmr::store::DemoStore store(path);
+// --task-space: the store is a schema-2 store of that space, its CSV one column per point coordinate.
+int cmd_list_space(const std::string& path, const ilogmr::task::TaskSpace& space) {
+  const ilogmr::store::DemoStore store(path, /*read_only=*/true, space);
+  const auto all = store.load_all_points();  // verifies every demonstration (throws naming the bad one)
+  std::printf("%6s %8s %9s  %s\n", "id", "samples", "duration", "source");
+  for (const auto& [info, samples] : all) {
+    std::printf("%6lld %8lld %7.2f s  %s\n", static_cast<long long>(info.id), static_cast<long long>(info.num_samples),
+                static_cast<double>(samples.back().utime - samples.front().utime) * 1e-6, info.source.c_str());
+  }
+  std::printf("%zu demonstration(s) in %s (task space: %s)\n", all.size(), path.c_str(),
+              ilogmr::task::signature(space).c_str());
+  return 0;
+}
+
+int cmd_export_space(const std::string& path, const std::string& csv, const ilogmr::task::TaskSpace& space) {
+  const ilogmr::store::DemoStore store(path, /*read_only=*/true, space);
+  std::vector<std::pair<std::string, std::vector<ilogmr::store::PointSample>>> demos;
+  for (auto& [info, samples] : store.load_all_points()) demos.emplace_back(std::to_string(info.id), std::move(samples));
+  std::ofstream out(csv);
+  if (!out) {
+    std::fprintf(stderr, "recorder: %s: cannot open for writing\n", csv.c_str());
+    return 2;
+  }
+  ilogmr::store::write_points_csv(out, space, demos);
+  out.close();
+  if (!out) {
+    std::fprintf(stderr, "recorder: %s: write error\n", csv.c_str());
+    return 2;
+  }
+  std::printf("recorder: exported %zu demonstration(s) to %s\n", demos.size(), csv.c_str());
+  return 0;
+}
+
+int cmd_import_space(const std::string& url, const std::string& path, const std::string& csv, bool publish, double rate,
+                     const ilogmr::task::TaskSpace& space) {
+  const auto demos = ilogmr::store::read_points_csv(csv, space);
+  std::vector<ilogmr::store::PendingPointDemo> pending;
+  for (const auto& d : demos)
+    pending.push_back({ilogmr::store::points_samples(d, space, csv), "csv:" + csv + ":" + d.label});
+  ilogmr::store::DemoStore store(path, /*read_only=*/false, space);
+  const std::vector<std::int64_t> ids = store.commit_points(pending);
+  std::unique_ptr<lcm::LCM> lcm;
+  if (publish) {
+    lcm = std::make_unique<lcm::LCM>(url);
+    if (!lcm->good()) {
+      std::fprintf(stderr, "recorder: warning: cannot open LCM on %s; imported without publishing\n", url.c_str());
+      lcm.reset();
+    }
+  }
+  const std::int64_t instance_id = ilogmr::recorder::draw_instance_id();
+  for (std::size_t i = 0; i < ids.size(); ++i) {
+    if (lcm) ilogmr::recorder::publish_point_samples(*lcm, ids[i], space, pending[i].samples, rate, instance_id);
+    std::printf("recorder: demonstration %lld committed: %zu samples from %s demo '%s'%s\n",
+                static_cast<long long>(ids[i]), pending[i].samples.size(), csv.c_str(), demos[i].label.c_str(),
+                lcm ? "; samples published on ILOGMR_TASK_SAMPLE" : "");
+  }
+  return 0;
+}
+
+int cmd_delete(const std::string& url, const std::string& path, const std::vector<std::int64_t>& ids, bool publish,
+               const ilogmr::task::TaskSpace& space) {
+  ilogmr::store::DemoStore store(path, /*read_only=*/false, space);
   std::unique_ptr<lcm::LCM> lcm;
   if (publish) {
     lcm = std::make_unique<lcm::LCM>(url);
@@ -223,6 +284,11 @@ int main(int argc, char** argv) {
   std::string path = "ilogmr.db";
   app.add_option("--url", url, "LCM URL")->capture_default_str();
   app.add_option("--store", path, "Demonstration store (SQLite file)")->capture_default_str();
+  std::string task_space_path;
+  app.add_option("--task-space", task_space_path,
+                 "Task space file (src/protocol/task_spaces/): list, export and import demonstrations of that space "
+                 "(CSV columns demo,t,<point>_x,<point>_y[,<point>_z]...,vel_*; src/store/points_csv.hpp)")
+      ->check(CLI::ExistingFile);
 
   ilogmr::recorder::RecorderOptions ro;
   int exit_after = 0;
@@ -278,10 +344,23 @@ int main(int argc, char** argv) {
   ilogmr::cli::add_version_flag(app, "ilogmr-recorder");
   ILOGMR_CLI_PARSE(app, argc, argv);
   try {
+    if (!task_space_path.empty()) {
+      const ilogmr::task::TaskSpace space = ilogmr::task::load_task_space(task_space_path);
+      if (app.got_subcommand("list")) return cmd_list_space(path, space);
+      if (app.got_subcommand("export")) return cmd_export_space(path, csv, space);
+      if (app.got_subcommand("import"))
+        return cmd_import_space(url, path, import_csv, !import_no_publish, import_rate, space);
+      if (app.got_subcommand("delete")) return cmd_delete(url, path, del_ids, !del_no_publish, space);
+      std::fprintf(stderr,
+                   "recorder: recording task_state_t demonstrations live (--task-space without a subcommand) is not "
+                   "built yet: import them from CSV\n");
+      return 2;
+    }
     if (app.got_subcommand("list")) return cmd_list(path);
     if (app.got_subcommand("export")) return cmd_export(path, csv, ids);
     if (app.got_subcommand("import")) return cmd_import(url, path, import_csv, !import_no_publish, import_rate);
-    if (app.got_subcommand("delete")) return cmd_delete(url, path, del_ids, !del_no_publish);
+    if (app.got_subcommand("delete"))
+      return cmd_delete(url, path, del_ids, !del_no_publish, ilogmr::task::arm_task_space());
     ro.publish = !no_publish;
     return cmd_record(url, path, ro, exit_after);
   } catch (const std::exception& e) {
