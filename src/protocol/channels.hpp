@@ -16,6 +16,7 @@ inline constexpr const char* kStatus = "ILOGMR_STATUS";  //!< controller_status_
 inline constexpr const char* kTaskState = "ILOGMR_TASK_STATE";  //!< task_state_t, robot/sim3d -> all
 //! task_command_t, controller/teacher -> robot/sim3d
 inline constexpr const char* kTaskCommand = "ILOGMR_TASK_COMMAND";
+inline constexpr const char* kTaskReset = "ILOGMR_TASK_RESET";    //!< scene3d_reset_t, runner -> sim3d
 inline constexpr const char* kTaskSample = "ILOGMR_TASK_SAMPLE";  //!< task_sample_t, recorder -> controller
 
 //! UDP multicast on the host only: ttl=0 keeps every packet on this machine.
