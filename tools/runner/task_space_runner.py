@@ -34,9 +34,9 @@ import threading
 import time
 
 DT = 0.01  # [s] sim and demonstration step
-START_C, START_H = (0.0, 0.0, 0.6), 0.05  # start box centre and half-size [m]
+START_C, START_H = (0.0, 0.0, 0.6), 0.05  # start box centre and half-size [m] (--start-half)
 REGION = {"reach": (0.4, 0.3, 0.1), "circle": (-0.4, 0.3, 0.1)}  # cup region centres [m]
-REGION_H = 0.05  # region half-size in x and y [m]; the cup stays on the table (z 0.1)
+REGION_H = 0.05  # region half-size in x and y [m] (--region-half); the cup stays on the table (z 0.1)
 RADIUS = 0.1  # [m] circle radius
 STEPS = {"reach": 450, "circle": 400}  # reproduction length [steps]
 
@@ -74,6 +74,7 @@ def demonstration(rng, task):
     start, cup = draw_scene(rng, task)
     h, rows = list(start), []
     if task == "reach":
+        # Slows into the cup and rests there (the resting samples make the attractor).
         k, cap, height = rng.uniform(2.5, 3.5), rng.uniform(0.25, 0.32), rng.uniform(0.18, 0.22)
         n = 400
         field = lambda p: reach_velocity(p, cup, k, cap, height)
@@ -125,7 +126,9 @@ class Listener:
         self.lock = threading.Condition()
         self.episodes = {}  # episode_id -> [hand]
         self.latest = None
+        self.weights = {}  # episode_id -> [framing weights of each status during it]
         self.lc.subscribe("ILOGMR_TASK_STATE", self.on_state)
+        self.lc.subscribe("ILOGMR_STATUS", self.on_status)
         self.stop = False
         self.thread = threading.Thread(target=self.loop, daemon=True)
         self.thread.start()
@@ -136,6 +139,15 @@ class Listener:
             self.latest = s
             self.episodes.setdefault(s.episode_id, []).append(tuple(s.position[0:3]))
             self.lock.notify_all()
+
+    def on_status(self, channel, data):
+        try:
+            st = self.types.controller_status_t.decode(data)
+        except ValueError:
+            return
+        with self.lock:
+            if self.latest is not None and st.num_framings > 0:
+                self.weights.setdefault(self.latest.episode_id, []).append(list(st.framing_weight[:st.num_framings]))
 
     def loop(self):
         while not self.stop:
@@ -153,6 +165,7 @@ class Listener:
 
 
 def main():
+    global START_H, REGION_H
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--build", default="build", help="build tree (bin/, gen/python)")
     ap.add_argument("--runs", type=int, default=10, help="in-area reproductions per task")
@@ -160,8 +173,13 @@ def main():
     ap.add_argument("--seed", type=int, default=1, help="demonstrations' seed (reproductions: seed + 1000)")
     ap.add_argument("--port", type=int, default=7791, help="udpm port of the private URL (never 7667)")
     ap.add_argument("--out", default="", help="folder for demos.csv, store.db, results.json (default: a temp dir)")
+    ap.add_argument("--controller-arg", action="append", default=[],
+                    help="extra ilogmr-controller argument (repeatable), e.g. --controller-arg=--num-neighbors=200")
+    ap.add_argument("--start-half", type=float, default=START_H, help="half-size of the start box [m]")
+    ap.add_argument("--region-half", type=float, default=REGION_H, help="half-size of the cup regions in x, y [m]")
     ap.add_argument("--min-success", type=float, default=0.0, help="exit 1 if any task is below this in-area rate")
     args = ap.parse_args()
+    START_H, REGION_H = args.start_half, args.region_half
     root = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
     sys.path.insert(0, os.path.join(args.build, "gen", "python"))
     import ilogmr as types  # the generated LCM types (build/gen/python)
@@ -189,7 +207,7 @@ def main():
         procs.append(subprocess.Popen([os.path.join(bindir, "ilogmr-sim3d"), "--url", url, "--lockstep"],
                                       stdout=logs[0], stderr=logs[0]))
         procs.append(subprocess.Popen([os.path.join(bindir, "ilogmr-controller"), "--url", url, "--task-space", space,
-                                       "--store", store, "--lockstep", "--mode", "reproduce", "--watchdog-ms", "2000"],
+                                       "--store", store, "--lockstep", "--mode", "reproduce", "--watchdog-ms", "2000"] + args.controller_arg,
                                       stdout=logs[1], stderr=logs[1]))
         bus = Listener(url, types)
         if not bus.wait(lambda: bus.latest is not None and bus.latest.seq > 20, 60):
@@ -206,8 +224,11 @@ def main():
                     raise SystemExit("task_space_runner: episode %d did not complete (see %s)" % (episode, out))
                 with bus.lock:
                     path = bus.episodes[episode][:STEPS[task]]
+                    w = bus.weights.get(episode, [])
                 ok, figures = success(task, start, cup, path)
-                results[task].append({"ok": ok, "start": start, "cup": cup, **figures})
+                # The framing weights (hand-start, hand-robot, hand-cup) averaged over the episode's statuses.
+                figures["framing_weights"] = [sum(x[f] for x in w) / len(w) for f in range(len(w[0]))] if w else []
+                results[task].append({"ok": ok, "start": start, "cup": cup, **figures, "path": path[::10]})
         bus.stop = True
     finally:
         for p in procs:
@@ -222,16 +243,18 @@ def main():
 
     print("hand3d: %d demonstrations per task (seed %d), %d in-area reproductions per task, through ilogmr-sim3d "
           "+ ilogmr-controller over %s" % (args.demos, args.seed, args.runs, url))
-    print("| task (frame) | in-area success | figure (mean over runs) |")
-    print("|---|---|---|")
+    print("| task (frame) | in-area success | figure (mean over runs) | mean weight of its framing |")
+    print("|---|---|---|---|")
     worst = 1.0
-    for task, frame, key in (("reach", "hand-cup", "final_distance"), ("circle", "hand-start", "shape_error")):
+    for task, frame, key, f in (("reach", "hand-cup", "final_distance", 2), ("circle", "hand-start", "shape_error", 0)):
         r = results[task]
         rate = sum(x["ok"] for x in r) / len(r)
         worst = min(worst, rate)
         mean = sum(x[key] for x in r) / len(r)
-        print("| %s (%s) | %d / %d = %.0f %% | %s %.4f m |" % (task, frame, sum(x["ok"] for x in r), len(r),
-                                                            100 * rate, key.replace("_", " "), mean))
+        ws = [x["framing_weights"][f] for x in r if x["framing_weights"]]
+        weight = "%.2f" % (sum(ws) / len(ws)) if ws else "-"
+        print("| %s (%s) | %d / %d = %.0f %% | %s %.4f m | %s |" % (task, frame, sum(x["ok"] for x in r), len(r),
+                                                                 100 * rate, key.replace("_", " "), mean, weight))
     with open(os.path.join(out, "results.json"), "w") as f:
         json.dump(results, f, indent=1)
     print("details: " + os.path.join(out, "results.json"))
