@@ -6,6 +6,7 @@ ilogmr_add_test(demo_csv_test SOURCES demo_csv_test.cpp LIBS ilogmr::store LABEL
 ilogmr_add_test(points_csv_test SOURCES points_csv_test.cpp LIBS ilogmr::store LABELS tools store)
 ilogmr_add_test(teacher_tasks_test SOURCES teacher_tasks_test.cpp LIBS ilogmr::teacher LABELS tools teacher)
 ilogmr_add_test(teacher_style_b_test SOURCES teacher_style_b_test.cpp LIBS ilogmr::teacher LABELS tools teacher)
+ilogmr_add_test(task_recorder_test SOURCES task_recorder_test.cpp LIBS ilogmr::recorder ilogmr::store LABELS tools recorder)
 ilogmr_add_test(recorder_test SOURCES recorder_test.cpp LIBS ilogmr::recorder ilogmr::store LABELS tools recorder
                 TIMEOUT 120)
 add_dependencies(recorder_test ilogmr-recorder)  # the command-line test runs the program

@@ -85,13 +85,13 @@ struct CommitReport {
 //! source_id, twice, on ILOGMR_DEMO_EVENT), then publishes its samples on ILOGMR_SAMPLE (index
 //! 0..n-1, count n, source_id), paced at rate_hz messages per second (0: as fast as possible).
 //! Returns how many samples were published.
+std::int64_t publish_samples(lcm::LCM& lcm, std::int64_t demo_id, const std::vector<store::Sample>& samples,
+                             double rate_hz, std::int64_t source_id);
 //! publish_samples for a task space's demonstration: COMMITTED (twice), then one task_sample_t
 //! per sample on channels::kTaskSample (points and the dim-sized velocity). Returns the count published.
 std::int64_t publish_point_samples(lcm::LCM& lcm, std::int64_t demo_id, const task::TaskSpace& space,
                                    const std::vector<store::PointSample>& samples, double rate_hz,
                                    std::int64_t source_id);
-std::int64_t publish_samples(lcm::LCM& lcm, std::int64_t demo_id, const std::vector<store::Sample>& samples,
-                             double rate_hz, std::int64_t source_id);
 //! A random 64-bit instance id, never 0.
 std::int64_t draw_instance_id();
 

@@ -17,6 +17,7 @@
 #include "protocol/clock.hpp"
 #include "protocol/udpm_port.hpp"
 #include "recorder/recorder.hpp"
+#include "recorder/task_recorder.hpp"
 #include "store/demo_csv.hpp"
 #include "store/demo_store.hpp"
 #include "store/points_csv.hpp"
@@ -177,6 +178,41 @@ int cmd_import(const std::string& url, const std::string& path, const std::strin
   return 0;
 }
 
+// Live recording of task_state_t demonstrations (--task-space without a subcommand, or record).
+int cmd_record_space(const std::string& url, const std::string& path, const ilogmr::recorder::RecorderOptions& ro,
+                     int exit_after, const ilogmr::task::TaskSpace& space) {
+  ilogmr::store::DemoStore store(path, /*read_only=*/false, space);
+  if (const std::string why = ilogmr::udpm_port_problem(url); !why.empty()) {
+    std::fprintf(stderr, "recorder: %s\n", why.c_str());
+    return 2;
+  }
+  lcm::LCM lcm(url);
+  if (!lcm.good()) {
+    std::fprintf(stderr, "recorder: cannot open LCM on %s\n", url.c_str());
+    return 2;
+  }
+  ilogmr::recorder::TaskRecorderOptions to;
+  to.max_samples = ro.max_samples;
+  to.source = ro.source;
+  to.publish = ro.publish;
+  to.publish_rate_hz = ro.publish_rate_hz;
+  to.log = println;
+  ilogmr::recorder::TaskRecorder rec(lcm, store, space, to);
+  std::signal(SIGINT, on_signal);
+  std::signal(SIGTERM, on_signal);
+  println("recorder: recording task_state_t (" + ilogmr::task::signature(space) + ") into " + path + " from " + url +
+          "; Ctrl-C to stop");
+  while (!g_stop && (exit_after <= 0 || rec.stats().committed < exit_after)) lcm.handleTimeout(100);
+  const auto& s = rec.stats();
+  std::fprintf(
+      stderr,
+      "recorder: %lld committed (%lld samples published), %lld cancelled, %lld refused; %lld states, %lld rejected\n",
+      static_cast<long long>(s.committed), static_cast<long long>(s.samples_published),
+      static_cast<long long>(s.cancelled), static_cast<long long>(s.refused), static_cast<long long>(s.states),
+      static_cast<long long>(s.rejected_state));
+  return 0;
+}
+
 // --task-space: the store is a schema-2 store of that space, its CSV one column per point coordinate.
 int cmd_list_space(const std::string& path, const ilogmr::task::TaskSpace& space) {
   const ilogmr::store::DemoStore store(path, /*read_only=*/true, space);
@@ -285,9 +321,11 @@ int main(int argc, char** argv) {
   app.add_option("--url", url, "LCM URL")->capture_default_str();
   app.add_option("--store", path, "Demonstration store (SQLite file)")->capture_default_str();
   std::string task_space_path;
-  app.add_option("--task-space", task_space_path,
-                 "Task space file (src/protocol/task_spaces/): list, export and import demonstrations of that space "
-                 "(CSV columns demo,t,<point>_x,<point>_y[,<point>_z]...,vel_*; src/store/points_csv.hpp)")
+  app.add_option(
+         "--task-space", task_space_path,
+         "Task space file (src/protocol/task_spaces/): record task_state_t demonstrations, list, export, import "
+         "and delete demonstrations of that space "
+         "(CSV columns demo,t,<point>_x,<point>_y[,<point>_z]...,vel_*; src/store/points_csv.hpp)")
       ->check(CLI::ExistingFile);
 
   ilogmr::recorder::RecorderOptions ro;
@@ -351,10 +389,8 @@ int main(int argc, char** argv) {
       if (app.got_subcommand("import"))
         return cmd_import_space(url, path, import_csv, !import_no_publish, import_rate, space);
       if (app.got_subcommand("delete")) return cmd_delete(url, path, del_ids, !del_no_publish, space);
-      std::fprintf(stderr,
-                   "recorder: recording task_state_t demonstrations live (--task-space without a subcommand) is not "
-                   "built yet: import them from CSV\n");
-      return 2;
+      ro.publish = !no_publish;
+      return cmd_record_space(url, path, ro, exit_after, space);
     }
     if (app.got_subcommand("list")) return cmd_list(path);
     if (app.got_subcommand("export")) return cmd_export(path, csv, ids);
