@@ -26,7 +26,7 @@ bool Hand3dSim::step(const Vec3& command) {
   }
   for (std::size_t i = 0; i < 3; ++i) {
     const double next = s_.hand[i] + v[i] * dt_;
-    const double held = std::clamp(next, scene3d::kWorkspaceMin[i], scene3d::kWorkspaceMax[i]);
+    const double held = std::clamp(next, box_min_[i], box_max_[i]);
     if (held != next) clamped = true;
     s_.velocity[i] = (held - s_.hand[i]) / dt_;
     s_.hand[i] = held;

@@ -21,8 +21,11 @@ struct Hand3dState {
 
 class Hand3dSim {
  public:
-  //! dt [s] step, max_speed [m/s] speed limit; the hand stays in scene3d's workspace box.
-  Hand3dSim(double dt, double max_speed) : dt_(dt), max_speed_(max_speed) {}
+  //! dt [s] step, max_speed [m/s] speed limit; the hand stays in the box [box_min, box_max]
+  //! (default: scene3d's workspace).
+  Hand3dSim(double dt, double max_speed, const Vec3& box_min = scene3d::kWorkspaceMin,
+            const Vec3& box_max = scene3d::kWorkspaceMax)
+      : dt_(dt), max_speed_(max_speed), box_min_(box_min), box_max_(box_max) {}
   //! The hand to `start`, zero velocity, the object placed.
   void reset(const Vec3& start, const Vec3& object);
   //! One step with the commanded velocity (scaled down to the speed limit; non-finite: zero).
@@ -34,6 +37,7 @@ class Hand3dSim {
  private:
   double dt_;
   double max_speed_;
+  Vec3 box_min_, box_max_;
   Hand3dState s_;
 };
 

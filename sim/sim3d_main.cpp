@@ -19,9 +19,11 @@
 #include "cli/app.hpp"
 #include "ilogmr/scene3d_reset_t.hpp"
 #include "ilogmr/task_command_t.hpp"
+#include "ilogmr/task_reset_t.hpp"
 #include "ilogmr/task_state_t.hpp"
 #include "protocol/channels.hpp"
 #include "protocol/lcm_codec.hpp"
+#include "protocol/scene.hpp"
 #include "protocol/task_space.hpp"
 #include "protocol/udpm_port.hpp"
 #include "sim/hand3d_sim.hpp"
@@ -34,12 +36,9 @@ void on_signal(int) { g_stop = true; }
 enum class Role { kHand, kStart, kBase, kObject };
 
 // Each point of the space is the hand (its controlled point), the start, the base (the origin) or
-// the one object; anything else is an error naming the file.
-std::vector<Role> roles_of(const ilogmr::task::TaskSpace& ts, const std::string& file) {
-  if (ts.dim != 3)
-    throw std::invalid_argument(file + ": /dim: ilogmr-sim3d is a 3-D hand (got " + std::to_string(ts.dim) + ")");
+// an object (placed by a reset).
+std::vector<Role> roles_of(const ilogmr::task::TaskSpace& ts) {
   std::vector<Role> roles;
-  int objects = 0;
   for (std::size_t p = 0; p < ts.points.size(); ++p) {
     const std::string& n = ts.points[p];
     if (static_cast<int>(p) == ts.controlled) {
@@ -50,37 +49,41 @@ std::vector<Role> roles_of(const ilogmr::task::TaskSpace& ts, const std::string&
       roles.push_back(Role::kBase);
     } else {
       roles.push_back(Role::kObject);
-      ++objects;
     }
   }
-  if (objects > 1)
-    throw std::invalid_argument(
-        file + ": /points: ilogmr-sim3d has one object (the points other than the controlled one, start and base)");
   return roles;
 }
 
 class Node {
  public:
-  Node(lcm::LCM& lcm, ilogmr::sim::Hand3dSim& sim, std::vector<Role> roles)
-      : lcm_(lcm), sim_(sim), roles_(std::move(roles)) {
+  Node(lcm::LCM& lcm, ilogmr::sim::Hand3dSim& sim, std::vector<Role> roles, int dim)
+      : lcm_(lcm), sim_(sim), roles_(std::move(roles)), dim_(dim), fixed_(roles_.size()) {
     lcm_.subscribe(ilogmr::channels::kTaskCommand, &Node::on_command, this);
     lcm_.subscribe(ilogmr::channels::kTaskReset, &Node::on_reset, this);
+    lcm_.subscribe(ilogmr::channels::kTaskScene, &Node::on_scene, this);
+    // The first object at the simulator's initial object; further objects at the origin until a reset.
+    for (std::size_t p = 0; p < roles_.size(); ++p)
+      if (roles_[p] == Role::kObject) {
+        fixed_[p] = sim_.state().object;
+        break;
+      }
   }
   void publish_state() {
     ilogmr::task_state_t s{};
     s.utime = utime_;
     s.seq = seq_;
     s.episode_id = episode_;
-    s.dim = 3;
+    s.dim = dim_;
     s.num_points = static_cast<std::int32_t>(roles_.size());
     const auto& st = sim_.state();
+    const auto d = static_cast<std::size_t>(dim_);
     for (std::size_t p = 0; p < roles_.size(); ++p) {
       const ilogmr::sim::Vec3 zero{0.0, 0.0, 0.0};
       const ilogmr::sim::Vec3& v = roles_[p] == Role::kHand    ? st.hand
                                    : roles_[p] == Role::kStart ? st.start
                                    : roles_[p] == Role::kBase  ? zero
-                                                               : st.object;
-      for (int c = 0; c < 3; ++c) s.position[p * 3 + static_cast<std::size_t>(c)] = v[static_cast<std::size_t>(c)];
+                                                               : fixed_[p];
+      for (std::size_t c = 0; c < d; ++c) s.position[p * d + c] = v[c];
       s.valid[p] = 1;
     }
     if (buf_.encode(s)) lcm_.publish(ilogmr::channels::kTaskState, buf_.data(), buf_.size());
@@ -89,6 +92,8 @@ class Node {
   void step() {
     if (reset_pending_) {
       sim_.reset(reset_.start, reset_.object);
+      for (std::size_t p = 0; p < roles_.size(); ++p)
+        if (roles_[p] == Role::kObject) fixed_[p] = reset_.points[p];
       reset_pending_ = false;
       ++episode_;
       ++resets_;
@@ -116,7 +121,7 @@ class Node {
  private:
   void on_command(const lcm::ReceiveBuffer* rbuf, const std::string&) {
     ilogmr::task_command_t c{};
-    if (!ilogmr::decode_exact(rbuf->data, rbuf->data_size, c) || c.dim != 3 || !std::isfinite(c.velocity[0]) ||
+    if (!ilogmr::decode_exact(rbuf->data, rbuf->data_size, c) || c.dim != dim_ || !std::isfinite(c.velocity[0]) ||
         !std::isfinite(c.velocity[1]) || !std::isfinite(c.velocity[2])) {
       ++rejected_;
       return;
@@ -126,13 +131,37 @@ class Node {
       ++rejected_;
       return;
     }
-    command_ = {c.velocity[0], c.velocity[1], c.velocity[2]};
+    command_ = {c.velocity[0], c.velocity[1], dim_ == 3 ? c.velocity[2] : 0.0};
     have_command_ = true;
     ++commands_;
   }
+  // Any space: every point's position; the controlled point's is the start.
+  void on_scene(const lcm::ReceiveBuffer* rbuf, const std::string&) {
+    ilogmr::task_reset_t r{};
+    const auto d = static_cast<std::size_t>(dim_);
+    if (!ilogmr::decode_exact(rbuf->data, rbuf->data_size, r) || r.dim != dim_ ||
+        r.num_points != static_cast<std::int32_t>(roles_.size())) {
+      ++rejected_;
+      return;
+    }
+    for (std::size_t i = 0; i < d * roles_.size(); ++i) {
+      if (!std::isfinite(r.position[i])) {
+        ++rejected_;
+        return;
+      }
+    }
+    reset_.points.assign(roles_.size(), ilogmr::sim::Vec3{0.0, 0.0, 0.0});
+    for (std::size_t p = 0; p < roles_.size(); ++p) {
+      for (std::size_t c = 0; c < d; ++c) reset_.points[p][c] = r.position[p * d + c];
+      if (roles_[p] == Role::kHand) reset_.start = reset_.points[p];
+    }
+    reset_.object = sim_.state().object;
+    reset_pending_ = true;
+  }
+  // The 3-D example's scene: the start and the (first) object.
   void on_reset(const lcm::ReceiveBuffer* rbuf, const std::string&) {
     ilogmr::scene3d_reset_t r{};
-    if (!ilogmr::decode_exact(rbuf->data, rbuf->data_size, r)) {
+    if (dim_ != 3 || !ilogmr::decode_exact(rbuf->data, rbuf->data_size, r)) {
       ++rejected_;
       return;
     }
@@ -144,6 +173,12 @@ class Node {
       reset_.start[static_cast<std::size_t>(i)] = r.start[i];
       reset_.object[static_cast<std::size_t>(i)] = r.object[i];
     }
+    reset_.points.assign(roles_.size(), ilogmr::sim::Vec3{0.0, 0.0, 0.0});
+    for (std::size_t p = 0; p < roles_.size(); ++p)
+      if (roles_[p] == Role::kObject) {
+        reset_.points[p] = reset_.object;
+        break;
+      }
     reset_pending_ = true;
   }
 
@@ -154,8 +189,11 @@ class Node {
   std::int64_t seq_ = 0, episode_ = 0, utime_ = 1'000'000;
   ilogmr::sim::Vec3 command_{};
   bool have_command_ = false;
+  int dim_;
+  std::vector<ilogmr::sim::Vec3> fixed_;  // per point: the objects' positions (the others unused)
   struct {
     ilogmr::sim::Vec3 start{}, object{};
+    std::vector<ilogmr::sim::Vec3> points;
   } reset_;
   bool reset_pending_ = false;
   std::int64_t resets_ = 0, commands_ = 0, clamped_ = 0, rejected_ = 0;
@@ -190,7 +228,9 @@ int main(int argc, char** argv) {
   long long max_steps = 0;
   std::string start = "0,0,0.6", object = "0.3,0.3,0.1";
   app.add_option("--url", url, "LCM URL")->capture_default_str();
-  app.add_option("--task-space", space_file, "3-D task space whose points are published, in its order")
+  app.add_option("--task-space", space_file,
+                 "Task space whose points are published, in its order (2-D or 3-D; its controlled point is the hand, "
+                 "`start` the start, `base` the origin, every other point an object placed by a reset)")
       ->capture_default_str()
       ->check(CLI::ExistingFile);
   app.add_flag("--lockstep", lockstep, "Step once per answered state (or reset, or timeout), deterministic");
@@ -208,14 +248,24 @@ int main(int argc, char** argv) {
     if (!(dt > 0.0 && dt <= 1.0) || !(rate >= 1.0 && rate <= 10000.0) || !(max_speed > 0.0) || timeout_ms < 1)
       throw std::invalid_argument(
           "--dt must be in (0, 1], --rate in [1, 10000], --max-speed > 0, --lockstep-timeout-ms >= 1");
-    const auto roles = roles_of(ilogmr::task::load_task_space(space_file), space_file);
+    const ilogmr::task::TaskSpace space = ilogmr::task::load_task_space(space_file);
+    const auto roles = roles_of(space);
     if (const std::string why = ilogmr::udpm_port_problem(url); !why.empty()) throw std::runtime_error(why);
     lcm::LCM lcm(url);
     if (!lcm.good()) throw std::runtime_error("cannot open LCM URL " + url);
-    ilogmr::sim::Hand3dSim sim(dt, max_speed);
-    const auto s = parse_vec3(start, "--start"), o = parse_vec3(object, "--object");
+    // A 2-D space: the arm scene's box in x, y (z stays 0).
+    const bool planar = space.dim == 2;
+    const ilogmr::sim::Vec3 lo =
+        planar ? ilogmr::sim::Vec3{ilogmr::scene::kWorkspaceMin[0], ilogmr::scene::kWorkspaceMin[1], -1.0}
+               : ilogmr::scene3d::kWorkspaceMin;
+    const ilogmr::sim::Vec3 hi =
+        planar ? ilogmr::sim::Vec3{ilogmr::scene::kWorkspaceMax[0], ilogmr::scene::kWorkspaceMax[1], 1.0}
+               : ilogmr::scene3d::kWorkspaceMax;
+    ilogmr::sim::Hand3dSim sim(dt, max_speed, lo, hi);
+    auto s = parse_vec3(start, "--start"), o = parse_vec3(object, "--object");
+    if (planar) s[2] = o[2] = 0.0;
     sim.reset({s[0], s[1], s[2]}, {o[0], o[1], o[2]});
-    Node node(lcm, sim, roles);
+    Node node(lcm, sim, roles, space.dim);
     node.lockstep = lockstep;
     std::signal(SIGINT, on_signal);
     std::signal(SIGTERM, on_signal);

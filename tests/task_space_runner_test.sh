@@ -3,7 +3,7 @@
 # demonstrations of the two 3-D tasks, imports them with ilogmr-recorder --task-space, runs
 # ilogmr-sim3d and ilogmr-controller in lockstep on a udpm port of its own (7792), reproduces 3
 # in-area runs per task and must print the table with at least 2 of 3 successes per task
-# (the full figure: --runs 10, README / tools/runner/README.md).
+# (the full figure: --runs 10, tools/runner/README.md).
 set -euo pipefail
 : "${ILOGMR_BIN:?ILOGMR_BIN must point at build/bin}"
 T=$(mktemp -d /tmp/ilogmr-task-space-runner.XXXXXX)
@@ -12,3 +12,9 @@ trap 'rm -rf "$T"' EXIT
   --out "$T" --min-success 0.66 | tee "$T/table.txt"
 grep -q "^| reach (hand-cup) |" "$T/table.txt"
 grep -q "^| circle (hand-start) |" "$T/table.txt"
+# The two-object scene through the same processes (2-D, sim3d --task-space two_objects.json), port
+# 7793: the pipeline only (its success rates are below target, tools/runner/EXPERIMENTS.md 2026-12-23).
+"$ILOGMR_PYTHON" "$ILOGMR_SOURCE/tools/runner/task_space_runner.py" --build "$ILOGMR_BUILD" --scene two_objects \
+  --runs 2 --port 7793 --out "$T/two" | tee "$T/two.txt"
+grep -q "^| reach_a (hand-a) | [0-9]* / 2 " "$T/two.txt"
+grep -q "^| reach_b (hand-b) | [0-9]* / 2 " "$T/two.txt"

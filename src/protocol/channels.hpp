@@ -17,6 +17,7 @@ inline constexpr const char* kTaskState = "ILOGMR_TASK_STATE";  //!< task_state_
 //! task_command_t, controller/teacher -> robot/sim3d
 inline constexpr const char* kTaskCommand = "ILOGMR_TASK_COMMAND";
 inline constexpr const char* kTaskReset = "ILOGMR_TASK_RESET";    //!< scene3d_reset_t, runner -> sim3d
+inline constexpr const char* kTaskScene = "ILOGMR_TASK_SCENE";    //!< task_reset_t, runner -> sim3d (any space)
 inline constexpr const char* kTaskSample = "ILOGMR_TASK_SAMPLE";  //!< task_sample_t, recorder -> controller
 
 //! UDP multicast on the host only: ttl=0 keeps every packet on this machine.

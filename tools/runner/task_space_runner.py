@@ -8,6 +8,16 @@ where the cup is (never labelled):
   circle -- cup in region B (around (-0.4, 0.3)): the hand draws a horizontal circle of radius
             0.1 m through its start, centred 0.1 m beyond it in +y, counter-clockwise, 1.25 turns;
             frame: hand - start.
+Scene two_objects (src/protocol/task_spaces/two_objects.json: hand, start, base, a, b; 2-D, in
+ilogmr-sim3d with --task-space two_objects.json): which object is near which corner selects the task,
+so the framing inference must also pick the object:
+  reach_a -- a around the upper-left corner (-0.3, 1.05), b around the lower-right (0.3, 0.45): the
+             hand reaches a; frame: hand - a.
+  reach_b -- a around the lower-left (-0.3, 0.45), b around the upper-right (0.3, 1.05): the hand
+             reaches b; frame: hand - b.
+  Starts in the square of half-size 0.08 m around (0, 0.75), objects in squares of half-size 0.06 m
+  (the arm's scene). Success: final distance to the reached object < 0.03 m after 450 steps.
+
 The runner writes the demonstrations as a CSV (one column per point coordinate, with the
 velocities), imports it with `ilogmr-recorder --task-space`, starts `ilogmr-sim3d --lockstep` and
 `ilogmr-controller --task-space ... --lockstep --mode reproduce` on a private udpm URL, resets the
@@ -21,6 +31,7 @@ Success rules (fixed before any run):
             at least 330 degrees around the circle's centre.
 
   .venv/bin/python tools/runner/task_space_runner.py --build build --runs 10 --port 7791
+  .venv/bin/python tools/runner/task_space_runner.py --build build --runs 10 --port 7791 --scene two_objects
 """
 import argparse
 import json
@@ -116,6 +127,39 @@ def success(task, start, cup, path):
     return err < 0.02 and swept_deg >= 330.0, {"shape_error": err, "swept_deg": swept_deg}
 
 
+# The two-object scene (2-D).
+TWO_START, TWO_START_H, TWO_REGION_H = (0.0, 0.75), 0.08, 0.06
+TWO_CORNERS = {"reach_a": ((-0.3, 1.05), (0.3, 0.45)), "reach_b": ((-0.3, 0.45), (0.3, 1.05))}  # (a, b) centres
+
+
+def two_scene(rng, task):
+    start = [TWO_START[i] + rng.uniform(-TWO_START_H, TWO_START_H) for i in range(2)]
+    a, b = ([c[i] + rng.uniform(-TWO_REGION_H, TWO_REGION_H) for i in range(2)] for c in TWO_CORNERS[task])
+    return start, a, b
+
+
+def two_demonstration(rng, task):
+    start, a, b = two_scene(rng, task)
+    target = a if task == "reach_a" else b
+    k, cap = rng.uniform(2.5, 3.5), rng.uniform(0.25, 0.32)
+    h, rows = list(start), []
+    for i in range(400):
+        v = clamp_speed([k * (target[0] - h[0]), k * (target[1] - h[1])], cap)
+        v = [c + rng.gauss(0.0, 0.003) for c in v]
+        rows.append((i * DT, list(h), v))
+        h = [h[j] + v[j] * DT for j in range(2)]
+    return start, a, b, rows
+
+
+def write_two_csv(path, demos):
+    with open(path, "w") as f:
+        f.write("demo,t,hand_x,hand_y,start_x,start_y,base_x,base_y,a_x,a_y,b_x,b_y,vel_x,vel_y\n")
+        for label, (start, a, b, rows) in demos:
+            for t, h, v in rows:
+                vals = [t] + h + start + [0.0, 0.0] + a + b + v
+                f.write(label + "," + ",".join(repr(float(x)) for x in vals) + "\n")
+
+
 class Listener:
     """The task_state_t stream (hand positions per episode) on the private URL."""
 
@@ -137,7 +181,7 @@ class Listener:
         s = self.types.task_state_t.decode(data)
         with self.lock:
             self.latest = s
-            self.episodes.setdefault(s.episode_id, []).append(tuple(s.position[0:3]))
+            self.episodes.setdefault(s.episode_id, []).append(tuple(s.position[0:s.dim]))
             self.lock.notify_all()
 
     def on_status(self, channel, data):
@@ -163,11 +207,21 @@ class Listener:
         m.start, m.object = list(start), list(cup)
         self.lc.publish("ILOGMR_TASK_RESET", m.encode())
 
+    def reset_points(self, points, dim):
+        """task_reset_t: every point in the space's order (the hand's entry is the start)."""
+        m = self.types.task_reset_t()
+        m.utime = int(time.time() * 1e6)
+        m.dim, m.num_points = dim, len(points)
+        flat = [c for p in points for c in p]
+        m.position = flat + [0.0] * (24 - len(flat))
+        self.lc.publish("ILOGMR_TASK_SCENE", m.encode())
+
 
 def main():
     global START_H, REGION_H
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--build", default="build", help="build tree (bin/, gen/python)")
+    ap.add_argument("--scene", choices=("hand3d", "two_objects"), default="hand3d", help="the scene and its tasks")
     ap.add_argument("--runs", type=int, default=10, help="in-area reproductions per task")
     ap.add_argument("--demos", type=int, default=5, help="demonstrations per task")
     ap.add_argument("--seed", type=int, default=1, help="demonstrations' seed (reproductions: seed + 1000)")
@@ -183,7 +237,9 @@ def main():
     root = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
     sys.path.insert(0, os.path.join(args.build, "gen", "python"))
     import ilogmr as types  # the generated LCM types (build/gen/python)
-    space = os.path.join(root, "src", "protocol", "task_spaces", "hand3d.json")
+    space = os.path.join(root, "src", "protocol", "task_spaces", args.scene + ".json")
+    two = args.scene == "two_objects"
+    tasks = ("reach_a", "reach_b") if two else ("reach", "circle")
     bindir = os.path.join(args.build, "bin")
     out = args.out or tempfile.mkdtemp(prefix="ilogmr-hand3d-")
     os.makedirs(out, exist_ok=True)
@@ -192,10 +248,10 @@ def main():
     rng = random.Random(args.seed)
     demos = []
     for i in range(args.demos):  # interleaved, unlabelled in the store (the label is the CSV's demo column)
-        for task in ("reach", "circle"):
-            demos.append(("%s%d" % (task, i + 1), demonstration(rng, task)))
+        for task in tasks:
+            demos.append(("%s%d" % (task, i + 1), (two_demonstration if two else demonstration)(rng, task)))
     csv, store = os.path.join(out, "demos.csv"), os.path.join(out, "store.db")
-    write_csv(csv, demos)
+    (write_two_csv if two else write_csv)(csv, demos)
     if os.path.exists(store):
         os.remove(store)
     subprocess.run([os.path.join(bindir, "ilogmr-recorder"), "--store", store, "--task-space", space, "import",
@@ -204,7 +260,8 @@ def main():
     procs = []
     logs = [open(os.path.join(out, n), "w") for n in ("sim3d.log", "controller.log")]
     try:
-        procs.append(subprocess.Popen([os.path.join(bindir, "ilogmr-sim3d"), "--url", url, "--lockstep"],
+        procs.append(subprocess.Popen([os.path.join(bindir, "ilogmr-sim3d"), "--url", url, "--lockstep",
+                                       "--task-space", space] + (["--start", "0,0.75,0"] if two else []),
                                       stdout=logs[0], stderr=logs[0]))
         procs.append(subprocess.Popen([os.path.join(bindir, "ilogmr-controller"), "--url", url, "--task-space", space,
                                        "--store", store, "--lockstep", "--mode", "reproduce", "--watchdog-ms", "2000"] + args.controller_arg,
@@ -213,19 +270,29 @@ def main():
         if not bus.wait(lambda: bus.latest is not None and bus.latest.seq > 20, 60):
             raise SystemExit("task_space_runner: no states from ilogmr-sim3d on " + url)
         rrng = random.Random(args.seed + 1000)
-        results = {"reach": [], "circle": []}
+        results = {t: [] for t in tasks}
         for run in range(args.runs):
-            for task in ("reach", "circle"):
-                start, cup = draw_scene(rrng, task)
+            for task in tasks:
                 with bus.lock:
                     episode = bus.latest.episode_id + 1
-                bus.reset(start, cup)
-                if not bus.wait(lambda: len(bus.episodes.get(episode, [])) >= STEPS[task], 120):
+                if two:
+                    start, a, b = two_scene(rrng, task)
+                    bus.reset_points([start, start, [0.0, 0.0], a, b], 2)
+                else:
+                    start, cup = draw_scene(rrng, task)
+                    bus.reset(start, cup)
+                steps = 450 if two else STEPS[task]
+                if not bus.wait(lambda: len(bus.episodes.get(episode, [])) >= steps, 120):
                     raise SystemExit("task_space_runner: episode %d did not complete (see %s)" % (episode, out))
                 with bus.lock:
-                    path = bus.episodes[episode][:STEPS[task]]
+                    path = bus.episodes[episode][:steps]
                     w = bus.weights.get(episode, [])
-                ok, figures = success(task, start, cup, path)
+                if two:
+                    cup = a if task == "reach_a" else b  # the reached object
+                    final = math.dist(path[-1], cup)
+                    ok, figures = final < 0.03, {"final_distance": final}
+                else:
+                    ok, figures = success(task, start, cup, path)
                 # The framing weights (hand-start, hand-robot, hand-cup) averaged over the episode's statuses.
                 figures["framing_weights"] = [sum(x[f] for x in w) / len(w) for f in range(len(w[0]))] if w else []
                 results[task].append({"ok": ok, "start": start, "cup": cup, **figures, "path": path[::10]})
@@ -241,12 +308,14 @@ def main():
         for f in logs:
             f.close()
 
-    print("hand3d: %d demonstrations per task (seed %d), %d in-area reproductions per task, through ilogmr-sim3d "
+    print(args.scene + ": %d demonstrations per task (seed %d), %d in-area reproductions per task, through ilogmr-sim3d "
           "+ ilogmr-controller over %s" % (args.demos, args.seed, args.runs, url))
     print("| task (frame) | in-area success | figure (mean over runs) | mean weight of its framing |")
     print("|---|---|---|---|")
     worst = 1.0
-    for task, frame, key, f in (("reach", "hand-cup", "final_distance", 2), ("circle", "hand-start", "shape_error", 0)):
+    rows = ((("reach_a", "hand-a", "final_distance", 2), ("reach_b", "hand-b", "final_distance", 3)) if two else
+            (("reach", "hand-cup", "final_distance", 2), ("circle", "hand-start", "shape_error", 0)))
+    for task, frame, key, f in rows:
         r = results[task]
         rate = sum(x["ok"] for x in r) / len(r)
         worst = min(worst, rate)
