@@ -218,7 +218,8 @@ int main(int argc, char** argv) {
   CLI::App app{
       "ilogmr-sim3d: a 3-D kinematic hand (a point following task_command_t velocities with a speed limit)\n"
       "publishing task_state_t (hand, start, base, object) on ILOGMR_TASK_STATE; scene3d_reset_t on\n"
-      "ILOGMR_TASK_RESET moves the hand to a start and places the object. SIGINT/SIGTERM stop (exit 0).",
+      "ILOGMR_TASK_RESET moves the hand to a start and places the object; task_reset_t on ILOGMR_TASK_SCENE\n"
+      "places every point of any 2-D or 3-D --task-space (e.g. two_objects.json). SIGINT/SIGTERM stop (exit 0).",
       "ilogmr-sim3d"};
   std::string url = ilogmr::channels::kDefaultUrl;
   std::string space_file = std::string(ILOGMR_TASK_SPACES_DIR) + "/hand3d.json";
