@@ -1,7 +1,10 @@
 """The demonstration store's on-disk layout (src/store/demo_store.cpp), for tests that write or damage a
 store directly with sqlite3: the per-demonstration checksum and the sample record size."""
 
-RECORD_BYTES = 88  # one sample: int64 utime [us], float64 state[8], float64 velocity[2], little-endian
+# One sample of the arm's space, little-endian: schema 2 (since issue 16) int64 utime [us], float64 hand[2],
+# start[2], base[2], object[2] [m], velocity[2] [m/s]; schema 1 int64 utime, float64 state[8], velocity[2].
+# Both 88 bytes. Another task space: 8 + 8 * (num_points * dim + dim).
+RECORD_BYTES = 88
 
 
 def checksum(blob):
