@@ -16,12 +16,60 @@
 #include "controller/stop_signals.hpp"
 #include "ilogmr/controller_mode_t.hpp"
 #include "ilogmr/controller_status_t.hpp"
+#include "ilogmr/task_command_t.hpp"
 #include "ilogmr/velocity_command_t.hpp"
 #include "protocol/channels.hpp"
 #include "protocol/clock.hpp"
 #include "store/demo_store.hpp"
 
 namespace ilogmr::controller {
+
+namespace {
+
+// Whether the store exists; a missing one is an error unless allow_missing (then `note`).
+bool store_exists(const std::string& path, bool allow_missing, LoadedDemos& out) {
+  std::error_code ec;
+  const bool exists = std::filesystem::exists(path, ec);
+  if (ec) throw store::StoreError(path + ": cannot check the store file: " + ec.message());
+  if (exists) return true;
+  if (!allow_missing) {
+    throw store::StoreError(path +
+                            ": no such store (file does not exist; --allow-empty-store starts with "
+                            "no demonstrations, --no-store without a store)");
+  }
+  out.note = "no demonstration store at " + path + ": starting with no demonstrations (--allow-empty-store)";
+  return false;
+}
+
+}  // namespace
+
+LoadedDemos load_demos(const std::string& path, std::size_t capacity, bool allow_missing,
+                       const task::TaskSpace& space) {
+  LoadedDemos out;
+  if (!store_exists(path, allow_missing, out)) return out;
+  const store::DemoStore st(path, /*read_only=*/true, space);
+  std::int64_t recorded = 0;
+  for (const store::DemoInfo& info : st.list()) recorded += std::max<std::int64_t>(info.num_samples, 0);
+  if (recorded > static_cast<std::int64_t>(capacity)) {
+    throw store::StoreError(path + ": holds " + std::to_string(recorded) +
+                            " samples, more than the model's capacity of " + std::to_string(capacity) +
+                            " (--capacity)");
+  }
+  const auto sx = static_cast<std::size_t>(space.state_dim());
+  std::vector<double> x(sx);
+  for (auto& [info, samples] : st.load_all_points()) {
+    Demo d;
+    d.id = info.id;
+    for (const store::PointSample& p : samples) {
+      space.make_state(p.position.data(), x.data());
+      d.xs.insert(d.xs.end(), x.begin(), x.end());
+      d.ys.insert(d.ys.end(), p.velocity.begin(), p.velocity.begin() + space.dim);
+    }
+    out.samples += static_cast<std::int64_t>(samples.size());
+    out.demos.push_back(std::move(d));
+  }
+  return out;
+}
 
 LoadedDemos load_demos(const std::string& path, std::size_t capacity, bool allow_missing) {
   LoadedDemos out;
@@ -56,7 +104,7 @@ LoadedDemos load_demos(const std::string& path, std::size_t capacity, bool allow
                               std::to_string(info.num_samples));
     }
     out.samples += static_cast<std::int64_t>(samples.size());
-    out.demos.push_back(Demo{info.id, std::move(samples)});
+    out.demos.push_back(Demo{info.id, std::move(samples), {}, {}});
   }
   return out;
 }
@@ -96,13 +144,33 @@ void LoadingBeacon::stop(bool final_command) {
   bus_.reset();
 }
 
-void LoadingBeacon::publish_shutdown() {
-  if (config_.initial_mode == controller_mode_t::TEACH) return;
+namespace {
+
+// A zero command with these flags on the configuration's command channel: velocity_command_t on
+// the arm's, task_command_t of the space's dim on the generic path's.
+int publish_zero(lcm::LCM& lcm, const ControllerConfig& c, std::int32_t flags) {
+  if (c.generic) {
+    task_command_t cmd{};
+    cmd.dim = c.command_dim();
+    cmd.state_seq = -1;
+    cmd.flags = flags;
+    cmd.utime = wall_utime();
+    return lcm.publish(channels::kTaskCommand, &cmd);
+  }
   velocity_command_t cmd{};
   cmd.state_seq = -1;
-  cmd.flags = velocity_command_t::FLAG_SHUTDOWN;
+  cmd.flags = flags;
   cmd.utime = wall_utime();
-  if (bus_->lcm.publish(channels::kCommand, &cmd) == 0) published_.fetch_add(1, std::memory_order_relaxed);
+  return lcm.publish(channels::kCommand, &cmd);
+}
+
+}  // namespace
+
+void LoadingBeacon::publish_shutdown() {
+  if (config_.initial_mode == controller_mode_t::TEACH) return;
+  if (publish_zero(bus_->lcm, config_, velocity_command_t::FLAG_SHUTDOWN) == 0) {
+    published_.fetch_add(1, std::memory_order_relaxed);
+  }
 }
 
 void LoadingBeacon::run() {
@@ -114,8 +182,6 @@ void LoadingBeacon::run() {
   const auto publish = [this](const std::string& channel, const auto& msg) {
     if (bus_->lcm.publish(channel, &msg) == 0) published_.fetch_add(1, std::memory_order_relaxed);
   };
-  velocity_command_t cmd{};
-  cmd.state_seq = -1;
   controller_status_t st{};
   st.mode = controller_mode_t::LOADING;
   st.stale = 1;
@@ -123,9 +189,9 @@ void LoadingBeacon::run() {
   while (!stop_.load(std::memory_order_acquire)) {
     const std::int64_t now = monotonic_ns();
     if (commands && now >= next_command) {
-      cmd.flags = velocity_command_t::FLAG_NO_DATA;
-      cmd.utime = wall_utime();
-      publish(channels::kCommand, cmd);
+      if (publish_zero(bus_->lcm, config_, velocity_command_t::FLAG_NO_DATA) == 0) {
+        published_.fetch_add(1, std::memory_order_relaxed);
+      }
       ++sent;
       next_command = std::max(next_command + command_period, now);
     }

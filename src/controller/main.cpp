@@ -81,7 +81,9 @@ int main(int argc, char** argv) {
   } else {
     try {
       if (!config.quiet) std::cerr << kName << ": loading demonstrations from " << config.store_path << " ...\n";
-      loaded = ctl::load_demos(config.store_path, config.model.capacity, config.allow_empty_store);
+      loaded = config.generic
+                   ? ctl::load_demos(config.store_path, config.model.capacity, config.allow_empty_store, config.space)
+                   : ctl::load_demos(config.store_path, config.model.capacity, config.allow_empty_store);
     } catch (const ilogmr::store::StoreError& e) {
       std::cerr << kName << ": error: cannot use the demonstration store: " << e.what() << "\n";
       return kExitStore;

@@ -87,6 +87,11 @@ struct CommitReport {
 //! Returns how many samples were published.
 std::int64_t publish_samples(lcm::LCM& lcm, std::int64_t demo_id, const std::vector<store::Sample>& samples,
                              double rate_hz, std::int64_t source_id);
+//! publish_samples for a task space's demonstration: COMMITTED (twice), then one task_sample_t
+//! per sample on channels::kTaskSample (points and the dim-sized velocity). Returns the count published.
+std::int64_t publish_point_samples(lcm::LCM& lcm, std::int64_t demo_id, const task::TaskSpace& space,
+                                   const std::vector<store::PointSample>& samples, double rate_hz,
+                                   std::int64_t source_id);
 //! A random 64-bit instance id, never 0.
 std::int64_t draw_instance_id();
 
