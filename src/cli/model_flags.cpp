@@ -38,6 +38,13 @@ void add_model_flags(CLI::App& app, Options& o) {
   app.add_option("--framing-weight-power", o.framing_weight_power,
                  "w_f = (1 / (0.001 + E_f))^power (1: the paper's formula)")
       ->capture_default_str();
+  app.add_flag("--goal-consistency,!--no-goal-consistency", o.goal_consistency,
+               "Weigh each framing also by how alike its local demonstrations end in it: w_f x (1 / (floor + "
+               "goal spread))^2 (--no-goal-consistency: the paper's E_f alone)")
+      ->default_str(o.goal_consistency ? "true" : "false");
+  app.add_option("--framing-goal-floor", o.framing_goal_floor,
+                 "Floor of the goal spread [standardized units]: goals closer than this count as one")
+      ->capture_default_str();
   app.add_option("--em-max-iterations", o.em_max_iterations, "EM iteration cap when EM starts from k-means++")
       ->capture_default_str();
   app.add_option("--em-max-iterations-warm", o.em_max_iterations_warm,

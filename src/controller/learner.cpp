@@ -50,7 +50,7 @@ Learner::Learner(const Options& options, std::vector<Demo> demos, std::size_t ma
   auto model = std::make_unique<Model>(options_);  // throws std::invalid_argument
   for (const auto& [id, e] : demos_map_) {
     for (const auto& [index, xy] : e.samples) {
-      const Status s = model->insert(xy.first.data(), xy.second.data());
+      const Status s = model->insert(xy.first.data(), xy.second.data(), id);
       if (s != Status::kOk) {
         throw std::runtime_error("demonstration " + std::to_string(id) + " sample " + std::to_string(index) +
                                  " refused by the model: " + to_string(s));
@@ -256,7 +256,7 @@ void Learner::process(std::vector<Item>& batch) {
       continue;
     }
     if (!rebuild) {
-      const Status st = writer_->insert(x.data(), y.data());
+      const Status st = writer_->insert(x.data(), y.data(), s.demo_id);
       if (st != Status::kOk) {
         model_refused_.fetch_add(1, std::memory_order_relaxed);
         continue;
@@ -279,7 +279,7 @@ std::unique_ptr<Model> Learner::build_model() {
   for (auto demo = demos_map_.begin(); demo != demos_map_.end();) {
     auto& samples = demo->second.samples;
     for (auto s = samples.begin(); s != samples.end();) {
-      if (model->insert(s->second.first.data(), s->second.second.data()) == Status::kOk) {
+      if (model->insert(s->second.first.data(), s->second.second.data(), demo->first) == Status::kOk) {
         ++s;
       } else {
         model_refused_.fetch_add(1, std::memory_order_relaxed);

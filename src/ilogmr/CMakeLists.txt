@@ -9,6 +9,7 @@ add_library(ilogmr_core STATIC
   gmm.cpp
   gmr.cpp
   local_model.cpp
+  demonstrations.cpp
   model.cpp)
 add_library(ilogmr::core ALIAS ilogmr_core)
 set_target_properties(ilogmr_core PROPERTIES EXPORT_NAME core OUTPUT_NAME ilogmr_core)

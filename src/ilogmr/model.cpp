@@ -7,6 +7,7 @@
 #include <numeric>
 #include <stdexcept>
 
+#include "ilogmr/demonstrations.hpp"
 #include "ilogmr/gmm.hpp"
 #include "ilogmr/gmr.hpp"
 #include "ilogmr/local_model.hpp"
@@ -99,6 +100,7 @@ struct Model::Impl {
         od(opt.output_dim),
         jd(opt.state_dim + opt.output_dim),
         store(jd, opt.capacity),
+        demos(opt.capacity),
         welford(jd),
         published(jd),
         index(store, framings),
@@ -139,12 +141,13 @@ struct Model::Impl {
     return conditioned;
   }
 
-  Status insert_one(const double* x, const double* y) {
+  Status insert_one(const double* x, const double* y, std::int64_t demonstration) {
     if (x == nullptr || y == nullptr || !all_finite(x, sd) || !all_finite(y, od)) return Status::kInvalidInput;
     std::array<double, kMaxJointDim> row{};
     std::copy(x, x + sd, row.begin());
     std::copy(y, y + od, row.begin() + sd);
     if (!store.append_unpublished(row.data())) return Status::kStoreFull;
+    demos.append(store.written() - 1, demonstration);
     index.append(row.data());
     welford.add(row.data());
     published.publish(welford);  // the reader's visible prefix is the statistics' count
@@ -174,6 +177,8 @@ struct Model::Impl {
   bool fit_and_regress(int f, FramingResult& fr);
   bool framing_error(int f, const Query& q, FramingResult& fr);
   void weigh(int f, const Query& q, FramingResult& fr);
+  bool goal_spread(int f, double& spread) const;
+  void apply_goal_consistency(Prediction& out) const;
   Status blend(Prediction& out) const;
 
   Options opt;
@@ -184,6 +189,7 @@ struct Model::Impl {
   std::vector<int> dx;                              // per framing: dimensions its GMR conditions on
   EmOptions em;
   SampleStore store;
+  DemoIndex demos;
   Standardizer welford;
   PublishedStatistics published;
   NeighborIndex index;
@@ -216,6 +222,7 @@ Status Model::Impl::predict(const double* xq, int only, Prediction& out) {
         continue;
       weigh(f, q, fr);
     }
+    if (q.want_error && opt.goal_consistency) apply_goal_consistency(out);
     s = blend(out);
   }
   out.compute_us = std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count();
@@ -360,6 +367,54 @@ void Model::Impl::weigh(int f, const Query& q, FramingResult& fr) {
   if (!fr.ok) fr.weight = 0.0;
 }
 
+// s_f of framing f: the RMS spread, in its conditioning dimensions (standardized), of the goals of
+// its local points' demonstrations (the newest sample of each point's demonstration that this
+// prediction sees), each point counting once. False when the local set holds one demonstration.
+bool Model::Impl::goal_spread(int f, double& spread) const {
+  const std::size_t fu = ix(f);
+  const int cnt = ws.knn_count[fu];
+  const std::uint32_t* rows = ws.knn_index.data() + fu * ix(opt.num_neighbors);
+  const int* pf = perm[fu].data();
+  const int nd = dx[fu];
+  const std::size_t visible = ws.stats.count;
+  if (cnt < 2) return false;
+  bool several = false;
+  std::array<double, kMaxStateDim> mean{};
+  for (int j = 0; j < cnt; ++j) {
+    several = several || demos.slot(rows[j]) != demos.slot(rows[0]);
+    const double* g = store.row(demos.last_row(rows[j], visible));
+    for (int r = 0; r < nd; ++r) mean[ix(r)] += g[pf[r]] / ws.stats.scale[ix(pf[r])];
+  }
+  if (!several) return false;
+  for (int r = 0; r < nd; ++r) mean[ix(r)] /= cnt;
+  double ss = 0.0;
+  for (int j = 0; j < cnt; ++j) {
+    const double* g = store.row(demos.last_row(rows[j], visible));
+    for (int r = 0; r < nd; ++r) {
+      const double d = g[pf[r]] / ws.stats.scale[ix(pf[r])] - mean[ix(r)];
+      ss += d * d;
+    }
+  }
+  spread = std::sqrt(ss / cnt);
+  return std::isfinite(spread);
+}
+
+// The goal factor (Options::goal_consistency): w_f *= (1 / (framing_goal_floor + s_f))^2 for every
+// usable framing, or for none when some framing's local set holds a single demonstration (its s_f
+// would be 0 without evidence of agreement).
+void Model::Impl::apply_goal_consistency(Prediction& out) const {
+  std::array<double, kMaxFramings> s{};
+  for (int f = 0; f < nf; ++f)
+    if (out.framings[ix(f)].ok && !goal_spread(f, s[ix(f)])) return;
+  for (int f = 0; f < nf; ++f) {
+    FramingResult& fr = out.framings[ix(f)];
+    if (!fr.ok) continue;
+    fr.goal_spread = s[ix(f)];
+    const double g = opt.framing_goal_floor + s[ix(f)];
+    fr.weight /= g * g;
+  }
+}
+
 // Step vii: mean = sum(w_f y_f) / sum(w_f) over the usable framings, the covariance
 // weight-averaged the same way (raw units); the weights normalised.
 Status Model::Impl::blend(Prediction& out) const {
@@ -392,19 +447,20 @@ Status Model::Impl::blend(Prediction& out) const {
 Model::Model(const Options& options) : impl_(new Impl(options)) {}
 Model::~Model() = default;
 
-Status Model::insert(const double* x, const double* y) {
-  const Status s = impl_->insert_one(x, y);
+Status Model::insert(const double* x, const double* y, std::int64_t demonstration) {
+  const Status s = impl_->insert_one(x, y, demonstration);
   if (s == Status::kOk) impl_->maybe_rebuild();
   return s;
 }
 
-Status Model::insert_batch(const double* xs, const double* ys, std::size_t count, std::size_t* inserted) {
+Status Model::insert_batch(const double* xs, const double* ys, std::size_t count, std::size_t* inserted,
+                           std::int64_t demonstration) {
   std::size_t ok = 0;
   Status result = Status::kOk;
   const std::size_t sd = ix(impl_->sd);
   const std::size_t od = ix(impl_->od);
   for (std::size_t i = 0; i < count; ++i) {
-    const Status s = impl_->insert_one(xs + i * sd, ys + i * od);
+    const Status s = impl_->insert_one(xs + i * sd, ys + i * od, demonstration);
     if (s == Status::kOk) {
       ++ok;
     } else {

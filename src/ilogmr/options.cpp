@@ -97,6 +97,8 @@ void check_weights_and_store(const Options& o) {
   if (o.framing_error_memory < 0) fail("framing_error_memory", ">= 0" + got(o.framing_error_memory));
   if (!(o.framing_weight_power > 0.0) || !std::isfinite(o.framing_weight_power))
     fail("framing_weight_power", "finite and > 0" + got(o.framing_weight_power));
+  if (!(o.framing_goal_floor > 0.0) || !std::isfinite(o.framing_goal_floor))
+    fail("framing_goal_floor", "finite and > 0" + got(o.framing_goal_floor));
   if (o.capacity < 1 || o.capacity > static_cast<std::size_t>(std::numeric_limits<std::uint32_t>::max()))
     fail("capacity", "in [1, 2^32 - 1]" + got(o.capacity));
   if (o.brute_force_tail < 0) fail("brute_force_tail", ">= 0" + got(o.brute_force_tail));

@@ -116,15 +116,15 @@ class PyModel {
  public:
   explicit PyModel(const ilogmr::Options& o) : model_(o) {}
 
-  void insert(const py::object& x, const py::object& y) {
+  void insert(const py::object& x, const py::object& y, std::int64_t demonstration) {
     const Array xa = vector_arg(x, dims().state_dim, "x");
     const Array ya = vector_arg(y, dims().output_dim, "y");
     std::lock_guard<std::mutex> lock(writer_);
-    const ilogmr::Status s = model_.insert(xa.data(), ya.data());
+    const ilogmr::Status s = model_.insert(xa.data(), ya.data(), demonstration);
     if (s != ilogmr::Status::kOk) throw StatusError("Model.insert", s);
   }
 
-  std::size_t insert_batch(const py::object& xs, const py::object& ys) {
+  std::size_t insert_batch(const py::object& xs, const py::object& ys, std::int64_t demonstration) {
     const Array xa = matrix_arg(xs, dims().state_dim, "X");
     const Array ya = matrix_arg(ys, dims().output_dim, "Y");
     if (xa.shape(0) != ya.shape(0)) {
@@ -136,7 +136,7 @@ class PyModel {
     {
       py::gil_scoped_release release;
       std::lock_guard<std::mutex> lock(writer_);
-      s = model_.insert_batch(xa.data(), ya.data(), static_cast<std::size_t>(xa.shape(0)), &inserted);
+      s = model_.insert_batch(xa.data(), ya.data(), static_cast<std::size_t>(xa.shape(0)), &inserted, demonstration);
     }
     if (s != ilogmr::Status::kOk) {
       throw StatusError(
@@ -246,6 +246,8 @@ void bind_options(py::module_& m) {
   field(cls, "framing_error_memory", &ilogmr::Options::framing_error_memory, "predictions averaged in E_f");
   field(cls, "framing_error_floor", &ilogmr::Options::framing_error_floor, "w_f = (1 / (floor + E_f))^power");
   field(cls, "framing_weight_power", &ilogmr::Options::framing_weight_power, "the power of w_f");
+  field(cls, "goal_consistency", &ilogmr::Options::goal_consistency, "weigh framings by their demonstrations' goals");
+  field(cls, "framing_goal_floor", &ilogmr::Options::framing_goal_floor, "floor of the goal spread, standardized");
   field(cls, "capacity", &ilogmr::Options::capacity, "most samples stored");
   field(cls, "brute_force_tail", &ilogmr::Options::brute_force_tail, "newest samples scanned before a rebuild");
   field(cls, "compute_single_framing_error", &ilogmr::Options::compute_single_framing_error,
@@ -287,8 +289,9 @@ void bind_model(py::module_& m) {
       .def_readonly("compute_us", &PyPrediction::compute_us);
   py::class_<PyModel>(m, "Model", "ilogmr::Model: insert samples any time, predict at a state")
       .def(py::init<const ilogmr::Options&>(), py::arg("options"), "validates the options (ValueError)")
-      .def("insert", &PyModel::insert, py::arg("x"), py::arg("y"), "stores one sample")
-      .def("insert_batch", &PyModel::insert_batch, py::arg("X"), py::arg("Y"),
+      .def("insert", &PyModel::insert, py::arg("x"), py::arg("y"), py::arg("demonstration") = 0,
+           "stores one sample of a demonstration (an id shared by its samples)")
+      .def("insert_batch", &PyModel::insert_batch, py::arg("X"), py::arg("Y"), py::arg("demonstration") = 0,
            "stores rows of X (n, state_dim) and Y (n, output_dim); returns the count stored (GIL released)")
       .def("predict", &PyModel::predict, py::arg("x"), "Prediction at x (GIL released)")
       .def("predict_batch", &PyModel::predict_batch, py::arg("X"),

@@ -167,8 +167,10 @@ void run_task(int task, const Settings& s, Model& all, const std::vector<rollout
   }
   if (s.no_degradation) return;
   Model one(s.model);
-  for (const auto& d : demos)
-    if (d.task == task) one.insert_batch(d.xs.data(), d.ys.data(), d.ys.size() / 2);
+  for (std::size_t i = 0; i < demos.size(); ++i)
+    if (demos[i].task == task)
+      one.insert_batch(demos[i].xs.data(), demos[i].ys.data(), demos[i].ys.size() / 2, nullptr,
+                       static_cast<std::int64_t>(i));
   for (int i = 0; i < s.deg_runs && i < s.in_runs; ++i) {
     const auto& sc = scenes[static_cast<std::size_t>(i)];
     const rollout::Run r = rollout::rollout(one, sc.first, sc.second, spec);
@@ -225,7 +227,9 @@ int main(int argc, char** argv) {
         std::max(10, static_cast<int>(std::lround(kDurationFactor * dur / static_cast<double>(tr.size()) * kRateHz)));
   }
   Model all(s.model);
-  for (const auto& d : demos) all.insert_batch(d.xs.data(), d.ys.data(), d.ys.size() / 2);
+  for (std::size_t i = 0; i < demos.size(); ++i)  // each demonstration its own id (Options::goal_consistency)
+    all.insert_batch(demos[i].xs.data(), demos[i].ys.data(), demos[i].ys.size() / 2, nullptr,
+                     static_cast<std::int64_t>(i));
   const ilogmr::Options& o = s.model;
   std::printf(
       "store %zu samples; N=%d M=%d reg=%g conditioning=%s framings=%s framing-error-memory=%d "

@@ -30,6 +30,11 @@ struct FramingResult {
   //! src/ilogmr/README.md#deviation-resting-samples).
   //! -1 when not computed (a single framing, unless Options::compute_single_framing_error).
   double error = 0.0;
+  //! [standardized units] s_f, the RMS spread of the local set's demonstration goals (each
+  //! sample's demonstration's newest visible sample) in the framing's conditioning dimensions;
+  //! -1 when not computed (Options::goal_consistency off, one framing, or a local set of one
+  //! demonstration in some framing: then no framing's weight has the goal factor).
+  double goal_spread = -1.0;
   double weight = 0.0;        //!< [-] normalised w_f / sum(w) (1 for a lone framing)
   int neighbors = 0;          //!< [-] points in the local set (min(N, size))
   int em_iterations = 0;      //!< [-] EM iterations run
@@ -70,14 +75,18 @@ class Model {
   Model(const Model&) = delete;
   Model& operator=(const Model&) = delete;
 
-  //! Stores one sample (x: state_dim values, y: output_dim values). Rejects NaN/Inf with
-  //! kInvalidInput. Usable by the next predict(). Writer thread; may allocate.
-  Status insert(const double* x, const double* y);
+  //! Stores one sample (x: state_dim values, y: output_dim values) of demonstration
+  //! `demonstration` (any id; the samples of one demonstration share it, in their order; see
+  //! Options::goal_consistency). Rejects NaN/Inf with kInvalidInput. Usable by the next
+  //! predict(). Writer thread; may allocate.
+  Status insert(const double* x, const double* y, std::int64_t demonstration = 0);
 
   //! Stores `count` samples (xs: count x state_dim, ys: count x output_dim, row-major) and
   //! rebuilds the neighbour trees once at the end. Invalid samples are skipped; returns the
-  //! first non-ok status (kStoreFull stops). inserted (nullable): samples stored. Writer thread.
-  Status insert_batch(const double* xs, const double* ys, std::size_t count, std::size_t* inserted = nullptr);
+  //! first non-ok status (kStoreFull stops). inserted (nullable): samples stored. All samples
+  //! belong to demonstration `demonstration` (as insert()). Writer thread.
+  Status insert_batch(const double* xs, const double* ys, std::size_t count, std::size_t* inserted = nullptr,
+                      std::int64_t demonstration = 0);
 
   //! Algorithm 1 steps i-vii at x_q (state_dim values). Reader thread; never allocates.
   Status predict(const double* x_query, Prediction& out);

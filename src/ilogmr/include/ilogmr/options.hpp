@@ -76,6 +76,14 @@ struct Options {
   //! [-] the power of w_f above. Default 2 (the paper: 1).
   //! DEVIATION from the paper, see src/ilogmr/README.md#deviation-weight-power
   double framing_weight_power = 2.0;
+  //! Multiply each framing's weight by (1 / (framing_goal_floor + s_f))^2, s_f the spread of the
+  //! goals (last samples) of the demonstrations in its local set, in its conditioning dimensions:
+  //! a framing is relevant where the demonstrations end alike in it. Needs demonstration ids
+  //! (Model::insert); with one id for every sample it changes nothing. Default true.
+  //! DEVIATION from the paper, see src/ilogmr/README.md#goal-consistency
+  bool goal_consistency = true;
+  //! [standardized units] the floor of s_f above: goals closer than this count as one. Default 0.01.
+  double framing_goal_floor = 0.01;
   //! [samples] maximum samples stored; the store never reallocates. Default 2^20.
   std::size_t capacity = 1u << 20;
   //! [samples] newest samples searched by brute force before the trees are rebuilt. Default 1024.
