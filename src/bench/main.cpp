@@ -195,7 +195,9 @@ void write_export(const char* name, const bench::Dataset& train, const Export& e
     << "\nem_max_iterations_warm=" << o.em_max_iterations_warm << "\nem_tolerance=" << o.em_tolerance
     << "\ncovariance_regularization=" << o.covariance_regularization << "\nwarm_start=" << o.warm_start
     << "\nframing_error_memory=" << o.framing_error_memory << "\nframing_error_floor=" << o.framing_error_floor
-    << "\nframing_weight_power=" << o.framing_weight_power << "\nframings=";
+    << "\nframing_weight_power=" << o.framing_weight_power << "\nkmeans_iterations=" << o.kmeans_iterations
+    << "\nseed=" << o.seed << "\nconditioning=" << (o.conditioning == ilogmr::Conditioning::kAllDims ? "all" : "own")
+    << "\ncompute_single_framing_error=" << o.compute_single_framing_error << "\nframings=";
   const auto fr = o.effective_framings();
   for (std::size_t f = 0; f < fr.size(); ++f)
     for (std::size_t j = 0; j < fr[f].size(); ++j)

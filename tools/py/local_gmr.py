@@ -26,6 +26,7 @@ import sys  # noqa: E402
 import time  # noqa: E402
 
 import numpy as np  # noqa: E402
+from scipy.linalg import solve_triangular  # noqa: E402
 from scipy.spatial import cKDTree  # noqa: E402
 from sklearn.mixture import GaussianMixture  # noqa: E402
 
@@ -153,6 +154,284 @@ class LocalGMR:
             if progress is not None:
                 progress(i + 1, len(Xq))
         return out, times
+
+
+# ---------------------------------------------------------------------------------------------
+# ilogmr's algorithm itself (src/ilogmr/gmm.cpp, gmr.cpp, model.cpp, local_model.cpp), step for
+# step in NumPy, for tools/bench-peers: the same standardization (population statistics, the
+# 1e-9 constant-dimension rule), the same neighbour sets (sorted by stored row), the same
+# SplitMix64 k-means++ seeding, Lloyd passes and hard M-step, the same EM (E-step, then the
+# tolerance test, then the M-step; the caps; the 1e-8 n mass floor; the factorization's diagonal
+# boosts), the GMR through the Cholesky factor, E_f, its memory and the weights, and the blend.
+# A cold start on every call (ilogmr's warm start off): each call's mixture is independent of the
+# previous calls. The results differ from ilogmr's in the last bits only (summation order).
+
+_MASK64 = (1 << 64) - 1
+_LOG2PI = 1.8378770664093454835606594728112
+
+
+class SplitMix64:
+    """ilogmr::SplitMix64 (src/ilogmr/gmm.hpp)."""
+
+    def __init__(self, seed):
+        self.s = seed & _MASK64
+
+    def next(self):
+        self.s = (self.s + 0x9E3779B97F4A7C15) & _MASK64
+        z = self.s
+        z = ((z ^ (z >> 30)) * 0xBF58476D1CE4E5B9) & _MASK64
+        z = ((z ^ (z >> 27)) * 0x94D049BB133111EB) & _MASK64
+        return z ^ (z >> 31)
+
+    def uniform(self):
+        return float(self.next() >> 11) * 2.0 ** -53
+
+
+def standardization_scale(mean, var):
+    """ilogmr::standardization_scale per dimension (var: population variance)."""
+    sd = np.sqrt(np.where(var > 0, var, 0.0))
+    return np.where((sd > 1e-9 * (1.0 + np.abs(mean))) & np.isfinite(sd), sd, 1.0)
+
+
+class ExactGmm:
+    """ilogmr::Gmm: weights, means (m x d), covariances, Cholesky factors and their inverses."""
+
+    def __init__(self, d, m):
+        self.w = np.zeros(m)
+        self.active = np.zeros(m, bool)
+        self.mu = np.zeros((m, d))
+        self.cov = np.zeros((m, d, d))
+        self.L = np.zeros((m, d, d))
+        self.P = np.zeros((m, d, d))
+        self.hld = np.zeros(m)
+
+    def factorize(self, k, reg):
+        """Gmm::factorize: Cholesky with growing diagonal boosts (8 tries), L^-1."""
+        d = self.cov.shape[1]
+        boost, step = 0.0, max(reg, 1e-10)
+        for _ in range(8):
+            c = self.cov[k] + boost * np.eye(d) if boost > 0 else self.cov[k]
+            try:
+                L = np.linalg.cholesky(c)
+            except np.linalg.LinAlgError:
+                L = None
+            if L is not None:
+                h = np.log(np.diag(L)).sum()
+                if np.isfinite(h):
+                    if boost > 0:
+                        self.cov[k] = c
+                    self.L[k], self.hld[k] = L, h
+                    self.P[k] = solve_triangular(L, np.eye(d), lower=True)
+                    return bool(np.isfinite(self.P[k]).all())
+            boost = step if boost == 0.0 else boost * 100.0
+        return False
+
+    def factorize_all(self, reg):
+        for k in np.flatnonzero(self.active):
+            if not self.factorize(k, reg):
+                self.active[k], self.w[k] = False, 0.0
+        if not self.active.any():
+            return False
+        total = self.w[self.active].sum()
+        if not total > 0:
+            return False
+        self.w /= total
+        return True
+
+    def finite(self):
+        a = self.active
+        return bool(a.any() and (self.w[a] > 0).all() and np.isfinite(self.w[a]).all()
+                    and np.isfinite(self.mu[a]).all() and np.isfinite(self.cov[a]).all())
+
+
+def _m_step(Z, resp, reg, g):
+    """m_step_points: Z n x d, resp n x m."""
+    n, d = Z.shape
+    for k in np.flatnonzero(g.active):
+        r = resp[:, k]
+        nk = r.sum()
+        if not nk > 1e-8 * n:
+            g.active[k], g.w[k] = False, 0.0
+            continue
+        g.w[k] = nk
+        g.mu[k] = r @ Z / nk
+        c = (Z - g.mu[k]) * np.sqrt(r)[:, None]
+        g.cov[k] = c.T @ c / nk + reg * np.eye(d)
+    g.w[g.active] /= g.w[g.active].sum()
+
+
+def _e_step(Z, g):
+    """e_step_points: responsibilities (n x m) and the mean log-likelihood."""
+    n, d = Z.shape
+    logp = np.full((n, len(g.w)), -np.inf)
+    for k in np.flatnonzero(g.active):
+        u = Z @ g.P[k].T - g.P[k] @ g.mu[k]
+        logp[:, k] = -0.5 * d * _LOG2PI + np.log(g.w[k]) - g.hld[k] - 0.5 * (u * u).sum(1)
+    lse = logp[:, g.active].max(1)
+    resp = np.zeros_like(logp)
+    a = g.active
+    resp[:, a] = np.exp(np.maximum(logp[:, a] - lse[:, None], -700.0))
+    s = resp.sum(1)
+    resp /= s[:, None]
+    return resp, float((lse + np.log(s)).mean())
+
+
+def _kmeans_init(Z, m, seed, kiters, reg):
+    """kmeans_init: SplitMix64 k-means++ seeding, Lloyd passes, one hard M-step."""
+    n, d = Z.shape
+    rng = SplitMix64(seed)
+    centers = np.empty((m, d))
+    centers[0] = Z[rng.next() % n]
+    d2 = ((Z - centers[0]) ** 2).sum(1)
+    for c in range(1, m):
+        total = d2.sum()
+        pick = 0
+        if total > 0 and np.isfinite(total):
+            u = rng.uniform() * total
+            hit = np.flatnonzero((np.cumsum(d2) > u) & (d2 > 0))
+            pick = hit[0] if len(hit) else n - 1
+        centers[c] = Z[pick]
+        d2 = np.minimum(d2, ((Z - centers[c]) ** 2).sum(1))
+    assign = None
+    for it in range(kiters + 1):
+        dist = ((Z[:, None, :] - centers[None, :, :]) ** 2).sum(2)
+        new = dist.argmin(1)  # ties to the lower centre
+        changed = assign is None or (new != assign).any()
+        assign = new
+        if it == kiters or not changed:
+            break
+        for c in range(m):
+            if (assign == c).any():
+                centers[c] = Z[assign == c].mean(0)
+    g = ExactGmm(d, m)
+    cnt = np.bincount(assign, minlength=m)
+    g.active = cnt > 0
+    resp = np.zeros((n, m))
+    resp[np.arange(n), assign] = 1.0
+    _m_step(Z, resp, reg, g)
+    small = (cnt > 0) & (cnt <= d)
+    if small.any():
+        gvar = ((Z - Z.mean(0)) ** 2).sum(0) / n
+        for k in np.flatnonzero(small):
+            g.cov[k] = np.diag(gvar + reg)
+    return g
+
+
+def fit_gmm_cold(Z, m, cap, tol, kiters, reg, seed):
+    """fit_gmm without a warm start on the points Z (n x d): the mixture, or None (not valid)."""
+    g = _kmeans_init(Z, m, seed, kiters, reg)
+    if not g.factorize_all(reg):
+        return None
+    prev, it, ok = -np.inf, 0, False
+    while True:
+        resp, ll = _e_step(Z, g)
+        if not np.isfinite(ll):
+            break
+        if it > 0 and ll - prev < tol:
+            ok = True
+            break
+        prev = ll
+        _m_step(Z, resp, reg, g)
+        it += 1
+        if not g.factorize_all(reg):
+            break
+        if it >= cap:
+            ok = True
+            break
+    return g if ok and g.finite() else None
+
+
+def gmr_exact(g, X, dx, dy):
+    """gmr_predict / gmr_predict_fitted at the rows of X (n x >= dx): E[y | x] through each
+    component's Cholesky factor, u = L_xx^-1 (x - mu_x), E_k = mu_y + L_yx u (n x dy)."""
+    y0 = g.mu.shape[1] - dy
+    act = np.flatnonzero(g.active)
+    logh = np.empty((len(X), len(act)))
+    ek = np.empty((len(act), len(X), dy))
+    for j, k in enumerate(act):
+        L = g.L[k]
+        u = (X[:, :dx] - g.mu[k, :dx]) @ g.P[k][:dx, :dx].T
+        logh[:, j] = np.log(g.w[k]) - np.log(np.diag(L)[:dx]).sum() - 0.5 * (u * u).sum(1)
+        ek[j] = g.mu[k, y0:] + u @ L[y0:, :dx].T
+    h = np.exp(np.maximum(logh - logh.max(1, keepdims=True), -700.0))
+    h /= h.sum(1, keepdims=True)
+    return np.einsum("nk,knj->nj", h, ek)
+
+
+def mean_angle_error(pred, targ, min_norm):
+    """ilogmr::mean_angle_error (Kahan's 2 atan2(|u - v|, |u + v|)); pi/2 when nothing counts."""
+    tt, pp = (targ ** 2).sum(1), (pred ** 2).sum(1)
+    keep = tt > min_norm ** 2
+    if not keep.any():
+        return np.pi / 2
+    p, t = pred[keep], targ[keep]
+    ip = 1.0 / np.sqrt(np.where(pp[keep] > 0, pp[keep], 1.0))
+    u, v = p * ip[:, None], t / np.sqrt(tt[keep])[:, None]
+    a = 2.0 * np.arctan2(np.sqrt(((u - v) ** 2).sum(1)), np.sqrt(((u + v) ** 2).sum(1)))
+    return float(np.where(pp[keep] > 0, a, np.pi / 2).mean())
+
+
+class ExactModel:
+    """ilogmr::Model::predict with warm start off (Options' fields by name in cfg, a dict of
+    strings as ilogmr-bench --export writes them), on the stored joint rows `train` (n x sd+od)."""
+
+    def __init__(self, train, cfg):
+        self.sd, self.od = int(cfg["state_dim"]), int(cfg["output_dim"])
+        self.N, self.M = int(cfg["N"]), int(cfg["M"])
+        self.cap, self.tol = int(cfg["em_max_iterations"]), float(cfg["em_tolerance"])
+        self.kiters, self.reg = int(cfg["kmeans_iterations"]), float(cfg["covariance_regularization"])
+        self.seed = int(cfg["seed"])
+        self.memory_len, self.floor = int(cfg["framing_error_memory"]), float(cfg["framing_error_floor"])
+        self.power = float(cfg["framing_weight_power"])
+        framings = [[int(v) for v in f.split(",")] for f in cfg["framings"].split(";")]
+        if cfg.get("conditioning", "own") != "own":
+            raise ValueError("ExactModel: only Conditioning::kFramingOwnDims")
+        sd, od = self.sd, self.od
+        self.train = np.asarray(train, dtype=np.float64)
+        self.mean = self.train.mean(0)
+        self.scale = standardization_scale(self.mean, self.train.var(0))
+        self.Z = (self.train - self.mean) / self.scale
+        shared = [v for v in framings[0] if all(v in f for f in framings)] if len(framings) > 1 else []
+        self.fr = []
+        for f in framings:
+            own = [v for v in f if v not in shared]
+            perm = own + [v for v in range(sd) if v not in own] + list(range(sd, sd + od))
+            self.fr.append((cKDTree(self.Z[:, f]), f, len(own), np.array(perm)))
+        self.want_error = len(framings) > 1 or cfg.get("compute_single_framing_error", "0") == "1"
+        self.min_norm = 1e-3 * np.sqrt((self.scale[sd:] ** 2 + self.mean[sd:] ** 2).sum())
+        self.mem = [[0, 0.0] for _ in framings]  # Options::framing_error_memory: count, running mean
+
+    def _framing(self, i, zq):
+        """Steps i-vi for framing i: (prediction in raw units, weight) or None."""
+        tree, f, dx, perm = self.fr[i]
+        sd, od = self.sd, self.od
+        _, idx = tree.query(zq[f], k=min(self.N, len(self.Z)))
+        rows = np.sort(np.atleast_1d(idx))  # ilogmr fits its local set in row order
+        local = self.Z[rows][:, perm]
+        g = fit_gmm_cold(local, self.M, self.cap, self.tol, self.kiters, self.reg, self.seed)
+        if g is None:
+            return None
+        y = gmr_exact(g, zq[perm[:dx]][None, :], dx, od)[0] * self.scale[sd:] + self.mean[sd:]
+        if not self.want_error:
+            return y, 1.0
+        pred = gmr_exact(g, local, dx, od) * self.scale[sd:] + self.mean[sd:]
+        e = mean_angle_error(pred, self.train[rows, sd:], self.min_norm)
+        m = self.mem[i]
+        if self.memory_len > 0 and np.isfinite(e):
+            m[0] = min(m[0] + 1, self.memory_len)
+            m[1] += (e - m[1]) / m[0]
+            e = m[1]
+        w = 1.0 / (self.floor + e) if self.power == 1.0 else (self.floor + e) ** -self.power
+        return (y, w) if np.isfinite(w) and np.isfinite(y[0]) else None
+
+    def predict_one(self, xq):
+        zq = (np.asarray(xq, dtype=np.float64) - self.mean[:self.sd]) / self.scale[:self.sd]
+        res = [r for r in (self._framing(i, zq) for i in range(len(self.fr))) if r is not None]
+        if not res:
+            return np.full(self.od, np.nan)
+        w = np.array([r[1] for r in res])
+        w /= w.sum()
+        return sum(wi * r[0] for wi, r in zip(w, res))
 
 
 def predict_fold(data, fold, n_folds, n_neighbors, n_components, max_queries=0, progress=None, seed=0,
