@@ -103,6 +103,42 @@ TEST(CanonicalKnnResult, MatchesASortOfRandomPairsWithTies) {
   }
 }
 
+TEST(CanonicalKnnResult, NeverFullSortsWhatItHolds) {
+  std::uint32_t idx[8];
+  double d[8];
+  ilogmr::CanonicalKnnResult r(8, idx, d);
+  const double v[5] = {3.0, 1.0, 4.0, 1.0, 5.0};
+  for (std::uint32_t i = 0; i < 5; ++i) r.addPoint(v[i], 10 - i);
+  r.finish();
+  ASSERT_EQ(r.size(), 5);
+  const std::uint32_t want_idx[5] = {7, 9, 10, 8, 6};
+  const double want_d[5] = {1.0, 1.0, 3.0, 4.0, 5.0};
+  for (int j = 0; j < 5; ++j) {
+    EXPECT_EQ(idx[j], want_idx[j]);
+    EXPECT_EQ(d[j], want_d[j]);
+  }
+}
+
+// sort_rows gives std::sort's order for distinct keys of every width (1 to 4 radix passes).
+TEST(SortRows, MatchesStdSort) {
+  std::mt19937_64 rng(11);
+  for (std::uint32_t max_key : {0u, 1u, 255u, 256u, 70000u, 20000000u, 0xffffffffu}) {
+    for (int n : {0, 1, 2, 7, 200, 500}) {
+      if (static_cast<std::uint64_t>(n) > static_cast<std::uint64_t>(max_key) + 1) continue;
+      std::vector<std::uint32_t> keys;
+      std::uniform_int_distribution<std::uint32_t> u(0, max_key);
+      while (static_cast<int>(keys.size()) < n) {
+        const std::uint32_t x = u(rng);
+        if (std::find(keys.begin(), keys.end(), x) == keys.end()) keys.push_back(x);
+      }
+      std::vector<std::uint32_t> want = keys, tmp(keys.size());
+      std::sort(want.begin(), want.end());
+      ilogmr::sort_rows(keys.data(), n, max_key, tmp.data());
+      EXPECT_EQ(keys, want) << "max_key " << max_key << " n " << n;
+    }
+  }
+}
+
 class KdVsBruteForce : public ::testing::TestWithParam<std::tuple<int, int>> {};
 
 TEST_P(KdVsBruteForce, TreePlusTailEqualsBruteForce) {

@@ -128,6 +128,14 @@ void load_points(ConstMatrixMap data, EmWorkspace& ws) {
   kernels::SoaMap(ws.points.data(), data.rows(), data.cols()) = data;
 }
 
+double* begin_points(int d, int n, EmWorkspace& ws) {
+  if (d < 0 || n < 0 || d > ws.max_dim || n > ws.max_points) return nullptr;
+  ws.points_dim = d;
+  ws.points_n = n;
+  ++ws.points_serial;
+  return ws.points.data();
+}
+
 namespace {
 
 // log(alpha_k) + log N(z | mu_k, Sigma_k) of every point in ws.points into logp.col(c): the
@@ -394,19 +402,29 @@ bool starved(const Gmm& gmm, const EmWorkspace& ws, Eigen::Index n) {
 
 }  // namespace
 
-EmStats fit_gmm(ConstMatrixMap data, int components, const EmOptions& options, bool warm_start, Gmm& gmm,
-                EmWorkspace& ws) {
+namespace {
+
+// fit_gmm on the points in ws.points (d x n); a k-means++ start runs on `data` (the same points,
+// column-major) when given, else on their copy into colmajor.
+EmStats fit_points(const double* data, double* colmajor, int components, const EmOptions& options, bool warm_start,
+                   Gmm& gmm, EmWorkspace& ws) {
   EmStats st;
-  const int d = static_cast<int>(data.rows());
-  const int n = static_cast<int>(data.cols());
+  const int d = ws.points_dim;
+  const int n = ws.points_n;
   if (n < 1 || d < 1 || components < 1 || d > ws.max_dim || n > ws.max_points || components > ws.max_components) {
     gmm.valid = false;
     return st;
   }
-  load_points(data, ws);
+  const auto cold = [&]() {
+    if (data == nullptr) {
+      MatrixMap(colmajor, d, n) = kernels::ConstSoaMap(ws.points.data(), d, n);
+      data = colmajor;
+    }
+    return cold_start(ConstMatrixMap(data, d, n), components, options, gmm, ws);
+  };
   bool warm = warm_start && gmm.valid && gmm.dim == d && gmm.components == components && gmm.finite();
   if (warm && !factorize_all(gmm, options.regularization)) warm = false;
-  if (!warm && !cold_start(data, components, options, gmm, ws)) {
+  if (!warm && !cold()) {
     gmm.valid = false;
     return st;
   }
@@ -421,7 +439,7 @@ EmStats fit_gmm(ConstMatrixMap data, int components, const EmOptions& options, b
     if (warm && (!std::isfinite(ll) || (it == 0 && starved(gmm, ws, n)))) {
       warm = false;
       st.warm_started = false;
-      if (!cold_start(data, components, options, gmm, ws)) break;
+      if (!cold()) break;
       prev = -std::numeric_limits<double>::infinity();
       it = 0;
       continue;
@@ -445,6 +463,25 @@ EmStats fit_gmm(ConstMatrixMap data, int components, const EmOptions& options, b
   gmm.valid = st.ok && gmm.finite();
   st.ok = gmm.valid;
   return st;
+}
+
+}  // namespace
+
+EmStats fit_gmm(ConstMatrixMap data, int components, const EmOptions& options, bool warm_start, Gmm& gmm,
+                EmWorkspace& ws) {
+  const int d = static_cast<int>(data.rows());
+  const int n = static_cast<int>(data.cols());
+  if (n < 1 || d < 1 || components < 1 || d > ws.max_dim || n > ws.max_points || components > ws.max_components) {
+    gmm.valid = false;
+    return EmStats{};
+  }
+  load_points(data, ws);
+  return fit_points(data.data(), nullptr, components, options, warm_start, gmm, ws);
+}
+
+EmStats fit_gmm_loaded(int components, const EmOptions& options, bool warm_start, Gmm& gmm, EmWorkspace& ws,
+                       double* colmajor) {
+  return fit_points(nullptr, colmajor, components, options, warm_start, gmm, ws);
 }
 
 }  // namespace ilogmr

@@ -89,6 +89,17 @@ struct EmWorkspace {
 EmStats fit_gmm(ConstMatrixMap data, int components, const EmOptions& options, bool warm_start, Gmm& gmm,
                 EmWorkspace& ws);
 
+//! fit_gmm on the d x n points already in ws.points (begin_points, or load_points): the same
+//! fit. A k-means++ start needs them column-major too: it copies them into `colmajor` (room for
+//! max_dim x max_points) first. Never allocates.
+EmStats fit_gmm_loaded(int components, const EmOptions& options, bool warm_start, Gmm& gmm, EmWorkspace& ws,
+                       double* colmajor);
+
+//! Makes ws.points a d x n set for the caller to fill (returned: row t at t * n, as load_points
+//! lays it out) and counts it as a new load (points_serial). Null when d or n exceed ws's
+//! capacity (then ws is unchanged).
+double* begin_points(int d, int n, EmWorkspace& ws);
+
 //! k-means++ seeding (deterministic for a seed) + Lloyd iterations + one hard M-step. Loads
 //! data into ws.points (load_points).
 void kmeans_init(ConstMatrixMap data, int components, const EmOptions& options, Gmm& gmm, EmWorkspace& ws);

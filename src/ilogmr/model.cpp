@@ -277,18 +277,23 @@ Model::Impl::Query Model::Impl::prepare_query(const double* xq, int only) {
 }
 
 // Framing f's cnt local points, in canonical (row) order so that EM does not depend on distance
-// ties or tree shape, standardized and in the framing's row order into ws.local (jd x cnt).
+// ties or tree shape (a radix sort: the rows are distinct), standardized and in the framing's row
+// order straight into EM's Structure-of-Arrays points (jd x cnt, row r at r * cnt).
 void Model::Impl::load_local_set(int f, int cnt) {
   std::uint32_t* rows = ws.knn_index.data() + ix(f) * ix(opt.num_neighbors);
-  std::sort(rows, rows + cnt);
+  // ws.em.assign (k-means labels, max_points ints) is free until EM: the sort's scratch.
+  sort_rows(rows, cnt, static_cast<std::uint32_t>(ws.stats.count - 1),
+            reinterpret_cast<std::uint32_t*>(ws.em.assign.data()));
   const int* pf = perm[ix(f)].data();
-  MatrixMap local(ws.local.data(), jd, cnt);
+  std::array<double, kMaxJointDim> mean{}, scale{};
+  for (int r = 0; r < jd; ++r) {
+    mean[ix(r)] = ws.stats.mean[ix(pf[r])];
+    scale[ix(r)] = ws.stats.scale[ix(pf[r])];
+  }
+  double* z = begin_points(jd, cnt, ws.em);
   for (int j = 0; j < cnt; ++j) {
     const double* row = store.row(rows[j]);
-    for (int r = 0; r < jd; ++r) {
-      const std::size_t u = ix(pf[r]);
-      local(r, j) = (row[pf[r]] - ws.stats.mean[u]) / ws.stats.scale[u];
-    }
+    for (int r = 0; r < jd; ++r) z[ix(r) * ix(cnt) + ix(j)] = (row[pf[r]] - mean[ix(r)]) / scale[ix(r)];
   }
 }
 
@@ -305,8 +310,7 @@ bool Model::Impl::fit_and_regress(int f, FramingResult& fr) {
   const int* pf = perm[fu].data();
   FramingState& st = ws.framing[fu];
   if (opt.warm_start && st.gmm.valid) restandardize(st.gmm, st.fitted_in, ws.stats, pf);
-  const EmStats es =
-      fit_gmm(ConstMatrixMap(ws.local.data(), jd, cnt), opt.num_components, em, opt.warm_start, st.gmm, ws.em);
+  const EmStats es = fit_gmm_loaded(opt.num_components, em, opt.warm_start, st.gmm, ws.em, ws.local.data());
   st.fitted_in = ws.stats;
   fr.em_iterations = es.iterations;
   fr.warm_started = es.warm_started;

@@ -36,15 +36,12 @@ void CanonicalKnnResult::sift_down(int i, int n) {
 bool CanonicalKnnResult::addPoint(double dist, std::uint32_t index) {
   if (cap_ <= 0) return true;
   if (count_ < cap_) {
-    int i = count_++;
-    dist_[static_cast<std::size_t>(i)] = dist;
-    idx_[static_cast<std::size_t>(i)] = index;
-    while (i > 0) {  // sift up
-      const int p = (i - 1) / 2;
-      if (!less(p, i)) break;
-      swap_at(p, i);
-      i = p;
-    }
+    // Until full the pairs are only appended (the bound does not move yet); the heap is built
+    // once, when the last one arrives (Floyd's bottom-up construction, O(k)).
+    dist_[static_cast<std::size_t>(count_)] = dist;
+    idx_[static_cast<std::size_t>(count_)] = index;
+    if (++count_ < cap_) return true;
+    for (int i = count_ / 2 - 1; i >= 0; --i) sift_down(i, count_);
   } else {
     const double wd = dist_[0];
     if (!(dist < wd || (dist == wd && index < idx_[0]))) return true;
@@ -57,12 +54,35 @@ bool CanonicalKnnResult::addPoint(double dist, std::uint32_t index) {
 }
 
 void CanonicalKnnResult::finish() {
-  // heapify (the pairs may be a partial heap if never full: build it anyway), then heap-sort
+  // heapify (never full: the pairs are only appended), then heap-sort
   for (int i = count_ / 2 - 1; i >= 0; --i) sift_down(i, count_);
   for (int n = count_ - 1; n > 0; --n) {
     swap_at(0, n);
     sift_down(0, n);
   }
+}
+
+void sort_rows(std::uint32_t* rows, int n, std::uint32_t max_key, std::uint32_t* tmp) {
+  if (n < 2) return;
+  int passes = 1;
+  while (passes < 4 && (max_key >> (8 * passes)) != 0) ++passes;
+  std::array<std::array<int, 256>, 4> count{};
+  for (int i = 0; i < n; ++i)
+    for (int p = 0; p < passes; ++p) ++count[static_cast<std::size_t>(p)][(rows[i] >> (8 * p)) & 255u];
+  std::uint32_t* src = rows;
+  std::uint32_t* dst = tmp;
+  for (int p = 0; p < passes; ++p) {
+    auto& c = count[static_cast<std::size_t>(p)];
+    int offset = 0;
+    for (int& v : c) {
+      const int k = v;
+      v = offset;
+      offset += k;
+    }
+    for (int i = 0; i < n; ++i) dst[c[(src[i] >> (8 * p)) & 255u]++] = src[i];
+    std::swap(src, dst);
+  }
+  if (src != rows) std::copy(src, src + n, rows);
 }
 
 PackedRows::PackedRows(std::vector<int> dims, std::size_t capacity)

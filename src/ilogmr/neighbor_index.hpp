@@ -111,7 +111,8 @@ inline double weighted_sq_distance_packed(const double* q, const double* p, cons
 }
 
 //! The k smallest (distance, index) pairs seen, in caller-owned arrays (never allocates):
-//! a max-heap on (distance, index) while searching, sorted ascending by finish().
+//! appended until `capacity` are held, then a max-heap on (distance, index), sorted ascending by
+//! finish().
 class CanonicalKnnResult {
  public:
   //! initial_bound: only pairs with distance <= initial_bound are kept; exact when at least
@@ -208,6 +209,11 @@ class PackedRows {
   std::vector<std::unique_ptr<double[]>> chunks_;
   std::size_t written_ = 0;
 };
+
+//! Sorts n distinct row indices, all <= max_key, ascending (least-significant-digit radix sort
+//! on 8-bit digits, as many passes as max_key has bytes); tmp: n scratch values. The order is the
+//! one std::sort gives (the keys are distinct), in O(n) instead of O(n log n).
+void sort_rows(std::uint32_t* rows, int n, std::uint32_t max_key, std::uint32_t* tmp);
 
 //! Reader-owned scratch for one search.
 struct SearchScratch {

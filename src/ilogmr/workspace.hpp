@@ -30,7 +30,7 @@ struct Workspace {
   std::vector<double> knn_dist;               //!< F x N squared standardized distances
   std::array<int, kMaxFramings> knn_count{};  //!< neighbours found per framing (this call)
   std::array<int, kMaxFramings> knn_valid{};  //!< rows in knn_index usable as a bound seed
-  std::vector<double> local;                  //!< joint_dim x N, standardized local set
+  std::vector<double> local;                  //!< joint_dim x N: the local set column-major for a k-means++ start
   std::vector<double> predicted;              //!< output_dim x N, raw training predictions
   std::vector<double> target;                 //!< output_dim x N, raw demonstrated outputs
   EmWorkspace em;
