@@ -1,11 +1,15 @@
 // The SoA kernels of src/ilogmr/kernels.cpp against plain Eigen expressions.
 #include "ilogmr/kernels.hpp"
 
+#include "ilogmr/neighbor_index.hpp"
+
 #include <gtest/gtest.h>
 
 #include <Eigen/Core>
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
 #include <random>
 #include <vector>
 
@@ -56,6 +60,42 @@ TEST(Kernels, WhitenRowsEqualsTheTriangularProduct) {
       const Eigen::MatrixXd want = (P.topLeftCorner(rows, rows) * z.topRows(rows)).colwise() - off.head(rows);
       EXPECT_LT((u.topRows(rows) - want).cwiseAbs().maxCoeff(), 1e-12) << n << " " << rows;
       for (int j = 0; j < n; ++j) EXPECT_NEAR(sq[static_cast<std::size_t>(j)], want.col(j).squaredNorm(), 1e-10);
+    }
+  }
+}
+
+// block_sq_distances: the neighbour search's metric (weighted_sq_distance_impl) bit for bit,
+// and a block stopped early only when all four rows reach the bound.
+TEST(Kernels, BlockSqDistancesEqualTheScalarMetric) {
+  std::mt19937_64 rng(5);
+  std::normal_distribution<double> g(0.0, 1.0);
+  for (const int k : {1, 2, 3, 4, 5, 8, 21}) {
+    const int nb = 5;
+    std::vector<double> blocks(static_cast<std::size_t>(4 * k * nb)), q(static_cast<std::size_t>(k)),
+        w(static_cast<std::size_t>(k)), out(static_cast<std::size_t>(4 * nb));
+    for (double& v : blocks) v = g(rng);
+    for (int d = 0; d < k; ++d) {
+      q[static_cast<std::size_t>(d)] = g(rng);
+      w[static_cast<std::size_t>(d)] = 0.5 + std::abs(g(rng));
+    }
+    std::vector<double> want(out.size());
+    for (int r = 0; r < 4 * nb; ++r) {
+      const double* b = blocks.data() + 4 * k * (r / 4) + r % 4;
+      want[static_cast<std::size_t>(r)] =
+          ilogmr::weighted_sq_distance_impl(q.data(), w.data(), k, [b](int d) { return b[4 * d]; });
+    }
+    const double inf = std::numeric_limits<double>::infinity();
+    const double lo = kernels::block_sq_distances(blocks.data(), nb, k, q.data(), w.data(), inf, out.data());
+    EXPECT_EQ(out, want) << "k " << k;
+    EXPECT_EQ(lo, *std::min_element(want.begin(), want.end()));
+    // With a bound: every value below it is exact, every other one at least the bound.
+    const double bound = want[7];
+    kernels::block_sq_distances(blocks.data(), nb, k, q.data(), w.data(), bound, out.data());
+    for (std::size_t r = 0; r < out.size(); ++r) {
+      if (want[r] < bound)
+        EXPECT_EQ(out[r], want[r]);
+      else
+        EXPECT_GE(out[r], bound);
     }
   }
 }

@@ -16,6 +16,7 @@
 
 #include <algorithm>
 #include <cstring>
+#include <limits>
 
 namespace ilogmr::kernels {
 namespace {
@@ -269,6 +270,52 @@ ILOGMR_CLONES void sq_distances(const double* z, Index ld, int d, Index n, const
     else
       for (Index j = 0; j < len; ++j) o[j] = acc[j];
   }
+}
+
+namespace {
+
+ILOGMR_INLINE void dist_term(V4& s, const double* b, double q, double w) {  // s += (w t) t, t = q - b
+  V4 x;
+  std::memcpy(&x, b, sizeof x);
+  const V4 t = q - x;
+  s += (w * t) * t;
+}
+
+// One block of block_sq_distances.
+ILOGMR_INLINE void block_sq_distance(const double* b, int k, const double* q, const double* w, double bound,
+                                     double* out, V4& part) {
+  V4 s0 = {0, 0, 0, 0}, s1 = s0, s2 = s0, s3 = s0;
+  int d = 0;
+  for (; d + 4 <= k; d += 4) {
+    dist_term(s0, b + 4 * d, q[d], w[d]);
+    dist_term(s1, b + 4 * (d + 1), q[d + 1], w[d + 1]);
+    dist_term(s2, b + 4 * (d + 2), q[d + 2], w[d + 2]);
+    dist_term(s3, b + 4 * (d + 3), q[d + 3], w[d + 3]);
+    part = (s0 + s1) + (s2 + s3);
+    if (part[0] >= bound && part[1] >= bound && part[2] >= bound && part[3] >= bound) {
+      std::memcpy(out, &part, sizeof part);
+      return;
+    }
+  }
+  if (d < k) dist_term(s0, b + 4 * d, q[d], w[d]);
+  if (d + 1 < k) dist_term(s1, b + 4 * (d + 1), q[d + 1], w[d + 1]);
+  if (d + 2 < k) dist_term(s2, b + 4 * (d + 2), q[d + 2], w[d + 2]);
+  part = (s0 + s1) + (s2 + s3);
+  std::memcpy(out, &part, sizeof part);
+}
+
+}  // namespace
+
+ILOGMR_CLONES double block_sq_distances(const double* blocks, Index nb, int k, const double* q, const double* w,
+                                        double bound, double* out) {
+  const double inf = std::numeric_limits<double>::infinity();
+  V4 lo = {inf, inf, inf, inf};
+  for (Index b = 0; b < nb; ++b) {
+    V4 p;
+    block_sq_distance(blocks + 4 * k * b, k, q, w, bound, out + 4 * b, p);
+    lo = p < lo ? p : lo;
+  }
+  return std::min(std::min(lo[0], lo[1]), std::min(lo[2], lo[3]));
 }
 
 ILOGMR_CLONES void exp_shifted(const double* a, const double* m, Index n, double* out, double* sum) {

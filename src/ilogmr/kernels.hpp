@@ -46,6 +46,16 @@ void center_scale(const double* z, Eigen::Index ld, int d, Eigen::Index n, const
 //! stride ld); with `min`, out_j = min(out_j, that).
 void sq_distances(const double* z, Eigen::Index ld, int d, Eigen::Index n, const double* c, double* out, bool min);
 
+//! Weighted squared distances to q (k dims, weights w) of the 4 nb rows of nb consecutive blocks
+//! of 4 rows (block b at blocks + 4 k b: dimension-major, 4 values per dimension), into out
+//! (4 nb): per row the partial sums s_{d mod 4} += (w_d t) t, t = q_d - x_d, then
+//! (s0 + s1) + (s2 + s3), i.e. weighted_sq_distance_impl() (neighbor_index.hpp) bit for bit.
+//! A block whose four partial distances all reach `bound` after a whole group of four
+//! dimensions stops there: its four values are then those partial distances (>= bound).
+//! Returns the smallest value written.
+double block_sq_distances(const double* blocks, Eigen::Index nb, int k, const double* q, const double* w, double bound,
+                          double* out);
+
 //! out_j = exp(max(a_j - m_j, -700)), sum_j += out_j (n values; out may be a). The operations of
 //! Eigen 3.4's packet exp (within ~1 ulp of std::exp), for every point.
 void exp_shifted(const double* a, const double* m, Eigen::Index n, double* out, double* sum);

@@ -1,5 +1,7 @@
 #include "ilogmr/neighbor_index.hpp"
 
+#include "ilogmr/kernels.hpp"
+
 #include <algorithm>
 #include <array>
 #include <thread>
@@ -126,76 +128,49 @@ void NeighborIndex::append(const double* row) {
   for (auto& p : packed_) p.append(row);
 }
 
-namespace {
-
-using A4 = Eigen::Array4d;
-
-// Weighted squared distances of the four rows of a packed block (dimension-major, four values
-// per dimension) to q, with the four partial sums of weighted_sq_distance_impl() per row, so
-// every distance is bit-identical to the scalar reference. False (part incomplete) when all four
-// partial distances reach the bound before the last dimension.
-bool block_distances(const double* b, const double* q, const double* w, int k, double bound, A4& part) {
-  A4 s0 = A4::Zero(), s1 = A4::Zero(), s2 = A4::Zero(), s3 = A4::Zero();
-  int d = 0;
-  for (; d + 4 <= k; d += 4) {
-    const A4 t0 = q[d] - Eigen::Map<const A4>(b + 4 * d);
-    const A4 t1 = q[d + 1] - Eigen::Map<const A4>(b + 4 * (d + 1));
-    const A4 t2 = q[d + 2] - Eigen::Map<const A4>(b + 4 * (d + 2));
-    const A4 t3 = q[d + 3] - Eigen::Map<const A4>(b + 4 * (d + 3));
-    s0 += w[d] * t0 * t0;
-    s1 += w[d + 1] * t1 * t1;
-    s2 += w[d + 2] * t2 * t2;
-    s3 += w[d + 3] * t3 * t3;
-    part = (s0 + s1) + (s2 + s3);
-    if ((part >= bound).all()) return false;
-  }
-  if (d < k) {
-    const A4 t = q[d] - Eigen::Map<const A4>(b + 4 * d);
-    s0 += w[d] * t * t;
-  }
-  if (d + 1 < k) {
-    const A4 t = q[d + 1] - Eigen::Map<const A4>(b + 4 * (d + 1));
-    s1 += w[d + 1] * t * t;
-  }
-  if (d + 2 < k) {
-    const A4 t = q[d + 2] - Eigen::Map<const A4>(b + 4 * (d + 2));
-    s2 += w[d + 2] * t * t;
-  }
-  part = (s0 + s1) + (s2 + s3);
-  return true;
-}
-
-}  // namespace
-
 void NeighborIndex::scan(const PackedRows& rows, std::size_t begin, std::size_t end, const double* q, const double* w,
                          CanonicalKnnResult& result) const {
-  // Four rows at a time (block_distances); a block stops early when all four partial
-  // distances reach the bound.
+  // Runs of up to kRun blocks of four rows (contiguous inside a chunk) through
+  // kernels::block_sq_distances with the bound at the run's start, then (when any is below it)
+  // the rows below the current bound offered in row order: the same offers as block by block
+  // (a block stopped early has all four partial distances >= a bound that only decreases).
   constexpr std::size_t kLanes = PackedRows::kLanes;
-  static_assert(kLanes == 4, "block_distances reads four rows per block");
+  constexpr std::size_t kRun = 16;
+  constexpr std::size_t kChunkBlocks = PackedRows::kChunkRows / kLanes;
+  static_assert(kLanes == 4, "block_sq_distances reads four rows per block");
   const int k = rows.k();
+  std::array<double, kRun * kLanes> part{};
+  std::size_t blk = begin / kLanes;
+  const std::size_t full_end = end / kLanes;  // blocks [blk, full_end) are fully published
+  while (blk < full_end) {
+    const std::size_t len = std::min({kRun, full_end - blk, kChunkBlocks - blk % kChunkBlocks});
+    const double bound = result.worstDist();
+    if (kernels::block_sq_distances(rows.block(blk), static_cast<Eigen::Index>(len), k, q, w, bound, part.data()) <
+        bound)
+      offer(part.data(), blk * kLanes, len * kLanes, begin, end, result);
+    blk += len;
+  }
+  if (blk * kLanes < end) {
+    // The writer may be filling the lanes of the last block beyond `end`: that block is read
+    // lane by lane (published rows only) into a local copy, unpublished lanes set to zero.
+    std::array<double, kMaxStateDim * kLanes> tail_block{};
+    const double* b = rows.block(blk);
+    const std::size_t valid = end - blk * kLanes;
+    for (std::size_t d = 0; d < static_cast<std::size_t>(k); ++d)
+      for (std::size_t j = 0; j < kLanes; ++j) tail_block[d * kLanes + j] = j < valid ? b[d * kLanes + j] : 0.0;
+    kernels::block_sq_distances(tail_block.data(), 1, k, q, w, result.worstDist(), part.data());
+    offer(part.data(), blk * kLanes, kLanes, begin, end, result);
+  }
+}
+
+void NeighborIndex::offer(const double* part, std::size_t first, std::size_t count, std::size_t begin, std::size_t end,
+                          CanonicalKnnResult& result) {
   double bound = result.worstDist();
-  std::size_t i = begin - begin % kLanes;
-  // The writer may be filling the lanes of the last block beyond `end`: that block is read
-  // lane by lane (published rows only) into a local copy, unpublished lanes set to zero.
-  std::array<double, kMaxStateDim * kLanes> tail_block{};
-  for (; i < end; i += kLanes) {
-    const double* b = rows.block(i / kLanes);
-    if (i + kLanes > end) {
-      const std::size_t valid = end - i;
-      for (std::size_t d = 0; d < static_cast<std::size_t>(k); ++d)
-        for (std::size_t j = 0; j < kLanes; ++j) tail_block[d * kLanes + j] = j < valid ? b[d * kLanes + j] : 0.0;
-      b = tail_block.data();
-    }
-    A4 part;
-    if (!block_distances(b, q, w, k, bound, part)) continue;
-    for (std::size_t j = 0; j < kLanes; ++j) {
-      const std::size_t r = i + j;
-      if (r < begin || r >= end) continue;
-      if (part[static_cast<Eigen::Index>(j)] < bound) {
-        result.addPoint(part[static_cast<Eigen::Index>(j)], static_cast<std::uint32_t>(r));
-        bound = result.worstDist();
-      }
+  for (std::size_t j = 0; j < count; ++j) {
+    const std::size_t r = first + j;
+    if (part[j] < bound && r >= begin && r < end) {
+      result.addPoint(part[j], static_cast<std::uint32_t>(r));
+      bound = result.worstDist();
     }
   }
 }

@@ -291,6 +291,10 @@ class NeighborIndex {
                SearchScratch& scratch) const;
   void scan(const PackedRows& rows, std::size_t begin, std::size_t end, const double* q, const double* w,
             CanonicalKnnResult& result) const;
+  //! Offers rows first.. first + count - 1 that lie in [begin, end) with their distances part[]
+  //! below the current bound, in order.
+  static void offer(const double* part, std::size_t first, std::size_t count, std::size_t begin, std::size_t end,
+                    CanonicalKnnResult& result);
 
   const SampleStore& store_;
   std::vector<std::vector<int>> framings_;
