@@ -291,9 +291,17 @@ void Model::Impl::load_local_set(int f, int cnt) {
     scale[ix(r)] = ws.stats.scale[ix(pf[r])];
   }
   double* z = begin_points(jd, cnt, ws.em);
-  for (int j = 0; j < cnt; ++j) {
-    const double* row = store.row(rows[j]);
-    for (int r = 0; r < jd; ++r) z[ix(r) * ix(cnt) + ix(j)] = (row[pf[r]] - mean[ix(r)]) / scale[ix(r)];
+  constexpr int kRun = 64;  // rows per run: their pointers stay in registers / L1
+  std::array<const double*, kRun> src{};
+  for (int j0 = 0; j0 < cnt; j0 += kRun) {
+    const int len = std::min(kRun, cnt - j0);
+    for (int j = 0; j < len; ++j) src[ix(j)] = store.row(rows[j0 + j]);
+    for (int r = 0; r < jd; ++r) {
+      const int c = pf[r];
+      const double m = mean[ix(r)], sc = scale[ix(r)];
+      double* out = z + ix(r) * ix(cnt) + ix(j0);
+      for (int j = 0; j < len; ++j) out[j] = (src[ix(j)][c] - m) / sc;
+    }
   }
 }
 
