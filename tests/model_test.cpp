@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <array>
+
 #include <Eigen/Core>
 #include <algorithm>
 #include <atomic>
@@ -501,6 +503,45 @@ TEST(Model, SameInputGivesBitIdenticalOutput) {
         b.reset_warm_start();
       }
     }
+  }
+}
+
+// The search's bound from the previous call (the triangle inequality from the previous query with
+// unchanged statistics, else the distances to the previous rows) only speeds it up: along a path of
+// small steps, with samples inserted now and then, every prediction equals a fresh model's.
+TEST(Model, PreviousQueryBoundsDoNotChangeTheLocalSets) {
+  Options o = eight_by_two();
+  o.framings = {{0, 1, 6, 7}, {2, 3, 6, 7}, {4, 5, 6, 7}};
+  o.num_neighbors = 100;
+  o.warm_start = false;
+  o.framing_error_memory = 0;
+  o.brute_force_tail = 300;
+  Model a(o);
+  fill_random(a, 1500, 21);
+  std::vector<std::array<double, 10>> extra;
+  std::mt19937_64 rng(22);
+  std::normal_distribution<double> g(0.0, 1.0);
+  double x[8];
+  for (double& v : x) v = g(rng);
+  for (int t = 0; t < 24; ++t) {
+    for (double& v : x) v += (t % 8 == 7 ? 1.0 : 0.02) * g(rng);  // mostly small steps, a jump now and then
+    if (t % 5 == 4) {                                             // a new sample near the path: the statistics change
+      std::array<double, 10> s{};
+      for (int d = 0; d < 8; ++d) s[static_cast<std::size_t>(d)] = x[d] + 0.01 * g(rng);
+      s[8] = g(rng);
+      s[9] = g(rng);
+      ASSERT_EQ(a.insert(s.data(), s.data() + 8), Status::kOk);
+      extra.push_back(s);
+    }
+    Model b(o);
+    fill_random(b, 1500, 21);
+    for (const auto& s : extra) ASSERT_EQ(b.insert(s.data(), s.data() + 8), Status::kOk);
+    Prediction pa, pb;
+    ASSERT_EQ(a.predict(x, pa), Status::kOk);
+    ASSERT_EQ(b.predict(x, pb), Status::kOk);
+    EXPECT_EQ(std::memcmp(pa.mean.data(), pb.mean.data(), sizeof(pa.mean)), 0) << "step " << t;
+    for (int f = 0; f < 3; ++f)
+      EXPECT_EQ(pa.framings[static_cast<std::size_t>(f)].error, pb.framings[static_cast<std::size_t>(f)].error);
   }
 }
 

@@ -247,17 +247,27 @@ std::size_t Model::Impl::find_local_sets(const double* xq, int only) {
     set_framing_query(f, xq);
     std::uint32_t* rows = ws.knn_index.data() + fu * N;
     // The previous call's k neighbours of this framing (distinct stored rows) bound the new
-    // k-th distance: the search then offers far fewer candidates (exact either way).
+    // k-th distance: the search then offers far fewer candidates (exact either way). With the
+    // same statistics (the same metric), by the triangle inequality from the previous query q'
+    // and its k-th distance D' (the root of the result's heap): (sqrt D' + |q - q'|)^2; else
+    // the largest distance from q to those rows.
+    const int nd = static_cast<int>(dims.size());
     double seed = std::numeric_limits<double>::max();
-    if (ws.knn_valid[fu] == k) {
+    if (ws.knn_valid[fu] == k && ws.knn_stats_count[fu] == n) {
+      const double step = weighted_sq_distance_packed(ws.query.data(), ws.knn_query[fu].data(), ws.weights.data(), nd);
+      const double r = std::sqrt(ws.knn_dist[fu * N]) + std::sqrt(step);
+      seed = r * r;
+    } else if (ws.knn_valid[fu] == k) {
       seed = 0.0;
       for (int j = 0; j < k; ++j)
-        seed = std::max(seed, weighted_sq_distance(ws.query.data(), store.row(rows[j]), dims.data(), ws.weights.data(),
-                                                   static_cast<int>(dims.size())));
+        seed = std::max(seed,
+                        weighted_sq_distance(ws.query.data(), store.row(rows[j]), dims.data(), ws.weights.data(), nd));
     }
     ws.knn_count[fu] = index.search(slot, f, ws.query.data(), ws.weights.data(), n, k, rows,
                                     ws.knn_dist.data() + fu * N, ws.search, /*sorted=*/false, seed);
     ws.knn_valid[fu] = ws.knn_count[fu];
+    ws.knn_stats_count[fu] = n;
+    std::copy(ws.query.begin(), ws.query.begin() + nd, ws.knn_query[fu].begin());
   }
   index.release(slot);
   return n;

@@ -30,9 +30,13 @@ struct Workspace {
   std::vector<double> knn_dist;               //!< F x N squared standardized distances
   std::array<int, kMaxFramings> knn_count{};  //!< neighbours found per framing (this call)
   std::array<int, kMaxFramings> knn_valid{};  //!< rows in knn_index usable as a bound seed
-  std::vector<double> local;                  //!< joint_dim x N: the local set column-major for a k-means++ start
-  std::vector<double> predicted;              //!< output_dim x N, raw training predictions
-  std::vector<double> target;                 //!< output_dim x N, raw demonstrated outputs
+  //! per framing: the query (framing dims, raw) and the visible sample count of the search that
+  //! left knn_index / knn_dist (its weights are those of that count's statistics)
+  std::array<std::array<double, kMaxStateDim>, kMaxFramings> knn_query{};
+  std::array<std::size_t, kMaxFramings> knn_stats_count{};
+  std::vector<double> local;      //!< joint_dim x N: the local set column-major for a k-means++ start
+  std::vector<double> predicted;  //!< output_dim x N, raw training predictions
+  std::vector<double> target;     //!< output_dim x N, raw demonstrated outputs
   EmWorkspace em;
   GmrWorkspace gmr;
   SearchScratch search;
