@@ -100,6 +100,40 @@ TEST(Kernels, BlockSqDistancesEqualTheScalarMetric) {
   }
 }
 
+// The elementwise kernels of the E-step and the batch GMR: the Eigen expressions they replace,
+// bit for bit (the same operations per element).
+TEST(Kernels, ElementwiseKernelsEqualTheirEigenExpressions) {
+  std::mt19937_64 rng(8);
+  std::normal_distribution<double> g(0.0, 1.0);
+  for (const int n : {1, 5, 8, 13, 500}) {
+    const int dx = 3, dy = 2;
+    Eigen::ArrayXd sq = Eigen::ArrayXd::NullaryExpr(n, [&] { return std::abs(g(rng)); }), out(n);
+    kernels::log_density(-1.25, sq.data(), n, out.data());
+    const Eigen::ArrayXd want_ld = -1.25 - 0.5 * sq;
+    EXPECT_TRUE((out == want_ld).all());
+    using SoA = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+    const SoA u = SoA::NullaryExpr(dx, n, [&] { return g(rng); });
+    const Eigen::MatrixXd a = Eigen::MatrixXd::NullaryExpr(dy + 1, dx, [&] { return g(rng); });  // rows 1..dy used
+    const Eigen::VectorXd b = Eigen::VectorXd::NullaryExpr(dy, [&] { return g(rng); });
+    SoA p(dy, n), want_p(dy, n);
+    kernels::affine_rows(u.data(), n, dx, n, a.data() + 1, a.outerStride(), b.data(), dy, p.data(), n);
+    for (int i = 0; i < dy; ++i) {
+      want_p.row(i) = a(1 + i, 0) * u.row(0);
+      for (int t = 1; t < dx; ++t) want_p.row(i) += a(1 + i, t) * u.row(t);
+      want_p.row(i).array() += b[i];
+    }
+    EXPECT_TRUE((p.array() == want_p.array()).all());
+    Eigen::ArrayXd h = Eigen::ArrayXd::NullaryExpr(n, [&] { return std::abs(g(rng)); }), h2 = h;
+    const Eigen::ArrayXd s = Eigen::ArrayXd::NullaryExpr(n, [&] { return 1.0 + std::abs(g(rng)); });
+    SoA acc = SoA::NullaryExpr(dy, n, [&] { return g(rng); }), want_acc = acc;
+    kernels::divide_accumulate(h.data(), s.data(), n, p.data(), n, dy, acc.data(), n);
+    h2 /= s;
+    want_acc.array() += p.array().rowwise() * h2.transpose();
+    EXPECT_TRUE((h == h2).all());
+    EXPECT_TRUE((acc.array() == want_acc.array()).all());
+  }
+}
+
 TEST(Kernels, DotAndLowerGram) {
   for (const int d : {1, 4, 5, 10}) {
     const int n = 29;

@@ -150,7 +150,7 @@ void component_log_density(const Gmm& gmm, int c, const EmWorkspace& ws, MatrixM
   kernels::whiten_rows(ws.points.data(), n, n, d, gmm.chol_inv[k].data(), gmm.chol_inv[k].outerStride(), off.data(),
                        &logp(0, c), nullptr, 0);
   const double base = -0.5 * static_cast<double>(d) * kLog2Pi + std::log(gmm.weight[k]) - gmm.half_log_det[k];
-  logp.col(c).array() = base - 0.5 * logp.col(c).array();
+  kernels::log_density(base, &logp(0, c), n, &logp(0, c));
 }
 
 // E-step on the points in ws.points.
@@ -182,7 +182,8 @@ double e_step_points(const Gmm& gmm, EmWorkspace& ws) {
     kernels::exp_shifted(&logp(0, c), lse.data(), n, &resp(0, c), sum.data());
   }
   for (int c = 0; c < m; ++c)
-    if (gmm.active[static_cast<std::size_t>(c)]) resp.col(c).array() /= sum.array();
+    if (gmm.active[static_cast<std::size_t>(c)])
+      kernels::divide_accumulate(&resp(0, c), sum.data(), n, nullptr, 0, 0, nullptr, 0);
   lse.array() += sum.array().log();
   return lse.sum() / static_cast<double>(n);
 }

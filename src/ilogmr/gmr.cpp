@@ -151,14 +151,9 @@ void fitted_component(const Gmm& gmm, int c, int dx, int dy, const EmWorkspace& 
   kernels::whiten_rows(ews.points.data(), n, n, dx, P.data(), P.outerStride(), off.data(), &logh(0, c), ws.u.data(), n);
   double hld = 0.0;
   for (int i = 0; i < dx; ++i) hld += std::log(L(i, i));
-  logh.col(c).array() = (std::log(gmm.weight[k]) - hld) - 0.5 * logh.col(c).array();
-  const kernels::ConstSoaMap u(ws.u.data(), dx, n);
+  kernels::log_density(std::log(gmm.weight[k]) - hld, &logh(0, c), n, &logh(0, c));
   const int y0 = gmm.dim - dy;
-  for (int i = 0; i < dy; ++i) {
-    p.row(i) = L(y0 + i, 0) * u.row(0);
-    for (int t = 1; t < dx; ++t) p.row(i) += L(y0 + i, t) * u.row(t);
-    p.row(i).array() += gmm.mean[k][y0 + i];
-  }
+  kernels::affine_rows(ws.u.data(), n, dx, n, L.data() + y0, L.outerStride(), gmm.mean[k].data() + y0, dy, p.data(), n);
 }
 
 }  // namespace
@@ -196,8 +191,7 @@ bool gmr_predict_fitted(const Gmm& gmm, int dx, int dy, int n, const EmWorkspace
   acc.setZero();
   for (int c = 0; c < m; ++c) {
     if (!gmm.active[static_cast<std::size_t>(c)]) continue;
-    logh.col(c).array() /= sum.array();
-    acc.array() += pk(c).array().rowwise() * logh.col(c).transpose().array();
+    kernels::divide_accumulate(&logh(0, c), sum.data(), n, pk(c).data(), n, dy, acc.data(), n);
   }
   out = acc;
   return out.allFinite();

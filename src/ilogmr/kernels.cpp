@@ -318,6 +318,36 @@ ILOGMR_CLONES double block_sq_distances(const double* blocks, Index nb, int k, c
   return std::min(std::min(lo[0], lo[1]), std::min(lo[2], lo[3]));
 }
 
+ILOGMR_CLONES void log_density(double base, const double* sq, Index n, double* out) {
+  for (Index j = 0; j < n; ++j) out[j] = base - 0.5 * sq[j];
+}
+
+ILOGMR_CLONES void affine_rows(const double* u, Index ldu, int dx, Index n, const double* a, Index lda, const double* b,
+                               int dy, double* p, Index ldp) {
+  for (int i = 0; i < dy; ++i) {
+    double* pi = p + i * ldp;
+    const double a0 = a[i];
+    for (Index j = 0; j < n; ++j) pi[j] = a0 * u[j];
+    for (int t = 1; t < dx; ++t) {
+      const double at = a[i + t * lda];
+      const double* ut = u + t * ldu;
+      for (Index j = 0; j < n; ++j) pi[j] += at * ut[j];
+    }
+    const double bi = b[i];
+    for (Index j = 0; j < n; ++j) pi[j] += bi;
+  }
+}
+
+ILOGMR_CLONES void divide_accumulate(double* h, const double* s, Index n, const double* p, Index ldp, int dy,
+                                     double* acc, Index ldacc) {
+  for (Index j = 0; j < n; ++j) h[j] /= s[j];
+  for (int i = 0; i < dy; ++i) {
+    const double* pi = p + i * ldp;
+    double* ai = acc + i * ldacc;
+    for (Index j = 0; j < n; ++j) ai[j] += pi[j] * h[j];
+  }
+}
+
 ILOGMR_CLONES void exp_shifted(const double* a, const double* m, Index n, double* out, double* sum) {
   Index j = 0;
   for (; j + 4 <= n; j += 4) exp_shifted4(a + j, m + j, out + j, sum + j);

@@ -56,6 +56,20 @@ void sq_distances(const double* z, Eigen::Index ld, int d, Eigen::Index n, const
 double block_sq_distances(const double* blocks, Eigen::Index nb, int k, const double* q, const double* w, double bound,
                           double* out);
 
+//! out_j = base - 0.5 sq_j (n values; out may be sq): a log density from squared whitened norms.
+void log_density(double base, const double* sq, Eigen::Index n, double* out);
+
+//! p(i, j) = ((a(i, 0) u(0, j) + a(i, 1) u(1, j)) + ... + a(i, dx - 1) u(dx - 1, j)) + b_i for the
+//! dy x n SoA set p (row stride ldp) from the dx x n SoA set u (row stride ldu); a is dy x dx,
+//! column-major with leading dimension lda.
+void affine_rows(const double* u, Eigen::Index ldu, int dx, Eigen::Index n, const double* a, Eigen::Index lda,
+                 const double* b, int dy, double* p, Eigen::Index ldp);
+
+//! h_j /= s_j, then acc(i, j) += p(i, j) h_j for the dy x n SoA sets p and acc (row strides ldp,
+//! ldacc); dy = 0: the division only.
+void divide_accumulate(double* h, const double* s, Eigen::Index n, const double* p, Eigen::Index ldp, int dy,
+                       double* acc, Eigen::Index ldacc);
+
 //! out_j = exp(max(a_j - m_j, -700)), sum_j += out_j (n values; out may be a). The operations of
 //! Eigen 3.4's packet exp (within ~1 ulp of std::exp), for every point.
 void exp_shifted(const double* a, const double* m, Eigen::Index n, double* out, double* sum);
