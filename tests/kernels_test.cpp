@@ -131,6 +131,11 @@ TEST(Kernels, ElementwiseKernelsEqualTheirEigenExpressions) {
     want_acc.array() += p.array().rowwise() * h2.transpose();
     EXPECT_TRUE((h == h2).all());
     EXPECT_TRUE((acc.array() == want_acc.array()).all());
+    SoA z = SoA::NullaryExpr(dx, n, [&] { return 10.0 * g(rng); }), want_z(dx, n);
+    const double zm[dx] = {1.5, -2.0, 0.25}, zs[dx] = {3.0, 0.7, 1e-3};
+    for (int t = 0; t < dx; ++t) want_z.row(t) = (z.row(t).array() - zm[t]) / zs[t];
+    kernels::standardize_rows(z.data(), n, dx, n, zm, zs);
+    EXPECT_TRUE((z.array() == want_z.array()).all());
   }
 }
 

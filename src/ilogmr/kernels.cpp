@@ -318,6 +318,14 @@ ILOGMR_CLONES double block_sq_distances(const double* blocks, Index nb, int k, c
   return std::min(std::min(lo[0], lo[1]), std::min(lo[2], lo[3]));
 }
 
+ILOGMR_CLONES void standardize_rows(double* z, Index ld, int d, Index n, const double* mean, const double* scale) {
+  for (int t = 0; t < d; ++t) {
+    double* zt = z + t * ld;
+    const double m = mean[t], s = scale[t];
+    for (Index j = 0; j < n; ++j) zt[j] = (zt[j] - m) / s;
+  }
+}
+
 ILOGMR_CLONES void log_density(double base, const double* sq, Index n, double* out) {
   for (Index j = 0; j < n; ++j) out[j] = base - 0.5 * sq[j];
 }

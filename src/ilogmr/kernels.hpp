@@ -56,6 +56,9 @@ void sq_distances(const double* z, Eigen::Index ld, int d, Eigen::Index n, const
 double block_sq_distances(const double* blocks, Eigen::Index nb, int k, const double* q, const double* w, double bound,
                           double* out);
 
+//! z_t = (z_t - mean_t) / scale_t in place for the d rows of the SoA set z (n points, row stride ld).
+void standardize_rows(double* z, Eigen::Index ld, int d, Eigen::Index n, const double* mean, const double* scale);
+
 //! out_j = base - 0.5 sq_j (n values; out may be sq): a log density from squared whitened norms.
 void log_density(double base, const double* sq, Eigen::Index n, double* out);
 

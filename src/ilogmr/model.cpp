@@ -9,6 +9,7 @@
 
 #include "ilogmr/gmm.hpp"
 #include "ilogmr/gmr.hpp"
+#include "ilogmr/kernels.hpp"
 #include "ilogmr/local_model.hpp"
 #include "ilogmr/neighbor_index.hpp"
 #include "ilogmr/sample_store.hpp"
@@ -308,11 +309,11 @@ void Model::Impl::load_local_set(int f, int cnt) {
     for (int j = 0; j < len; ++j) src[ix(j)] = store.row(rows[j0 + j]);
     for (int r = 0; r < jd; ++r) {
       const int c = pf[r];
-      const double m = mean[ix(r)], sc = scale[ix(r)];
       double* out = z + ix(r) * ix(cnt) + ix(j0);
-      for (int j = 0; j < len; ++j) out[j] = (src[ix(j)][c] - m) / sc;
+      for (int j = 0; j < len; ++j) out[j] = src[ix(j)][c];
     }
   }
+  kernels::standardize_rows(z, cnt, jd, cnt, mean.data(), scale.data());  // the raw values, in place
 }
 
 // Steps ii-v for framing f: EM on all dimensions of its local set (warm-started from this
