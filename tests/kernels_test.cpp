@@ -1,11 +1,15 @@
 // The SoA kernels of src/ilogmr/kernels.cpp against plain Eigen expressions.
 #include "ilogmr/kernels.hpp"
 
+#include "ilogmr/neighbor_index.hpp"
+
 #include <gtest/gtest.h>
 
 #include <Eigen/Core>
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
 #include <random>
 #include <vector>
 
@@ -57,6 +61,81 @@ TEST(Kernels, WhitenRowsEqualsTheTriangularProduct) {
       EXPECT_LT((u.topRows(rows) - want).cwiseAbs().maxCoeff(), 1e-12) << n << " " << rows;
       for (int j = 0; j < n; ++j) EXPECT_NEAR(sq[static_cast<std::size_t>(j)], want.col(j).squaredNorm(), 1e-10);
     }
+  }
+}
+
+// block_sq_distances: the neighbour search's metric (weighted_sq_distance_impl) bit for bit,
+// and a block stopped early only when all four rows reach the bound.
+TEST(Kernels, BlockSqDistancesEqualTheScalarMetric) {
+  std::mt19937_64 rng(5);
+  std::normal_distribution<double> g(0.0, 1.0);
+  for (const int k : {1, 2, 3, 4, 5, 8, 21}) {
+    const int nb = 5;
+    std::vector<double> blocks(static_cast<std::size_t>(4 * k * nb)), q(static_cast<std::size_t>(k)),
+        w(static_cast<std::size_t>(k)), out(static_cast<std::size_t>(4 * nb));
+    for (double& v : blocks) v = g(rng);
+    for (int d = 0; d < k; ++d) {
+      q[static_cast<std::size_t>(d)] = g(rng);
+      w[static_cast<std::size_t>(d)] = 0.5 + std::abs(g(rng));
+    }
+    std::vector<double> want(out.size());
+    for (int r = 0; r < 4 * nb; ++r) {
+      const double* b = blocks.data() + 4 * k * (r / 4) + r % 4;
+      want[static_cast<std::size_t>(r)] =
+          ilogmr::weighted_sq_distance_impl(q.data(), w.data(), k, [b](int d) { return b[4 * d]; });
+    }
+    const double inf = std::numeric_limits<double>::infinity();
+    const double lo = kernels::block_sq_distances(blocks.data(), nb, k, q.data(), w.data(), inf, out.data());
+    EXPECT_EQ(out, want) << "k " << k;
+    EXPECT_EQ(lo, *std::min_element(want.begin(), want.end()));
+    // With a bound: every value below it is exact, every other one at least the bound.
+    const double bound = want[7];
+    kernels::block_sq_distances(blocks.data(), nb, k, q.data(), w.data(), bound, out.data());
+    for (std::size_t r = 0; r < out.size(); ++r) {
+      if (want[r] < bound)
+        EXPECT_EQ(out[r], want[r]);
+      else
+        EXPECT_GE(out[r], bound);
+    }
+  }
+}
+
+// The elementwise kernels of the E-step and the batch GMR: the Eigen expressions they replace,
+// bit for bit (the same operations per element).
+TEST(Kernels, ElementwiseKernelsEqualTheirEigenExpressions) {
+  std::mt19937_64 rng(8);
+  std::normal_distribution<double> g(0.0, 1.0);
+  for (const int n : {1, 5, 8, 13, 500}) {
+    const int dx = 3, dy = 2;
+    Eigen::ArrayXd sq = Eigen::ArrayXd::NullaryExpr(n, [&] { return std::abs(g(rng)); }), out(n);
+    kernels::log_density(-1.25, sq.data(), n, out.data());
+    const Eigen::ArrayXd want_ld = -1.25 - 0.5 * sq;
+    EXPECT_TRUE((out == want_ld).all());
+    using SoA = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+    const SoA u = SoA::NullaryExpr(dx, n, [&] { return g(rng); });
+    const Eigen::MatrixXd a = Eigen::MatrixXd::NullaryExpr(dy + 1, dx, [&] { return g(rng); });  // rows 1..dy used
+    const Eigen::VectorXd b = Eigen::VectorXd::NullaryExpr(dy, [&] { return g(rng); });
+    SoA p(dy, n), want_p(dy, n);
+    kernels::affine_rows(u.data(), n, dx, n, a.data() + 1, a.outerStride(), b.data(), dy, p.data(), n);
+    for (int i = 0; i < dy; ++i) {
+      want_p.row(i) = a(1 + i, 0) * u.row(0);
+      for (int t = 1; t < dx; ++t) want_p.row(i) += a(1 + i, t) * u.row(t);
+      want_p.row(i).array() += b[i];
+    }
+    EXPECT_TRUE((p.array() == want_p.array()).all());
+    Eigen::ArrayXd h = Eigen::ArrayXd::NullaryExpr(n, [&] { return std::abs(g(rng)); }), h2 = h;
+    const Eigen::ArrayXd s = Eigen::ArrayXd::NullaryExpr(n, [&] { return 1.0 + std::abs(g(rng)); });
+    SoA acc = SoA::NullaryExpr(dy, n, [&] { return g(rng); }), want_acc = acc;
+    kernels::divide_accumulate(h.data(), s.data(), n, p.data(), n, dy, acc.data(), n);
+    h2 /= s;
+    want_acc.array() += p.array().rowwise() * h2.transpose();
+    EXPECT_TRUE((h == h2).all());
+    EXPECT_TRUE((acc.array() == want_acc.array()).all());
+    SoA z = SoA::NullaryExpr(dx, n, [&] { return 10.0 * g(rng); }), want_z(dx, n);
+    const double zm[dx] = {1.5, -2.0, 0.25}, zs[dx] = {3.0, 0.7, 1e-3};
+    for (int t = 0; t < dx; ++t) want_z.row(t) = (z.row(t).array() - zm[t]) / zs[t];
+    kernels::standardize_rows(z.data(), n, dx, n, zm, zs);
+    EXPECT_TRUE((z.array() == want_z.array()).all());
   }
 }
 

@@ -16,6 +16,7 @@
 
 #include <algorithm>
 #include <cstring>
+#include <limits>
 
 namespace ilogmr::kernels {
 namespace {
@@ -268,6 +269,90 @@ ILOGMR_CLONES void sq_distances(const double* z, Index ld, int d, Index n, const
       for (Index j = 0; j < len; ++j) o[j] = std::min(o[j], acc[j]);
     else
       for (Index j = 0; j < len; ++j) o[j] = acc[j];
+  }
+}
+
+namespace {
+
+ILOGMR_INLINE void dist_term(V4& s, const double* b, double q, double w) {  // s += (w t) t, t = q - b
+  V4 x;
+  std::memcpy(&x, b, sizeof x);
+  const V4 t = q - x;
+  s += (w * t) * t;
+}
+
+// One block of block_sq_distances.
+ILOGMR_INLINE void block_sq_distance(const double* b, int k, const double* q, const double* w, double bound,
+                                     double* out, V4& part) {
+  V4 s0 = {0, 0, 0, 0}, s1 = s0, s2 = s0, s3 = s0;
+  int d = 0;
+  for (; d + 4 <= k; d += 4) {
+    dist_term(s0, b + 4 * d, q[d], w[d]);
+    dist_term(s1, b + 4 * (d + 1), q[d + 1], w[d + 1]);
+    dist_term(s2, b + 4 * (d + 2), q[d + 2], w[d + 2]);
+    dist_term(s3, b + 4 * (d + 3), q[d + 3], w[d + 3]);
+    part = (s0 + s1) + (s2 + s3);
+    if (part[0] >= bound && part[1] >= bound && part[2] >= bound && part[3] >= bound) {
+      std::memcpy(out, &part, sizeof part);
+      return;
+    }
+  }
+  if (d < k) dist_term(s0, b + 4 * d, q[d], w[d]);
+  if (d + 1 < k) dist_term(s1, b + 4 * (d + 1), q[d + 1], w[d + 1]);
+  if (d + 2 < k) dist_term(s2, b + 4 * (d + 2), q[d + 2], w[d + 2]);
+  part = (s0 + s1) + (s2 + s3);
+  std::memcpy(out, &part, sizeof part);
+}
+
+}  // namespace
+
+ILOGMR_CLONES double block_sq_distances(const double* blocks, Index nb, int k, const double* q, const double* w,
+                                        double bound, double* out) {
+  const double inf = std::numeric_limits<double>::infinity();
+  V4 lo = {inf, inf, inf, inf};
+  for (Index b = 0; b < nb; ++b) {
+    V4 p;
+    block_sq_distance(blocks + 4 * k * b, k, q, w, bound, out + 4 * b, p);
+    lo = p < lo ? p : lo;
+  }
+  return std::min(std::min(lo[0], lo[1]), std::min(lo[2], lo[3]));
+}
+
+ILOGMR_CLONES void standardize_rows(double* z, Index ld, int d, Index n, const double* mean, const double* scale) {
+  for (int t = 0; t < d; ++t) {
+    double* zt = z + t * ld;
+    const double m = mean[t], s = scale[t];
+    for (Index j = 0; j < n; ++j) zt[j] = (zt[j] - m) / s;
+  }
+}
+
+ILOGMR_CLONES void log_density(double base, const double* sq, Index n, double* out) {
+  for (Index j = 0; j < n; ++j) out[j] = base - 0.5 * sq[j];
+}
+
+ILOGMR_CLONES void affine_rows(const double* u, Index ldu, int dx, Index n, const double* a, Index lda, const double* b,
+                               int dy, double* p, Index ldp) {
+  for (int i = 0; i < dy; ++i) {
+    double* pi = p + i * ldp;
+    const double a0 = a[i];
+    for (Index j = 0; j < n; ++j) pi[j] = a0 * u[j];
+    for (int t = 1; t < dx; ++t) {
+      const double at = a[i + t * lda];
+      const double* ut = u + t * ldu;
+      for (Index j = 0; j < n; ++j) pi[j] += at * ut[j];
+    }
+    const double bi = b[i];
+    for (Index j = 0; j < n; ++j) pi[j] += bi;
+  }
+}
+
+ILOGMR_CLONES void divide_accumulate(double* h, const double* s, Index n, const double* p, Index ldp, int dy,
+                                     double* acc, Index ldacc) {
+  for (Index j = 0; j < n; ++j) h[j] /= s[j];
+  for (int i = 0; i < dy; ++i) {
+    const double* pi = p + i * ldp;
+    double* ai = acc + i * ldacc;
+    for (Index j = 0; j < n; ++j) ai[j] += pi[j] * h[j];
   }
 }
 

@@ -10,6 +10,7 @@
 #include "ilogmr/demonstrations.hpp"
 #include "ilogmr/gmm.hpp"
 #include "ilogmr/gmr.hpp"
+#include "ilogmr/kernels.hpp"
 #include "ilogmr/local_model.hpp"
 #include "ilogmr/neighbor_index.hpp"
 #include "ilogmr/sample_store.hpp"
@@ -254,17 +255,27 @@ std::size_t Model::Impl::find_local_sets(const double* xq, int only) {
     set_framing_query(f, xq);
     std::uint32_t* rows = ws.knn_index.data() + fu * N;
     // The previous call's k neighbours of this framing (distinct stored rows) bound the new
-    // k-th distance: the search then offers far fewer candidates (exact either way).
+    // k-th distance: the search then offers far fewer candidates (exact either way). With the
+    // same statistics (the same metric), by the triangle inequality from the previous query q'
+    // and its k-th distance D' (the root of the result's heap): (sqrt D' + |q - q'|)^2; else
+    // the largest distance from q to those rows.
+    const int nd = static_cast<int>(dims.size());
     double seed = std::numeric_limits<double>::max();
-    if (ws.knn_valid[fu] == k) {
+    if (ws.knn_valid[fu] == k && ws.knn_stats_count[fu] == n) {
+      const double step = weighted_sq_distance_packed(ws.query.data(), ws.knn_query[fu].data(), ws.weights.data(), nd);
+      const double r = std::sqrt(ws.knn_dist[fu * N]) + std::sqrt(step);
+      seed = r * r;
+    } else if (ws.knn_valid[fu] == k) {
       seed = 0.0;
       for (int j = 0; j < k; ++j)
-        seed = std::max(seed, weighted_sq_distance(ws.query.data(), store.row(rows[j]), dims.data(), ws.weights.data(),
-                                                   static_cast<int>(dims.size())));
+        seed = std::max(seed,
+                        weighted_sq_distance(ws.query.data(), store.row(rows[j]), dims.data(), ws.weights.data(), nd));
     }
     ws.knn_count[fu] = index.search(slot, f, ws.query.data(), ws.weights.data(), n, k, rows,
                                     ws.knn_dist.data() + fu * N, ws.search, /*sorted=*/false, seed);
     ws.knn_valid[fu] = ws.knn_count[fu];
+    ws.knn_stats_count[fu] = n;
+    std::copy(ws.query.begin(), ws.query.begin() + nd, ws.knn_query[fu].begin());
   }
   index.release(slot);
   return n;
@@ -284,19 +295,32 @@ Model::Impl::Query Model::Impl::prepare_query(const double* xq, int only) {
 }
 
 // Framing f's cnt local points, in canonical (row) order so that EM does not depend on distance
-// ties or tree shape, standardized and in the framing's row order into ws.local (jd x cnt).
+// ties or tree shape (a radix sort: the rows are distinct), standardized and in the framing's row
+// order straight into EM's Structure-of-Arrays points (jd x cnt, row r at r * cnt).
 void Model::Impl::load_local_set(int f, int cnt) {
   std::uint32_t* rows = ws.knn_index.data() + ix(f) * ix(opt.num_neighbors);
-  std::sort(rows, rows + cnt);
+  // ws.em.assign (k-means labels, max_points ints) is free until EM: the sort's scratch.
+  sort_rows(rows, cnt, static_cast<std::uint32_t>(ws.stats.count - 1),
+            reinterpret_cast<std::uint32_t*>(ws.em.assign.data()));
   const int* pf = perm[ix(f)].data();
-  MatrixMap local(ws.local.data(), jd, cnt);
-  for (int j = 0; j < cnt; ++j) {
-    const double* row = store.row(rows[j]);
+  std::array<double, kMaxJointDim> mean{}, scale{};
+  for (int r = 0; r < jd; ++r) {
+    mean[ix(r)] = ws.stats.mean[ix(pf[r])];
+    scale[ix(r)] = ws.stats.scale[ix(pf[r])];
+  }
+  double* z = begin_points(jd, cnt, ws.em);
+  constexpr int kRun = 64;  // rows per run: their pointers stay in registers / L1
+  std::array<const double*, kRun> src{};
+  for (int j0 = 0; j0 < cnt; j0 += kRun) {
+    const int len = std::min(kRun, cnt - j0);
+    for (int j = 0; j < len; ++j) src[ix(j)] = store.row(rows[j0 + j]);
     for (int r = 0; r < jd; ++r) {
-      const std::size_t u = ix(pf[r]);
-      local(r, j) = (row[pf[r]] - ws.stats.mean[u]) / ws.stats.scale[u];
+      const int c = pf[r];
+      double* out = z + ix(r) * ix(cnt) + ix(j0);
+      for (int j = 0; j < len; ++j) out[j] = src[ix(j)][c];
     }
   }
+  kernels::standardize_rows(z, cnt, jd, cnt, mean.data(), scale.data());  // the raw values, in place
 }
 
 // Steps ii-v for framing f: EM on all dimensions of its local set (warm-started from this
@@ -312,8 +336,7 @@ bool Model::Impl::fit_and_regress(int f, FramingResult& fr) {
   const int* pf = perm[fu].data();
   FramingState& st = ws.framing[fu];
   if (opt.warm_start && st.gmm.valid) restandardize(st.gmm, st.fitted_in, ws.stats, pf);
-  const EmStats es =
-      fit_gmm(ConstMatrixMap(ws.local.data(), jd, cnt), opt.num_components, em, opt.warm_start, st.gmm, ws.em);
+  const EmStats es = fit_gmm_loaded(opt.num_components, em, opt.warm_start, st.gmm, ws.em, ws.local.data());
   st.fitted_in = ws.stats;
   fr.em_iterations = es.iterations;
   fr.warm_started = es.warm_started;

@@ -1,5 +1,7 @@
 #include "ilogmr/neighbor_index.hpp"
 
+#include "ilogmr/kernels.hpp"
+
 #include <algorithm>
 #include <array>
 #include <thread>
@@ -36,15 +38,12 @@ void CanonicalKnnResult::sift_down(int i, int n) {
 bool CanonicalKnnResult::addPoint(double dist, std::uint32_t index) {
   if (cap_ <= 0) return true;
   if (count_ < cap_) {
-    int i = count_++;
-    dist_[static_cast<std::size_t>(i)] = dist;
-    idx_[static_cast<std::size_t>(i)] = index;
-    while (i > 0) {  // sift up
-      const int p = (i - 1) / 2;
-      if (!less(p, i)) break;
-      swap_at(p, i);
-      i = p;
-    }
+    // Until full the pairs are only appended (the bound does not move yet); the heap is built
+    // once, when the last one arrives (Floyd's bottom-up construction, O(k)).
+    dist_[static_cast<std::size_t>(count_)] = dist;
+    idx_[static_cast<std::size_t>(count_)] = index;
+    if (++count_ < cap_) return true;
+    for (int i = count_ / 2 - 1; i >= 0; --i) sift_down(i, count_);
   } else {
     const double wd = dist_[0];
     if (!(dist < wd || (dist == wd && index < idx_[0]))) return true;
@@ -57,12 +56,35 @@ bool CanonicalKnnResult::addPoint(double dist, std::uint32_t index) {
 }
 
 void CanonicalKnnResult::finish() {
-  // heapify (the pairs may be a partial heap if never full: build it anyway), then heap-sort
+  // heapify (never full: the pairs are only appended), then heap-sort
   for (int i = count_ / 2 - 1; i >= 0; --i) sift_down(i, count_);
   for (int n = count_ - 1; n > 0; --n) {
     swap_at(0, n);
     sift_down(0, n);
   }
+}
+
+void sort_rows(std::uint32_t* rows, int n, std::uint32_t max_key, std::uint32_t* tmp) {
+  if (n < 2) return;
+  int passes = 1;
+  while (passes < 4 && (max_key >> (8 * passes)) != 0) ++passes;
+  std::array<std::array<int, 256>, 4> count{};
+  for (int i = 0; i < n; ++i)
+    for (int p = 0; p < passes; ++p) ++count[static_cast<std::size_t>(p)][(rows[i] >> (8 * p)) & 255u];
+  std::uint32_t* src = rows;
+  std::uint32_t* dst = tmp;
+  for (int p = 0; p < passes; ++p) {
+    auto& c = count[static_cast<std::size_t>(p)];
+    int offset = 0;
+    for (int& v : c) {
+      const int k = v;
+      v = offset;
+      offset += k;
+    }
+    for (int i = 0; i < n; ++i) dst[c[(src[i] >> (8 * p)) & 255u]++] = src[i];
+    std::swap(src, dst);
+  }
+  if (src != rows) std::copy(src, src + n, rows);
 }
 
 PackedRows::PackedRows(std::vector<int> dims, std::size_t capacity)
@@ -106,76 +128,49 @@ void NeighborIndex::append(const double* row) {
   for (auto& p : packed_) p.append(row);
 }
 
-namespace {
-
-using A4 = Eigen::Array4d;
-
-// Weighted squared distances of the four rows of a packed block (dimension-major, four values
-// per dimension) to q, with the four partial sums of weighted_sq_distance_impl() per row, so
-// every distance is bit-identical to the scalar reference. False (part incomplete) when all four
-// partial distances reach the bound before the last dimension.
-bool block_distances(const double* b, const double* q, const double* w, int k, double bound, A4& part) {
-  A4 s0 = A4::Zero(), s1 = A4::Zero(), s2 = A4::Zero(), s3 = A4::Zero();
-  int d = 0;
-  for (; d + 4 <= k; d += 4) {
-    const A4 t0 = q[d] - Eigen::Map<const A4>(b + 4 * d);
-    const A4 t1 = q[d + 1] - Eigen::Map<const A4>(b + 4 * (d + 1));
-    const A4 t2 = q[d + 2] - Eigen::Map<const A4>(b + 4 * (d + 2));
-    const A4 t3 = q[d + 3] - Eigen::Map<const A4>(b + 4 * (d + 3));
-    s0 += w[d] * t0 * t0;
-    s1 += w[d + 1] * t1 * t1;
-    s2 += w[d + 2] * t2 * t2;
-    s3 += w[d + 3] * t3 * t3;
-    part = (s0 + s1) + (s2 + s3);
-    if ((part >= bound).all()) return false;
-  }
-  if (d < k) {
-    const A4 t = q[d] - Eigen::Map<const A4>(b + 4 * d);
-    s0 += w[d] * t * t;
-  }
-  if (d + 1 < k) {
-    const A4 t = q[d + 1] - Eigen::Map<const A4>(b + 4 * (d + 1));
-    s1 += w[d + 1] * t * t;
-  }
-  if (d + 2 < k) {
-    const A4 t = q[d + 2] - Eigen::Map<const A4>(b + 4 * (d + 2));
-    s2 += w[d + 2] * t * t;
-  }
-  part = (s0 + s1) + (s2 + s3);
-  return true;
-}
-
-}  // namespace
-
 void NeighborIndex::scan(const PackedRows& rows, std::size_t begin, std::size_t end, const double* q, const double* w,
                          CanonicalKnnResult& result) const {
-  // Four rows at a time (block_distances); a block stops early when all four partial
-  // distances reach the bound.
+  // Runs of up to kRun blocks of four rows (contiguous inside a chunk) through
+  // kernels::block_sq_distances with the bound at the run's start, then (when any is below it)
+  // the rows below the current bound offered in row order: the same offers as block by block
+  // (a block stopped early has all four partial distances >= a bound that only decreases).
   constexpr std::size_t kLanes = PackedRows::kLanes;
-  static_assert(kLanes == 4, "block_distances reads four rows per block");
+  constexpr std::size_t kRun = 16;
+  constexpr std::size_t kChunkBlocks = PackedRows::kChunkRows / kLanes;
+  static_assert(kLanes == 4, "block_sq_distances reads four rows per block");
   const int k = rows.k();
+  std::array<double, kRun * kLanes> part{};
+  std::size_t blk = begin / kLanes;
+  const std::size_t full_end = end / kLanes;  // blocks [blk, full_end) are fully published
+  while (blk < full_end) {
+    const std::size_t len = std::min({kRun, full_end - blk, kChunkBlocks - blk % kChunkBlocks});
+    const double bound = result.worstDist();
+    if (kernels::block_sq_distances(rows.block(blk), static_cast<Eigen::Index>(len), k, q, w, bound, part.data()) <
+        bound)
+      offer(part.data(), blk * kLanes, len * kLanes, begin, end, result);
+    blk += len;
+  }
+  if (blk * kLanes < end) {
+    // The writer may be filling the lanes of the last block beyond `end`: that block is read
+    // lane by lane (published rows only) into a local copy, unpublished lanes set to zero.
+    std::array<double, kMaxStateDim * kLanes> tail_block{};
+    const double* b = rows.block(blk);
+    const std::size_t valid = end - blk * kLanes;
+    for (std::size_t d = 0; d < static_cast<std::size_t>(k); ++d)
+      for (std::size_t j = 0; j < kLanes; ++j) tail_block[d * kLanes + j] = j < valid ? b[d * kLanes + j] : 0.0;
+    kernels::block_sq_distances(tail_block.data(), 1, k, q, w, result.worstDist(), part.data());
+    offer(part.data(), blk * kLanes, kLanes, begin, end, result);
+  }
+}
+
+void NeighborIndex::offer(const double* part, std::size_t first, std::size_t count, std::size_t begin, std::size_t end,
+                          CanonicalKnnResult& result) {
   double bound = result.worstDist();
-  std::size_t i = begin - begin % kLanes;
-  // The writer may be filling the lanes of the last block beyond `end`: that block is read
-  // lane by lane (published rows only) into a local copy, unpublished lanes set to zero.
-  std::array<double, kMaxStateDim * kLanes> tail_block{};
-  for (; i < end; i += kLanes) {
-    const double* b = rows.block(i / kLanes);
-    if (i + kLanes > end) {
-      const std::size_t valid = end - i;
-      for (std::size_t d = 0; d < static_cast<std::size_t>(k); ++d)
-        for (std::size_t j = 0; j < kLanes; ++j) tail_block[d * kLanes + j] = j < valid ? b[d * kLanes + j] : 0.0;
-      b = tail_block.data();
-    }
-    A4 part;
-    if (!block_distances(b, q, w, k, bound, part)) continue;
-    for (std::size_t j = 0; j < kLanes; ++j) {
-      const std::size_t r = i + j;
-      if (r < begin || r >= end) continue;
-      if (part[static_cast<Eigen::Index>(j)] < bound) {
-        result.addPoint(part[static_cast<Eigen::Index>(j)], static_cast<std::uint32_t>(r));
-        bound = result.worstDist();
-      }
+  for (std::size_t j = 0; j < count; ++j) {
+    const std::size_t r = first + j;
+    if (part[j] < bound && r >= begin && r < end) {
+      result.addPoint(part[j], static_cast<std::uint32_t>(r));
+      bound = result.worstDist();
     }
   }
 }

@@ -111,7 +111,8 @@ inline double weighted_sq_distance_packed(const double* q, const double* p, cons
 }
 
 //! The k smallest (distance, index) pairs seen, in caller-owned arrays (never allocates):
-//! a max-heap on (distance, index) while searching, sorted ascending by finish().
+//! appended until `capacity` are held, then a max-heap on (distance, index), sorted ascending by
+//! finish().
 class CanonicalKnnResult {
  public:
   //! initial_bound: only pairs with distance <= initial_bound are kept; exact when at least
@@ -209,6 +210,11 @@ class PackedRows {
   std::size_t written_ = 0;
 };
 
+//! Sorts n distinct row indices, all <= max_key, ascending (least-significant-digit radix sort
+//! on 8-bit digits, as many passes as max_key has bytes); tmp: n scratch values. The order is the
+//! one std::sort gives (the keys are distinct), in O(n) instead of O(n log n).
+void sort_rows(std::uint32_t* rows, int n, std::uint32_t max_key, std::uint32_t* tmp);
+
 //! Reader-owned scratch for one search.
 struct SearchScratch {
   std::size_t visited = 0;  //!< [-] tree points whose distance the last search computed
@@ -285,6 +291,10 @@ class NeighborIndex {
                SearchScratch& scratch) const;
   void scan(const PackedRows& rows, std::size_t begin, std::size_t end, const double* q, const double* w,
             CanonicalKnnResult& result) const;
+  //! Offers rows first.. first + count - 1 that lie in [begin, end) with their distances part[]
+  //! below the current bound, in order.
+  static void offer(const double* part, std::size_t first, std::size_t count, std::size_t begin, std::size_t end,
+                    CanonicalKnnResult& result);
 
   const SampleStore& store_;
   std::vector<std::vector<int>> framings_;
