@@ -1,5 +1,5 @@
 # Tests of the ILO-GMR core library (src/ilogmr).
-foreach(t options standardizer neighbor_index kernels gmm gmr local_model model)
+foreach(t options standardizer neighbor_index kernels gmm gmr local_model demonstrations model)
   ilogmr_add_test(${t}_test SOURCES ${t}_test.cpp LIBS ilogmr::core LABELS core TIMEOUT 120)
 endforeach()
 ilogmr_add_test(model_alloc_test SOURCES model_alloc_test.cpp LIBS ilogmr::core ilogmr::counting_malloc

@@ -724,4 +724,103 @@ TEST(Model, ConcurrentInsertAndPredictMatchBruteForceOnTheVisiblePrefix) {
   EXPECT_GT(predicts, 100);
 }
 
+// Goal consistency (Options::goal_consistency). Two framings over a 4-D state, framing A = dims
+// {0, 1}, framing B = dims {2, 3}; six demonstrations that all end at the same point in A's
+// coordinates and at spread points in B's (B's coordinates are A's plus a per-demonstration offset).
+struct GoalScene {
+  std::vector<std::vector<double>> xs, ys;  // per demonstration: n x 4 states, n x 2 outputs
+  static constexpr int kSteps = 60;
+  GoalScene() {
+    for (int d = 0; d < 6; ++d) {
+      const double ox = 0.3 * std::cos(d), oy = 0.3 * std::sin(d);  // B's offset of this demonstration
+      const double sx = 1.0 + 0.05 * d, sy = -0.5 + 0.1 * d;        // start in A
+      std::vector<double> x, y;
+      for (int k = 0; k < kSteps; ++k) {
+        const double t = k / (kSteps - 1.0);
+        const double ax = sx * (1 - t), ay = sy * (1 - t);  // a straight line to A's origin
+        x.insert(x.end(), {ax, ay, ax + ox, ay + oy});
+        y.insert(y.end(), {-sx, -sy});
+      }
+      xs.push_back(x);
+      ys.push_back(y);
+    }
+  }
+  Options options(bool goal) const {
+    Options o;
+    o.state_dim = 4;
+    o.output_dim = 2;
+    o.framings = {{0, 1}, {2, 3}};
+    o.num_neighbors = 120;
+    o.goal_consistency = goal;
+    return o;
+  }
+  void teach(Model& m, bool ids) const {
+    for (std::size_t d = 0; d < xs.size(); ++d)
+      ASSERT_EQ(m.insert_batch(xs[d].data(), ys[d].data(), kSteps, nullptr, ids ? 100 + std::int64_t(d) : 0),
+                Status::kOk);
+  }
+};
+
+TEST(ModelGoal, OneDemonstrationIdChangesNothing) {
+  const GoalScene g;
+  Model on(g.options(true)), off(g.options(false));
+  g.teach(on, false);
+  g.teach(off, true);  // ids given, factor off
+  const double q[4] = {0.4, -0.1, 0.5, 0.1};
+  Prediction a, b;
+  ASSERT_EQ(on.predict(q, a), Status::kOk);
+  ASSERT_EQ(off.predict(q, b), Status::kOk);
+  for (int i = 0; i < 2; ++i) EXPECT_EQ(a.mean[i], b.mean[i]);
+  for (int f = 0; f < 2; ++f) {
+    EXPECT_EQ(a.framings[f].weight, b.framings[f].weight);
+    EXPECT_EQ(a.framings[f].goal_spread, -1.0) << "a single demonstration: no goal evidence";
+    EXPECT_EQ(b.framings[f].goal_spread, -1.0) << "factor off";
+  }
+}
+
+TEST(ModelGoal, SpreadMatchesAReferenceAndScalesTheWeights) {
+  const GoalScene g;
+  Model on(g.options(true)), off(g.options(false));
+  g.teach(on, true);
+  g.teach(off, true);
+  const double q[4] = {0.4, -0.1, 0.5, 0.1};
+  Prediction a, b;
+  ASSERT_EQ(on.predict(q, a), Status::kOk);
+  ASSERT_EQ(off.predict(q, b), Status::kOk);
+  std::array<double, 6> mean{}, sd{};
+  on.statistics(mean.data(), sd.data());
+  std::array<double, 2> s{};
+  for (int f = 0; f < 2; ++f) {  // reference: the local rows, their demonstrations' last samples
+    std::vector<std::size_t> rows(120);
+    const int n = on.neighbors(q, f, rows.data(), nullptr, 120);
+    ASSERT_EQ(n, 120);
+    double m0 = 0, m1 = 0, ss = 0;
+    std::vector<std::array<double, 2>> goals;
+    for (int j = 0; j < n; ++j) {
+      const std::size_t d = rows[j] / GoalScene::kSteps, last = (d + 1) * GoalScene::kSteps - 1;
+      double x[4];
+      ASSERT_TRUE(on.sample(last, x, nullptr));
+      goals.push_back({x[2 * f] / sd[2 * f], x[2 * f + 1] / sd[2 * f + 1]});
+      m0 += goals.back()[0] / n;
+      m1 += goals.back()[1] / n;
+    }
+    for (const auto& e : goals) ss += (e[0] - m0) * (e[0] - m0) + (e[1] - m1) * (e[1] - m1);
+    s[f] = std::sqrt(ss / n);
+    EXPECT_NEAR(a.framings[f].goal_spread, s[f], 1e-9 * (1 + s[f])) << "framing " << f;
+  }
+  EXPECT_LT(s[0], 1e-9) << "the demonstrations end together in A";
+  EXPECT_GT(s[1], 0.1) << "and apart in B";
+  const double floor = g.options(true).framing_goal_floor;
+  const double ratio_off = b.framings[0].weight / b.framings[1].weight;
+  const double ratio_on = a.framings[0].weight / a.framings[1].weight;
+  EXPECT_NEAR(ratio_on / ratio_off, std::pow((floor + s[1]) / (floor + s[0]), 2), 1e-6 * ratio_on / ratio_off);
+  EXPECT_GT(a.framings[0].weight, 0.99);
+}
+
+TEST(ModelGoal, FloorMustBePositive) {
+  Options o = GoalScene().options(true);
+  o.framing_goal_floor = 0.0;
+  EXPECT_THROW(Model{o}, std::invalid_argument);
+}
+
 }  // namespace
