@@ -90,11 +90,18 @@ double now_us() {
   return std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now().time_since_epoch()).count();
 }
 
+// Each demonstration with its own id (the goal-consistency factor then does its daemon work).
 void load(Model& m, const bench::Dataset& d) {
-  std::size_t ins = 0;
-  if (m.insert_batch(d.x.data(), d.y.data(), d.size(), &ins) != Status::kOk || ins != d.size()) {
-    std::fprintf(stderr, "ilogmr-bench: loading failed (%zu of %zu stored)\n", ins, d.size());
-    std::exit(1);
+  const std::size_t per = d.demo_samples > 0 ? d.demo_samples : d.size();
+  for (std::size_t b = 0; b < d.size(); b += per) {
+    const std::size_t n = std::min(per, d.size() - b), sd = static_cast<std::size_t>(d.state_dim);
+    std::size_t ins = 0;
+    if (m.insert_batch(d.x.data() + b * sd, d.y.data() + b * static_cast<std::size_t>(d.output_dim), n, &ins,
+                       static_cast<std::int64_t>(b / per)) != Status::kOk ||
+        ins != n) {
+      std::fprintf(stderr, "ilogmr-bench: loading failed (%zu of %zu stored)\n", b + ins, d.size());
+      std::exit(1);
+    }
   }
 }
 
@@ -197,7 +204,9 @@ void write_export(const char* name, const bench::Dataset& train, const Export& e
     << "\nframing_error_memory=" << o.framing_error_memory << "\nframing_error_floor=" << o.framing_error_floor
     << "\nframing_weight_power=" << o.framing_weight_power << "\nkmeans_iterations=" << o.kmeans_iterations
     << "\nseed=" << o.seed << "\nconditioning=" << (o.conditioning == ilogmr::Conditioning::kAllDims ? "all" : "own")
-    << "\ncompute_single_framing_error=" << o.compute_single_framing_error << "\nframings=";
+    << "\ncompute_single_framing_error=" << o.compute_single_framing_error
+    << "\ngoal_consistency=" << o.goal_consistency << "\nframing_goal_floor=" << o.framing_goal_floor
+    << "\ndemo_samples=" << train.demo_samples << "\nframings=";
   const auto fr = o.effective_framings();
   for (std::size_t f = 0; f < fr.size(); ++f)
     for (std::size_t j = 0; j < fr[f].size(); ++j)

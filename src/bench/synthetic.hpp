@@ -14,8 +14,9 @@ namespace ilogmr::bench {
 
 struct Dataset {
   int state_dim = 0, output_dim = 0;
-  std::vector<double> x;  //!< n x state_dim
-  std::vector<double> y;  //!< n x output_dim
+  std::vector<double> x;         //!< n x state_dim
+  std::vector<double> y;         //!< n x output_dim
+  std::size_t demo_samples = 0;  //!< samples per demonstration (0: one demonstration, e.g. SARCOS)
   std::size_t size() const { return state_dim > 0 ? x.size() / static_cast<std::size_t>(state_dim) : 0; }
 };
 
@@ -76,6 +77,7 @@ inline Dataset arm_dataset(int steps, std::uint64_t seed) {
   Dataset d;
   d.state_dim = arm::kStateDim;
   d.output_dim = arm::kOutputDim;
+  d.demo_samples = static_cast<std::size_t>(steps);
   std::mt19937_64 rng(seed);
   for (int rep = 0; rep < 5; ++rep)
     for (int task = 0; task < 4; ++task) arm_demo(d, task, steps, rng);

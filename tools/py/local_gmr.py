@@ -400,6 +400,13 @@ class ExactModel:
         self.want_error = len(framings) > 1 or cfg.get("compute_single_framing_error", "0") == "1"
         self.min_norm = 1e-3 * np.sqrt((self.scale[sd:] ** 2 + self.mean[sd:] ** 2).sum())
         self.mem = [[0, 0.0] for _ in framings]  # Options::framing_error_memory: count, running mean
+        # Options::goal_consistency: each row's demonstration (ilogmr-bench inserts demo_samples rows
+        # per id; 0: one demonstration) and each demonstration's last row, its goal
+        self.goal = cfg.get("goal_consistency", "0") == "1"
+        self.goal_floor = float(cfg.get("framing_goal_floor", "0.01"))
+        per = int(cfg.get("demo_samples", "0")) or len(self.train)
+        self.demo = np.arange(len(self.train)) // per
+        self.goal_row = np.minimum((self.demo + 1) * per, len(self.train)) - 1
 
     def _framing(self, i, zq):
         """Steps i-vi for framing i: (prediction in raw units, weight) or None."""
@@ -413,7 +420,7 @@ class ExactModel:
             return None
         y = gmr_exact(g, zq[perm[:dx]][None, :], dx, od)[0] * self.scale[sd:] + self.mean[sd:]
         if not self.want_error:
-            return y, 1.0
+            return y, 1.0, rows
         pred = gmr_exact(g, local, dx, od) * self.scale[sd:] + self.mean[sd:]
         e = mean_angle_error(pred, self.train[rows, sd:], self.min_norm)
         m = self.mem[i]
@@ -422,14 +429,28 @@ class ExactModel:
             m[1] += (e - m[1]) / m[0]
             e = m[1]
         w = 1.0 / (self.floor + e) if self.power == 1.0 else (self.floor + e) ** -self.power
-        return (y, w) if np.isfinite(w) and np.isfinite(y[0]) else None
+        return (y, w, rows) if np.isfinite(w) and np.isfinite(y[0]) else None
+
+    def _goal_spread(self, i, rows):
+        """s_f: the RMS spread of the local rows' demonstration goals in framing i's conditioning
+        dimensions (raw / scale); None when the rows come from one demonstration."""
+        _, _, dx, perm = self.fr[i]
+        if not (self.demo[rows] != self.demo[rows[0]]).any():
+            return None
+        g = self.train[self.goal_row[rows]][:, perm[:dx]] / self.scale[perm[:dx]]
+        return float(np.sqrt(((g - g.mean(0)) ** 2).sum() / len(rows)))
 
     def predict_one(self, xq):
         zq = (np.asarray(xq, dtype=np.float64) - self.mean[:self.sd]) / self.scale[:self.sd]
-        res = [r for r in (self._framing(i, zq) for i in range(len(self.fr))) if r is not None]
+        out = [self._framing(i, zq) for i in range(len(self.fr))]
+        res = [r for r in out if r is not None]
         if not res:
             return np.full(self.od, np.nan)
         w = np.array([r[1] for r in res])
+        if self.want_error and self.goal:
+            s = [self._goal_spread(i, r[2]) for i, r in enumerate(out) if r is not None]
+            if all(v is not None for v in s):
+                w = w / (self.goal_floor + np.array(s)) ** 2
         w /= w.sum()
         return sum(wi * r[0] for wi, r in zip(w, res))
 
