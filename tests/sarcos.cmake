@@ -6,3 +6,7 @@ set_tests_properties(sarcos_test PROPERTIES SKIP_REGULAR_EXPRESSION "\\[  SKIPPE
 
 ilogmr_add_script_test(sarcos_cli_test sarcos_cli_test.sh LABELS sarcos TIMEOUT 600)
 set_tests_properties(sarcos_cli_test PROPERTIES SKIP_RETURN_CODE 77)
+
+# The GPR peer's marginal-likelihood optimiser (tools/py/gpr_ard.py) against scikit-learn's (no data needed).
+add_test(NAME sarcos_gpr_test COMMAND ${ILOGMR_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/sarcos_gpr_test.py)
+set_tests_properties(sarcos_gpr_test PROPERTIES LABELS "sarcos;python" TIMEOUT 120)

@@ -6,9 +6,10 @@ Methods (one row each in DIR/peers.tsv and DIR/peers.json):
   linear    ordinary least squares with a bias, all 7 torques at once
   knn       k-NN regression (distance weights) in standardized inputs; k picked on the tuning fold
   gpr       scikit-learn GPR per joint, kernel C * RBF(ARD, 21 length scales) + WhiteKernel;
-            hyperparameters by marginal likelihood on a random subsample of the tuning fold's
-            training set, then every fold fits that kernel on a random subsample of its own
-            training rows (exact GPR is O(n^3); the subsample sizes are stated in the table)
+            hyperparameters by marginal likelihood on the tuning fold's whole training set
+            (gpr_ard.py, started from the optimum on 500 of its rows), then every fold fits that
+            kernel on its whole training set (--gpr-opt-rows / --gpr-fit-rows subsample either;
+            the row counts and the optimisation's time are stated in the table)
   nu-svr    scikit-learn NuSVR (RBF, gamma='scale', nu=0.5), one per joint; C picked on the tuning fold
   gmr       global GMR with the gmr package: a GMM over the joint [x, y] of all training rows
             (EM, k-means++ init), E[y|x] by conditioning; K picked on the tuning fold
@@ -166,11 +167,17 @@ class FixedGpr:
         return self.m.predict(X)
 
 
-def _opt_gpr(X, y):
-    from sklearn.gaussian_process import GaussianProcessRegressor
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")
-        return GaussianProcessRegressor(gpr_kernel(X.shape[1]), n_restarts_optimizer=0).fit(X, y).kernel_
+def _opt_gpr(X, y, warm_rows):
+    """log hyperparameters by marginal likelihood on (X, y), from the optimum on warm_rows of them."""
+    import gpr_ard
+    theta = np.log(np.r_[1.0, np.full(X.shape[1], 3.0), 1e-2])  # gpr_kernel's initial values
+    bounds = [(1e-3, 1e3)] + [(1e-2, 1e4)] * X.shape[1] + [(1e-6, 1.0)]
+    t0 = time.perf_counter()
+    if warm_rows < len(X):
+        sub = np.random.default_rng(2).choice(len(X), warm_rows, replace=False)
+        theta, _ = gpr_ard.optimise(X[sub], y[sub], theta, bounds)
+    theta, r = gpr_ard.optimise(X, y, theta, bounds)
+    return gpr_ard.kernel_of(theta, X.shape[1]), time.perf_counter() - t0, int(r.nit)
 
 
 # ---- evaluation
@@ -211,6 +218,32 @@ def tune(name, grid, make_for, fold):
         if err < best_err:
             best, best_err = v, err
     return best
+
+
+def run_gpr(a, tf, folds):
+    """GPR per joint: hyperparameters on the tuning fold's training rows, then every fold's fit."""
+    opt_rows = a.gpr_opt_rows or len(tf.Xtr)
+    fit_rows = a.gpr_fit_rows or max(len(f.Xtr) for f in folds)
+    if a.quick:
+        opt_rows, fit_rows = min(opt_rows, 200), min(fit_rows, 500)
+    sub = np.random.default_rng(1).choice(len(tf.Xtr), min(opt_rows, len(tf.Xtr)), replace=False)
+    from joblib import Parallel, delayed
+    log(f"gpr: optimising 7 ARD kernels on {len(sub)} rows of fold {tf.k}'s training set"
+        + (" (minutes per joint)" if len(sub) > 1000 else ""))
+    fits = Parallel(n_jobs=a.jobs)(delayed(_opt_gpr)(tf.Xtr[sub], tf.Ytr[sub, j], min(500, len(sub)))
+                                   for j in range(N_OUTPUTS))
+    kernels = [k for k, _, _ in fits]
+    opt_s = sum(s for _, s, _ in fits)
+    rows = "its whole training set" if fit_rows >= max(len(f.Xtr) for f in folds) else f"{fit_rows} random training rows"
+    note = (f"hyperparameters by ML on {len(sub)} rows of fold {tf.k}'s training set "
+            f"({opt_s / 60:.0f} CPU-min for the 7 joints); each fold fits on {rows}")
+    res = evaluate("gpr", "ARD RBF + white, per joint", note,
+                   lambda: PerJoint([(lambda kk=kk: FixedGpr(kk, fit_rows, 0)) for kk in kernels], a.jobs),
+                   folds)
+    res["kernels"] = [str(kk) for kk in kernels]
+    res["gpr_opt_rows"], res["gpr_fit_rows"] = len(sub), fit_rows
+    res["gpr_opt_s"], res["gpr_opt_iterations"] = [s for _, s, _ in fits], [n for _, _, n in fits]
+    return res
 
 
 def run_local(data, folds, N, M, out_dir, reg_covar, tol):
@@ -316,10 +349,10 @@ def main():
                     help="bindings: Options::em_max_iterations (default 50, ilogmr-sarcos's)")
     ap.add_argument("--methods", default="linear,knn,gpr,nu-svr,gmr,local-gmr,bindings",
                     help="methods to run, comma-separated")
-    ap.add_argument("--gpr-opt-rows", type=int, default=500,
-                    help="rows for the GPR hyperparameter optimisation (default 500)")
-    ap.add_argument("--gpr-fit-rows", type=int, default=2000,
-                    help="training rows per fold for the fixed-kernel GPR (default 2000)")
+    ap.add_argument("--gpr-opt-rows", type=int, default=0,
+                    help="rows of the tuning fold's training set for the GPR hyperparameters (default 0: all)")
+    ap.add_argument("--gpr-fit-rows", type=int, default=0,
+                    help="training rows per fold for the fixed-kernel GPR (default 0: all)")
     ap.add_argument("--quick", action="store_true",
                     help="small grids and GPR subsamples (for tests)")
     ap.add_argument("--jobs", type=int, default=2, help="parallel per-joint fits (default 2)")
@@ -341,22 +374,7 @@ def main():
         results.append(evaluate("knn", f"k={k} (distance weights)", f"k tuned on fold {tf.k}",
                                 lambda: Knn(k), folds))
     if "gpr" in methods:
-        opt_rows = min(a.gpr_opt_rows, 200) if a.quick else a.gpr_opt_rows
-        fit_rows = min(a.gpr_fit_rows, 500) if a.quick else a.gpr_fit_rows
-        rng = np.random.default_rng(1)
-        sub = rng.choice(len(tf.Xtr), min(opt_rows, len(tf.Xtr)), replace=False)
-        from joblib import Parallel, delayed
-        log(f"gpr: optimising 7 ARD kernels on {len(sub)} rows of fold {tf.k}'s training set")
-        kernels = Parallel(n_jobs=a.jobs)(delayed(_opt_gpr)(tf.Xtr[sub], tf.Ytr[sub, j])
-                                          for j in range(N_OUTPUTS))
-        note = (f"hyperparameters by ML on {len(sub)} rows of fold {tf.k}'s training set; "
-                f"each fold fits on {fit_rows} random training rows (subsampled: O(n^3))")
-        res = evaluate("gpr", "ARD RBF + white, per joint", note,
-                       lambda: PerJoint([(lambda kk=kk: FixedGpr(kk, fit_rows, 0)) for kk in kernels],
-                                        a.jobs), folds)
-        res["kernels"] = [str(kk) for kk in kernels]
-        res["gpr_opt_rows"], res["gpr_fit_rows"] = len(sub), fit_rows
-        results.append(res)
+        results.append(run_gpr(a, tf, folds))
     if "nu-svr" in methods:
         C = tune("nu-svr C", [1.0] if a.quick else [0.3, 1.0, 3.0], lambda c: lambda: Svr(c, a.jobs), tf)
         results.append(evaluate("nu-svr", f"RBF, nu=0.5, C={C:g}, per joint",

@@ -1,0 +1,133 @@
+#!/usr/bin/env python3
+"""Local-model variants on a SARCOS tuning fold (issue 19's candidates, measured on fold 0 only).
+
+ILO-GMR's tuned SARCOS setting is N = 200, M = 1: one Gaussian on the N nearest training rows
+(standardized), i.e. a local linear regression with a ridge on the covariance's diagonal. This
+script measures, in NumPy on the same fold and standardization as tools/py/sarcos_peers.py, what
+each candidate local model would change against that reference:
+
+  uniform      the reference (ridge 1e-4 on every diagonal, as ilogmr-sarcos)
+  tricube      each local row weighted by (1 - (d / d_max)^3)^3 (LOESS)
+  gcv-shared   the ridge per query by generalized cross-validation on the local set (one for the
+               7 joints: the sum of their GCV scores relative to their variances), from 1e-6..1
+  gcv-joint    the same, one ridge per joint
+  linear-metric  the search's inputs scaled by a relevance per input: the norm over the 7 joints of
+               the global least-squares coefficients (incremental from X'X, X'Y)
+  gpr-metric   an upper bound for any learned metric: the search's inputs scaled by 1 / length scale
+               of the GPR peer's ARD kernel (--gpr-peers peers.json), one search per joint
+
+Prints joint-1 and 7-joint mean nMSE per variant.
+"""
+import argparse
+import os
+import re
+import sys
+
+for _v in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
+    os.environ.setdefault(_v, "1")
+
+import json  # noqa: E402
+
+import numpy as np  # noqa: E402
+from scipy.spatial import cKDTree  # noqa: E402
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from local_gmr import N_INPUTS, N_OUTPUTS, load_sarcos, nmse  # noqa: E402
+from sarcos_peers import Fold  # noqa: E402
+
+REG = 1e-4
+GRID = np.logspace(-6, 0, 13)
+
+
+def local_fit(X, Y, idx, w):
+    """Weighted mean and covariance of the joint [x, y] rows idx, ridge REG on the diagonal."""
+    Z = np.hstack([X[idx], Y[idx]])
+    w = w / w.sum()
+    mu = w @ Z
+    C = (Z - mu).T @ ((Z - mu) * w[:, None])
+    C[np.diag_indices(len(C))] += REG
+    return mu, C
+
+
+def predict_gmr1(f, scale=None, weights="uniform", N=200):
+    """Local one-Gaussian GMR at every test row of fold f (standardized outputs)."""
+    scale = np.ones(N_INPUTS) if scale is None else scale
+    tree = cKDTree(f.Xtr * scale)
+    P = np.empty((len(f.Xte), N_OUTPUTS))
+    for i, q in enumerate(f.Xte):
+        d, idx = tree.query(q * scale, N)
+        w = (1 - (d / (d[-1] * 1.0001)) ** 3) ** 3 if weights == "tricube" else np.ones(N)
+        mu, C = local_fit(f.Xtr, f.Ytr, idx, w)
+        P[i] = mu[N_INPUTS:] + C[N_INPUTS:, :N_INPUTS] @ np.linalg.solve(C[:N_INPUTS, :N_INPUTS], q - mu[:N_INPUTS])
+    return P
+
+
+def predict_gcv(f, per_joint, N=200):
+    """Local ridge regression, the ridge per query (and per joint) by GCV on the local set."""
+    tree = cKDTree(f.Xtr)
+    P = np.empty((len(f.Xte), N_OUTPUTS))
+    for i, q in enumerate(f.Xte):
+        _, idx = tree.query(q, N)
+        Xl, Yl = f.Xtr[idx], f.Ytr[idx]
+        mx, my = Xl.mean(0), Yl.mean(0)
+        U, s, Vt = np.linalg.svd(Xl - mx, full_matrices=False)
+        UtY = U.T @ (Yl - my)
+        best_score, best_lam = np.full(N_OUTPUTS, np.inf), np.zeros(N_OUTPUTS)
+        for lam in GRID:
+            g = s ** 2 / (s ** 2 + N * lam)
+            rss = ((Yl - my - U @ (g[:, None] * UtY)) ** 2).sum(0)
+            gcv = N * rss / (N - 1 - g.sum()) ** 2
+            score = gcv if per_joint else np.full(N_OUTPUTS, (gcv / Yl.var(0)).sum())
+            better = score < best_score
+            best_score[better], best_lam[better] = score[better], lam
+        qc = Vt @ (q - mx)
+        for j in range(N_OUTPUTS):
+            P[i, j] = my[j] + qc @ (s / (s ** 2 + N * best_lam[j]) * UtY[:, j])
+    return P
+
+
+def gpr_scales(path):
+    """1 / length scale per joint from the GPR peer's kernels in peers.json."""
+    doc = json.load(open(path))
+    gpr = next(r for r in doc["results"] if r["method"] == "gpr")
+    out = []
+    for k in gpr["kernels"]:
+        ls = np.array([float(v) for v in re.search(r"length_scale=\[([^\]]*)\]", k).group(1).split(",")])
+        out.append(1.0 / ls)
+    return out
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0], epilog=__doc__.split("\n\n", 1)[1],
+                                 formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--data", required=True, help="sarcos_inv_test.csv[.gz]")
+    ap.add_argument("--fold", type=int, default=0, help="the fold (default 0, the tuning fold)")
+    ap.add_argument("--gpr-peers", help="peers.json of a sarcos_peers.py run with the gpr method")
+    a = ap.parse_args()
+    f = Fold(load_sarcos(a.data), a.fold, 10, 0)
+    A = np.hstack([f.Xtr, np.ones((len(f.Xtr), 1))])
+    beta, *_ = np.linalg.lstsq(A, f.Ytr, rcond=None)
+    relevance = np.sqrt((beta[:N_INPUTS] ** 2).sum(1))
+    variants = [("uniform", lambda: predict_gmr1(f)),
+                ("tricube", lambda: predict_gmr1(f, weights="tricube")),
+                ("gcv-shared", lambda: predict_gcv(f, False)),
+                ("gcv-joint", lambda: predict_gcv(f, True)),
+                ("linear-metric", lambda: predict_gmr1(f, relevance / np.sqrt((relevance ** 2).mean())))]
+    if a.gpr_peers:
+        scales = gpr_scales(a.gpr_peers)
+
+        def per_joint_metric():
+            P = np.empty((len(f.Xte), N_OUTPUTS))
+            for j, s in enumerate(scales):
+                P[:, j] = predict_gmr1(f, s / np.sqrt((s ** 2).mean()))[:, j]
+            return P
+        variants.append(("gpr-metric", per_joint_metric))
+    print(f"fold {a.fold}: {len(f.Xtr)} training rows, {len(f.Xte)} test rows; nMSE")
+    print("| variant | joint 1 | mean of 7 |\n|---|---|---|")
+    for name, run in variants:
+        e = nmse(f.sc.y_raw(run()), f.Yte)
+        print(f"| {name} | {e[0]:.4f} | {e.mean():.4f} |", flush=True)
+
+
+if __name__ == "__main__":
+    main()
