@@ -120,7 +120,7 @@ TEST(Learner, DeletionSwapsInAModelEqualToOneBuiltWithoutTheDemo) {
   Model reference(options());
   for (const auto& d : demos) {
     if (d.id == demos[2].id) continue;
-    for (const auto& s : d.samples) ASSERT_EQ(reference.insert(s.state.data(), s.velocity.data()), Status::kOk);
+    for (const auto& s : d.samples) ASSERT_EQ(reference.insert(s.state.data(), s.velocity.data(), d.id), Status::kOk);
   }
   after->reset_warm_start();
   const Prediction p_after = predict(*after, x);
