@@ -823,4 +823,122 @@ TEST(ModelGoal, FloorMustBePositive) {
   EXPECT_THROW(Model{o}, std::invalid_argument);
 }
 
+// Options::context_radius on a 5-D state: framings {0, 1, 4} and {2, 3, 4} share dimension 4, the
+// context, which takes one of four values per sample (0, 0.3, 0.6 with 400 samples each and 0.9
+// with 30), plus a little noise: close enough that ungated local sets mix them. N = 60.
+struct GateScene {
+  static constexpr int kPerCluster = 400;
+  static constexpr int kN = 150;  // the local sets of the ungated model reach the next cluster
+  Options options(double radius) const {
+    Options o;
+    o.state_dim = 5;
+    o.output_dim = 2;
+    o.framings = {{0, 1, 4}, {2, 3, 4}};
+    o.num_neighbors = kN;
+    o.num_components = 1;
+    o.warm_start = false;
+    o.framing_error_memory = 0;
+    o.brute_force_tail = 200;
+    o.context_radius = radius;
+    return o;
+  }
+  // tight: the other contexts' samples crowd x0, x1 near 0 (spread 0.1), so that ungated local
+  // sets near x = 0 mix contexts.
+  void teach(Model& m, bool tight = false) const {
+    std::mt19937_64 rng(41);
+    std::normal_distribution<double> g(0.0, 1.0);
+    for (int c = 0; c < 4; ++c)
+      for (int i = 0; i < (c < 3 ? kPerCluster : 30); ++i) {
+        const double s = tight && c != 1 ? 0.1 : 1.0;
+        const double x[5] = {s * g(rng), s * g(rng), g(rng), g(rng), 0.3 * c + 0.01 * g(rng)};
+        const double y[2] = {x[0] + c * x[2], x[1] - c};
+        ASSERT_EQ(m.insert(x, y, c), Status::kOk);
+      }
+  }
+};
+
+// The reference: the n nearest rows by (standardized distance in the framing's dims, row), among
+// those whose context lies within the radius (all rows when radius <= 0).
+std::vector<std::size_t> brute_local_set(const Model& m, const double* q, const std::vector<int>& dims, double radius,
+                                         int n) {
+  std::array<double, 7> mean{}, sd{};
+  m.statistics(mean.data(), sd.data());
+  std::vector<std::pair<double, std::size_t>> all;
+  for (std::size_t i = 0; i < m.size(); ++i) {
+    double x[5];
+    m.sample(i, x, nullptr);
+    if (radius > 0.0 && std::abs(x[4] - q[4]) > radius) continue;
+    double d = 0.0;
+    for (int k : dims)
+      d += (x[k] - q[k]) * (x[k] - q[k]) / (sd[static_cast<std::size_t>(k)] * sd[static_cast<std::size_t>(k)]);
+    all.emplace_back(d, i);
+  }
+  std::sort(all.begin(), all.end());
+  std::vector<std::size_t> rows;
+  for (int j = 0; j < n && j < static_cast<int>(all.size()); ++j)
+    rows.push_back(all[static_cast<std::size_t>(j)].second);
+  return rows;
+}
+
+TEST(ModelGate, LocalSetsAreTheNearestAdmittedRowsOrAllWhenTooFew) {
+  const GateScene g;
+  Model m(g.options(0.1));
+  g.teach(m);
+  // context 0.31: the 400 of 0.3 admitted (>= N); 0.905: the 30 of 0.9 (< N), so ungated
+  for (double context : {0.31, 0.905, 9.0}) {
+    const double q[5] = {0.3, -0.2, 0.1, 0.4, context};
+    const bool gated = context < 0.5;
+    for (int f = 0; f < 2; ++f) {
+      std::vector<std::size_t> rows(GateScene::kN);
+      ASSERT_EQ(m.neighbors(q, f, rows.data(), nullptr, GateScene::kN), GateScene::kN);
+      const auto want =
+          brute_local_set(m, q, m.framings()[static_cast<std::size_t>(f)], gated ? 0.1 : 0.0, GateScene::kN);
+      EXPECT_EQ(rows, want) << "context " << context << ", framing " << f;
+      double x[5];
+      for (std::size_t r : rows) {
+        ASSERT_TRUE(m.sample(r, x, nullptr));
+        if (gated) {
+          EXPECT_LE(std::abs(x[4] - context), 0.1);
+        }
+      }
+    }
+  }
+}
+
+TEST(ModelGate, PredictionsDoNotDependOnThePreviousQuery) {
+  const GateScene g;
+  Model a(g.options(0.1)), b(g.options(0.1)), off(g.options(0.0));
+  g.teach(a, true);
+  g.teach(b, true);
+  g.teach(off, true);
+  const double q1[5] = {0.3, -0.2, 0.1, 0.4, 0.6}, q2[5] = {0.1, 0.0, -0.3, 0.2, 0.3};
+  Prediction p1, pa, pb, po;
+  ASSERT_EQ(a.predict(q1, p1), Status::kOk);  // a's previous local sets are outside q2's gate
+  ASSERT_EQ(a.predict(q2, pa), Status::kOk);
+  ASSERT_EQ(b.predict(q2, pb), Status::kOk);
+  ASSERT_EQ(off.predict(q2, po), Status::kOk);
+  EXPECT_EQ(std::memcmp(pa.mean.data(), pb.mean.data(), sizeof(pa.mean)), 0);
+  // cluster 1's y = (x0 + x2, x1 - 1): the gated local fit recovers it; ungated sets mix clusters
+  EXPECT_NEAR(pa.mean[1], q2[1] - 1.0, 0.05);
+  EXPECT_GT(std::abs(po.mean[0] - pa.mean[0]) + std::abs(po.mean[1] - pa.mean[1]), 1e-6);
+}
+
+TEST(ModelGate, OffWithoutASharedDimensionAndRadiusValidated) {
+  const GateScene g;
+  Options lone = g.options(0.1), lone_off = g.options(0.0);
+  lone.framings = lone_off.framings = {{0, 1, 2, 3, 4}};
+  Model a(lone), b(lone_off);
+  g.teach(a);
+  g.teach(b);
+  const double q[5] = {0.3, -0.2, 0.1, 0.4, 0.31};
+  Prediction pa, pb;
+  ASSERT_EQ(a.predict(q, pa), Status::kOk);
+  ASSERT_EQ(b.predict(q, pb), Status::kOk);
+  EXPECT_EQ(std::memcmp(pa.mean.data(), pb.mean.data(), sizeof(pa.mean)), 0) << "one framing: no context";
+  for (double bad : {-0.1, std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::infinity()}) {
+    Options o = g.options(bad);
+    EXPECT_THROW(Model{o}, std::invalid_argument) << bad;
+  }
+}
+
 }  // namespace

@@ -45,6 +45,10 @@ void add_model_flags(CLI::App& app, Options& o) {
   app.add_option("--framing-goal-floor", o.framing_goal_floor,
                  "Floor of the goal spread [standardized units]: goals closer than this count as one")
       ->capture_default_str();
+  app.add_option("--context-radius", o.context_radius,
+                 "Local sets only from samples whose context (the dimensions in every framing; the arm: the "
+                 "object) lies within this distance of the query's [raw units]; 0: off (the paper)")
+      ->capture_default_str();
   app.add_option("--em-max-iterations", o.em_max_iterations, "EM iteration cap when EM starts from k-means++")
       ->capture_default_str();
   app.add_option("--em-max-iterations-warm", o.em_max_iterations_warm,

@@ -54,12 +54,14 @@ bool is_arm_state(const task::TaskSpace& ts) {
   return true;
 }
 
-// The generic path's model: the space's dims and framings, the flags' other settings.
-void use_generic_space(ControllerConfig& c, task::TaskSpace ts) {
+// The generic path's model: the space's dims and framings, the flags' other settings; the context
+// gate only when --context-radius (or its key) is given: the arm's 0.15 m is its scene's.
+void use_generic_space(ControllerConfig& c, task::TaskSpace ts, bool radius_given) {
   c.generic = true;
   c.model.state_dim = ts.state_dim();
   c.model.output_dim = ts.output_dim();
   c.model.framings = ts.framing_dims();
+  if (!radius_given) c.model.context_radius = 0.0;
   c.space = std::move(ts);
 }
 
@@ -297,7 +299,7 @@ ParseResult parse_command_line(int argc, const char* const* argv, ControllerConf
       if (is_arm_state(ts) && !task_state) {
         c.model.framings = arm_framings_of(ts, c.task_space_path);
       } else {
-        use_generic_space(c, std::move(ts));
+        use_generic_space(c, std::move(ts), app.get_option("--context-radius")->count() > 0);
       }
       c.model.validate();
     } catch (const std::invalid_argument& e) {

@@ -115,6 +115,10 @@ struct Model::Impl {
     perm.resize(framings.size());
     dx.resize(framings.size());
     for (std::size_t f = 0; f < framings.size(); ++f) dx[f] = row_order(framings[f], perm[f]);
+    gate.store = &store;
+    gate.r2 = opt.context_radius * opt.context_radius;
+    for (int d = 0; d < sd && opt.context_radius > 0.0 && framings.size() > 1; ++d)
+      if (in_every(d, framings)) gate.dims[ix(gate.nd++)] = d;
   }
 
   // Row order of a framing's local matrix and the number of dimensions its GMR conditions on
@@ -173,6 +177,9 @@ struct Model::Impl {
   Status predict(const double* xq, int only, Prediction& out);
   void set_framing_query(int f, const double* xq);
   std::size_t find_local_sets(const double* xq, int only);
+  const ContextGate* set_gate(const double* xq);
+  int search_local(int slot, int f, std::size_t n, int k, std::uint32_t* rows, double* dists, double seed,
+                   const ContextGate* gate, bool sorted);
   Query prepare_query(const double* xq, int only);
   void load_local_set(int f, int cnt);
   bool fit_and_regress(int f, FramingResult& fr);
@@ -195,6 +202,7 @@ struct Model::Impl {
   PublishedStatistics published;
   NeighborIndex index;
   Workspace ws;
+  ContextGate gate;  // Options::context_radius: the dims in every framing (gate.nd = 0: off)
 };
 
 // Algorithm 1 at x_q: i) the local sets, then per framing ii-v) fit and regress, vi) the
@@ -230,6 +238,27 @@ Status Model::Impl::predict(const double* xq, int only, Prediction& out) {
   return s;
 }
 
+// The context gate at x_q (its context dimensions' values), or nullptr when gating is off.
+const ContextGate* Model::Impl::set_gate(const double* xq) {
+  for (int j = 0; j < gate.nd; ++j) gate.q[ix(j)] = xq[gate.dims[ix(j)]];
+  return gate.nd > 0 ? &gate : nullptr;
+}
+
+// Framing f's k nearest rows (Options::context_radius): those the gate admits, searched from the
+// seed bound and, if that finds fewer than k, without it; ungated when fewer than k are admitted.
+// The result is the same whatever the seed: it only prunes.
+int Model::Impl::search_local(int slot, int f, std::size_t n, int k, std::uint32_t* rows, double* dists, double seed,
+                              const ContextGate* g, bool sorted) {
+  constexpr double kNone = std::numeric_limits<double>::max();
+  const double* q = ws.query.data();
+  const double* w = ws.weights.data();
+  int cnt = index.search(slot, f, q, w, n, k, rows, dists, ws.search, sorted, seed, g);
+  if (g != nullptr && cnt < k && seed < kNone)
+    cnt = index.search(slot, f, q, w, n, k, rows, dists, ws.search, sorted, kNone, g);
+  if (g != nullptr && cnt < k) cnt = index.search(slot, f, q, w, n, k, rows, dists, ws.search, sorted, seed);
+  return cnt;
+}
+
 // Framing f's coordinates of x_q and its metric weights (1 / scale^2 of the snapshot) into ws.
 void Model::Impl::set_framing_query(int f, const double* xq) {
   const auto& dims = framings[ix(f)];
@@ -248,6 +277,7 @@ std::size_t Model::Impl::find_local_sets(const double* xq, int only) {
   const std::size_t n = ws.stats.count;
   const std::size_t N = ix(opt.num_neighbors);
   const int k = static_cast<int>(std::min(N, n));
+  const ContextGate* g = set_gate(xq);
   for (int f = 0; f < nf && n > 0; ++f) {
     if (only >= 0 && f != only) continue;
     const std::size_t fu = ix(f);
@@ -271,8 +301,7 @@ std::size_t Model::Impl::find_local_sets(const double* xq, int only) {
         seed = std::max(seed,
                         weighted_sq_distance(ws.query.data(), store.row(rows[j]), dims.data(), ws.weights.data(), nd));
     }
-    ws.knn_count[fu] = index.search(slot, f, ws.query.data(), ws.weights.data(), n, k, rows,
-                                    ws.knn_dist.data() + fu * N, ws.search, /*sorted=*/false, seed);
+    ws.knn_count[fu] = search_local(slot, f, n, k, rows, ws.knn_dist.data() + fu * N, seed, g, /*sorted=*/false);
     ws.knn_valid[fu] = ws.knn_count[fu];
     ws.knn_stats_count[fu] = n;
     std::copy(ws.query.begin(), ws.query.begin() + nd, ws.knn_query[fu].begin());
@@ -516,12 +545,14 @@ int Model::neighbors(const double* x_query, int framing, std::size_t* indices, d
   const std::size_t n = m.ws.stats.count;
   if (visible != nullptr) *visible = n;
   m.set_framing_query(framing, x_query);
-  const int k = std::min(capacity, std::min(m.opt.num_neighbors, static_cast<int>(std::min<std::size_t>(n, 1u << 30))));
-  const int cnt = n == 0 ? 0
-                         : m.index.search(slot, framing, m.ws.query.data(), m.ws.weights.data(), n, k,
-                                          m.ws.knn_index.data(), m.ws.knn_dist.data(), m.ws.search);
+  // The local set predict() would use (the gate decides on N rows), sorted; its first `capacity`.
+  const int k = std::min(m.opt.num_neighbors, static_cast<int>(std::min<std::size_t>(n, 1u << 30)));
+  const int found = n == 0 ? 0
+                           : m.search_local(slot, framing, n, k, m.ws.knn_index.data(), m.ws.knn_dist.data(),
+                                            std::numeric_limits<double>::max(), m.set_gate(x_query), true);
   m.index.release(slot);
   m.ws.knn_valid[0] = 0;  // framing 0's seed rows were overwritten
+  const int cnt = std::min(capacity, found);
   for (int j = 0; j < cnt; ++j) {
     if (indices != nullptr) indices[j] = m.ws.knn_index[ix(j)];
     if (sq_distances != nullptr) sq_distances[j] = m.ws.knn_dist[ix(j)];

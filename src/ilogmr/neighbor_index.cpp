@@ -37,6 +37,7 @@ void CanonicalKnnResult::sift_down(int i, int n) {
 
 bool CanonicalKnnResult::addPoint(double dist, std::uint32_t index) {
   if (cap_ <= 0) return true;
+  if (gate_ != nullptr && !gate_->admits(index)) return true;
   if (count_ < cap_) {
     // Until full the pairs are only appended (the bound does not move yet); the heap is built
     // once, when the last one arrives (Floyd's bottom-up construction, O(k)).
@@ -305,10 +306,10 @@ void NeighborIndex::descend(const Tree& t, std::uint32_t node, const double* q, 
 
 int NeighborIndex::search(int slot, int f, const double* q, const double* w, std::size_t n, int k,
                           std::uint32_t* indices, double* dists, SearchScratch& scratch, bool sorted,
-                          double initial_bound) const {
+                          double initial_bound, const ContextGate* gate) const {
   const auto fi = static_cast<std::size_t>(f);
   const int kd = static_cast<int>(framings_[fi].size());
-  CanonicalKnnResult result(k, indices, dists, initial_bound);
+  CanonicalKnnResult result(k, indices, dists, initial_bound, gate);
   std::size_t tree_n = 0;
   int& countdown = scan_countdown_[fi];
   if (slot >= 0 && countdown == 0) {

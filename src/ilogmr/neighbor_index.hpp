@@ -110,6 +110,25 @@ inline double weighted_sq_distance_packed(const double* q, const double* p, cons
   return weighted_sq_distance_impl(q, w, k, [p](int d) { return p[d]; });
 }
 
+//! Context gate of a search (Options::context_radius): only stored rows whose dimensions dims[0..nd)
+//! lie within squared Euclidean distance r2 (raw units) of q are offered.
+struct ContextGate {
+  const SampleStore* store = nullptr;
+  std::array<int, kMaxStateDim> dims{};
+  std::array<double, kMaxStateDim> q{};
+  int nd = 0;
+  double r2 = 0.0;
+  bool admits(std::uint32_t row) const {
+    const double* r = store->row(row);
+    double s = 0.0;
+    for (int j = 0; j < nd; ++j) {
+      const double d = r[dims[static_cast<std::size_t>(j)]] - q[static_cast<std::size_t>(j)];
+      s += d * d;
+    }
+    return s <= r2;
+  }
+};
+
 //! The k smallest (distance, index) pairs seen, in caller-owned arrays (never allocates):
 //! appended until `capacity` are held, then a max-heap on (distance, index), sorted ascending by
 //! finish().
@@ -117,9 +136,10 @@ class CanonicalKnnResult {
  public:
   //! initial_bound: only pairs with distance <= initial_bound are kept; exact when at least
   //! `capacity` rows lie within it (e.g. the maximum distance of any `capacity` distinct rows).
+  //! gate (nullable): pairs of rows it does not admit are dropped.
   CanonicalKnnResult(int capacity, std::uint32_t* indices, double* dists,
-                     double initial_bound = std::numeric_limits<double>::max())
-      : cap_(capacity), idx_(indices), dist_(dists), bound_(inclusive(initial_bound)) {}
+                     double initial_bound = std::numeric_limits<double>::max(), const ContextGate* gate = nullptr)
+      : cap_(capacity), idx_(indices), dist_(dists), bound_(inclusive(initial_bound)), gate_(gate) {}
   //! The exclusive bound that still admits distances equal to b (and rounding around it).
   static double inclusive(double b) {
     return b >= std::numeric_limits<double>::max() / 2 ? std::numeric_limits<double>::max()
@@ -147,6 +167,7 @@ class CanonicalKnnResult {
   std::uint32_t* idx_;
   double* dist_;
   double bound_;
+  const ContextGate* gate_;
 };
 
 //! nanoflann dataset adaptor: contiguous points of k coordinates (the build input).
@@ -255,9 +276,10 @@ class NeighborIndex {
   //! (else in heap order: the same set); returns how many (min(k, n)).
   //! initial_bound: an upper bound on the k-th distance (see CanonicalKnnResult), e.g. the
   //! largest distance from q to the previous query's k neighbours; it only speeds the search.
+  //! gate (nullable): only the rows it admits (fewer than k when fewer are admitted within the bound).
   int search(int slot, int f, const double* q, const double* w, std::size_t n, int k, std::uint32_t* indices,
              double* dists, SearchScratch& scratch, bool sorted = true,
-             double initial_bound = std::numeric_limits<double>::max()) const;
+             double initial_bound = std::numeric_limits<double>::max(), const ContextGate* gate = nullptr) const;
 
   //! Writer: adds the framing coordinates of the next stored row (call before publishing it).
   void append(const double* row);

@@ -99,6 +99,8 @@ void check_weights_and_store(const Options& o) {
     fail("framing_weight_power", "finite and > 0" + got(o.framing_weight_power));
   if (!(o.framing_goal_floor > 0.0) || !std::isfinite(o.framing_goal_floor))
     fail("framing_goal_floor", "finite and > 0" + got(o.framing_goal_floor));
+  if (!(o.context_radius >= 0.0) || !std::isfinite(o.context_radius))
+    fail("context_radius", "finite and >= 0" + got(o.context_radius));
   if (o.capacity < 1 || o.capacity > static_cast<std::size_t>(std::numeric_limits<std::uint32_t>::max()))
     fail("capacity", "in [1, 2^32 - 1]" + got(o.capacity));
   if (o.brute_force_tail < 0) fail("brute_force_tail", ">= 0" + got(o.brute_force_tail));

@@ -22,13 +22,15 @@ inline std::vector<std::vector<int>> paper_framings() { return {{0, 1, 6, 7}, {2
 //! The "no framing" baseline of the paper's fig. 11: one neighbourhood over all 8 dimensions.
 inline std::vector<std::vector<int>> all_dims_framing() { return {{0, 1, 2, 3, 4, 5, 6, 7}}; }
 
-//! The arm's model: state kStateDim, output kOutputDim, the paper's framings; every other field
-//! at the library's default (see ilogmr/options.hpp).
+//! The arm's model: state kStateDim, output kOutputDim, the paper's framings, local sets gated by
+//! the object's position within 0.15 m (half scene::kCornerOffset, the spacing of the scene's
+//! nearest object regions); every other field at the library's default (see ilogmr/options.hpp).
 inline Options model_options() {
   Options o;
   o.state_dim = kStateDim;
   o.output_dim = kOutputDim;
   o.framings = paper_framings();
+  o.context_radius = 0.15;
   return o;
 }
 

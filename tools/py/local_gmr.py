@@ -407,13 +407,16 @@ class ExactModel:
         per = int(cfg.get("demo_samples", "0")) or len(self.train)
         self.demo = np.arange(len(self.train)) // per
         self.goal_row = np.minimum((self.demo + 1) * per, len(self.train)) - 1
+        # Options::context_radius: local sets only from rows whose context (the dims in every
+        # framing) lies within the radius of the query's, raw units; ungated when fewer than N do
+        self.radius = float(cfg.get("context_radius", "0"))
+        self.context = shared if self.radius > 0 else []
 
     def _framing(self, i, zq):
         """Steps i-vi for framing i: (prediction in raw units, weight) or None."""
         tree, f, dx, perm = self.fr[i]
         sd, od = self.sd, self.od
-        _, idx = tree.query(zq[f], k=min(self.N, len(self.Z)))
-        rows = np.sort(np.atleast_1d(idx))  # ilogmr fits its local set in row order
+        rows = self._local_rows(tree, f, zq)
         local = self.Z[rows][:, perm]
         g = fit_gmm_cold(local, self.M, self.cap, self.tol, self.kiters, self.reg, self.seed)
         if g is None:
@@ -431,6 +434,19 @@ class ExactModel:
         w = 1.0 / (self.floor + e) if self.power == 1.0 else (self.floor + e) ** -self.power
         return (y, w, rows) if np.isfinite(w) and np.isfinite(y[0]) else None
 
+    def _local_rows(self, tree, f, zq):
+        """The framing's local set (rows in row order): the N nearest in its dims, standardized,
+        among the rows the context gate admits, or among all when it admits fewer than N."""
+        k = min(self.N, len(self.Z))
+        if self.context:
+            q = self._xq[self.context]
+            near = np.flatnonzero(((self.train[:, self.context] - q) ** 2).sum(1) <= self.radius ** 2)
+            if len(near) >= k:
+                d = ((self.Z[near][:, f] - zq[f]) ** 2).sum(1)
+                return np.sort(near[np.lexsort((near, d))[:k]])
+        _, idx = tree.query(zq[f], k=k)
+        return np.sort(np.atleast_1d(idx))  # ilogmr fits its local set in row order
+
     def _goal_spread(self, i, rows):
         """s_f: the RMS spread of the local rows' demonstration goals in framing i's conditioning
         dimensions (raw / scale); None when the rows come from one demonstration."""
@@ -441,7 +457,8 @@ class ExactModel:
         return float(np.sqrt(((g - g.mean(0)) ** 2).sum() / len(rows)))
 
     def predict_one(self, xq):
-        zq = (np.asarray(xq, dtype=np.float64) - self.mean[:self.sd]) / self.scale[:self.sd]
+        self._xq = np.asarray(xq, dtype=np.float64)
+        zq = (self._xq - self.mean[:self.sd]) / self.scale[:self.sd]
         out = [self._framing(i, zq) for i in range(len(self.fr))]
         res = [r for r in out if r is not None]
         if not res:

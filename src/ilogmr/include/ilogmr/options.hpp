@@ -84,6 +84,14 @@ struct Options {
   bool goal_consistency = true;
   //! [standardized units] the floor of s_f above: goals closer than this count as one. Default 0.01.
   double framing_goal_floor = 0.01;
+  //! [raw units of the context] Context gating: each framing's local set only from samples whose
+  //! context (the state dimensions in every framing; on the arm the object's position) lies within
+  //! this Euclidean distance of the query's, so a task does not borrow the points of another task
+  //! whose context is elsewhere; ungated when fewer than num_neighbors samples are within it. 0: off
+  //! (the paper; also when no dimension is in every framing). Default 0; the arm's
+  //! (arm::model_options) 0.15 m, half the spacing of its scene's object regions.
+  //! DEVIATION from the paper, see src/ilogmr/README.md#context-gating
+  double context_radius = 0.0;
   //! [samples] maximum samples stored; the store never reallocates. Default 2^20.
   std::size_t capacity = 1u << 20;
   //! [samples] newest samples searched by brute force before the trees are rebuilt. Default 1024.
