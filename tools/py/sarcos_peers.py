@@ -172,12 +172,12 @@ def _opt_gpr(X, y, warm_rows):
     import gpr_ard
     theta = np.log(np.r_[1.0, np.full(X.shape[1], 3.0), 1e-2])  # gpr_kernel's initial values
     bounds = [(1e-3, 1e3)] + [(1e-2, 1e4)] * X.shape[1] + [(1e-6, 1.0)]
-    t0 = time.perf_counter()
+    t0 = time.process_time()
     if warm_rows < len(X):
         sub = np.random.default_rng(2).choice(len(X), warm_rows, replace=False)
         theta, _ = gpr_ard.optimise(X[sub], y[sub], theta, bounds)
     theta, r = gpr_ard.optimise(X, y, theta, bounds)
-    return gpr_ard.kernel_of(theta, X.shape[1]), time.perf_counter() - t0, int(r.nit)
+    return gpr_ard.kernel_of(theta, X.shape[1]), time.process_time() - t0, int(r.nit)
 
 
 # ---- evaluation
