@@ -10,6 +10,7 @@
 #include <string_view>
 
 #include "protocol/arm_features.hpp"
+#include "store/csv_text.hpp"
 
 namespace ilogmr::store {
 namespace {
@@ -19,48 +20,10 @@ enum Col { kDemo, kT, kHandX, kHandY, kObjX, kObjY, kStartX, kStartY, kVelX, kVe
 constexpr const char* kNames[kNumCols] = {"demo",     "t",       "hand_x",  "hand_y", "object_x",
                                           "object_y", "start_x", "start_y", "vel_x",  "vel_y"};
 
-std::string_view trim(std::string_view s) {
-  while (!s.empty() && (s.front() == ' ' || s.front() == '\t' || s.front() == '\r')) s.remove_prefix(1);
-  while (!s.empty() && (s.back() == ' ' || s.back() == '\t' || s.back() == '\r')) s.remove_suffix(1);
-  return s;
-}
-
-//! Trims and removes one pair of surrounding double quotes.
-std::string_view unquote(std::string_view s) {
-  s = trim(s);
-  if (s.size() >= 2 && s.front() == '"' && s.back() == '"') s = trim(s.substr(1, s.size() - 2));
-  return s;
-}
-
-std::vector<std::string_view> split(std::string_view line) {
-  std::vector<std::string_view> out;
-  std::size_t begin = 0;
-  for (std::size_t i = 0; i <= line.size(); ++i) {
-    if (i == line.size() || line[i] == ',') {
-      out.push_back(unquote(line.substr(begin, i - begin)));
-      begin = i + 1;
-    }
-  }
-  return out;
-}
-
-std::string lower(std::string_view s) {
-  std::string out(s);
-  for (char& c : out)
-    if (c >= 'A' && c <= 'Z') c = static_cast<char>(c - 'A' + 'a');
-  return out;
-}
-
-//! Printable excerpt of untrusted text for an error message.
-std::string excerpt(std::string_view s) {
-  std::string out;
-  for (char c : s.substr(0, 40)) {
-    const auto u = static_cast<unsigned char>(c);
-    out += (u >= 0x20 && u < 0x7f) ? c : '?';
-  }
-  if (s.size() > 40) out += "...";
-  return out;
-}
+using csv::excerpt;
+using csv::lower;
+using csv::split;
+using csv::trim;
 
 std::string where(const std::string& name, std::size_t line) { return name + ":" + std::to_string(line) + ": "; }
 

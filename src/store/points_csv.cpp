@@ -10,6 +10,7 @@
 #include <sstream>
 #include <string_view>
 
+#include "store/csv_text.hpp"
 #include "store/plausibility.hpp"
 
 namespace ilogmr::store {
@@ -17,37 +18,10 @@ namespace {
 
 constexpr const char* kAxis[3] = {"x", "y", "z"};
 
-std::string_view trim(std::string_view s) {
-  while (!s.empty() && (s.front() == ' ' || s.front() == '\t' || s.front() == '\r')) s.remove_prefix(1);
-  while (!s.empty() && (s.back() == ' ' || s.back() == '\t' || s.back() == '\r')) s.remove_suffix(1);
-  if (s.size() >= 2 && s.front() == '"' && s.back() == '"') s = trim(s.substr(1, s.size() - 2));
-  return s;
-}
-
-std::vector<std::string_view> split(std::string_view line) {
-  std::vector<std::string_view> out;
-  std::size_t begin = 0;
-  for (std::size_t i = 0; i <= line.size(); ++i) {
-    if (i == line.size() || line[i] == ',') {
-      out.push_back(trim(line.substr(begin, i - begin)));
-      begin = i + 1;
-    }
-  }
-  return out;
-}
-
-std::string lower(std::string_view s) {
-  std::string out(s);
-  for (char& c : out)
-    if (c >= 'A' && c <= 'Z') c = static_cast<char>(c - 'A' + 'a');
-  return out;
-}
-
-std::string excerpt(std::string_view s) {
-  std::string out;
-  for (char c : s.substr(0, 40)) out += (static_cast<unsigned char>(c) >= 0x20 && c != 0x7f) ? c : '?';
-  return out;
-}
+using csv::excerpt;
+using csv::lower;
+using csv::split;
+using csv::trim;
 
 [[noreturn]] void fail(const std::string& name, std::size_t line, const std::string& what) {
   throw CsvError(name + ":" + std::to_string(line) + ": " + what);

@@ -297,29 +297,44 @@ void Recorder::flush() {
   idle_cv_.wait(lock, [this] { return queue_.empty() && !busy_; });
 }
 
-std::int64_t publish_samples(lcm::LCM& lcm, std::int64_t demo_id, const std::vector<store::Sample>& samples,
-                             double rate_hz, std::int64_t source_id) {
-  EncodeBuffer<256> buf;
-  std::int64_t published = 0;
+namespace {
+
+// COMMITTED for a demonstration of `count` samples, twice: a controller that misses the
+// announcement refuses every sample of the demonstration.
+template <class Buffer>
+void announce_committed(lcm::LCM& lcm, Buffer& buf, std::int64_t demo_id, std::size_t count, std::int64_t source_id) {
   demo_event_t committed{};
   committed.utime = wall_utime();
   committed.type = demo_event_t::COMMITTED;
   committed.demo_id = demo_id;
-  committed.count = static_cast<std::int32_t>(samples.size());
+  committed.count = static_cast<std::int32_t>(count);
   committed.source_id = source_id;
-  // Twice: a controller that misses the announcement refuses every sample of the demonstration.
   for (int i = 0; i < 2; ++i)
     if (buf.encode(committed)) lcm.publish(channels::kDemoEvent, buf.data(), buf.size());
+}
+
+// Paces sample i of a stream begun at t0 to rate_hz (every 32 samples; 0: as fast as possible).
+void pace(std::chrono::steady_clock::time_point t0, std::size_t i, double rate_hz) {
+  if (rate_hz > 0.0 && i % 32 == 0 && i > 0) {
+    std::this_thread::sleep_until(t0 + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                                           std::chrono::duration<double>(static_cast<double>(i) / rate_hz)));
+  }
+}
+
+}  // namespace
+
+std::int64_t publish_samples(lcm::LCM& lcm, std::int64_t demo_id, const std::vector<store::Sample>& samples,
+                             double rate_hz, std::int64_t source_id) {
+  EncodeBuffer<256> buf;
+  std::int64_t published = 0;
+  announce_committed(lcm, buf, demo_id, samples.size(), source_id);
   const auto t0 = std::chrono::steady_clock::now();
   demo_sample_t m{};
   m.demo_id = demo_id;
   m.count = static_cast<std::int32_t>(samples.size());
   m.source_id = source_id;
   for (std::size_t i = 0; i < samples.size(); ++i) {
-    if (rate_hz > 0.0 && i % 32 == 0 && i > 0) {
-      std::this_thread::sleep_until(t0 + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
-                                             std::chrono::duration<double>(static_cast<double>(i) / rate_hz)));
-    }
+    pace(t0, i, rate_hz);
     m.utime = samples[i].utime;
     m.index = static_cast<std::int32_t>(i);
     for (int d = 0; d < 8; ++d) m.state[d] = samples[i].state[static_cast<std::size_t>(d)];
@@ -335,14 +350,7 @@ std::int64_t publish_point_samples(lcm::LCM& lcm, std::int64_t demo_id, const ta
                                    std::int64_t source_id) {
   EncodeBuffer<512> buf;
   std::int64_t published = 0;
-  demo_event_t committed{};
-  committed.utime = wall_utime();
-  committed.type = demo_event_t::COMMITTED;
-  committed.demo_id = demo_id;
-  committed.count = static_cast<std::int32_t>(samples.size());
-  committed.source_id = source_id;
-  for (int i = 0; i < 2; ++i)
-    if (buf.encode(committed)) lcm.publish(channels::kDemoEvent, buf.data(), buf.size());
+  announce_committed(lcm, buf, demo_id, samples.size(), source_id);
   const auto t0 = std::chrono::steady_clock::now();
   task_sample_t m{};
   m.demo_id = demo_id;
@@ -351,10 +359,7 @@ std::int64_t publish_point_samples(lcm::LCM& lcm, std::int64_t demo_id, const ta
   m.dim = space.dim;
   m.num_points = static_cast<std::int32_t>(space.points.size());
   for (std::size_t i = 0; i < samples.size(); ++i) {
-    if (rate_hz > 0.0 && i % 32 == 0 && i > 0) {
-      std::this_thread::sleep_until(t0 + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
-                                             std::chrono::duration<double>(static_cast<double>(i) / rate_hz)));
-    }
+    pace(t0, i, rate_hz);
     m.utime = samples[i].utime;
     m.index = static_cast<std::int32_t>(i);
     const std::size_t n = std::min<std::size_t>(samples[i].position.size(), 24);

@@ -146,6 +146,14 @@ int cmd_export(const std::string& path, const std::string& csv, const std::vecto
   return 0;
 }
 
+// LCM on url for announcing imported demonstrations, or nullptr (with a warning) when it cannot open.
+std::unique_ptr<lcm::LCM> open_for_publishing(const std::string& url) {
+  auto lcm = std::make_unique<lcm::LCM>(url);
+  if (lcm->good()) return lcm;
+  std::fprintf(stderr, "recorder: warning: cannot open LCM on %s; imported without publishing\n", url.c_str());
+  return nullptr;
+}
+
 // All or nothing: every demonstration of the file is checked (the CSV's syntax, then the bounds the
 // recorder applies to live states) before one transaction commits them all.
 int cmd_import(const std::string& url, const std::string& path, const std::string& csv, bool publish, double rate) {
@@ -158,14 +166,7 @@ int cmd_import(const std::string& url, const std::string& path, const std::strin
   }
   ilogmr::store::DemoStore store(path);
   const std::vector<std::int64_t> ids = store.commit_all(pending);
-  std::unique_ptr<lcm::LCM> lcm;
-  if (publish) {
-    lcm = std::make_unique<lcm::LCM>(url);
-    if (!lcm->good()) {
-      std::fprintf(stderr, "recorder: warning: cannot open LCM on %s; imported without publishing\n", url.c_str());
-      lcm.reset();
-    }
-  }
+  std::unique_ptr<lcm::LCM> lcm = publish ? open_for_publishing(url) : nullptr;
   const std::int64_t instance_id = ilogmr::recorder::draw_instance_id();  // announced with each commit
   for (std::size_t i = 0; i < ids.size(); ++i) {
     if (lcm) ilogmr::recorder::publish_samples(*lcm, ids[i], pending[i].samples, rate, instance_id);
@@ -254,14 +255,7 @@ int cmd_import_space(const std::string& url, const std::string& path, const std:
     pending.push_back({ilogmr::store::points_samples(d, space, csv), "csv:" + csv + ":" + d.label});
   ilogmr::store::DemoStore store(path, /*read_only=*/false, space);
   const std::vector<std::int64_t> ids = store.commit_points(pending);
-  std::unique_ptr<lcm::LCM> lcm;
-  if (publish) {
-    lcm = std::make_unique<lcm::LCM>(url);
-    if (!lcm->good()) {
-      std::fprintf(stderr, "recorder: warning: cannot open LCM on %s; imported without publishing\n", url.c_str());
-      lcm.reset();
-    }
-  }
+  std::unique_ptr<lcm::LCM> lcm = publish ? open_for_publishing(url) : nullptr;
   const std::int64_t instance_id = ilogmr::recorder::draw_instance_id();
   for (std::size_t i = 0; i < ids.size(); ++i) {
     if (lcm) ilogmr::recorder::publish_point_samples(*lcm, ids[i], space, pending[i].samples, rate, instance_id);
