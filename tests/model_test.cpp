@@ -817,6 +817,78 @@ TEST(ModelGoal, SpreadMatchesAReferenceAndScalesTheWeights) {
   EXPECT_GT(a.framings[0].weight, 0.99);
 }
 
+// The stable end (Options::stable_end) on GoalScene: every demonstration moves straight to its goal,
+// so in both framings every local sample approaches its own goal. From a query beyond the goal the
+// GMR keeps the demonstrations' direction (away from the goal); the stable end must turn it so that
+// e . y = -rate |e|^2 exactly, e = x_q - mean goal, rate the local samples' least-squares rate.
+TEST(ModelStableEnd, TurnsARecedingPredictionToTheDemonstratedRate) {
+  const GoalScene g;
+  Options o_on = g.options(false), o_off = g.options(false);
+  o_on.stable_end = true;
+  Model on(o_on), off(o_off);
+  g.teach(on, true);
+  g.teach(off, true);
+  const double q[4] = {-0.8, 0.6, -0.7, 0.5};
+  Prediction a, b;
+  ASSERT_EQ(on.predict(q, a), Status::kOk);
+  ASSERT_EQ(off.predict(q, b), Status::kOk);
+  for (int f = 0; f < 2; ++f) {  // reference from the local rows and their demonstrations' last samples
+    std::vector<std::size_t> rows(120);
+    ASSERT_EQ(on.neighbors(q, f, rows.data(), nullptr, 120), 120);
+    double net = 0, ee_sum = 0, goal[2] = {0, 0};
+    for (std::size_t r : rows) {
+      const std::size_t d = r / GoalScene::kSteps, k = r % GoalScene::kSteps, last = GoalScene::kSteps - 1;
+      double ey = 0;
+      for (int i = 0; i < 2; ++i) {
+        const double gi = g.xs[d][last * 4 + 2 * f + i], e = g.xs[d][k * 4 + 2 * f + i] - gi;
+        ey += e * g.ys[d][k * 2 + i];
+        ee_sum += e * e;
+        goal[i] += gi / 120.0;
+      }
+      ASSERT_LE(ey, 0.0) << "every sample approaches its goal (its last one is on it)";
+      net -= ey;
+    }
+    const double rate = net / ee_sum;
+    const double e[2] = {q[2 * f] - goal[0], q[2 * f + 1] - goal[1]};
+    const double* y0 = b.framings[f].prediction.data();
+    ASSERT_GT(e[0] * y0[0] + e[1] * y0[1], 0.0) << "without it the prediction recedes from the goal";
+    const double* y1 = a.framings[f].prediction.data();
+    EXPECT_NEAR(a.framings[f].stable_end_rate, rate, 1e-9 * rate);
+    EXPECT_NEAR(e[0] * y1[0] + e[1] * y1[1], -rate * (e[0] * e[0] + e[1] * e[1]), 1e-9);
+    EXPECT_NEAR((y1[0] - y0[0]) * e[1] - (y1[1] - y0[1]) * e[0], 0.0, 1e-9) << "moved along e only";
+    EXPECT_EQ(b.framings[f].stable_end_rate, 0.0);
+  }
+}
+
+// Demonstrations that circle (half of the motion recedes from the goal) get no stable end: the
+// predictions are those without it, bit for bit.
+TEST(ModelStableEnd, LeavesMotionThatDoesNotApproachItsGoalAlone) {
+  Options o;
+  o.state_dim = 4;
+  o.output_dim = 2;
+  o.framings = {{0, 1}, {2, 3}};
+  o.num_neighbors = 200;
+  Options o_on = o;
+  o_on.stable_end = true;
+  Model on(o_on), off(o);
+  for (int d = 0; d < 4; ++d)
+    for (int k = 0; k < 150; ++k) {
+      const double a = 2.5 * M_PI * k / 149.0, r = 1.0 + 0.05 * d;
+      const double x[4] = {r * std::cos(a), r * std::sin(a), r * std::cos(a) + 0.2 * d, r * std::sin(a)};
+      const double y[2] = {-r * std::sin(a), r * std::cos(a)};
+      ASSERT_EQ(on.insert(x, y, 10 + d), Status::kOk);
+      ASSERT_EQ(off.insert(x, y, 10 + d), Status::kOk);
+    }
+  for (double a : {0.3, 1.7, 3.9, 5.2}) {
+    const double q[4] = {std::cos(a), std::sin(a), std::cos(a) + 0.1, std::sin(a)};
+    Prediction p1, p0;
+    ASSERT_EQ(on.predict(q, p1), Status::kOk);
+    ASSERT_EQ(off.predict(q, p0), Status::kOk);
+    for (int i = 0; i < 2; ++i) EXPECT_EQ(p1.mean[i], p0.mean[i]);
+    for (int f = 0; f < 2; ++f) EXPECT_EQ(p1.framings[f].stable_end_rate, 0.0);
+  }
+}
+
 TEST(ModelGoal, FloorMustBePositive) {
   Options o = GoalScene().options(true);
   o.framing_goal_floor = 0.0;

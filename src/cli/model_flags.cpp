@@ -45,6 +45,10 @@ void add_model_flags(CLI::App& app, Options& o) {
   app.add_option("--framing-goal-floor", o.framing_goal_floor,
                  "Floor of the goal spread [standardized units]: goals closer than this count as one")
       ->capture_default_str();
+  app.add_flag("--stable-end,!--no-stable-end", o.stable_end,
+               "Where a framing's local demonstrations all move toward their goals, its prediction approaches "
+               "their mean goal at least at their rate (--no-stable-end: the paper's GMR alone)")
+      ->default_str(o.stable_end ? "true" : "false");
   app.add_option("--context-radius", o.context_radius,
                  "Local sets only from samples whose context (the dimensions in every framing; the arm: the "
                  "object) lies within this distance of the query's [raw units]; 0: off (the paper)")

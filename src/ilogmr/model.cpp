@@ -185,6 +185,7 @@ struct Model::Impl {
   bool fit_and_regress(int f, FramingResult& fr);
   bool framing_error(int f, const Query& q, FramingResult& fr);
   void weigh(int f, const Query& q, FramingResult& fr);
+  void stable_end(int f, const double* xq, FramingResult& fr) const;
   bool goal_spread(int f, double& spread) const;
   void apply_goal_consistency(Prediction& out) const;
   Status blend(Prediction& out) const;
@@ -225,6 +226,7 @@ Status Model::Impl::predict(const double* xq, int only, Prediction& out) {
       if (only >= 0 && f != only) continue;
       FramingResult& fr = out.framings[ix(f)];
       if (!fit_and_regress(f, fr)) continue;
+      if (opt.stable_end) stable_end(f, xq, fr);
       if (!q.want_error)
         fr.error = -1.0;
       else if (!framing_error(f, q, fr))
@@ -417,6 +419,51 @@ void Model::Impl::weigh(int f, const Query& q, FramingResult& fr) {
   fr.weight = q.want_error ? framing_weight(e, opt.framing_error_floor, opt.framing_weight_power) : 1.0;
   fr.ok = std::isfinite(fr.weight) && std::isfinite(fr.prediction[0]);
   if (!fr.ok) fr.weight = 0.0;
+}
+
+// The stable end of framing f (Options::stable_end): over its local set, e_i = x_i - g_i in its
+// conditioning dimensions (g_i the newest visible sample of row i's demonstration) and y_i; where
+// the approach -e_i . y_i makes at least 90 % of sum |e_i . y_i|, rate = sum(-e_i . y_i) /
+// sum |e_i|^2, and the prediction y_f at x_q, with e = x_q - g_f (g_f the mean of the g_i), is
+// moved along e just enough that e . y_f <= -rate |e|^2.
+void Model::Impl::stable_end(int f, const double* xq, FramingResult& fr) const {
+  const std::size_t fu = ix(f);
+  const int cnt = ws.knn_count[fu];
+  if (dx[fu] != od || cnt < 2) return;
+  const std::uint32_t* rows = ws.knn_index.data() + fu * ix(opt.num_neighbors);
+  const int* pf = perm[fu].data();
+  const std::size_t visible = ws.stats.count;
+  std::array<double, kMaxOutputDim> goal{};
+  double approach = 0.0, net = 0.0, total = 0.0, ee_sum = 0.0;
+  for (int j = 0; j < cnt; ++j) {
+    const double* row = store.row(rows[j]);
+    const double* g = store.row(demos.last_row(rows[j], visible));
+    double ey = 0.0, ee = 0.0;
+    for (int r = 0; r < od; ++r) {
+      const double e = row[pf[r]] - g[pf[r]];
+      ey += e * row[sd + r];
+      ee += e * e;
+      goal[ix(r)] += g[pf[r]];
+    }
+    approach += std::max(0.0, -ey);
+    net -= ey;
+    total += std::abs(ey);
+    ee_sum += ee;
+  }
+  constexpr double kApproachShare = 0.9;  // "all approach": the resting samples' noise allowed
+  if (!(total > 0.0) || approach < kApproachShare * total || !(net > 0.0) || !(ee_sum > 0.0)) return;
+  const double rate = net / ee_sum;
+  double ey = 0.0, ee = 0.0;
+  std::array<double, kMaxOutputDim> e{};
+  for (int r = 0; r < od; ++r) {
+    e[ix(r)] = xq[pf[r]] - goal[ix(r)] / cnt;
+    ey += e[ix(r)] * fr.prediction[ix(r)];
+    ee += e[ix(r)] * e[ix(r)];
+  }
+  const double excess = ey + rate * ee;
+  if (!(ee > 0.0) || !(excess > 0.0) || !std::isfinite(excess)) return;
+  for (int r = 0; r < od; ++r) fr.prediction[ix(r)] -= excess / ee * e[ix(r)];
+  fr.stable_end_rate = rate;
 }
 
 // s_f of framing f: the RMS spread, in its conditioning dimensions (standardized), of the goals of

@@ -31,6 +31,7 @@ inline Options model_options() {
   o.output_dim = kOutputDim;
   o.framings = paper_framings();
   o.context_radius = 0.15;
+  o.stable_end = true;  // every framing conditions on hand - frame, whose rate is the hand velocity
   return o;
 }
 

@@ -195,6 +195,7 @@ Options TaskSpace::model_options() const {
   o.state_dim = state_dim();
   o.output_dim = output_dim();
   o.framings = framing_dims();
+  o.stable_end = true;  // see Options::stable_end: own vectors "controlled - frame"
   return o;
 }
 

@@ -248,6 +248,7 @@ void bind_options(py::module_& m) {
   field(cls, "framing_weight_power", &ilogmr::Options::framing_weight_power, "the power of w_f");
   field(cls, "goal_consistency", &ilogmr::Options::goal_consistency, "weigh framings by their demonstrations' goals");
   field(cls, "framing_goal_floor", &ilogmr::Options::framing_goal_floor, "floor of the goal spread, standardized");
+  field(cls, "stable_end", &ilogmr::Options::stable_end, "approach the local demonstrations' goal at their rate");
   field(cls, "context_radius", &ilogmr::Options::context_radius, "context gate of the local sets, raw units; 0: off");
   field(cls, "capacity", &ilogmr::Options::capacity, "most samples stored");
   field(cls, "brute_force_tail", &ilogmr::Options::brute_force_tail, "newest samples scanned before a rebuild");

@@ -410,6 +410,7 @@ class ExactModel:
         # Options::context_radius: local sets only from rows whose context (the dims in every
         # framing) lies within the radius of the query's, raw units; ungated when fewer than N do
         self.radius = float(cfg.get("context_radius", "0"))
+        self.stable_end = cfg.get("stable_end", "0") == "1"  # Options::stable_end
         self.context = shared if self.radius > 0 else []
 
     def _framing(self, i, zq):
@@ -422,6 +423,8 @@ class ExactModel:
         if g is None:
             return None
         y = gmr_exact(g, zq[perm[:dx]][None, :], dx, od)[0] * self.scale[sd:] + self.mean[sd:]
+        if self.stable_end and dx == od:
+            y = self._stable_end(perm[:dx], rows, y)
         if not self.want_error:
             return y, 1.0, rows
         pred = gmr_exact(g, local, dx, od) * self.scale[sd:] + self.mean[sd:]
@@ -446,6 +449,21 @@ class ExactModel:
                 return np.sort(near[np.lexsort((near, d))[:k]])
         _, idx = tree.query(zq[f], k=k)
         return np.sort(np.atleast_1d(idx))  # ilogmr fits its local set in row order
+
+    def _stable_end(self, own, rows, y):
+        """Options::stable_end: where >= 90 % of sum |e_i . y_i| (e_i = x_i - its demonstration's
+        goal, in the conditioning dims) is approach, y moves along e = x_q - mean goal just enough
+        that e . y <= -rate |e|^2, rate = sum(-e_i . y_i) / sum |e_i|^2."""
+        goals = self.train[self.goal_row[rows]][:, own]
+        e = self.train[rows][:, own] - goals
+        ey = (e * self.train[rows, self.sd:]).sum(1)
+        total, ee = np.abs(ey).sum(), (e * e).sum()
+        if not (total > 0) or np.maximum(0.0, -ey).sum() < 0.9 * total or not (-ey.sum() > 0) or not (ee > 0):
+            return y
+        rate = -ey.sum() / ee
+        eq = self._xq[own] - goals.sum(0) / len(rows)
+        excess = eq @ y + rate * (eq @ eq)
+        return y - excess / (eq @ eq) * eq if (eq @ eq) > 0 and excess > 0 and np.isfinite(excess) else y
 
     def _goal_spread(self, i, rows):
         """s_f: the RMS spread of the local rows' demonstration goals in framing i's conditioning

@@ -35,7 +35,9 @@ struct FramingResult {
   //! -1 when not computed (Options::goal_consistency off, one framing, or a local set of one
   //! demonstration in some framing: then no framing's weight has the goal factor).
   double goal_spread = -1.0;
-  double weight = 0.0;        //!< [-] normalised w_f / sum(w) (1 for a lone framing)
+  double weight = 0.0;  //!< [-] normalised w_f / sum(w) (1 for a lone framing)
+  //! [1/s] the approach rate the stable end enforced on prediction (Options::stable_end); 0: none.
+  double stable_end_rate = 0.0;
   int neighbors = 0;          //!< [-] points in the local set (min(N, size))
   int em_iterations = 0;      //!< [-] EM iterations run
   bool warm_started = false;  //!< EM started from the previous call's mixture (else k-means++)

@@ -84,6 +84,17 @@ struct Options {
   bool goal_consistency = true;
   //! [standardized units] the floor of s_f above: goals closer than this count as one. Default 0.01.
   double framing_goal_floor = 0.01;
+  //! Stable end: where the demonstrations of a framing's local set all move toward their goals
+  //! (their last samples; at least 90 % of the sum of |(x - g) . y| is approach), the framing's
+  //! prediction approaches the goal g_f (their mean) at least at the rate they do (the least-squares
+  //! rate of their samples): a control-Lyapunov condition (x - g_f) . y <= -rate |x - g_f|^2, met by
+  //! removing the least of y along x - g_f. For framings whose GMR conditions on output_dim
+  //! dimensions that are the controlled point relative to the framing's frame, so that y is their
+  //! rate (on the arm and in task spaces: hand - frame, y the hand velocity); other framings are
+  //! left alone. Needs demonstration ids, like goal_consistency. Default false; the arm's
+  //! (arm::model_options) and task spaces' true.
+  //! DEVIATION from the paper, see src/ilogmr/README.md#stable-end
+  bool stable_end = false;
   //! [raw units of the context] Context gating: each framing's local set only from samples whose
   //! context (the state dimensions in every framing; on the arm the object's position) lies within
   //! this Euclidean distance of the query's, so a task does not borrow the points of another task
