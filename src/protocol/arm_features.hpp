@@ -24,13 +24,16 @@ inline std::vector<std::vector<int>> all_dims_framing() { return {{0, 1, 2, 3, 4
 
 //! The arm's model: state kStateDim, output kOutputDim, the paper's framings, local sets gated by
 //! the object's position within 0.15 m (half scene::kCornerOffset, the spacing of the scene's
-//! nearest object regions); every other field at the library's default (see ilogmr/options.hpp).
+//! nearest object regions), M = 3 and the stable end (chosen together on the development split,
+//! tools/runner/EXPERIMENTS.md 2026-12-23); every other field at the library's default (see
+//! ilogmr/options.hpp).
 inline Options model_options() {
   Options o;
   o.state_dim = kStateDim;
   o.output_dim = kOutputDim;
   o.framings = paper_framings();
   o.context_radius = 0.15;
+  o.num_components = 3;
   o.stable_end = true;  // every framing conditions on hand - frame, whose rate is the hand velocity
   return o;
 }
