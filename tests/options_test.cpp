@@ -55,7 +55,9 @@ TEST(Options, ArmModelOptionsAreTheDefaultsWithTheArmsStateAndFramings) {
   EXPECT_EQ(a.framings, (std::vector<std::vector<int>>{{0, 1, 6, 7}, {2, 3, 6, 7}, {4, 5, 6, 7}}));
   const ilogmr::Options d = valid();
   EXPECT_EQ(a.num_neighbors, d.num_neighbors);
-  EXPECT_EQ(a.num_components, d.num_components);
+  EXPECT_EQ(a.num_components, 3);  // the arm's, with the stable end (the library's: 2)
+  EXPECT_TRUE(a.stable_end);
+  EXPECT_FALSE(d.stable_end);
   EXPECT_EQ(a.covariance_regularization, d.covariance_regularization);
   EXPECT_EQ(a.conditioning, d.conditioning);
   EXPECT_EQ(a.framing_error_memory, d.framing_error_memory);
