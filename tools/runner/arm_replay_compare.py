@@ -8,6 +8,7 @@ through the scene), replays it through the base controller and the new one (--lo
 every ILOGMR_COMMAND message's bytes.
 
   .venv/bin/python tools/runner/arm_replay_compare.py --base /tmp/base/build --new build
+  (the new controller at the base's model settings where the defaults changed since: --new-arg=...)
 """
 import argparse
 import math
@@ -60,9 +61,10 @@ def commands(path):
     return [e.data for e in lcm.EventLog(path, "r") if e.channel == "ILOGMR_COMMAND"]
 
 
-def replay(bindir, store, states, out):
+def replay(bindir, store, states, out, extra=()):
     subprocess.run([os.path.join(bindir, "ilogmr-controller"), "--url", "file://" + states, "--output-url",
-                    "file://" + out + "?mode=w", "--store", store, "--lockstep", "--mode", "reproduce", "--quiet"],
+                    "file://" + out + "?mode=w", "--store", store, "--lockstep", "--mode", "reproduce", "--quiet"]
+                   + list(extra),
                    check=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     return commands(out)
 
@@ -71,6 +73,9 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--base", required=True, help="the base build tree (bin/ilogmr-controller, bin/ilogmr-recorder)")
     ap.add_argument("--new", default="build", help="the new build tree (also gen/python)")
+    ap.add_argument("--new-arg", action="append", default=[],
+                    help="extra argument of the new controller (repeatable), e.g. the base's defaults where they "
+                         "changed: --new-arg=--num-components=2")
     args = ap.parse_args()
     sys.path.insert(0, os.path.join(args.new, "gen", "python"))
     import ilogmr as types
@@ -82,7 +87,7 @@ def main():
                     "--no-publish"], check=True, stdout=subprocess.DEVNULL)
     write_states(states, types, rng)
     base = replay(os.path.join(args.base, "bin"), store, states, os.path.join(t, "base.lcmlog"))
-    new = replay(os.path.join(args.new, "bin"), store, states, os.path.join(t, "new.lcmlog"))
+    new = replay(os.path.join(args.new, "bin"), store, states, os.path.join(t, "new.lcmlog"), args.new_arg)
     migrated = os.path.join(t, "migrated.db")
     shutil.copy(store, migrated)
     # Opened for writing by the new recorder: migrated (a delete of no demonstration changes nothing else).
@@ -90,7 +95,8 @@ def main():
                     "--no-publish"], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     import sqlite3
     versions = [sqlite3.connect(p).execute("PRAGMA user_version").fetchone()[0] for p in (store, migrated)]
-    new_migrated = replay(os.path.join(args.new, "bin"), migrated, states, os.path.join(t, "new_migrated.lcmlog"))
+    new_migrated = replay(os.path.join(args.new, "bin"), migrated, states, os.path.join(t, "new_migrated.lcmlog"),
+                          args.new_arg)
     valid = sum(1 for c in base if types.velocity_command_t.decode(c).flags & 1)
     same = base == new
     same_m = base == new_migrated

@@ -223,7 +223,7 @@ def main():
     ap.add_argument("--build", default="build", help="build tree (bin/, gen/python)")
     ap.add_argument("--scene", choices=("hand3d", "two_objects"), default="hand3d", help="the scene and its tasks")
     ap.add_argument("--runs", type=int, default=10, help="in-area reproductions per task")
-    ap.add_argument("--demos", type=int, default=5, help="demonstrations per task")
+    ap.add_argument("--demos", type=int, default=10, help="demonstrations per task")
     ap.add_argument("--seed", type=int, default=1, help="demonstrations' seed (reproductions: seed + 1000)")
     ap.add_argument("--port", type=int, default=7791, help="udpm port of the private URL (never 7667)")
     ap.add_argument("--out", default="", help="folder for demos.csv, store.db, results.json (default: a temp dir)")
