@@ -15,6 +15,9 @@ each candidate local model would change against that reference:
                the global least-squares coefficients (incremental from X'X, X'Y)
   gpr-metric   an upper bound for any learned metric: the search's inputs scaled by 1 / length scale
                of the GPR peer's ARD kernel (--gpr-peers peers.json), one search per joint
+  local-gp-N   a local GP: per joint, the N nearest rows in the GPR peer's ARD metric and the exact
+               GP posterior mean on them with its kernel (N = 200, 400; the prior mean the local
+               rows' mean)
 
 Prints joint-1 and 7-joint mean nMSE per variant.
 """
@@ -97,6 +100,33 @@ def gpr_scales(path):
     return out
 
 
+def gpr_kernels(path):
+    """(signal variance, length scales, noise variance) per joint from the GPR peer's kernels."""
+    doc = json.load(open(path))
+    gpr = next(r for r in doc["results"] if r["method"] == "gpr")
+    out = []
+    for k in gpr["kernels"]:
+        s2 = float(re.match(r"([\d.e+-]+)\*\*2", k).group(1)) ** 2
+        ls = np.array([float(v) for v in re.search(r"length_scale=\[([^\]]*)\]", k).group(1).split(",")])
+        out.append((s2, ls, float(re.search(r"noise_level=([\d.e+-]+)", k).group(1))))
+    return out
+
+
+def predict_local_gp(f, kernels, N):
+    """Per joint: the exact GP posterior mean on the N nearest rows in the kernel's ARD metric."""
+    P = np.empty((len(f.Xte), N_OUTPUTS))
+    for j, (s2, ls, noise) in enumerate(kernels):
+        Xs, Q = f.Xtr / ls, f.Xte / ls
+        tree = cKDTree(Xs)
+        for i, q in enumerate(Q):
+            _, idx = tree.query(q, N)
+            A, y = Xs[idx], f.Ytr[idx, j]
+            K = s2 * np.exp(-0.5 * ((A[:, None] - A[None]) ** 2).sum(-1)) + noise * np.eye(N)
+            k = s2 * np.exp(-0.5 * ((A - q) ** 2).sum(1))
+            P[i, j] = y.mean() + k @ np.linalg.solve(K, y - y.mean())
+    return P
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0], epilog=__doc__.split("\n\n", 1)[1],
                                  formatter_class=argparse.RawDescriptionHelpFormatter)
@@ -122,6 +152,8 @@ def main():
                 P[:, j] = predict_gmr1(f, s / np.sqrt((s ** 2).mean()))[:, j]
             return P
         variants.append(("gpr-metric", per_joint_metric))
+        kernels = gpr_kernels(a.gpr_peers)
+        variants += [("local-gp-%d" % n, lambda n=n: predict_local_gp(f, kernels, n)) for n in (200, 400)]
     print(f"fold {a.fold}: {len(f.Xtr)} training rows, {len(f.Xte)} test rows; nMSE")
     print("| variant | joint 1 | mean of 7 |\n|---|---|---|")
     for name, run in variants:
