@@ -39,8 +39,8 @@ void scene(int task, std::mt19937_64& rng, double start[2], double object[2]) {
 }  // namespace
 
 int main() {
-  // The arm's 8-D state, the paper's framings {start, object}, {robot, object}, {object, object}
-  // and the library defaults (N = 500, M = 2).
+  // The arm's model (arm::model_options): its 8-D state, the paper's framings {start, object},
+  // {robot, object}, {object, object}, N = 500, M = 3, context gating and the stable end.
   const ilogmr::Options options = ilogmr::arm::model_options();
   ilogmr::Model model(options);
 
