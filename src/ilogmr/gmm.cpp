@@ -6,6 +6,8 @@
 #include <array>
 #include <cmath>
 #include <limits>
+#include <type_traits>
+#include <utility>
 
 namespace ilogmr {
 namespace {
@@ -18,38 +20,78 @@ void symmetrize_from_lower(MatrixMax& m) {
     for (Eigen::Index i = 0; i < j; ++i) m(i, j) = m(j, i);
 }
 
-// In-place Cholesky of the lower triangle of the d x d matrix L (Sigma = L L^T, right-looking by
-// columns, sums in the order of k); the strict upper triangle is left alone. False when a pivot is
-// not positive (or not a number). Plain loops: at d <= 40 Eigen's blocked routines spend most of
-// their time on set-up.
-bool cholesky_lower(MatrixMax& L, int d) {
+// In-place Cholesky of the lower triangle of the d x d matrix L (Sigma = L L^T), right-looking
+// by columns: column j is scaled by its pivot, then subtracted from the later columns (axpys on
+// contiguous column segments), so every entry gets its products subtracted in the order of k, as
+// the textbook's left-looking loops do. The strict upper triangle is left alone. False when a
+// pivot is not positive (or not a number). Plain loops: at d <= 40 Eigen's blocked routines spend
+// most of their time on set-up.
+template <class Dim>
+bool cholesky_in_place(double* a, Dim dim) {  // column-major, leading dimension d
+  const int d = dim;
+  const auto at = [d](int i, int j) { return static_cast<std::size_t>(i) + static_cast<std::size_t>(j) * d; };
+#pragma GCC unroll 12
   for (int j = 0; j < d; ++j) {
-    double x = L(j, j);
-    for (int k = 0; k < j; ++k) x -= L(j, k) * L(j, k);
+    const double x = a[at(j, j)];
     if (!(x > 0.0)) return false;
     const double ljj = std::sqrt(x);
-    L(j, j) = ljj;
-    for (int i = j + 1; i < d; ++i) {
-      double v = L(i, j);
-      for (int k = 0; k < j; ++k) v -= L(i, k) * L(j, k);
-      L(i, j) = v / ljj;
+    a[at(j, j)] = ljj;
+    double* cj = a + at(0, j);
+#pragma GCC unroll 12
+    for (int i = j + 1; i < d; ++i) cj[i] /= ljj;
+#pragma GCC unroll 12
+    for (int c = j + 1; c < d; ++c) {
+      const double lcj = cj[c];
+      double* cc = a + at(0, c);
+#pragma GCC unroll 12
+      for (int i = c; i < d; ++i) cc[i] -= cj[i] * lcj;
     }
   }
   return true;
 }
 
-// P = L^-1 for the lower triangular d x d L (forward substitution on the unit vectors: column j
-// of P is zero above j); P's strict upper triangle is zeroed.
-void lower_inverse(const MatrixMax& L, int d, MatrixMax& P) {
-  P.setZero(d, d);
+// P = L^-1 for the lower triangular d x d L, a column at a time by forward substitution on the
+// unit vector: once P(k, j) is final its multiple of L's column k is added to the entries below
+// it (contiguous axpys), so P(i, j) = -(sum over k = j..i-1 of L(i, k) P(k, j), in the order of
+// k) / L(i, i). P (column-major, leading dimension d) must be zero on entry.
+template <class Dim>
+bool lower_inverse_in_place(const double* a, double* p, Dim dim) {
+  const int d = dim;
+  const auto at = [d](int i, int j) { return static_cast<std::size_t>(i) + static_cast<std::size_t>(j) * d; };
+#pragma GCC unroll 12
   for (int j = 0; j < d; ++j) {
-    P(j, j) = 1.0 / L(j, j);
-    for (int i = j + 1; i < d; ++i) {
-      double v = 0.0;
-      for (int k = j; k < i; ++k) v += L(i, k) * P(k, j);
-      P(i, j) = -v / L(i, i);
+    double* pj = p + at(0, j);
+#pragma GCC unroll 12
+    for (int k = j; k < d; ++k) {
+      pj[k] = k == j ? 1.0 / a[at(k, k)] : -pj[k] / a[at(k, k)];
+      const double pkj = pj[k];
+      const double* ck = a + at(0, k);
+#pragma GCC unroll 12
+      for (int i = k + 1; i < d; ++i) pj[i] += ck[i] * pkj;
     }
   }
+  return true;
+}
+
+// f(std::integral_constant<int, D>{}) for d = D in Ds (loops of a known length, unrolled: the same
+// operations in the same order as f(d), which serves every other d).
+template <class F, int... Ds>
+bool with_dim(int d, F&& f, std::integer_sequence<int, Ds...>) {
+  bool r = false;
+  const bool fixed = ((d == Ds && (r = f(std::integral_constant<int, Ds>{}), true)) || ...);
+  return fixed ? r : f(d);
+}
+using FixedDims = std::integer_sequence<int, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12>;
+
+bool cholesky_lower(MatrixMax& L, int d) {
+  return with_dim(
+      d, [&](auto dim) { return cholesky_in_place(L.data(), dim); }, FixedDims{});
+}
+
+void lower_inverse(const MatrixMax& L, int d, MatrixMax& P) {
+  P.setZero(d, d);
+  with_dim(
+      d, [&](auto dim) { return lower_inverse_in_place(L.data(), P.data(), dim); }, FixedDims{});
 }
 
 }  // namespace
@@ -58,6 +100,7 @@ void Gmm::resize(int d, int m) {
   dim = d;
   components = m;
   valid = false;
+  factors_current = false;
   for (int k = 0; k < kMaxComponents; ++k) {
     const auto i = static_cast<std::size_t>(k);
     mean[i].resize(d);
@@ -206,6 +249,7 @@ void weighted_moments(const Eigen::Ref<const Eigen::VectorXd>& r, double nk, dou
 
 // M-step on the points in ws.points.
 void m_step_points(double regularization, Gmm& gmm, EmWorkspace& ws) {
+  gmm.factors_current = false;
   const Eigen::Index n = ws.points_n;
   const int m = gmm.components;
   MatrixMap resp(ws.resp.data(), n, m);
@@ -380,6 +424,7 @@ bool factorize_all(Gmm& gmm, double reg) {
     total += gmm.active[static_cast<std::size_t>(c)] ? gmm.weight[static_cast<std::size_t>(c)] : 0.0;
   if (!(total > 0.0)) return false;
   for (int c = 0; c < gmm.components; ++c) gmm.weight[static_cast<std::size_t>(c)] /= total;
+  gmm.factors_current = true;
   return true;
 }
 
@@ -424,7 +469,9 @@ EmStats fit_points(const double* data, double* colmajor, int components, const E
     return cold_start(ConstMatrixMap(data, d, n), components, options, gmm, ws);
   };
   bool warm = warm_start && gmm.valid && gmm.dim == d && gmm.components == components && gmm.finite();
-  if (warm && !factorize_all(gmm, options.regularization)) warm = false;
+  // The previous fit's factors serve when nothing moved since (no new samples: restandardize()
+  // left the mixture alone).
+  if (warm && !gmm.factors_current && !factorize_all(gmm, options.regularization)) warm = false;
   if (!warm && !cold()) {
     gmm.valid = false;
     return st;

@@ -33,6 +33,10 @@ struct Gmm {
   std::array<MatrixMax, kMaxComponents> chol_inv;     //!< lower L_k^-1 (whitens: u = L^-1 (z - mu))
   std::array<double, kMaxComponents> half_log_det{};  //!< 0.5 log|Sigma_k| = sum log diag L_k
   std::uint64_t fitted_points = 0;  //!< EmWorkspace::points_serial of the fit that gave it (gmr_predict_fitted)
+  //! chol, chol_inv, half_log_det and the weights' normalization belong to the current mean, cov
+  //! and weight: set by a fit's last factorization; whoever changes a parameter clears it (a warm
+  //! start then factorizes again).
+  bool factors_current = false;
 
   //! Sizes every member (no allocation: fixed ceilings); marks the mixture invalid.
   void resize(int d, int m);

@@ -68,6 +68,7 @@ bool all_finite(const double* v, int n) {
 // mixture's dimension i is the joint (x, y) dimension perm[i] (the framing's row order).
 void restandardize(Gmm& g, const StatisticsSnapshot& from, const StatisticsSnapshot& to, const int* perm) {
   if (from.count == to.count) return;  // statistics only move when samples arrive
+  g.factors_current = false;
   const int d = g.dim;
   std::array<double, kMaxJointDim> r{}, o{};
   for (int i = 0; i < d; ++i) {
@@ -421,6 +422,36 @@ void Model::Impl::weigh(int f, const Query& q, FramingResult& fr) {
   if (!fr.ok) fr.weight = 0.0;
 }
 
+namespace {
+
+// The goal (the newest visible sample of the demonstration) of a run of local rows: the local
+// rows are in store order, so consecutive rows mostly share a demonstration and its goal is looked
+// up once per run.
+class GoalCursor {
+ public:
+  GoalCursor(const SampleStore& store, const DemoIndex& demos, std::size_t visible)
+      : store_(store), demos_(demos), visible_(visible) {}
+  //! The goal row of `row`'s demonstration; `changed` tells whether it differs from the last call's.
+  const double* goal(std::uint32_t row, bool& changed) {
+    const std::uint32_t slot = demos_.slot(row);
+    changed = slot != slot_;
+    if (changed) {
+      slot_ = slot;
+      goal_ = store_.row(demos_.last_row(row, visible_));
+    }
+    return goal_;
+  }
+
+ private:
+  const SampleStore& store_;
+  const DemoIndex& demos_;
+  std::size_t visible_;
+  std::uint32_t slot_ = 0xffffffffu;
+  const double* goal_ = nullptr;
+};
+
+}  // namespace
+
 // The stable end of framing f (Options::stable_end): over its local set, e_i = x_i - g_i in its
 // conditioning dimensions (g_i the newest visible sample of row i's demonstration) and y_i; where
 // the approach -e_i . y_i makes at least 90 % of sum |e_i . y_i|, rate = sum(-e_i . y_i) /
@@ -435,9 +466,11 @@ void Model::Impl::stable_end(int f, const double* xq, FramingResult& fr) const {
   const std::size_t visible = ws.stats.count;
   std::array<double, kMaxOutputDim> goal{};
   double approach = 0.0, net = 0.0, total = 0.0, ee_sum = 0.0;
+  GoalCursor goals(store, demos, visible);
+  bool changed = false;
   for (int j = 0; j < cnt; ++j) {
     const double* row = store.row(rows[j]);
-    const double* g = store.row(demos.last_row(rows[j], visible));
+    const double* g = goals.goal(rows[j], changed);
     double ey = 0.0, ee = 0.0;
     for (int r = 0; r < od; ++r) {
       const double e = row[pf[r]] - g[pf[r]];
@@ -475,22 +508,28 @@ bool Model::Impl::goal_spread(int f, double& spread) const {
   const std::uint32_t* rows = ws.knn_index.data() + fu * ix(opt.num_neighbors);
   const int* pf = perm[fu].data();
   const int nd = dx[fu];
-  const std::size_t visible = ws.stats.count;
   if (cnt < 2) return false;
   bool several = false;
-  std::array<double, kMaxStateDim> mean{};
+  std::array<double, kMaxStateDim> mean{}, gs{};
+  GoalCursor goals(store, demos, ws.stats.count);
+  const auto standardized_goal = [&](std::uint32_t row) {  // into gs, once per run of one demonstration
+    bool changed = false;
+    const double* g = goals.goal(row, changed);
+    if (changed)
+      for (int r = 0; r < nd; ++r) gs[ix(r)] = g[pf[r]] / ws.stats.scale[ix(pf[r])];
+  };
   for (int j = 0; j < cnt; ++j) {
     several = several || demos.slot(rows[j]) != demos.slot(rows[0]);
-    const double* g = store.row(demos.last_row(rows[j], visible));
-    for (int r = 0; r < nd; ++r) mean[ix(r)] += g[pf[r]] / ws.stats.scale[ix(pf[r])];
+    standardized_goal(rows[j]);
+    for (int r = 0; r < nd; ++r) mean[ix(r)] += gs[ix(r)];
   }
   if (!several) return false;
   for (int r = 0; r < nd; ++r) mean[ix(r)] /= cnt;
   double ss = 0.0;
   for (int j = 0; j < cnt; ++j) {
-    const double* g = store.row(demos.last_row(rows[j], visible));
+    standardized_goal(rows[j]);
     for (int r = 0; r < nd; ++r) {
-      const double d = g[pf[r]] / ws.stats.scale[ix(pf[r])] - mean[ix(r)];
+      const double d = gs[ix(r)] - mean[ix(r)];
       ss += d * d;
     }
   }
