@@ -41,6 +41,40 @@ TEST(Kernels, ExpShiftedMatchesExpWithinTwoUlp) {
   }
 }
 
+TEST(Kernels, Atan2NonnegMatchesStdAtan2WithinTwoUlp) {
+  // Every branch of the reduction (t = y / x below 0.66, up to tan(3 pi / 8), above it, and the
+  // axes), both ends of each, and random ratios over 30 decades.
+  std::vector<double> y, x;
+  for (const double t :
+       {0.0, 1e-300, 1e-8, 0.3, 0.66, 0.6600000000000001, 1.0, 2.414213562373095, 2.4142135623730954, 10.0, 1e8}) {
+    y.push_back(t);
+    x.push_back(1.0);
+  }
+  y.push_back(1.0);
+  x.push_back(0.0);  // pi / 2
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> e(-15.0, 15.0), s(0.0, 2.0);
+  for (int j = 0; j < 20001; ++j) {
+    y.push_back(s(rng) * std::pow(10.0, e(rng)));
+    x.push_back(s(rng));
+  }
+  const auto n = static_cast<Eigen::Index>(y.size());
+  std::vector<double> out(y.size());
+  kernels::atan2_nonneg(y.data(), x.data(), n, out.data());
+  double worst = 0.0;
+  for (std::size_t j = 0; j < y.size(); ++j) {
+    const double want = std::atan2(y[j], x[j]);
+    const double ulp = std::nextafter(want, 4.0) - want;
+    worst = std::max(worst, std::abs(out[j] - want) / ulp);
+    ASSERT_LE(std::abs(out[j] - want), 2.0 * ulp) << "y " << y[j] << " x " << x[j];
+  }
+  RecordProperty("worst_ulp", std::to_string(worst));
+  // In place, and a tail shorter than a block gives the same values.
+  std::vector<double> head(y.begin(), y.begin() + 7);
+  kernels::atan2_nonneg(head.data(), x.data(), 7, head.data());
+  for (int j = 0; j < 7; ++j) EXPECT_EQ(head[static_cast<std::size_t>(j)], out[static_cast<std::size_t>(j)]);
+}
+
 TEST(Kernels, WhitenRowsEqualsTheTriangularProduct) {
   const int d = 7;
   for (const int n : {1, 5, 8, 13, 64}) {

@@ -162,6 +162,33 @@ ILOGMR_INLINE void exp4(V4& x) {            // in place (a V4 argument or result
   x = x * scale;
 }
 
+// atan2(y, x) for y, x >= 0, not both 0, in place in y: the argument reduction and the rational
+// approximation of the Cephes library's atan (t = y / x; t > tan(3 pi / 8): pi/2 + atan(-1 / t);
+// t > 0.66: pi/4 + atan((t - 1) / (t + 1)); else atan(t), each with its low-order correction),
+// formed from y and x without the quotient t. Within ~2 ulp of std::atan2 (kernels_test).
+ILOGMR_INLINE void atan2_nonneg4(V4& y, const V4& x) {
+  const V4 zero = {0.0, 0.0, 0.0, 0.0};
+  const auto big = y > 2.41421356237309504880 * x;
+  const auto mid = y > 0.66 * x;
+  const V4 num = big ? -x : (mid ? y - x : y);
+  const V4 den = big ? y : (mid ? y + x : x);
+  const V4 base = big ? zero + 1.57079632679489661923 : (mid ? zero + 0.785398163397448309616 : zero);
+  const V4 low = big ? zero + 6.123233995736765886130e-17 : (mid ? zero + 3.061616997868382943065e-17 : zero);
+  const V4 t = num / den;
+  const V4 z = t * t;
+  V4 p = -8.750608600031904122785e-1 * z - 1.615753718733365076637e1;
+  p = p * z - 7.500855792314704667340e1;
+  p = p * z - 1.228866684490136173410e2;
+  p = p * z - 6.485021904942025371773e1;
+  V4 q = z + 2.485846490142306297962e1;
+  q = q * z + 1.650270098316988542046e2;
+  q = q * z + 4.328810604912902668951e2;
+  q = q * z + 4.853903996359136964868e2;
+  q = q * z + 1.945506571482613964425e2;
+  const V4 r = t * (z * p / q) + t;
+  y = base + (r + low);
+}
+
 // out = exp(max(a - m, -700)) and sum += out for 4 values.
 ILOGMR_INLINE void exp_shifted4(const double* a, const double* m, double* out, double* sum) {
   V4 va, vm, vs;
@@ -371,6 +398,28 @@ ILOGMR_CLONES void exp_shifted(const double* a, const double* m, Index n, double
     out[j + i] = po[i];
     sum[j + i] = ps[i];
   }
+}
+
+ILOGMR_CLONES void atan2_nonneg(const double* y, const double* x, Index n, double* out) {
+  Index j = 0;
+  V4 vy, vx;
+  for (; j + 4 <= n; j += 4) {
+    std::memcpy(&vy, y + j, sizeof vy);
+    std::memcpy(&vx, x + j, sizeof vx);
+    atan2_nonneg4(vy, vx);
+    std::memcpy(out + j, &vy, sizeof vy);
+  }
+  if (j == n) return;
+  double py[4] = {0.0, 0.0, 0.0, 0.0}, px[4] = {1.0, 1.0, 1.0, 1.0};
+  for (Index i = 0; j + i < n; ++i) {
+    py[i] = y[j + i];
+    px[i] = x[j + i];
+  }
+  std::memcpy(&vy, py, sizeof vy);
+  std::memcpy(&vx, px, sizeof vx);
+  atan2_nonneg4(vy, vx);
+  std::memcpy(py, &vy, sizeof vy);
+  for (Index i = 0; j + i < n; ++i) out[j + i] = py[i];
 }
 
 }  // namespace ilogmr::kernels

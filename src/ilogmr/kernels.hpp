@@ -77,4 +77,8 @@ void divide_accumulate(double* h, const double* s, Eigen::Index n, const double*
 //! Eigen 3.4's packet exp (within ~1 ulp of std::exp), for every point.
 void exp_shifted(const double* a, const double* m, Eigen::Index n, double* out, double* sum);
 
+//! out_j = atan2(y_j, x_j) for y_j, x_j >= 0, not both 0 (n values; out may be y): Cephes' atan,
+//! within ~2 ulp of std::atan2.
+void atan2_nonneg(const double* y, const double* x, Eigen::Index n, double* out);
+
 }  // namespace ilogmr::kernels
