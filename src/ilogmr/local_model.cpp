@@ -16,12 +16,19 @@ double mean_angle_error(ConstMatrixMap predicted, ConstMatrixMap target, double 
   bool zero[kChunk];
   double sum = 0.0;
   int used = 0;
+  const Eigen::Index od = target.rows();
   for (Eigen::Index j0 = 0; j0 < n; j0 += kChunk) {
     int c = 0;
-    for (Eigen::Index j = j0; j < std::min<Eigen::Index>(n, j0 + kChunk); ++j) {
-      const double tt = target.col(j).squaredNorm();
+    const Eigen::Index j1 = std::min<Eigen::Index>(n, j0 + kChunk);
+    for (Eigen::Index j = j0; j < j1; ++j) {
+      const double* t = target.data() + j * od;  // both column-major, od x n
+      const double* p = predicted.data() + j * od;
+      double tt = 0.0, pp = 0.0;
+      for (Eigen::Index i = 0; i < od; ++i) {
+        tt += t[i] * t[i];
+        pp += p[i] * p[i];
+      }
       if (!(tt > min2)) continue;
-      const double pp = predicted.col(j).squaredNorm();
       zero[c] = !(pp > 0.0);
       // Kahan's stable form: angle = 2 atan2(|u - v|, |u + v|) for unit vectors u, v.
       double dm = 0.0, dp = 1.0;
@@ -29,9 +36,9 @@ double mean_angle_error(ConstMatrixMap predicted, ConstMatrixMap target, double 
         const double ip = 1.0 / std::sqrt(pp);
         const double it = 1.0 / std::sqrt(tt);
         dp = 0.0;
-        for (Eigen::Index i = 0; i < target.rows(); ++i) {
-          const double u = predicted(i, j) * ip;
-          const double v = target(i, j) * it;
+        for (Eigen::Index i = 0; i < od; ++i) {
+          const double u = p[i] * ip;
+          const double v = t[i] * it;
           dm += (u - v) * (u - v);
           dp += (u + v) * (u + v);
         }
