@@ -58,9 +58,6 @@ TEST(Options, ArmModelOptionsAreTheDefaultsWithTheArmsStateAndFramings) {
   EXPECT_EQ(a.num_components, 3);  // the arm's, with the stable end (the library's: 2)
   EXPECT_TRUE(a.stable_end);
   EXPECT_FALSE(d.stable_end);
-  EXPECT_EQ(a.em_max_iterations, 1);  // one EM iteration per control tick (the library's: 2)
-  EXPECT_EQ(a.em_max_iterations_warm, 1);
-  EXPECT_EQ(d.em_max_iterations_warm, 2);
   EXPECT_EQ(a.covariance_regularization, d.covariance_regularization);
   EXPECT_EQ(a.conditioning, d.conditioning);
   EXPECT_EQ(a.framing_error_memory, d.framing_error_memory);

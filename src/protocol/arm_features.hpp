@@ -25,10 +25,8 @@ inline std::vector<std::vector<int>> all_dims_framing() { return {{0, 1, 2, 3, 4
 //! The arm's model: state kStateDim, output kOutputDim, the paper's framings, local sets gated by
 //! the object's position within 0.15 m (half scene::kCornerOffset, the spacing of the scene's
 //! nearest object regions), M = 3 and the stable end (chosen together on the development split,
-//! tools/runner/EXPERIMENTS.md 2026-12-23), one EM iteration per tick (control ticks query along a
-//! trajectory: each continues the previous tick's mixture, an online EM; chosen on the arm's
-//! development split, 2026-12-24; the task spaces keep the library's 2, see EXPERIMENTS.md); every other
-//! field at the library's default (see ilogmr/options.hpp).
+//! tools/runner/EXPERIMENTS.md 2026-12-23); every other field at the library's default (see
+//! ilogmr/options.hpp).
 inline Options model_options() {
   Options o;
   o.state_dim = kStateDim;
@@ -37,8 +35,6 @@ inline Options model_options() {
   o.context_radius = 0.15;
   o.num_components = 3;
   o.stable_end = true;  // every framing conditions on hand - frame, whose rate is the hand velocity
-  o.em_max_iterations = 1;
-  o.em_max_iterations_warm = 1;
   return o;
 }
 

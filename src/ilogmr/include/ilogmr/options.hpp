@@ -47,9 +47,7 @@ struct Options {
   //! (tools/runner/EXPERIMENTS.md, 2026-12-23). Without warm_start every call starts cold: 10 was
   //! the default until then.
   int em_max_iterations = 2;
-  //! [-] EM iteration cap when EM starts from the previous call's mixture (warm_start). Default 2;
-  //! the arm's controller runs 1 (arm::model_options: its ticks follow a trajectory, so the
-  //! iterations accumulate over the ticks).
+  //! [-] EM iteration cap when EM starts from the previous call's mixture (warm_start). Default 2.
   int em_max_iterations_warm = 2;
   //! [-] EM stops when the mean log-likelihood per point gains less. Default 1e-3.
   double em_tolerance = 1e-3;
