@@ -1,13 +1,12 @@
 #include "ilogmr/gmm.hpp"
 
+#include "ilogmr/fixed_dim.hpp"
 #include "ilogmr/kernels.hpp"
 
 #include <algorithm>
 #include <array>
 #include <cmath>
 #include <limits>
-#include <type_traits>
-#include <utility>
 
 namespace ilogmr {
 namespace {
@@ -73,25 +72,13 @@ bool lower_inverse_in_place(const double* a, double* p, Dim dim) {
   return true;
 }
 
-// f(std::integral_constant<int, D>{}) for d = D in Ds (loops of a known length, unrolled: the same
-// operations in the same order as f(d), which serves every other d).
-template <class F, int... Ds>
-bool with_dim(int d, F&& f, std::integer_sequence<int, Ds...>) {
-  bool r = false;
-  const bool fixed = ((d == Ds && (r = f(std::integral_constant<int, Ds>{}), true)) || ...);
-  return fixed ? r : f(d);
-}
-using FixedDims = std::integer_sequence<int, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12>;
-
 bool cholesky_lower(MatrixMax& L, int d) {
-  return with_dim(
-      d, [&](auto dim) { return cholesky_in_place(L.data(), dim); }, FixedDims{});
+  return with_fixed_dim(d, [&](auto dim) { return cholesky_in_place(L.data(), dim); });
 }
 
 void lower_inverse(const MatrixMax& L, int d, MatrixMax& P) {
   P.setZero(d, d);
-  with_dim(
-      d, [&](auto dim) { return lower_inverse_in_place(L.data(), P.data(), dim); }, FixedDims{});
+  with_fixed_dim(d, [&](auto dim) { return lower_inverse_in_place(L.data(), P.data(), dim); });
 }
 
 }  // namespace
@@ -227,8 +214,17 @@ double e_step_points(const Gmm& gmm, EmWorkspace& ws) {
   for (int c = 0; c < m; ++c)
     if (gmm.active[static_cast<std::size_t>(c)])
       kernels::divide_accumulate(&resp(0, c), sum.data(), n, nullptr, 0, 0, nullptr, 0);
-  lse.array() += sum.array().log();
-  return lse.sum() / static_cast<double>(n);
+  // sum_j log(sum_j) as the logs of products of kRun terms (each term in [1, M], so a product stays
+  // below M^64 <= 8^64): one log per run instead of per point.
+  constexpr Eigen::Index kRun = 64;
+  static_assert(kMaxComponents <= 8, "M^kRun must stay finite");
+  double log_sum = 0.0;
+  for (Eigen::Index j0 = 0; j0 < n; j0 += kRun) {
+    double prod = 1.0;
+    for (Eigen::Index j = j0; j < std::min(n, j0 + kRun); ++j) prod *= sum[j];
+    log_sum += std::log(prod);
+  }
+  return (lse.sum() + log_sum) / static_cast<double>(n);
 }
 
 // Mean and covariance of component c from responsibilities r (n) over ws.points, whose mass

@@ -18,6 +18,8 @@
 #include <cstring>
 #include <limits>
 
+#include "ilogmr/fixed_dim.hpp"
+
 namespace ilogmr::kernels {
 namespace {
 
@@ -66,16 +68,21 @@ ILOGMR_INLINE void whiten_row(const double* z, Index ldz, int i, const double* P
   if (u != nullptr) store(u + i * ldu, w);
 }
 
-// whiten_rows for kBlock points, two rows at a time (each z_t loaded once for both).
-ILOGMR_INLINE void whiten_block(const double* z, Index ldz, int rows, const double* P, Index ldp, const double* off,
+// whiten_rows for kBlock points, two rows at a time (each z_t loaded once for both); `nrows` is
+// an int or a std::integral_constant (with_fixed_dim: the loops then unroll).
+template <class Rows>
+ILOGMR_INLINE void whiten_block(const double* z, Index ldz, Rows nrows, const double* P, Index ldp, const double* off,
                                 double* sq, double* u, Index ldu) {
+  const int rows = nrows;
   V8 acc{}, zt, w0, w1;
   int i = 0;
+#pragma GCC unroll 6
   for (; i + 1 < rows; i += 2) {
     const double* pi = P + i;  // P(i, t) = pi[t ldp], P(i + 1, t) = pi[t ldp + 1]
     load(zt, z);
     set_mul(w0, pi[0], zt);
     set_mul(w1, pi[1], zt);
+#pragma GCC unroll 12
     for (int t = 1; t <= i; ++t) {
       load(zt, z + t * ldz);
       add_mul(w0, pi[t * ldp], zt);
@@ -206,11 +213,37 @@ ILOGMR_INLINE void exp_shifted4(const double* a, const double* m, double* out, d
 
 }  // namespace
 
-ILOGMR_CLONES void whiten_rows(const double* z, Index ldz, Index n, int rows, const double* P, Index ldp,
-                               const double* off, double* sq, double* u, Index ldu) {
+namespace {
+
+// whiten_block over the whole blocks of n points; the points done are returned.
+template <class Rows>
+ILOGMR_INLINE Index whiten_blocks(const double* z, Index ldz, Index n, Rows rows, const double* P, Index ldp,
+                                  const double* off, double* sq, double* u, Index ldu) {
   Index j = 0;
   for (; j + kBlock <= n; j += kBlock)
     whiten_block(z + j, ldz, rows, P, ldp, off, sq + j, u == nullptr ? nullptr : u + j, ldu);
+  return j;
+}
+
+// whiten_blocks with the row count a compile-time constant when it is one of Rs (inlined into each
+// clone: a lambda or a non-inlined helper would be compiled for the baseline only).
+template <int... Rs>
+ILOGMR_INLINE Index whiten_blocks_fixed(std::integer_sequence<int, Rs...>, const double* z, Index ldz, Index n,
+                                        int rows, const double* P, Index ldp, const double* off, double* sq, double* u,
+                                        Index ldu) {
+  Index j = -1;
+  const bool fixed =
+      ((rows == Rs &&
+        (j = whiten_blocks(z, ldz, n, std::integral_constant<int, Rs>{}, P, ldp, off, sq, u, ldu), true)) ||
+       ...);
+  return fixed ? j : whiten_blocks(z, ldz, n, rows, P, ldp, off, sq, u, ldu);
+}
+
+}  // namespace
+
+ILOGMR_CLONES void whiten_rows(const double* z, Index ldz, Index n, int rows, const double* P, Index ldp,
+                               const double* off, double* sq, double* u, Index ldu) {
+  const Index j = whiten_blocks_fixed(FixedDims{}, z, ldz, n, rows, P, ldp, off, sq, u, ldu);
   if (j < n) whiten_tail(z + j, ldz, n - j, rows, P, ldp, off, sq + j, u == nullptr ? nullptr : u + j, ldu);
 }
 
