@@ -69,7 +69,8 @@ void sort_rows(std::uint32_t* rows, int n, std::uint32_t max_key, std::uint32_t*
   if (n < 2) return;
   int passes = 1;
   while (passes < 4 && (max_key >> (8 * passes)) != 0) ++passes;
-  std::array<std::array<int, 256>, 4> count{};
+  std::array<std::array<int, 256>, 4> count;  // only the passes' histograms are cleared
+  for (int p = 0; p < passes; ++p) count[static_cast<std::size_t>(p)].fill(0);
   for (int i = 0; i < n; ++i)
     for (int p = 0; p < passes; ++p) ++count[static_cast<std::size_t>(p)][(rows[i] >> (8 * p)) & 255u];
   std::uint32_t* src = rows;
