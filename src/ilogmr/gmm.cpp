@@ -331,10 +331,18 @@ bool kmeans_assign(const EmWorkspace& ws, ConstMatrixMap centers, MatrixMap dist
 void kmeans_update(ConstMatrixMap data, const int* assign, MatrixMap sums, MatrixMap centers) {
   sums.setZero();
   std::array<int, kMaxComponents> cnt{};
-  for (Eigen::Index i = 0; i < data.cols(); ++i) {
-    sums.col(assign[i]) += data.col(i);
-    ++cnt[static_cast<std::size_t>(assign[i])];
-  }
+  const Eigen::Index n = data.cols();
+  with_fixed_dim(static_cast<int>(data.rows()), [&](auto dim) {  // raw columns, unrolled
+    const int d = dim;
+    for (Eigen::Index i = 0; i < n; ++i) {
+      const double* x = data.data() + i * d;
+      double* s = sums.data() + assign[i] * d;
+#pragma GCC unroll 12
+      for (int r = 0; r < d; ++r) s[r] += x[r];
+      ++cnt[static_cast<std::size_t>(assign[i])];
+    }
+    return true;
+  });
   for (Eigen::Index c = 0; c < centers.cols(); ++c) {
     const int k = cnt[static_cast<std::size_t>(c)];
     if (k > 0) centers.col(c) = sums.col(c) / k;
