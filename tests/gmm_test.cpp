@@ -133,6 +133,44 @@ TEST(Gmm, DeterministicAndWarmStartConvergesFaster) {
     EXPECT_LT((a.mean[static_cast<std::size_t>(k)] - b.mean[static_cast<std::size_t>(k)]).norm(), 1e-3);
 }
 
+TEST(Gmm, AWarmStartReusesTheFactorsOnlyWhileTheyBelongToTheParameters) {
+  Truth t;
+  t.w = {0.5, 0.5};
+  t.mu = {Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(3, 3, 1)};
+  t.cov = {Eigen::Matrix3d::Identity(), Eigen::Matrix3d::Identity() * 0.5};
+  const int n = 300;
+  const auto data = sample(t, n, 9);
+  EmWorkspace ws(3, n, 2);
+  EmOptions o;
+  o.max_iterations = 3;
+  o.max_iterations_warm = 2;
+  Gmm a;
+  ASSERT_TRUE(ilogmr::fit_gmm(ConstMatrixMap(data.data(), 3, n), 2, o, false, a, ws).ok);
+  EXPECT_TRUE(a.factors_current);
+  // The same warm fit with the factors reused and with them recomputed: the same mixture (the weights'
+  // second normalization aside).
+  Gmm b = a;
+  b.factors_current = false;
+  ASSERT_TRUE(ilogmr::fit_gmm(ConstMatrixMap(data.data(), 3, n), 2, o, true, a, ws).warm_started);
+  ASSERT_TRUE(ilogmr::fit_gmm(ConstMatrixMap(data.data(), 3, n), 2, o, true, b, ws).warm_started);
+  for (std::size_t k = 0; k < 2; ++k) {
+    EXPECT_LT((a.mean[k] - b.mean[k]).norm(), 1e-12);
+    EXPECT_LT((a.cov[k] - b.cov[k]).norm(), 1e-12);
+  }
+  // A parameter changed behind the flag's back is what the flag guards against: stale factors give
+  // another fit, so resize() and every M-step clear it.
+  Gmm stale = a, fresh = a;
+  stale.cov[0] *= 4.0;
+  fresh.cov[0] *= 4.0;
+  fresh.factors_current = false;
+  ASSERT_TRUE(ilogmr::fit_gmm(ConstMatrixMap(data.data(), 3, n), 2, o, true, stale, ws).ok);
+  ASSERT_TRUE(ilogmr::fit_gmm(ConstMatrixMap(data.data(), 3, n), 2, o, true, fresh, ws).ok);
+  EXPECT_GT((stale.mean[0] - fresh.mean[0]).norm() + (stale.cov[0] - fresh.cov[0]).norm(), 1e-9);
+  Gmm r = a;
+  r.resize(3, 2);
+  EXPECT_FALSE(r.factors_current);
+}
+
 TEST(Gmm, WarmStartFallsBackWhenTheOldMixtureDoesNotFit) {
   const int n = 200;
   std::vector<double> data(2 * n);
