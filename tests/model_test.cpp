@@ -506,6 +506,40 @@ TEST(Model, SameInputGivesBitIdenticalOutput) {
   }
 }
 
+// The controller's start-up warm-up (Controller::warm_up): a throwaway prediction followed by
+// reset_warm_start leaves no trace, so every later answer equals a fresh model's bit for bit.
+// Without the reset the same throwaway prediction would change them (warm mixtures, E_f memory).
+TEST(Model, AThrowawayPredictionThenAResetLeavesNoTrace) {
+  Options o = eight_by_two();
+  o.framings = {{0, 1, 6, 7}, {2, 3, 6, 7}, {4, 5, 6, 7}};
+  o.num_components = 3;
+  o.num_neighbors = 150;
+  Model warmed(o), fresh(o), kept(o);
+  for (Model* m : {&warmed, &fresh, &kept}) fill_random(*m, 1500, 31);
+  double far[8];
+  ASSERT_TRUE(warmed.sample(warmed.size() - 1, far, nullptr));
+  Prediction p;
+  ASSERT_EQ(warmed.predict(far, p), Status::kOk);
+  warmed.reset_warm_start();
+  ASSERT_EQ(kept.predict(far, p), Status::kOk);  // the same throwaway prediction, not forgotten
+  std::mt19937_64 rng(32);
+  std::normal_distribution<double> g(0.0, 1.0);
+  double x[8];
+  for (double& v : x) v = g(rng);
+  int kept_differs = 0;
+  for (int t = 0; t < 20; ++t) {
+    for (double& v : x) v += 0.02 * g(rng);
+    Prediction pw, pf, pk;
+    ASSERT_EQ(warmed.predict(x, pw), Status::kOk);
+    ASSERT_EQ(fresh.predict(x, pf), Status::kOk);
+    ASSERT_EQ(kept.predict(x, pk), Status::kOk);
+    EXPECT_EQ(std::memcmp(pw.mean.data(), pf.mean.data(), sizeof(pw.mean)), 0) << "step " << t;
+    EXPECT_EQ(std::memcmp(pw.covariance.data(), pf.covariance.data(), sizeof(pw.covariance)), 0) << "step " << t;
+    kept_differs += std::memcmp(pk.mean.data(), pf.mean.data(), sizeof(pk.mean)) != 0;
+  }
+  EXPECT_GT(kept_differs, 0) << "the throwaway prediction, not forgotten, changes later answers";
+}
+
 // The search's bound from the previous call (the triangle inequality from the previous query with
 // unchanged statistics, else the distances to the previous rows) only speeds it up: along a path of
 // small steps, with samples inserted now and then, every prediction equals a fresh model's.

@@ -3,6 +3,7 @@
 #include "controller/control_loop.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <ctime>
 #include <sstream>
@@ -201,6 +202,7 @@ RunSummary Controller::summary() const {
 
 void Controller::control_main() {
   const std::int64_t cpu0 = thread_cpu_ns();
+  warm_up();
   if (config_.lockstep) {
     run_lockstep();
   } else {
@@ -208,6 +210,19 @@ void Controller::control_main() {
   }
   control_cpu_s_ = static_cast<double>(thread_cpu_ns() - cpu0) * 1e-9;
   finish_control();
+}
+
+// One throwaway prediction at a stored state before the first tick: a process's first prediction
+// otherwise also pays for its code's first page faults, lazy symbol binding and cold caches (in
+// tools/runner/EXPERIMENTS.md, 2026-12-24, the first episode of each controller had the run's
+// worst ticks). The model's memory is forgotten after it, so no answer depends on it (a new
+// episode forgets it again anyway). Not a tick: nothing is counted or published.
+void Controller::warm_up() {
+  Model* model = learner_->control_model();
+  std::array<double, kMaxStateDim> x{};
+  if (model == nullptr || model->size() == 0 || !model->sample(model->size() - 1, x.data(), nullptr)) return;
+  model->predict(x.data(), prediction_);  // each tick's prediction overwrites it
+  model->reset_warm_start();
 }
 
 void Controller::run_fixed_rate() {

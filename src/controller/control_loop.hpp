@@ -92,6 +92,7 @@ class Controller {
  private:
   void start_threads(lcm::LCM& input, lcm::LCM& output, bool handle_input);
   void control_main();
+  void warm_up();
   void run_fixed_rate();
   void run_lockstep();
   void tick(const StateSlot* fresh, std::int64_t now_us, std::int32_t mode);

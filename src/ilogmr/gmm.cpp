@@ -149,7 +149,8 @@ EmWorkspace::EmWorkspace(int max_dim_, int max_points_, int max_components_)
       lse(static_cast<std::size_t>(max_points_)),
       scratch(static_cast<std::size_t>(max_points_)),
       centers(static_cast<std::size_t>(max_dim_) * static_cast<std::size_t>(max_components_)),
-      assign(static_cast<std::size_t>(max_points_)) {}
+      assign(static_cast<std::size_t>(max_points_)),
+      label(static_cast<std::size_t>(max_points_)) {}
 
 void load_points(ConstMatrixMap data, EmWorkspace& ws) {
   ws.points_dim = static_cast<int>(data.rows());
@@ -305,24 +306,28 @@ void kmeans_seed(const EmWorkspace& ws, int m, std::uint64_t seed, MatrixMap cen
 }
 
 // One Lloyd assignment of the points in ws.points: each to its nearest centre (ties to the lower
-// centre), distances per centre over the Structure of Arrays. True if an assignment changed (or
-// `first`).
-bool kmeans_assign(const EmWorkspace& ws, ConstMatrixMap centers, MatrixMap dist, int* assign, bool first) {
+// centre), distances per centre over the Structure of Arrays, the nearest kept centre by centre
+// (a loop over the points that vectorizes). True if an assignment changed (or `first`).
+bool kmeans_assign(const EmWorkspace& ws, ConstMatrixMap centers, MatrixMap dist, int* assign, int* label, bool first) {
   const Eigen::Index n = ws.points_n;
   const Eigen::Index m = centers.cols();
   for (Eigen::Index c = 0; c < m; ++c)
     kernels::sq_distances(ws.points.data(), n, ws.points_dim, n, centers.col(c).data(), &dist(0, c), false);
-  bool changed = false;
+  double* __restrict best = &dist(0, 0);  // becomes the distance to the nearest centre so far
+  int* __restrict lab = label;
+  std::fill(lab, lab + n, 0);
+  for (int c = 1; c < m; ++c) {
+    const double* __restrict dc = &dist(0, c);
+    for (Eigen::Index i = 0; i < n; ++i) {
+      const bool nearer = dc[i] < best[i];
+      best[i] = nearer ? dc[i] : best[i];
+      lab[i] = nearer ? c : lab[i];
+    }
+  }
+  bool changed = first;
   for (Eigen::Index i = 0; i < n; ++i) {
-    int best = 0;
-    double bd = dist(i, 0);
-    for (int c = 1; c < m; ++c)
-      if (dist(i, c) < bd) {
-        bd = dist(i, c);
-        best = c;
-      }
-    if (first || assign[i] != best) changed = true;
-    assign[i] = best;
+    changed |= assign[i] != lab[i];
+    assign[i] = lab[i];
   }
   return changed;
 }
@@ -378,24 +383,30 @@ void hard_m_step(ConstMatrixMap data, const int* assign, double regularization, 
   }
 }
 
-}  // namespace
-
-void kmeans_init(ConstMatrixMap data, int components, const EmOptions& options, Gmm& gmm, EmWorkspace& ws) {
+// kmeans_init on points already in ws.points (the same as `data`).
+void kmeans_init_loaded(ConstMatrixMap data, int components, const EmOptions& options, Gmm& gmm, EmWorkspace& ws) {
   const int d = static_cast<int>(data.rows());
   const int n = static_cast<int>(data.cols());
   const int m = components;
   gmm.resize(d, m);
-  load_points(data, ws);
   MatrixMap centers(ws.centers.data(), d, m);
   kmeans_seed(ws, m, options.seed, centers, Eigen::Map<Eigen::VectorXd>(ws.scratch.data(), n));
   // Lloyd iterations; the last pass only assigns.
   MatrixMap dist(ws.logp.data(), n, m);
   for (int it = 0; it <= options.kmeans_iterations; ++it) {
-    const bool changed = kmeans_assign(ws, ConstMatrixMap(ws.centers.data(), d, m), dist, ws.assign.data(), it == 0);
+    const bool changed =
+        kmeans_assign(ws, ConstMatrixMap(ws.centers.data(), d, m), dist, ws.assign.data(), ws.label.data(), it == 0);
     if (it == options.kmeans_iterations || !changed) break;
     kmeans_update(data, ws.assign.data(), MatrixMap(ws.sums.data(), d, m), centers);
   }
   hard_m_step(data, ws.assign.data(), options.regularization, gmm, ws);
+}
+
+}  // namespace
+
+void kmeans_init(ConstMatrixMap data, int components, const EmOptions& options, Gmm& gmm, EmWorkspace& ws) {
+  load_points(data, ws);
+  kmeans_init_loaded(data, components, options, gmm, ws);
 }
 
 double e_step(ConstMatrixMap data, const Gmm& gmm, EmWorkspace& ws) {
@@ -438,7 +449,7 @@ namespace {
 
 // A k-means++ start, factorized; false when no component can be factorized.
 bool cold_start(ConstMatrixMap data, int components, const EmOptions& options, Gmm& gmm, EmWorkspace& ws) {
-  kmeans_init(data, components, options, gmm, ws);
+  kmeans_init_loaded(data, components, options, gmm, ws);  // fit_points loaded ws.points
   return factorize_all(gmm, options.regularization);
 }
 

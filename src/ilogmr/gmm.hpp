@@ -84,6 +84,7 @@ struct EmWorkspace {
   std::vector<double> scratch;      //!< max_points
   std::vector<double> centers;      //!< max_dim x max_components (k-means)
   std::vector<int> assign;          //!< max_points (k-means)
+  std::vector<int> label;           //!< max_points (k-means: each point's nearest centre in a pass)
 };
 
 //! Fits gmm to the columns of data (dim x n). With warm_start and a valid gmm of the same

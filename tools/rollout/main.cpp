@@ -126,13 +126,16 @@ void print_tick_cpu(Results& res) {
   std::sort(v.begin(), v.end());
   const auto at = [&](double q) { return v[static_cast<std::size_t>(q * static_cast<double>(v.size() - 1) + 0.5)]; };
   const double p99 = at(0.99);
-  const double first =
-      res.first_cpu_us.empty() ? 0.0 : *std::max_element(res.first_cpu_us.begin(), res.first_cpu_us.end());
+  // The process's first prediction apart: its code and data are not yet in memory and caches.
+  const auto& f = res.first_cpu_us;
+  const double process_first = f.empty() ? 0.0 : f.front();
+  const double first = f.size() < 2 ? 0.0 : *std::max_element(f.begin() + 1, f.end());
   std::printf(
-      "tick cpu [us] (thread CPU time, %zu predictions): p50 %.0f p99 %.0f max %.0f max/p99 %.2f; first tick of a "
-      "reproduction max %.0f; ticks without a cold start max %.0f; %d later ticks with a cold start, max %.0f\n",
-      v.size(), at(0.5), p99, v.back(), p99 > 0.0 ? v.back() / p99 : 0.0, first, res.warm_max_us, res.cold_mid,
-      res.cold_mid_max_us);
+      "tick cpu [us] (thread CPU time, %zu predictions): p50 %.0f p99 %.0f max %.0f max/p99 %.2f; the process's "
+      "first prediction %.0f; first tick of a later reproduction max %.0f; ticks without a cold start max %.0f; %d "
+      "later ticks with a cold start, max %.0f\n",
+      v.size(), at(0.5), p99, v.back(), p99 > 0.0 ? v.back() / p99 : 0.0, process_first, first, res.warm_max_us,
+      res.cold_mid, res.cold_mid_max_us);
 }
 
 // In-area, outside and single-task reproductions of one task.

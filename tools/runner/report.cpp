@@ -2,6 +2,7 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <chrono>
 #include <cmath>
@@ -304,23 +305,31 @@ std::FILE* open_csv(const std::string& dir, const std::string& name, const char*
   return f;
 }
 
+// The controller's longest prediction of the episode in its thread CPU time (its status; 0: none).
+double episode_cpu_max(const EpisodeData& d) {
+  double m = 0.0;
+  for (double c : d.tick_cpu_episode_max_us) m = std::max(m, c);
+  return m;
+}
+
 void write_runs_csv(const std::string& dir, const ExperimentRecord& rec) {
   std::FILE* f = open_csv(dir, "runs.csv",
                           "run,condition,task,level,job,steps,start_x,start_y,object_x,object_y,error,success,"
                           "final_distance,swept_deg,radius_ratio,nearest_demo,num_framings,w1,w2,w3,w4,commands_valid,"
-                          "tick_us_p50,round_trip_us_p50,wall_s");
+                          "tick_us_p50,tick_cpu_max_us,round_trip_us_p50,wall_s");
   for (const RunResult& r : rec.runs) {
     if (!r.done) continue;
     const Aggregate a = aggregate({&r});
     const EpisodeData& d = r.data;
-    std::fprintf(
-        f,
-        "%d,%s,%d,%d,%s,%zu,%.6f,%.6f,%.6f,%.6f,%.6f,%d,%.6f,%.2f,%.4f,%d,%d,%.4f,%.4f,%.4f,%.4f,%d,%.0f,%.0f,%.3f\n",
-        r.spec.run, r.spec.condition.c_str(), r.spec.task, r.spec.level, r.spec.job.c_str(), d.traj.hand.size(),
-        d.traj.start[0], d.traj.start[1], d.traj.object[0], d.traj.object[1], r.eval.error, r.eval.success ? 1 : 0,
-        r.eval.final_distance, r.eval.swept_deg, r.eval.radius_ratio, r.eval.nearest_demo, d.num_framings,
-        a.mean_weight[0], a.mean_weight[1], a.mean_weight[2], a.mean_weight[3], d.commands_valid,
-        mt::quantile(d.tick_us, 0.5), mt::quantile(d.latency_us, 0.5), d.wall_s);
+    std::fprintf(f,
+                 "%d,%s,%d,%d,%s,%zu,%.6f,%.6f,%.6f,%.6f,%.6f,%d,%.6f,%.2f,%.4f,%d,%d,%.4f,%.4f,%.4f,%.4f,%d,%.0f,%.0f,"
+                 "%.0f,%.3f\n",
+                 r.spec.run, r.spec.condition.c_str(), r.spec.task, r.spec.level, r.spec.job.c_str(),
+                 d.traj.hand.size(), d.traj.start[0], d.traj.start[1], d.traj.object[0], d.traj.object[1], r.eval.error,
+                 r.eval.success ? 1 : 0, r.eval.final_distance, r.eval.swept_deg, r.eval.radius_ratio,
+                 r.eval.nearest_demo, d.num_framings, a.mean_weight[0], a.mean_weight[1], a.mean_weight[2],
+                 a.mean_weight[3], d.commands_valid, mt::quantile(d.tick_us, 0.5), episode_cpu_max(d),
+                 mt::quantile(d.latency_us, 0.5), d.wall_s);
   }
   std::fclose(f);
 }

@@ -42,11 +42,12 @@ struct Options {
   //! Framings: each a list of distinct state-dimension indices used for the neighbour search.
   //! Default empty: one framing over all state dimensions.
   std::vector<std::vector<int>> framings;
-  //! [-] EM iteration cap when EM starts from k-means++. Default 2: with warm_start the next calls
-  //! continue from this mixture, so a new episode's cold start costs about one call more, not five
-  //! (tools/runner/EXPERIMENTS.md, 2026-12-23). Without warm_start every call starts cold: 10 was
-  //! the default until then.
-  int em_max_iterations = 2;
+  //! [-] EM iteration cap when EM starts from k-means++. Default 1: with warm_start the next calls
+  //! continue from this mixture, so a cold start (k-means++ and its Lloyd passes) does one
+  //! iteration and a new episode's first tick costs little more than a warm one (2 until
+  //! 2026-12-24, 10 until 2026-12-23: tools/runner/EXPERIMENTS.md). Without warm_start every call
+  //! starts cold, and a larger cap may be wanted.
+  int em_max_iterations = 1;
   //! [-] EM iteration cap when EM starts from the previous call's mixture (warm_start). Default 2.
   int em_max_iterations_warm = 2;
   //! [-] EM stops when the mean log-likelihood per point gains less. Default 1e-3.
