@@ -69,7 +69,7 @@ Timing timing(const ExperimentRecord& rec) {
     tick.insert(tick.end(), r.data.tick_us.begin(), r.data.tick_us.end());
     p99.insert(p99.end(), r.data.tick_p99_us.begin(), r.data.tick_p99_us.end());
     mx.insert(mx.end(), r.data.tick_max_us.begin(), r.data.tick_max_us.end());
-    for (double c : r.data.tick_cpu_episode_max_us) t.tick_cpu_episode_max_us = std::max(t.tick_cpu_episode_max_us, c);
+    t.tick_cpu_episode_max_us = std::max(t.tick_cpu_episode_max_us, r.data.tick_cpu_max_us());
     lat.insert(lat.end(), r.data.latency_us.begin(), r.data.latency_us.end());
   }
   t.tick_samples = tick.size();

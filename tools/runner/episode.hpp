@@ -25,11 +25,17 @@ struct EpisodeData {
   std::vector<double> tick_p99_us;              //!< [us] controller's windowed p99 per status
   std::vector<double> tick_max_us;              //!< [us] controller's windowed max per status
   std::vector<double> tick_cpu_episode_max_us;  //!< [us] controller's longest prediction of the episode so far (CPU)
-  std::vector<double> latency_us;               //!< [us] state -> command on the bus, per step
-  int commands = 0;                             //!< [-] commands answering this episode's states
-  int commands_valid = 0;                       //!< [-] of which FLAG_VALID
-  int commands_clamped = 0;                     //!< [-] of which FLAG_CLAMPED
-  double wall_s = 0.0;                          //!< [s] wall time of the episode
+  //! [us] the episode's longest prediction in the controller's thread CPU time (0: no status came).
+  double tick_cpu_max_us() const {
+    double m = 0.0;
+    for (double c : tick_cpu_episode_max_us) m = c > m ? c : m;
+    return m;
+  }
+  std::vector<double> latency_us;  //!< [us] state -> command on the bus, per step
+  int commands = 0;                //!< [-] commands answering this episode's states
+  int commands_valid = 0;          //!< [-] of which FLAG_VALID
+  int commands_clamped = 0;        //!< [-] of which FLAG_CLAMPED
+  double wall_s = 0.0;             //!< [s] wall time of the episode
 };
 
 }  // namespace ilogmr::runner

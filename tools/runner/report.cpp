@@ -2,7 +2,6 @@
 
 #include <unistd.h>
 
-#include <algorithm>
 #include <cerrno>
 #include <chrono>
 #include <cmath>
@@ -305,13 +304,6 @@ std::FILE* open_csv(const std::string& dir, const std::string& name, const char*
   return f;
 }
 
-// The controller's longest prediction of the episode in its thread CPU time (its status; 0: none).
-double episode_cpu_max(const EpisodeData& d) {
-  double m = 0.0;
-  for (double c : d.tick_cpu_episode_max_us) m = std::max(m, c);
-  return m;
-}
-
 void write_runs_csv(const std::string& dir, const ExperimentRecord& rec) {
   std::FILE* f = open_csv(dir, "runs.csv",
                           "run,condition,task,level,job,steps,start_x,start_y,object_x,object_y,error,success,"
@@ -328,7 +320,7 @@ void write_runs_csv(const std::string& dir, const ExperimentRecord& rec) {
                  d.traj.hand.size(), d.traj.start[0], d.traj.start[1], d.traj.object[0], d.traj.object[1], r.eval.error,
                  r.eval.success ? 1 : 0, r.eval.final_distance, r.eval.swept_deg, r.eval.radius_ratio,
                  r.eval.nearest_demo, d.num_framings, a.mean_weight[0], a.mean_weight[1], a.mean_weight[2],
-                 a.mean_weight[3], d.commands_valid, mt::quantile(d.tick_us, 0.5), episode_cpu_max(d),
+                 a.mean_weight[3], d.commands_valid, mt::quantile(d.tick_us, 0.5), d.tick_cpu_max_us(),
                  mt::quantile(d.latency_us, 0.5), d.wall_s);
   }
   std::fclose(f);
