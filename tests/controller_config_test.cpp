@@ -270,7 +270,7 @@ TEST(ControllerConfig, InvalidValuesNameTheField) {
       {{"--num-components", "0"}, "Options::num_components"},
       {{"--num-components", "3", "--num-neighbors", "2"}, "Options::num_neighbors"},
       {{"--framing-error-memory", "-1"}, "Options::framing_error_memory"},
-      {{"--framing-weight-power", "0"}, "Options::framing_weight_power"},
+      {{"--framing-weight-power", "-1"}, "Options::framing_weight_power"},
       {{"--covariance-regularization", "-1"}, "Options::covariance_regularization"},
       {{"--em-max-iterations", "0"}, "Options::em_max_iterations"},
       {{"--capacity", "0"}, "Options::capacity"},

@@ -471,6 +471,46 @@ void fill_random(Model& m, int n, std::uint64_t seed) {
   }
 }
 
+// Options::framing_weight_power 0 (ilogmr-sarcos's input-group framings): kMaxFramings framings
+// weigh the same, E_f is not computed, and the blend is the plain mean of the framings' own
+// predictions; at power 2 the same framings weigh differently.
+TEST(Model, PowerZeroBlendsEveryFramingEqually) {
+  Options o = eight_by_two();
+  o.framings = {{0}, {1, 2}, {3, 4, 5}, {6, 7}, {0, 7}, {1, 3, 5}, {2, 4, 6}, {0, 1, 2, 3, 4, 5, 6, 7}};
+  ASSERT_EQ(static_cast<int>(o.framings.size()), ilogmr::kMaxFramings);
+  o.num_components = 1;
+  o.warm_start = false;
+  o.framing_error_memory = 0;
+  for (double power : {0.0, 2.0}) {
+    o.framing_weight_power = power;
+    Model m(o);
+    fill_random(m, 1500, 21);
+    const double x[8] = {0.3, -0.2, 0.5, 0.1, -0.4, 0.2, 0.0, 0.6};
+    Prediction p, single;
+    ASSERT_EQ(m.predict(x, p), Status::kOk);
+    ASSERT_EQ(p.num_framings, ilogmr::kMaxFramings);
+    double mean0 = 0.0, wmin = 1.0, wmax = 0.0;
+    for (int f = 0; f < ilogmr::kMaxFramings; ++f) {
+      const auto& fr = p.framings[static_cast<std::size_t>(f)];
+      ASSERT_EQ(m.predict_single_framing(x, f, single), Status::kOk);
+      EXPECT_EQ(single.mean[0], fr.prediction[0]);
+      mean0 += fr.prediction[0] / ilogmr::kMaxFramings;
+      wmin = std::min(wmin, fr.weight);
+      wmax = std::max(wmax, fr.weight);
+      if (power == 0.0) {
+        EXPECT_EQ(fr.error, -1.0) << "E_f is not computed at power 0";
+      }
+    }
+    if (power == 0.0) {
+      EXPECT_DOUBLE_EQ(wmin, 1.0 / ilogmr::kMaxFramings);
+      EXPECT_DOUBLE_EQ(wmax, 1.0 / ilogmr::kMaxFramings);
+      EXPECT_NEAR(p.mean[0], mean0, 1e-12);
+    } else {
+      EXPECT_GT(wmax, 1.5 * wmin) << "at power 2 the framings' E_f set their weights";
+    }
+  }
+}
+
 TEST(Model, SameInputGivesBitIdenticalOutput) {
   Options o = eight_by_two();
   o.framings = {{0, 1, 6, 7}, {2, 3, 6, 7}, {4, 5, 6, 7}};

@@ -105,8 +105,8 @@ TEST(Options, ErrorsNameFieldAndConstraint) {
   o.framings = {{1, 1}};
   EXPECT_NE(error_of(o).find("repeated"), std::string::npos);
   o = base;
-  o.framings = {{0}, {1}, {2}, {3}, {4}};
-  EXPECT_NE(error_of(o).find("Options::framings must be at most 4"), std::string::npos);
+  o.framings = {{0}, {1}, {2}, {3}, {4}, {5}, {6}, {7}, {0, 1}};
+  EXPECT_NE(error_of(o).find("Options::framings must be at most 8 framings (got 9)"), std::string::npos) << error_of(o);
   o = base;
   o.em_max_iterations = 0;
   EXPECT_NE(error_of(o).find("Options::em_max_iterations must be >= 1"), std::string::npos);
@@ -129,10 +129,12 @@ TEST(Options, ErrorsNameFieldAndConstraint) {
   o.framing_error_memory = -1;
   EXPECT_NE(error_of(o).find("Options::framing_error_memory must be >= 0 (got -1)"), std::string::npos);
   o = base;
-  o.framing_weight_power = 0;
-  EXPECT_NE(error_of(o).find("Options::framing_weight_power must be finite and > 0 (got 0)"), std::string::npos);
+  o.framing_weight_power = -1;
+  EXPECT_NE(error_of(o).find("Options::framing_weight_power must be finite and >= 0 (got -1)"), std::string::npos);
   o.framing_weight_power = std::numeric_limits<double>::infinity();
-  EXPECT_NE(error_of(o).find("Options::framing_weight_power must be finite and > 0"), std::string::npos);
+  EXPECT_NE(error_of(o).find("Options::framing_weight_power must be finite and >= 0"), std::string::npos);
+  o.framing_weight_power = 0;  // equal weights
+  EXPECT_EQ(error_of(o), "");
   o = base;
   o.capacity = 0;
   EXPECT_NE(error_of(o).find("Options::capacity"), std::string::npos);

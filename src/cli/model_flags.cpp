@@ -36,7 +36,7 @@ void add_model_flags(CLI::App& app, Options& o) {
                  "episode (0: each prediction's own E_f, the paper's)")
       ->capture_default_str();
   app.add_option("--framing-weight-power", o.framing_weight_power,
-                 "w_f = (1 / (0.001 + E_f))^power (1: the paper's formula)")
+                 "w_f = (1 / (0.001 + E_f))^power (1: the paper's formula; 0: every framing weighs the same)")
       ->capture_default_str();
   app.add_flag("--goal-consistency,!--no-goal-consistency", o.goal_consistency,
                "Weigh each framing also by how alike its local demonstrations end in it: w_f x (1 / (floor + "

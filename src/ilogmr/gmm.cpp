@@ -465,6 +465,26 @@ bool starved(const Gmm& gmm, const EmWorkspace& ws, Eigen::Index n) {
 
 namespace {
 
+// M = 1: the maximum-likelihood Gaussian of the points is their mean and covariance, EM's fixed
+// point from any start, so no EM runs: the mixture is the hard M-step a cold start would take
+// (its one k-means cluster is every point), which EM's iterations leave unchanged bit for bit
+// (every responsibility is exactly 1). Iterations 0, no log-likelihood, never warm-started.
+EmStats fit_single(const double* data, double* colmajor, double regularization, Gmm& gmm, EmWorkspace& ws) {
+  EmStats st;
+  const int d = ws.points_dim;
+  const int n = ws.points_n;
+  gmm.resize(d, 1);
+  std::fill_n(ws.assign.data(), n, 0);
+  // hard_m_step reads the column-major points only for a cluster too small for a covariance.
+  if (data == nullptr && n <= d) MatrixMap(colmajor, d, n) = kernels::ConstSoaMap(ws.points.data(), d, n);
+  hard_m_step(ConstMatrixMap(data != nullptr ? data : colmajor, d, n), ws.assign.data(), regularization, gmm, ws);
+  st.ok = factorize_all(gmm, regularization);
+  gmm.fitted_points = ws.points_serial;
+  gmm.valid = st.ok && gmm.finite();
+  st.ok = gmm.valid;
+  return st;
+}
+
 // fit_gmm on the points in ws.points (d x n); a k-means++ start runs on `data` (the same points,
 // column-major) when given, else on their copy into colmajor.
 EmStats fit_points(const double* data, double* colmajor, int components, const EmOptions& options, bool warm_start,
@@ -483,6 +503,7 @@ EmStats fit_points(const double* data, double* colmajor, int components, const E
     }
     return cold_start(ConstMatrixMap(data, d, n), components, options, gmm, ws);
   };
+  if (components == 1) return fit_single(data, colmajor, options.regularization, gmm, ws);
   bool warm = warm_start && gmm.valid && gmm.dim == d && gmm.components == components && gmm.finite();
   // The previous fit's factors serve when nothing moved since (no new samples: restandardize()
   // left the mixture alone).

@@ -171,7 +171,7 @@ struct Model::Impl {
 
   // What every framing's steps share at one query.
   struct Query {
-    bool want_error;  // E_f is computed (several framings, or Options::compute_single_framing_error)
+    bool want_error;  // E_f is computed (several weighted framings, or Options::compute_single_framing_error)
     double min_norm;  // demonstrated outputs at most this long have no direction (skipped by E_f)
   };
 
@@ -323,7 +323,9 @@ Model::Impl::Query Model::Impl::prepare_query(const double* xq, int only) {
     rms2 += ws.stats.scale[u] * ws.stats.scale[u] + ws.stats.mean[u] * ws.stats.mean[u];
   }
   const int active_framings = only >= 0 ? 1 : nf;
-  return Query{active_framings > 1 || opt.compute_single_framing_error, 1e-3 * std::sqrt(rms2)};
+  // With framing_weight_power 0 every weight is 1 whatever E_f is, so it is not computed.
+  const bool want = (active_framings > 1 && opt.framing_weight_power > 0.0) || opt.compute_single_framing_error;
+  return Query{want, 1e-3 * std::sqrt(rms2)};
 }
 
 // Framing f's cnt local points, in canonical (row) order so that EM does not depend on distance

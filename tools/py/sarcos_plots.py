@@ -21,8 +21,8 @@ def methods(doc):
     """(label, nMSE per joint) of every method, ilogmr first."""
     rows = []
     for c in doc.get("ilogmr_cv", []):
-        tag = "paper" if c["label"] == "paper" else "tuned"
-        rows.append((f"ilogmr N={c['N']} M={c['M']} ({tag})", c["nmse"]))
+        frames = f"{c['framings']} framings, " if c.get("framings", 1) > 1 else ""
+        rows.append((f"ilogmr {frames}N={c['N']} M={c['M']} ({c['label']})", c["nmse"]))
     peers = doc.get("peers") or {}
     for r in peers.get("results", []):
         if r["method"] == "bindings":  # ilogmr itself, through Python: the same bars as ilogmr's

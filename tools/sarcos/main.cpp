@@ -140,6 +140,90 @@ CvConfig cv_config(const ilogmr::Options& model, int n, int m, int n_folds, std:
   return c;
 }
 
+struct Tuning {
+  std::vector<GridCell> cells;
+  int n = 0, m = 0;  // the cell with the least 7-joint mean nMSE
+};
+
+// Protocol A's N x M grid for `model` on the tuning fold.
+Tuning tune(const Dataset& data, const ilogmr::Options& model, const Report& rep, const std::vector<int>& grid_n,
+            const std::vector<int>& grid_m, const std::string& what) {
+  Tuning t;
+  double best = INFINITY;
+  for (int n : grid_n) {
+    for (int m : grid_m) {
+      const CvConfig cfg = cv_config(model, n, m, rep.n_folds, {rep.tuning_fold}, rep.max_queries);
+      const CvResult c = run_cv(data, cfg,
+                                what + " fold " + std::to_string(rep.tuning_fold) + " N=" + std::to_string(n) +
+                                    " M=" + std::to_string(m));
+      t.cells.push_back(grid_cell(c));
+      if (c.mean_nmse() < best) {
+        best = c.mean_nmse();
+        t.n = n;
+        t.m = m;
+      }
+    }
+  }
+  return t;
+}
+
+CvResult labelled(CvResult c, std::string label) {
+  c.label = std::move(label);
+  return c;
+}
+
+// Protocol A: the grids on the tuning fold (one framing, then the input groups' framings), then
+// the fixed pair, the tuned pair when it differs, and the input groups at their tuned pair.
+void run_protocol_a(const Dataset& data, const ilogmr::Options& model, bool no_grid, Report& rep) {
+  const int fixed_n = model.num_neighbors, fixed_m = model.num_components;
+  const ilogmr::Options groups = ilogmr::sarcos::input_group_options(model);
+  const std::vector<int> grid_n = rep.quick ? std::vector<int>{50, 200} : std::vector<int>{50, 100, 200, 400};
+  const std::vector<int> grid_m = rep.quick ? std::vector<int>{1, 2} : std::vector<int>{1, 2, 3};
+  if (!no_grid) {
+    Tuning t = tune(data, model, rep, grid_n, grid_m, "A grid");
+    rep.grid = std::move(t.cells);
+    rep.tuned_n = t.n;
+    rep.tuned_m = t.m;
+    Tuning g = tune(data, groups, rep, grid_n, grid_m, "A input-group grid");
+    rep.group_grid = std::move(g.cells);
+    rep.group_n = g.n;
+    rep.group_m = g.m;
+  }
+  auto pair = [](int n, int m) { return "N=" + std::to_string(n) + " M=" + std::to_string(m); };
+  rep.cv.push_back(labelled(
+      run_cv(data, cv_config(model, fixed_n, fixed_m, rep.n_folds, rep.folds, rep.max_queries), "A " + pair(fixed_n, fixed_m)),
+      fixed_n == 200 && fixed_m == 2 ? "paper" : "fixed"));
+  if (rep.tuned_n != fixed_n || rep.tuned_m != fixed_m) {
+    rep.cv.push_back(labelled(run_cv(data, cv_config(model, rep.tuned_n, rep.tuned_m, rep.n_folds, rep.folds, rep.max_queries),
+                                     "A tuned " + pair(rep.tuned_n, rep.tuned_m)),
+                              "tuned"));
+  }
+  rep.cv.push_back(labelled(run_cv(data, cv_config(groups, rep.group_n, rep.group_m, rep.n_folds, rep.folds, rep.max_queries),
+                                   "A input groups " + pair(rep.group_n, rep.group_m)),
+                            "input groups"));
+}
+
+// Protocol C's windows of calls around each store size.
+std::vector<Checkpoint> scale_checkpoints(const StreamResult& s, bool quick) {
+  std::vector<std::size_t> marks = {4000, 11000, 22000, 44000};
+  marks.erase(std::remove_if(marks.begin(), marks.end(), [&](std::size_t m) { return m >= s.samples; }), marks.end());
+  if (quick) marks = {4000, std::min<std::size_t>(8000, s.samples - 1)};
+  const std::size_t half = 250;
+  std::vector<Checkpoint> out;
+  for (std::size_t m : marks) {
+    const std::size_t e = std::min(s.samples, m + half);
+    const std::size_t b = e >= 2 * half ? e - 2 * half : 0;
+    Checkpoint c;
+    c.stored = m;
+    c.predict = timing_stats(s.predict_us, b, e);
+    c.insert = timing_stats(s.insert_us, b, e);
+    c.pair = pair_stats(s.predict_us, s.insert_us, b, e);
+    c.pair_cpu = timing_stats(s.pair_cpu_us, b, e);
+    out.push_back(c);
+  }
+  return out;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -229,34 +313,9 @@ int main(int argc, char** argv) {
     rep.tuned_n = fixed_n;
     rep.tuned_m = fixed_m;
 
-    if (run_a) {
-      // Grid on the tuning fold.
-      std::vector<int> grid_n = quick ? std::vector<int>{50, 200} : std::vector<int>{50, 100, 200, 400};
-      std::vector<int> grid_m = quick ? std::vector<int>{1, 2} : std::vector<int>{1, 2, 3};
-      if (!no_grid) {
-        double best = INFINITY;
-        for (int n : grid_n) {
-          for (int m : grid_m) {
-            const CvConfig cfg = cv_config(model, n, m, n_folds, {rep.tuning_fold}, rep.max_queries);
-            const CvResult c = run_cv(data, cfg,
-                                      "A grid fold " + std::to_string(rep.tuning_fold) + " N=" + std::to_string(n) +
-                                          " M=" + std::to_string(m));
-            rep.grid.push_back(grid_cell(c));
-            if (c.mean_nmse() < best) {
-              best = c.mean_nmse();
-              rep.tuned_n = n;
-              rep.tuned_m = m;
-            }
-          }
-        }
-      }
-      rep.cv.push_back(run_cv(data, cv_config(model, fixed_n, fixed_m, n_folds, rep.folds, rep.max_queries),
-                              "A N=" + std::to_string(fixed_n) + " M=" + std::to_string(fixed_m)));
-      if (rep.tuned_n != fixed_n || rep.tuned_m != fixed_m) {
-        rep.cv.push_back(run_cv(data, cv_config(model, rep.tuned_n, rep.tuned_m, n_folds, rep.folds, rep.max_queries),
-                                "A tuned N=" + std::to_string(rep.tuned_n) + " M=" + std::to_string(rep.tuned_m)));
-      }
-    }
+    rep.group_n = fixed_n;
+    rep.group_m = fixed_m;
+    if (run_a) run_protocol_a(data, model, no_grid, rep);
 
     rep.online_n = fixed_n;
     rep.online_m = fixed_m;
@@ -281,23 +340,14 @@ int main(int argc, char** argv) {
       rep.scale_jitter = jitter;
       rep.scale_samples = s.samples;
       rep.scale_failures = s.failures;
-      std::vector<std::size_t> marks = {4000, 11000, 22000, 44000};
-      marks.erase(std::remove_if(marks.begin(), marks.end(), [&](std::size_t m) { return m >= s.samples; }),
-                  marks.end());
-      if (quick) marks = {4000, std::min<std::size_t>(8000, s.samples - 1)};
-      const std::size_t half = 250;
-      for (std::size_t m : marks) {
-        const std::size_t e = std::min(s.samples, m + half);
-        const std::size_t b = e >= 2 * half ? e - 2 * half : 0;
-        Checkpoint c;
-        c.stored = m;
-        c.predict = timing_stats(s.predict_us, b, e);
-        c.insert = timing_stats(s.insert_us, b, e);
-        c.pair = pair_stats(s.predict_us, s.insert_us, b, e);
-        c.pair_cpu = timing_stats(s.pair_cpu_us, b, e);
-        rep.scale_checkpoints.push_back(c);
-      }
+      rep.scale_checkpoints = scale_checkpoints(s, quick);
       rep.scale_bins = bins(s, 1000);
+      ilogmr::Options groups = ilogmr::sarcos::input_group_options(model);
+      groups.num_neighbors = rep.group_n;
+      groups.num_components = rep.group_m;
+      const StreamResult g = run_stream(big, groups, "C scale, input groups (timing only)");
+      rep.group_scale_failures = g.failures;
+      rep.group_scale_checkpoints = scale_checkpoints(g, quick);
     }
 
     if (peers && !peers_from.empty()) throw std::runtime_error("--peers and --peers-from exclude each other");
@@ -331,6 +381,7 @@ int main(int argc, char** argv) {
         int n = 0, m = 0;
         if (std::sscanf(p.params.c_str(), "N=%d M=%d", &n, &m) != 2) continue;
         for (const auto& c : rep.cv) {
+          if (!c.config.model.framings.empty()) continue;  // the Python local GMR has one framing
           if (c.config.model.num_neighbors != n || c.config.model.num_components != m) continue;
           const auto py_pred =
               read_prediction_csv(peers_dir + "/local_gmr_N" + std::to_string(n) + "_M" + std::to_string(m) + ".csv");

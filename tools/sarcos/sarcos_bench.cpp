@@ -25,6 +25,26 @@ Options benchmark_options() {
   return o;  // framings empty: one framing over all 21 inputs
 }
 
+std::vector<std::vector<int>> input_group_framings() {
+  std::vector<std::vector<int>> out;
+  for (unsigned mask : {1u, 2u, 4u, 3u, 5u, 6u, 7u}) {  // singles, pairs, all: the order of the docs
+    std::vector<int> f;
+    for (int g = 0; g < 3; ++g) {
+      if ((mask >> g & 1u) == 0) continue;
+      for (int j = 0; j < 7; ++j) f.push_back(7 * g + j);
+    }
+    out.push_back(f);
+  }
+  return out;
+}
+
+Options input_group_options(Options o) {
+  o.framings = input_group_framings();
+  o.conditioning = Conditioning::kAllDims;
+  o.framing_weight_power = 0.0;
+  return o;
+}
+
 namespace {
 
 double now_s() { return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count(); }

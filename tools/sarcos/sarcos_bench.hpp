@@ -34,6 +34,18 @@ class Progress {
 //! tools/py/local_gmr.py gets the same ridge and tolerance.
 Options benchmark_options();
 
+//! The input groups' framings: every union of the joint positions (inputs 0-6), velocities (7-13)
+//! and accelerations (14-20), seven framings, q, qd, qdd, q+qd, q+qdd, qd+qdd and all 21.
+std::vector<std::vector<int>> input_group_framings();
+
+//! `o` with the input groups' framings, each framing's GMR conditioned on all 21 inputs (its
+//! framing only picks its local set: a neighbourhood in positions alone still regresses on the
+//! accelerations, in which the torque is linear), and every framing weighed the same
+//! (framing_weight_power 0): an average of seven local models that differ in their neighbours.
+//! E_f, the paper's weight, is an angle error of the torque vector, not its regression error;
+//! chosen on fold 0 (tools/runner/EXPERIMENTS.md, 2026-12-24 · input groups).
+Options input_group_options(Options o);
+
 //! Protocol A settings: one model per fold, inputs and outputs standardized with the training
 //! fold's statistics before insertion (the model's own standardization is then ~identity).
 struct CvConfig {
@@ -46,6 +58,7 @@ struct CvConfig {
 //! Protocol A result.
 struct CvResult {
   CvConfig config;
+  std::string label;                                    //!< "paper", "tuned" or "input groups"
   std::vector<int> folds;                               //!< folds run
   std::vector<Range> test_rows;                         //!< test rows used, per fold
   std::vector<std::array<double, kOutputs>> fold_nmse;  //!< [-] per fold and joint

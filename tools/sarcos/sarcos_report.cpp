@@ -98,6 +98,17 @@ std::string checkpoints_json(const std::vector<Checkpoint>& cs) {
   return o + "]";
 }
 
+std::string grid_json(const std::vector<GridCell>& grid) {
+  std::string o = "[";
+  for (std::size_t i = 0; i < grid.size(); ++i) {
+    const auto& g = grid[i];
+    o += std::string(i ? ",\n  " : "\n  ") + "{\"N\": " + std::to_string(g.num_neighbors) +
+         ", \"M\": " + std::to_string(g.num_components) + ", \"nmse\": " + arr(g.nmse) +
+         ", \"mean_nmse\": " + num(mean7(g.nmse)) + ", \"predict_p50_us\": " + num(g.predict_us_p50) + "}";
+  }
+  return o + "]";
+}
+
 double p50_ms(const std::vector<float>& us) {
   if (us.empty()) return NAN;
   std::vector<float> v = us;
@@ -169,19 +180,15 @@ void write_json(const Report& r, const std::string& path) {
            "protocol A: inputs and outputs standardized with the training fold's mean and population std "
            "before insertion, predictions un-standardized; protocols B and C: raw values, the model "
            "standardizes incrementally (Welford)")
-    << ",\n \"tuning_fold\": " << r.tuning_fold << ",\n \"grid\": [";
-  for (std::size_t i = 0; i < r.grid.size(); ++i) {
-    const auto& g = r.grid[i];
-    o << (i ? ",\n  " : "\n  ") << "{\"N\": " << g.num_neighbors << ", \"M\": " << g.num_components
-      << ", \"nmse\": " << arr(g.nmse) << ", \"mean_nmse\": " << num(mean7(g.nmse))
-      << ", \"predict_p50_us\": " << num(g.predict_us_p50) << "}";
-  }
-  o << "],\n \"tuned\": {\"N\": " << r.tuned_n << ", \"M\": " << r.tuned_m << "},\n \"ilogmr_cv\": [";
+    << ",\n \"tuning_fold\": " << r.tuning_fold << ",\n \"grid\": " << grid_json(r.grid)
+    << ",\n \"tuned\": {\"N\": " << r.tuned_n << ", \"M\": " << r.tuned_m << "},\n \"input_group_grid\": "
+    << grid_json(r.group_grid) << ",\n \"input_group_tuned\": {\"N\": " << r.group_n << ", \"M\": " << r.group_m
+    << "},\n \"ilogmr_cv\": [";
   for (std::size_t i = 0; i < r.cv.size(); ++i) {
     const auto& c = r.cv[i];
     const TimingStats t = timing_stats(c.predict_us, 0, c.predict_us.size());
-    o << (i ? ",\n  " : "\n  ") << "{\"label\": " << quote(i == 0 ? "paper" : "tuned")
-      << ", \"N\": " << c.config.model.num_neighbors << ", \"M\": " << c.config.model.num_components
+    o << (i ? ",\n  " : "\n  ") << "{\"label\": " << quote(c.label)
+      << ", \"framings\": " << std::max<std::size_t>(1, c.config.model.framings.size()) << ", \"N\": " << c.config.model.num_neighbors << ", \"M\": " << c.config.model.num_components
       << ", \"nmse\": " << arr(c.nmse) << ", \"mean_nmse\": " << num(c.mean_nmse()) << ", \"nmse_per_fold\": [";
     for (std::size_t k = 0; k < c.fold_nmse.size(); ++k) o << (k ? ", " : "") << arr(c.fold_nmse[k]);
     o << "], \"queries\": " << c.predict_us.size() << ", \"failures\": " << c.failures
@@ -200,6 +207,9 @@ void write_json(const Report& r, const std::string& path) {
       << ", \"samples\": " << r.scale_samples << ", \"failures\": " << r.scale_failures
       << ",\n   \"checkpoints\": " << checkpoints_json(r.scale_checkpoints)
       << ",\n   \"bins\": " << checkpoints_json(r.scale_bins) << "},\n";
+    o << " \"scale_input_groups\": {\"timing_only\": true, \"N\": " << r.group_n << ", \"M\": " << r.group_m
+      << ", \"framings\": " << input_group_framings().size() << ", \"failures\": " << r.group_scale_failures
+      << ",\n   \"checkpoints\": " << checkpoints_json(r.group_scale_checkpoints) << "},\n";
   }
   o << " \"agreement\": [";
   for (std::size_t i = 0; i < r.agreement.size(); ++i) {
@@ -214,6 +224,116 @@ void write_json(const Report& r, const std::string& path) {
   o << "],\n \"peers\": " << (r.have_peers && !r.peers_json.empty() ? r.peers_json : std::string("null")) << "\n}\n";
   if (!o) throw std::runtime_error("write failed: " + path);
 }
+
+namespace {
+
+// "N=200 M=2 (paper)", "N=200 M=1 (tuned on fold 0)", "7 input-group framings, N=200 M=1 (tuned ...)".
+std::string row_parameters(const CvResult& c, int tuning_fold) {
+  const std::string nm = "N=" + std::to_string(c.config.model.num_neighbors) +
+                         " M=" + std::to_string(c.config.model.num_components);
+  if (c.label == "input groups") {
+    return std::to_string(c.config.model.framings.size()) + " input-group framings, equal weights, " + nm +
+           " (tuned on fold " + std::to_string(tuning_fold) + ")";
+  }
+  if (c.label == "tuned") return nm + " (tuned on fold " + std::to_string(tuning_fold) + ")";
+  return nm + " (" + c.label + ")";
+}
+
+void write_grid(std::ostream& o, const std::string& title, const std::vector<GridCell>& grid, int tuned_n,
+                int tuned_m, int tuning_fold) {
+  if (grid.empty()) return;
+  o << "## " << title << " on fold " << tuning_fold << " (7-joint mean nMSE; joint 1 in brackets)\n\n| N |";
+  std::vector<int> ns, ms;
+  for (const auto& g : grid) {
+    if (std::find(ns.begin(), ns.end(), g.num_neighbors) == ns.end()) ns.push_back(g.num_neighbors);
+    if (std::find(ms.begin(), ms.end(), g.num_components) == ms.end()) ms.push_back(g.num_components);
+  }
+  for (int m : ms) o << " M=" << m << " |";
+  o << "\n|---|";
+  for (std::size_t i = 0; i < ms.size(); ++i) o << "---|";
+  o << "\n";
+  for (int n : ns) {
+    o << "| " << n << " |";
+    for (int m : ms) {
+      auto it = std::find_if(grid.begin(), grid.end(),
+                             [&](const GridCell& g) { return g.num_neighbors == n && g.num_components == m; });
+      if (it == grid.end()) {
+        o << " |";
+        continue;
+      }
+      const bool best = n == tuned_n && m == tuned_m;
+      o << " " << (best ? "**" : "") << fixed(mean7(it->nmse), 4) << " (" << fixed(it->nmse[0], 4) << ")"
+        << (best ? "**" : "") << " |";
+    }
+    o << "\n";
+  }
+  o << "\nTuned: N=" << tuned_n << ", M=" << tuned_m << ".\n\n";
+}
+
+void write_scale_table(std::ostream& o, const std::vector<Checkpoint>& checkpoints) {
+  o << "| stored | window | predict p50 | predict p99 | insert p50 | insert p99 | insert max "
+       "| predict+insert p50 | predict+insert p99 | predict+insert CPU p50 "
+       "|\n|---|---|---|---|---|---|---|---|---|---|\n";
+  for (const auto& c : checkpoints) {
+    o << "| " << c.stored << " | " << c.predict.begin << "-" << c.predict.end << " | " << fixed(c.predict.p50, 1)
+      << " | " << fixed(c.predict.p99, 1) << " | " << fixed(c.insert.p50, 1) << " | " << fixed(c.insert.p99, 1)
+      << " | " << fixed(c.insert.max, 1) << " | " << fixed(c.pair.p50, 1) << " | " << fixed(c.pair.p99, 1) << " | "
+      << fixed(c.pair_cpu.p50, 1) << " |\n";
+  }
+  o << "\n";
+}
+
+// Protocol C's targets for one model's checkpoints.
+void write_scale_targets(std::ostream& o, const std::vector<Checkpoint>& cs, const std::string& model) {
+  if (cs.empty()) return;
+  const auto& first = cs.front();
+  const auto& last = cs.back();
+  o << "| " << model << ": predict+insert p50 <= 1 ms at " << last.stored << " stored (C) | "
+    << fixed(last.pair.p50 / 1e3, 3) << " ms | " << (last.pair.p50 <= 1000.0 ? "yes" : "**no**") << " |\n";
+  const double ratio = last.pair.p50 / first.pair.p50;
+  o << "| " << model << ": predict+insert p50 at " << last.stored << " / at " << first.stored << " <= 2 (C) | "
+    << fixed(ratio, 2) << " | " << (ratio <= 2.0 ? "yes" : "**no**") << " |\n";
+  o << "| " << model << ": the same, thread CPU time (insensitive to other load) | "
+    << fixed(last.pair_cpu.p50 / 1e3, 3) << " ms; ratio " << fixed(last.pair_cpu.p50 / first.pair_cpu.p50, 2) << " | "
+    << (last.pair_cpu.p50 <= 1000.0 && last.pair_cpu.p50 / first.pair_cpu.p50 <= 2.0 ? "yes" : "**no**")
+    << " (both) |\n";
+}
+
+// Issue targets: every ilogmr row's joint 1 and 7-joint mean against the best peer's (A), and
+// protocol C's time per call for both models.
+void write_targets(std::ostream& o, const Report& r) {
+  o << "## Targets\n\n| target | measured | met |\n|---|---|---|\n";
+  if (!r.cv.empty() && r.have_peers) {
+    double best_j1 = INFINITY, best_mean = INFINITY;
+    std::string name_j1, name_mean;
+    for (const auto& p : r.peers) {
+      if (p.method == "local-gmr" || p.method == "bindings") continue;  // the same algorithm, not a peer
+      if (p.nmse[0] < best_j1) {
+        best_j1 = p.nmse[0];
+        name_j1 = p.method;
+      }
+      if (mean7(p.nmse) < best_mean) {
+        best_mean = mean7(p.nmse);
+        name_mean = p.method;
+      }
+    }
+    for (const auto& c : r.cv) {
+      const double j1 = c.nmse[0], mean = c.mean_nmse();
+      o << "| joint-1 nMSE of ilogmr (" << c.label << ") below every peer's (A) | " << fixed(j1, 4)
+        << " vs best peer " << name_j1 << " " << fixed(best_j1, 4) << " | " << (j1 < best_j1 ? "yes" : "**no**")
+        << " |\n";
+      o << "| 7-joint mean nMSE of ilogmr (" << c.label << ") below every peer's (A) | " << fixed(mean, 4)
+        << " vs best peer " << name_mean << " " << fixed(best_mean, 4) << " | "
+        << (mean < best_mean ? "yes" : "**no**") << " |\n";
+    }
+  }
+  if (r.have_scale) {
+    write_scale_targets(o, r.scale_checkpoints, "one framing");
+    write_scale_targets(o, r.group_scale_checkpoints, "input groups");
+  }
+}
+
+}  // namespace
 
 void write_markdown(const Report& r, const std::string& path) {
   std::ofstream o(path);
@@ -248,18 +368,16 @@ void write_markdown(const Report& r, const std::string& path) {
   o << "## Protocol A: accuracy, nMSE per joint (" << folds_desc << ")\n\n"
     << "nMSE = MSE / variance of the test fold's targets, averaged over folds. Inputs and outputs are "
        "standardized with the training fold's statistics (the model standardizes again internally: "
-       "~identity). One ILO-GMR model predicts all 7 torques (one framing: all 21 inputs). "
+       "~identity). One ILO-GMR model predicts all 7 torques: one framing over all 21 inputs (paper, tuned), or the "
+       "input groups' seven framings, every union of positions, velocities and accelerations, each "
+       "regressing on all 21 inputs, averaged with equal weights. "
        "ms/predict: median wall time of one single-row prediction. Tuned choices (grid below and the "
        "peers' hyperparameters) minimise the 7-joint mean nMSE on fold "
     << r.tuning_fold << " and are then evaluated on every fold, fold " << r.tuning_fold << " included.\n\n";
   o << "| method | parameters " << joints_hdr << " ms/predict | notes |\n";
   o << "|---|---|---|---|---|---|---|---|---|---|---|---|\n";
-  for (std::size_t i = 0; i < r.cv.size(); ++i) {
-    const auto& c = r.cv[i];
-    o << "| **ilogmr** | N=" << c.config.model.num_neighbors << " M=" << c.config.model.num_components
-      << (i == 0 ? (c.config.model.num_neighbors == 200 && c.config.model.num_components == 2 ? " (paper)" : " (fixed)")
-                 : " (tuned on fold " + std::to_string(r.tuning_fold) + ")")
-      << " |" << nrow(c.nmse) << " " << fixed(p50_ms(c.predict_us), 3) << " | C++, this repository"
+  for (const auto& c : r.cv) {
+    o << "| **ilogmr** | " << row_parameters(c, r.tuning_fold) << " |" << nrow(c.nmse) << " " << fixed(p50_ms(c.predict_us), 3) << " | C++, this repository"
       << (c.failures ? "; " + std::to_string(c.failures) + " failed predictions counted as the mean" : "") << " |\n";
   }
   for (const auto& p : r.peers) {
@@ -289,34 +407,8 @@ void write_markdown(const Report& r, const std::string& path) {
          "(tests/sarcos_test.cpp).\n\n";
   }
 
-  if (!r.grid.empty()) {
-    o << "## ILO-GMR grid on fold " << r.tuning_fold << " (7-joint mean nMSE; joint 1 in brackets)\n\n| N |";
-    std::vector<int> ns, ms;
-    for (const auto& g : r.grid) {
-      if (std::find(ns.begin(), ns.end(), g.num_neighbors) == ns.end()) ns.push_back(g.num_neighbors);
-      if (std::find(ms.begin(), ms.end(), g.num_components) == ms.end()) ms.push_back(g.num_components);
-    }
-    for (int m : ms) o << " M=" << m << " |";
-    o << "\n|---|";
-    for (std::size_t i = 0; i < ms.size(); ++i) o << "---|";
-    o << "\n";
-    for (int n : ns) {
-      o << "| " << n << " |";
-      for (int m : ms) {
-        auto it = std::find_if(r.grid.begin(), r.grid.end(),
-                               [&](const GridCell& g) { return g.num_neighbors == n && g.num_components == m; });
-        if (it == r.grid.end()) {
-          o << " |";
-          continue;
-        }
-        const bool best = n == r.tuned_n && m == r.tuned_m;
-        o << " " << (best ? "**" : "") << fixed(mean7(it->nmse), 4) << " (" << fixed(it->nmse[0], 4) << ")"
-          << (best ? "**" : "") << " |";
-      }
-      o << "\n";
-    }
-    o << "\nTuned: N=" << r.tuned_n << ", M=" << r.tuned_m << ".\n\n";
-  }
+  write_grid(o, "ILO-GMR grid", r.grid, r.tuned_n, r.tuned_m, r.tuning_fold);
+  write_grid(o, "ILO-GMR grid with the input groups' framings", r.group_grid, r.group_n, r.group_m, r.tuning_fold);
 
   if (r.have_online) {
     o << "## Protocol B: online stream (predict, then insert), N=" << r.online_n << " M=" << r.online_m << "\n\n"
@@ -340,51 +432,14 @@ void write_markdown(const Report& r, const std::string& path) {
       << "The " << r.rows << " rows replicated " << r.scale_replicas << " times with Gaussian jitter of "
       << fixed(100 * r.scale_jitter, 0) << " % of each column's std (" << r.scale_samples
       << " samples), streamed predict-then-insert. Replicas are not new data: no accuracy is claimed. "
-         "Windows of calls around each store size [us]:\n\n"
-         "| stored | window | predict p50 | predict p99 | insert p50 | insert p99 | insert max "
-         "| predict+insert p50 | predict+insert p99 | predict+insert CPU p50 "
-         "|\n|---|---|---|---|---|---|---|---|---|---|\n";
-    for (const auto& c : r.scale_checkpoints) {
-      o << "| " << c.stored << " | " << c.predict.begin << "-" << c.predict.end << " | " << fixed(c.predict.p50, 1)
-        << " | " << fixed(c.predict.p99, 1) << " | " << fixed(c.insert.p50, 1) << " | " << fixed(c.insert.p99, 1)
-        << " | " << fixed(c.insert.max, 1) << " | " << fixed(c.pair.p50, 1) << " | " << fixed(c.pair.p99, 1) << " | "
-        << fixed(c.pair_cpu.p50, 1) << " |\n";
-    }
-    o << "\n";
+         "Windows of calls around each store size [us]:\n\n";
+    write_scale_table(o, r.scale_checkpoints);
+    o << "The same stream through the input groups' model (" << input_group_framings().size()
+      << " framings, N=" << r.group_n << " M=" << r.group_m << "):\n\n";
+    write_scale_table(o, r.group_scale_checkpoints);
   }
 
-  // Targets.
-  o << "## Targets\n\n| target | measured | met |\n|---|---|---|\n";
-  if (!r.cv.empty() && r.have_peers) {
-    double best_peer = INFINITY;
-    std::string best_name;
-    for (const auto& p : r.peers) {
-      if (p.method == "local-gmr" || p.method == "bindings") continue;  // the same algorithm, not a peer
-      if (p.nmse[0] < best_peer) {
-        best_peer = p.nmse[0];
-        best_name = p.method;
-      }
-    }
-    for (std::size_t i = 0; i < r.cv.size(); ++i) {
-      const double v = r.cv[i].nmse[0];
-      o << "| joint-1 nMSE of ilogmr " << (i == 0 ? "(fixed N, M)" : "(tuned)") << " below every peer's (A) | "
-        << fixed(v, 4) << " vs best peer " << best_name << " " << fixed(best_peer, 4) << " | "
-        << (v < best_peer ? "yes" : "**no**") << " |\n";
-    }
-  }
-  if (r.have_scale && !r.scale_checkpoints.empty()) {
-    const auto& first = r.scale_checkpoints.front();
-    const auto& last = r.scale_checkpoints.back();
-    o << "| predict+insert p50 <= 1 ms at " << last.stored << " stored (C) | " << fixed(last.pair.p50 / 1e3, 3)
-      << " ms | " << (last.pair.p50 <= 1000.0 ? "yes" : "**no**") << " |\n";
-    const double ratio = last.pair.p50 / first.pair.p50;
-    o << "| predict+insert p50 at " << last.stored << " / at " << first.stored << " <= 2 (C) | " << fixed(ratio, 2)
-      << " | " << (ratio <= 2.0 ? "yes" : "**no**") << " |\n";
-    o << "| same, thread CPU time (insensitive to other load) | " << fixed(last.pair_cpu.p50 / 1e3, 3) << " ms; ratio "
-      << fixed(last.pair_cpu.p50 / first.pair_cpu.p50, 2) << " | "
-      << (last.pair_cpu.p50 <= 1000.0 && last.pair_cpu.p50 / first.pair_cpu.p50 <= 2.0 ? "yes" : "**no**")
-      << " (both) |\n";
-  }
+  write_targets(o, r);
   o << "\nTargets are judged on wall time, as measured on this shared machine.\n";
   o << "\nCaveats: only the GPML test file exists here, so every method is trained and scored on disjoint "
        "contiguous blocks of those 4449 rows (not the paper's 44,484/4449 split); contiguous folds of a "

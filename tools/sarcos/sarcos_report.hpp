@@ -64,7 +64,9 @@ struct Report {
   int tuning_fold = 0;
   std::vector<GridCell> grid;
   int tuned_n = 0, tuned_m = 0;
-  std::vector<CvResult> cv;  //!< [0] paper (N=200, M=2); [1] tuned, when different
+  std::vector<GridCell> group_grid;  //!< the same grid with the input groups' framings
+  int group_n = 0, group_m = 0;      //!< the input groups' tuned N, M (the fixed pair without a grid)
+  std::vector<CvResult> cv;  //!< paper (N=200, M=2); tuned, when different; input groups
   bool have_online = false;
   std::size_t online_rows = 0, online_start = 0, online_failures = 0;
   int online_n = 0, online_m = 0;
@@ -75,6 +77,8 @@ struct Report {
   double scale_jitter = 0;
   std::size_t scale_samples = 0, scale_failures = 0;
   std::vector<Checkpoint> scale_checkpoints, scale_bins;
+  std::size_t group_scale_failures = 0;
+  std::vector<Checkpoint> group_scale_checkpoints;  //!< protocol C with the input groups' framings
   bool have_peers = false;
   std::string peers_json;  //!< peers.json text, embedded as is
   std::vector<PeerRow> peers;

@@ -11,7 +11,7 @@ namespace ilogmr {
 
 //! Compile-time ceilings that size the preallocated workspace (the hot path never allocates);
 //! Options::validate() rejects values above them.
-inline constexpr int kMaxFramings = 4;       //!< framings per model; sizes the per-framing results
+inline constexpr int kMaxFramings = 8;       //!< framings per model; sizes the per-framing results
 inline constexpr int kMaxStateDim = 32;      //!< dimensions of x; sizes query and row buffers
 inline constexpr int kMaxOutputDim = 8;      //!< dimensions of y; sizes Prediction::mean and covariance
 inline constexpr int kMaxComponents = 8;     //!< Gaussians per local mixture; sizes the mixtures
@@ -74,7 +74,9 @@ struct Options {
   int framing_error_memory = 100;
   //! [rad] w_f = (1 / (floor + E_f))^power, paper Algorithm 1 step vi. Default 0.001 (the paper's).
   double framing_error_floor = 0.001;
-  //! [-] the power of w_f above. Default 2 (the paper: 1).
+  //! [-] the power of w_f above. Default 2 (the paper: 1). 0: every framing weighs the same and E_f
+  //! is not computed (unless compute_single_framing_error): an ensemble of the framings' local
+  //! models, as ilogmr-sarcos's input-group framings use (tools/sarcos/README.md).
   //! DEVIATION from the paper, see src/ilogmr/README.md#deviation-weight-power
   double framing_weight_power = 2.0;
   //! Multiply each framing's weight by (1 / (framing_goal_floor + s_f))^2, s_f the spread of the
