@@ -153,9 +153,9 @@ Tuning tune(const Dataset& data, const ilogmr::Options& model, const Report& rep
   for (int n : grid_n) {
     for (int m : grid_m) {
       const CvConfig cfg = cv_config(model, n, m, rep.n_folds, {rep.tuning_fold}, rep.max_queries);
-      const CvResult c = run_cv(data, cfg,
-                                what + " fold " + std::to_string(rep.tuning_fold) + " N=" + std::to_string(n) +
-                                    " M=" + std::to_string(m));
+      const CvResult c = run_cv(
+          data, cfg,
+          what + " fold " + std::to_string(rep.tuning_fold) + " N=" + std::to_string(n) + " M=" + std::to_string(m));
       t.cells.push_back(grid_cell(c));
       if (c.mean_nmse() < best) {
         best = c.mean_nmse();
@@ -190,17 +190,19 @@ void run_protocol_a(const Dataset& data, const ilogmr::Options& model, bool no_g
     rep.group_m = g.m;
   }
   auto pair = [](int n, int m) { return "N=" + std::to_string(n) + " M=" + std::to_string(m); };
-  rep.cv.push_back(labelled(
-      run_cv(data, cv_config(model, fixed_n, fixed_m, rep.n_folds, rep.folds, rep.max_queries), "A " + pair(fixed_n, fixed_m)),
-      fixed_n == 200 && fixed_m == 2 ? "paper" : "fixed"));
+  rep.cv.push_back(labelled(run_cv(data, cv_config(model, fixed_n, fixed_m, rep.n_folds, rep.folds, rep.max_queries),
+                                   "A " + pair(fixed_n, fixed_m)),
+                            fixed_n == 200 && fixed_m == 2 ? "paper" : "fixed"));
   if (rep.tuned_n != fixed_n || rep.tuned_m != fixed_m) {
-    rep.cv.push_back(labelled(run_cv(data, cv_config(model, rep.tuned_n, rep.tuned_m, rep.n_folds, rep.folds, rep.max_queries),
-                                     "A tuned " + pair(rep.tuned_n, rep.tuned_m)),
-                              "tuned"));
+    rep.cv.push_back(
+        labelled(run_cv(data, cv_config(model, rep.tuned_n, rep.tuned_m, rep.n_folds, rep.folds, rep.max_queries),
+                        "A tuned " + pair(rep.tuned_n, rep.tuned_m)),
+                 "tuned"));
   }
-  rep.cv.push_back(labelled(run_cv(data, cv_config(groups, rep.group_n, rep.group_m, rep.n_folds, rep.folds, rep.max_queries),
-                                   "A input groups " + pair(rep.group_n, rep.group_m)),
-                            "input groups"));
+  rep.cv.push_back(
+      labelled(run_cv(data, cv_config(groups, rep.group_n, rep.group_m, rep.n_folds, rep.folds, rep.max_queries),
+                      "A input groups " + pair(rep.group_n, rep.group_m)),
+               "input groups"));
 }
 
 // Protocol C's windows of calls around each store size.

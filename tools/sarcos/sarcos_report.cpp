@@ -181,14 +181,15 @@ void write_json(const Report& r, const std::string& path) {
            "before insertion, predictions un-standardized; protocols B and C: raw values, the model "
            "standardizes incrementally (Welford)")
     << ",\n \"tuning_fold\": " << r.tuning_fold << ",\n \"grid\": " << grid_json(r.grid)
-    << ",\n \"tuned\": {\"N\": " << r.tuned_n << ", \"M\": " << r.tuned_m << "},\n \"input_group_grid\": "
-    << grid_json(r.group_grid) << ",\n \"input_group_tuned\": {\"N\": " << r.group_n << ", \"M\": " << r.group_m
-    << "},\n \"ilogmr_cv\": [";
+    << ",\n \"tuned\": {\"N\": " << r.tuned_n << ", \"M\": " << r.tuned_m
+    << "},\n \"input_group_grid\": " << grid_json(r.group_grid) << ",\n \"input_group_tuned\": {\"N\": " << r.group_n
+    << ", \"M\": " << r.group_m << "},\n \"ilogmr_cv\": [";
   for (std::size_t i = 0; i < r.cv.size(); ++i) {
     const auto& c = r.cv[i];
     const TimingStats t = timing_stats(c.predict_us, 0, c.predict_us.size());
     o << (i ? ",\n  " : "\n  ") << "{\"label\": " << quote(c.label)
-      << ", \"framings\": " << std::max<std::size_t>(1, c.config.model.framings.size()) << ", \"N\": " << c.config.model.num_neighbors << ", \"M\": " << c.config.model.num_components
+      << ", \"framings\": " << std::max<std::size_t>(1, c.config.model.framings.size())
+      << ", \"N\": " << c.config.model.num_neighbors << ", \"M\": " << c.config.model.num_components
       << ", \"nmse\": " << arr(c.nmse) << ", \"mean_nmse\": " << num(c.mean_nmse()) << ", \"nmse_per_fold\": [";
     for (std::size_t k = 0; k < c.fold_nmse.size(); ++k) o << (k ? ", " : "") << arr(c.fold_nmse[k]);
     o << "], \"queries\": " << c.predict_us.size() << ", \"failures\": " << c.failures
@@ -229,8 +230,8 @@ namespace {
 
 // "N=200 M=2 (paper)", "N=200 M=1 (tuned on fold 0)", "7 input-group framings, N=200 M=1 (tuned ...)".
 std::string row_parameters(const CvResult& c, int tuning_fold) {
-  const std::string nm = "N=" + std::to_string(c.config.model.num_neighbors) +
-                         " M=" + std::to_string(c.config.model.num_components);
+  const std::string nm =
+      "N=" + std::to_string(c.config.model.num_neighbors) + " M=" + std::to_string(c.config.model.num_components);
   if (c.label == "input groups") {
     return std::to_string(c.config.model.framings.size()) + " input-group framings, equal weights, " + nm +
            " (tuned on fold " + std::to_string(tuning_fold) + ")";
@@ -239,8 +240,8 @@ std::string row_parameters(const CvResult& c, int tuning_fold) {
   return nm + " (" + c.label + ")";
 }
 
-void write_grid(std::ostream& o, const std::string& title, const std::vector<GridCell>& grid, int tuned_n,
-                int tuned_m, int tuning_fold) {
+void write_grid(std::ostream& o, const std::string& title, const std::vector<GridCell>& grid, int tuned_n, int tuned_m,
+                int tuning_fold) {
   if (grid.empty()) return;
   o << "## " << title << " on fold " << tuning_fold << " (7-joint mean nMSE; joint 1 in brackets)\n\n| N |";
   std::vector<int> ns, ms;
@@ -276,8 +277,8 @@ void write_scale_table(std::ostream& o, const std::vector<Checkpoint>& checkpoin
        "|\n|---|---|---|---|---|---|---|---|---|---|\n";
   for (const auto& c : checkpoints) {
     o << "| " << c.stored << " | " << c.predict.begin << "-" << c.predict.end << " | " << fixed(c.predict.p50, 1)
-      << " | " << fixed(c.predict.p99, 1) << " | " << fixed(c.insert.p50, 1) << " | " << fixed(c.insert.p99, 1)
-      << " | " << fixed(c.insert.max, 1) << " | " << fixed(c.pair.p50, 1) << " | " << fixed(c.pair.p99, 1) << " | "
+      << " | " << fixed(c.predict.p99, 1) << " | " << fixed(c.insert.p50, 1) << " | " << fixed(c.insert.p99, 1) << " | "
+      << fixed(c.insert.max, 1) << " | " << fixed(c.pair.p50, 1) << " | " << fixed(c.pair.p99, 1) << " | "
       << fixed(c.pair_cpu.p50, 1) << " |\n";
   }
   o << "\n";
@@ -319,12 +320,11 @@ void write_targets(std::ostream& o, const Report& r) {
     }
     for (const auto& c : r.cv) {
       const double j1 = c.nmse[0], mean = c.mean_nmse();
-      o << "| joint-1 nMSE of ilogmr (" << c.label << ") below every peer's (A) | " << fixed(j1, 4)
-        << " vs best peer " << name_j1 << " " << fixed(best_j1, 4) << " | " << (j1 < best_j1 ? "yes" : "**no**")
-        << " |\n";
+      o << "| joint-1 nMSE of ilogmr (" << c.label << ") below every peer's (A) | " << fixed(j1, 4) << " vs best peer "
+        << name_j1 << " " << fixed(best_j1, 4) << " | " << (j1 < best_j1 ? "yes" : "**no**") << " |\n";
       o << "| 7-joint mean nMSE of ilogmr (" << c.label << ") below every peer's (A) | " << fixed(mean, 4)
-        << " vs best peer " << name_mean << " " << fixed(best_mean, 4) << " | "
-        << (mean < best_mean ? "yes" : "**no**") << " |\n";
+        << " vs best peer " << name_mean << " " << fixed(best_mean, 4) << " | " << (mean < best_mean ? "yes" : "**no**")
+        << " |\n";
     }
   }
   if (r.have_scale) {
@@ -377,7 +377,8 @@ void write_markdown(const Report& r, const std::string& path) {
   o << "| method | parameters " << joints_hdr << " ms/predict | notes |\n";
   o << "|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   for (const auto& c : r.cv) {
-    o << "| **ilogmr** | " << row_parameters(c, r.tuning_fold) << " |" << nrow(c.nmse) << " " << fixed(p50_ms(c.predict_us), 3) << " | C++, this repository"
+    o << "| **ilogmr** | " << row_parameters(c, r.tuning_fold) << " |" << nrow(c.nmse) << " "
+      << fixed(p50_ms(c.predict_us), 3) << " | C++, this repository"
       << (c.failures ? "; " + std::to_string(c.failures) + " failed predictions counted as the mean" : "") << " |\n";
   }
   for (const auto& p : r.peers) {

@@ -66,7 +66,7 @@ struct Report {
   int tuned_n = 0, tuned_m = 0;
   std::vector<GridCell> group_grid;  //!< the same grid with the input groups' framings
   int group_n = 0, group_m = 0;      //!< the input groups' tuned N, M (the fixed pair without a grid)
-  std::vector<CvResult> cv;  //!< paper (N=200, M=2); tuned, when different; input groups
+  std::vector<CvResult> cv;          //!< paper (N=200, M=2); tuned, when different; input groups
   bool have_online = false;
   std::size_t online_rows = 0, online_start = 0, online_failures = 0;
   int online_n = 0, online_m = 0;
