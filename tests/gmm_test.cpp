@@ -38,6 +38,35 @@ std::vector<double> sample(const Truth& t, int n, std::uint64_t seed) {
   return out;
 }
 
+// M = 1 is fitted in closed form: the points' mean and (population) covariance plus the ridge,
+// with no EM iteration, warm start or not.
+TEST(Gmm, OneComponentIsTheSampleMeanAndCovariance) {
+  Truth t;
+  t.w = {1.0};
+  t.mu = {Eigen::Vector3d(1, -2, 0.5)};
+  Eigen::Matrix3d c;
+  c << 1.0, 0.3, -0.2, 0.3, 0.8, 0.1, -0.2, 0.1, 0.5;
+  t.cov = {c};
+  const int n = 300;
+  const auto data = sample(t, n, 5);
+  const ConstMatrixMap x(data.data(), 3, n);
+  const Eigen::Vector3d mean = x.rowwise().mean();
+  const Eigen::Matrix3d cov = (x.colwise() - mean) * (x.colwise() - mean).transpose() / n;
+  EmWorkspace ws(3, n, 2);
+  EmOptions o;
+  o.regularization = 1e-4;
+  Gmm g;
+  for (bool warm : {false, true}) {
+    const auto st = ilogmr::fit_gmm(x, 1, o, warm, g, ws);
+    ASSERT_TRUE(st.ok);
+    EXPECT_EQ(st.iterations, 0);
+    EXPECT_FALSE(st.warm_started);
+    EXPECT_NEAR(g.weight[0], 1.0, 1e-15);
+    EXPECT_LT((g.mean[0] - mean).norm(), 1e-12);
+    EXPECT_LT((g.cov[0] - cov - 1e-4 * Eigen::Matrix3d::Identity()).norm(), 1e-12);
+  }
+}
+
 TEST(Gmm, EmRecoversAKnownThreeComponentMixture) {
   Truth t;
   t.w = {0.5, 0.3, 0.2};

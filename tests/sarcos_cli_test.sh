@@ -41,5 +41,13 @@ assert cv["N"] == 200 and cv["M"] == 2 and cv["queries"] == 200 and cv["failures
 for err in (cv["nmse"], d["online"]["nmse"]):
     assert all(0 <= v < 0.8 for v in err) and sum(err) / 7 < 0.3, err
 assert len(d["grid"]) == 4 and d["scale"]["timing_only"] and d["scale"]["samples"] == 2 * 4449
+# The input groups' row: seven framings at the pair its own grid chose, every query answered, and
+# its protocol C stream timed at both store sizes.
+groups = [c for c in d["ilogmr_cv"] if c["label"] == "input groups"]
+assert len(groups) == 1 and groups[0]["framings"] == 7 and groups[0]["failures"] == 0, groups
+assert len(d["input_group_grid"]) == 4 and groups[0]["N"] == d["input_group_tuned"]["N"], d["input_group_tuned"]
+assert all(0 <= v < 0.8 for v in groups[0]["nmse"]), groups[0]["nmse"]
+sg = d["scale_input_groups"]
+assert sg["framings"] == 7 and len(sg["checkpoints"]) == 2 and sg["failures"] == 1, sg  # row 0: empty store
 print("sarcos_cli_test: ok")
 PY

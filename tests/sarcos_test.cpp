@@ -10,6 +10,7 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -150,6 +151,57 @@ TEST(SarcosData, ReadsTheGpmlTestFile) {
   const FoldScaler s = FoldScaler::fit(d, Range{0, 0});
   EXPECT_NEAR(s.mean[kInputs], 13.6921, 1e-4);
   EXPECT_NEAR(s.stddev[kInputs], 20.3514, 1e-4);
+}
+
+// The input groups' framings: the seven non-empty unions of the three groups of seven inputs
+// (positions, velocities, accelerations), each listed once, in ascending order.
+TEST(SarcosInputGroups, AreTheSevenUnionsOfPositionsVelocitiesAccelerations) {
+  const auto f = input_group_framings();
+  ASSERT_EQ(f.size(), 7u);
+  std::vector<unsigned> masks;
+  for (const auto& dims : f) {
+    unsigned mask = 0;
+    for (int g = 0; g < 3; ++g) {
+      const auto in = std::count_if(dims.begin(), dims.end(), [g](int d) { return d / 7 == g; });
+      EXPECT_TRUE(in == 0 || in == 7) << "a framing holds part of group " << g;
+      if (in == 7) mask |= 1u << g;
+    }
+    EXPECT_TRUE(std::is_sorted(dims.begin(), dims.end()));
+    EXPECT_EQ(dims.size(), 7u * static_cast<unsigned>(__builtin_popcount(mask)));
+    masks.push_back(mask);
+  }
+  std::sort(masks.begin(), masks.end());
+  EXPECT_EQ(masks, (std::vector<unsigned>{1, 2, 3, 4, 5, 6, 7}));
+  const ilogmr::Options o = input_group_options(benchmark_options());
+  EXPECT_EQ(o.conditioning, ilogmr::Conditioning::kAllDims);
+  EXPECT_EQ(o.framing_weight_power, 0.0);
+  EXPECT_NO_THROW(o.validate());
+}
+
+// The input groups' model against its reference: the plain mean of seven separate one-framing
+// models, each searching in one group union and regressing on all 21 inputs.
+TEST(SarcosInputGroups, PredictTheMeanOfSevenOneFramingModels) {
+  SKIP_WITHOUT_DATA();
+  constexpr int kFold = 3, kN = 200;
+  constexpr std::size_t kQueries = 40;
+  CvConfig groups = slice_config(kN, 1, kFold, kQueries);
+  groups.model = input_group_options(groups.model);
+  const CvResult g = run_cv(sarcos(), groups, "test input groups");
+  ASSERT_EQ(g.failures, 0u);
+  std::vector<double> mean(g.predictions.size(), 0.0);
+  for (const auto& dims : input_group_framings()) {
+    CvConfig one = slice_config(kN, 1, kFold, kQueries);
+    one.model.framings = {dims};
+    one.model.conditioning = ilogmr::Conditioning::kAllDims;
+    const CvResult c = run_cv(sarcos(), one, "test one group");
+    ASSERT_EQ(c.predictions.size(), mean.size());
+    for (std::size_t i = 0; i < mean.size(); ++i) mean[i] += c.predictions[i] / 7.0;
+  }
+  double worst = 0.0;
+  for (std::size_t i = 0; i < mean.size(); ++i) {
+    worst = std::max(worst, std::abs(g.predictions[i] - mean[i]) / std::max(1.0, std::abs(mean[i])));
+  }
+  EXPECT_LT(worst, 1e-9);
 }
 
 TEST(SarcosVsPython, OneComponentMatchesToRounding) {

@@ -315,8 +315,10 @@ int main(int argc, char** argv) {
     rep.tuned_n = fixed_n;
     rep.tuned_m = fixed_m;
 
+    // Without protocol A's grid (--no-grid, or C alone) the input groups run at --num-neighbors and
+    // M = 1, their grid's pick on fold 0 (tools/runner/EXPERIMENTS.md, 2026-12-24 · input groups).
     rep.group_n = fixed_n;
-    rep.group_m = fixed_m;
+    rep.group_m = 1;
     if (run_a) run_protocol_a(data, model, no_grid, rep);
 
     rep.online_n = fixed_n;
