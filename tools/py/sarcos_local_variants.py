@@ -19,6 +19,12 @@ each candidate local model would change against that reference:
                GP posterior mean on them with its kernel (N = 200, 400; the prior mean the local
                rows' mean)
 
+  input-groups the input groups' framings (ilogmr-sarcos): one local model per union of the
+               positions, velocities and accelerations (seven), each searching in its union and
+               regressing on all 21 inputs, averaged with equal weights
+  input-groups-own  the same, each regressing on its own union's inputs only
+  input-groups-loo  the same as input-groups, weighed by 1 / (leave-one-out MSE on its local set)
+
 Prints joint-1 and 7-joint mean nMSE per variant.
 """
 import argparse
@@ -63,6 +69,35 @@ def predict_gmr1(f, scale=None, weights="uniform", N=200):
         mu, C = local_fit(f.Xtr, f.Ytr, idx, w)
         P[i] = mu[N_INPUTS:] + C[N_INPUTS:, :N_INPUTS] @ np.linalg.solve(C[:N_INPUTS, :N_INPUTS], q - mu[:N_INPUTS])
     return P
+
+
+GROUPS = [list(range(7 * g, 7 * g + 7)) for g in range(3)]
+INPUT_GROUPS = [sum((GROUPS[g] for g in range(3) if mask >> g & 1), []) for mask in (1, 2, 4, 3, 5, 6, 7)]
+
+
+def predict_framing(f, dims, own, N=200):
+    """One framing's local linear model (ridge REG): its predictions and leave-one-out MSE per query."""
+    tree = cKDTree(f.Xtr[:, dims])
+    _, I = tree.query(f.Xte[:, dims], N)
+    cols = dims if own else list(range(N_INPUTS))
+    P, loo = np.empty((len(f.Xte), N_OUTPUTS)), np.empty(len(f.Xte))
+    for i, q in enumerate(f.Xte):
+        X, Y = f.Xtr[I[i]][:, cols], f.Ytr[I[i]]
+        mx, my = X.mean(0), Y.mean(0)
+        Xc = X - mx
+        A = Xc.T @ Xc / N + REG * np.eye(len(cols))
+        B = np.linalg.solve(A, Xc.T @ (Y - my) / N)
+        P[i] = my + (q[cols] - mx) @ B
+        h = np.einsum("ij,ji->i", Xc, np.linalg.solve(A, Xc.T)) / N + 1.0 / N
+        loo[i] = (((Y - my - Xc @ B) / (1 - h)[:, None]) ** 2).mean()
+    return P, loo
+
+
+def predict_input_groups(f, own=False, loo_weights=False):
+    runs = [predict_framing(f, dims, own) for dims in INPUT_GROUPS]
+    P = np.stack([p for p, _ in runs])
+    w = np.stack([1.0 / e for _, e in runs]) if loo_weights else np.ones(P.shape[:2])
+    return (w[:, :, None] * P).sum(0) / w.sum(0)[:, None]
 
 
 def predict_gcv(f, per_joint, N=200):
@@ -142,7 +177,10 @@ def main():
                 ("tricube", lambda: predict_gmr1(f, weights="tricube")),
                 ("gcv-shared", lambda: predict_gcv(f, False)),
                 ("gcv-joint", lambda: predict_gcv(f, True)),
-                ("linear-metric", lambda: predict_gmr1(f, relevance / np.sqrt((relevance ** 2).mean())))]
+                ("linear-metric", lambda: predict_gmr1(f, relevance / np.sqrt((relevance ** 2).mean()))),
+                ("input-groups", lambda: predict_input_groups(f)),
+                ("input-groups-own", lambda: predict_input_groups(f, own=True)),
+                ("input-groups-loo", lambda: predict_input_groups(f, loo_weights=True))]
     if a.gpr_peers:
         scales = gpr_scales(a.gpr_peers)
 
