@@ -465,6 +465,20 @@ bool starved(const Gmm& gmm, const EmWorkspace& ws, Eigen::Index n) {
 
 namespace {
 
+// The mixture fitted to the loaded points is valid when the fit ended well and it is finite.
+EmStats finish_fit(EmStats st, Gmm& gmm, const EmWorkspace& ws) {
+  gmm.fitted_points = ws.points_serial;
+  gmm.valid = st.ok && gmm.finite();
+  st.ok = gmm.valid;
+  return st;
+}
+
+// d x n points and `components` within the workspace's sizes.
+bool fits(const EmWorkspace& ws, int d, int n, int components) {
+  return n >= 1 && d >= 1 && components >= 1 && d <= ws.max_dim && n <= ws.max_points &&
+         components <= ws.max_components;
+}
+
 // M = 1: the maximum-likelihood Gaussian of the points is their mean and covariance, EM's fixed
 // point from any start, so no EM runs: the mixture is the hard M-step a cold start would take
 // (its one k-means cluster is every point), which EM's iterations leave unchanged bit for bit
@@ -479,10 +493,7 @@ EmStats fit_single(const double* data, double* colmajor, double regularization, 
   if (data == nullptr && n <= d) MatrixMap(colmajor, d, n) = kernels::ConstSoaMap(ws.points.data(), d, n);
   hard_m_step(ConstMatrixMap(data != nullptr ? data : colmajor, d, n), ws.assign.data(), regularization, gmm, ws);
   st.ok = factorize_all(gmm, regularization);
-  gmm.fitted_points = ws.points_serial;
-  gmm.valid = st.ok && gmm.finite();
-  st.ok = gmm.valid;
-  return st;
+  return finish_fit(st, gmm, ws);
 }
 
 // fit_gmm on the points in ws.points (d x n); a k-means++ start runs on `data` (the same points,
@@ -492,7 +503,7 @@ EmStats fit_points(const double* data, double* colmajor, int components, const E
   EmStats st;
   const int d = ws.points_dim;
   const int n = ws.points_n;
-  if (n < 1 || d < 1 || components < 1 || d > ws.max_dim || n > ws.max_points || components > ws.max_components) {
+  if (!fits(ws, d, n, components)) {
     gmm.valid = false;
     return st;
   }
@@ -543,19 +554,14 @@ EmStats fit_points(const double* data, double* colmajor, int components, const E
     }
   }
   st.iterations = it;
-  gmm.fitted_points = ws.points_serial;
-  gmm.valid = st.ok && gmm.finite();
-  st.ok = gmm.valid;
-  return st;
+  return finish_fit(st, gmm, ws);
 }
 
 }  // namespace
 
 EmStats fit_gmm(ConstMatrixMap data, int components, const EmOptions& options, bool warm_start, Gmm& gmm,
                 EmWorkspace& ws) {
-  const int d = static_cast<int>(data.rows());
-  const int n = static_cast<int>(data.cols());
-  if (n < 1 || d < 1 || components < 1 || d > ws.max_dim || n > ws.max_points || components > ws.max_components) {
+  if (!fits(ws, static_cast<int>(data.rows()), static_cast<int>(data.cols()), components)) {
     gmm.valid = false;
     return EmStats{};
   }

@@ -68,17 +68,22 @@ GridCell grid_cell(const CvResult& c) {
   return g;
 }
 
+// The timings of calls b..e of a stream, reported at `stored` samples.
+Checkpoint window(const StreamResult& s, std::size_t stored, std::size_t b, std::size_t e) {
+  Checkpoint c;
+  c.stored = stored;
+  c.predict = timing_stats(s.predict_us, b, e);
+  c.insert = timing_stats(s.insert_us, b, e);
+  c.pair = pair_stats(s.predict_us, s.insert_us, b, e);
+  c.pair_cpu = timing_stats(s.pair_cpu_us, b, e);
+  return c;
+}
+
 std::vector<Checkpoint> bins(const StreamResult& s, std::size_t width) {
   std::vector<Checkpoint> out;
   for (std::size_t b = 0; b < s.samples; b += width) {
     const std::size_t e = std::min(s.samples, b + width);
-    Checkpoint c;
-    c.stored = (b + e) / 2;
-    c.predict = timing_stats(s.predict_us, b, e);
-    c.insert = timing_stats(s.insert_us, b, e);
-    c.pair = pair_stats(s.predict_us, s.insert_us, b, e);
-    c.pair_cpu = timing_stats(s.pair_cpu_us, b, e);
-    out.push_back(c);
+    out.push_back(window(s, (b + e) / 2, b, e));
   }
   return out;
 }
@@ -214,14 +219,7 @@ std::vector<Checkpoint> scale_checkpoints(const StreamResult& s, bool quick) {
   std::vector<Checkpoint> out;
   for (std::size_t m : marks) {
     const std::size_t e = std::min(s.samples, m + half);
-    const std::size_t b = e >= 2 * half ? e - 2 * half : 0;
-    Checkpoint c;
-    c.stored = m;
-    c.predict = timing_stats(s.predict_us, b, e);
-    c.insert = timing_stats(s.insert_us, b, e);
-    c.pair = pair_stats(s.predict_us, s.insert_us, b, e);
-    c.pair_cpu = timing_stats(s.pair_cpu_us, b, e);
-    out.push_back(c);
+    out.push_back(window(s, m, e >= 2 * half ? e - 2 * half : 0, e));
   }
   return out;
 }
