@@ -117,12 +117,12 @@ TEST(TaskSpace, EachBadKeyIsNamed) {
       {"unknown top key", [](json& j) { j["framing"] = 1; }, "space.json: /framing: unknown key"},
       {"unknown framing key", [](json& j) { j["framings"][0]["condition"] = json::array(); },
        "/framings/0/condition: unknown key"},
-      {"five framings",
+      {"nine framings",
        [](json& j) {
-         for (int i = 0; i < 2; ++i)
+         for (int i = 0; i < 6; ++i)
            j["framings"].push_back({{"name", "f" + std::to_string(i)}, {"vectors", {"hand - start"}}});
        },
-       "/framings: 5 framings, at most 4"},
+       "/framings: 9 framings, at most 8"},
       {"not an object", [](json& j) { j = json::array(); }, "space.json: /: a task space is a JSON object"},
   };
   for (const auto& c : cases) {

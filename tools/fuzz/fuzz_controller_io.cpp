@@ -187,7 +187,7 @@ class Harness {
     controller_status_t st{};
     FUZZ_CHECK(ilogmr::decode_exact(rbuf->data, rbuf->data_size, st), "a status does not decode");
     FUZZ_CHECK(st.tick_allocations == 0, "status reports tick allocations");
-    FUZZ_CHECK(st.num_framings >= 0 && st.num_framings <= 4, "status num_framings out of range");
+    FUZZ_CHECK(st.num_framings >= 0 && st.num_framings <= ilogmr::kMaxFramings, "status num_framings out of range");
     FUZZ_CHECK(st.rejected_decode >= 0 && st.rejected_nonfinite >= 0 && st.rejected_size >= 0 &&
                    st.rejected_out_of_order >= 0 && st.rejected_repeated >= 0 && st.rejected_samples >= 0,
                "negative rejection counter");
