@@ -86,6 +86,11 @@ def plot_timing(doc, path):
         if marks:
             for m in marks:
                 ax.axvline(m["stored"], color="grey", lw=0.5)
+            groups = (doc.get("scale_input_groups") or {}).get("checkpoints") or []
+            if groups:  # the input groups' model on the same stream, at the checkpoints only
+                x = [c["stored"] for c in groups]
+                ax.plot(x, [c["predict_insert"]["p50_us"] / 1e3 for c in groups], "-s", ms=4, color="tab:red",
+                        label="input groups: predict+insert p50")
         ax.set_yscale("log")
         ax.set_xlabel("samples stored")
         ax.set_ylabel("time per call [ms]")

@@ -229,9 +229,12 @@ std::vector<Checkpoint> scale_checkpoints(const StreamResult& s, bool quick) {
 int main(int argc, char** argv) {
   CLI::App app{
       "SARCOS inverse-dynamics benchmark of ILO-GMR.\n"
-      "  A: 10-fold CV on contiguous folds (nMSE per joint), with an N x M grid tuned on fold 0;\n"
+      "  A: 10-fold CV on contiguous folds (nMSE per joint), with an N x M grid tuned on fold 0, for one\n"
+      "     framing over all 21 inputs and for the input groups' seven framings (every union of the\n"
+      "     positions, velocities and accelerations, averaged);\n"
       "  B: online stream, predict then insert (nMSE after the first 10 %, time vs store size);\n"
-      "  C: timing only, rows replicated 10x with 1 % jitter (time per predict and insert at 4k..44k).\n"
+      "  C: timing only, rows replicated 10x with 1 % jitter (time per predict and insert at 4k..44k),\n"
+      "     for both models.\n"
       "Writes DIR/sarcos.json, DIR/sarcos.md and PNG plots (tools/py/sarcos_plots.py).\n"
       "--peers also runs tools/py/sarcos_peers.py (linear, k-NN, GPR, nu-SVR, global GMR, Python\n"
       "local GMR) on the same folds and merges them into the same table."};
