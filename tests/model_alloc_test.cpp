@@ -123,14 +123,8 @@ TEST_P(ModelAllocConditioning, PredictNeverAllocatesWithThreeFramings) {
 INSTANTIATE_TEST_SUITE_P(Conditioning, ModelAllocConditioning,
                          ::testing::Values(ilogmr::Conditioning::kFramingOwnDims, ilogmr::Conditioning::kAllDims));
 
-TEST(ModelAlloc, PredictNeverAllocatesInHighDimensions) {
-  // One 21-D framing (SARCOS-sized): the kNN takes the packed scan, EM runs in 28-D.
-  Options o;
-  o.state_dim = 21;
-  o.output_dim = 7;
-  o.num_neighbors = 200;
-  o.num_components = 2;
-  o.brute_force_tail = 700;
+// SARCOS-sized (21-D in, 7-D out) predictions of `o`: zero allocations over 60 calls.
+void expect_no_allocation_21d(const Options& o) {
   Model m(o);
   std::mt19937_64 rng(5);
   std::normal_distribution<double> g(0.0, 1.0);
@@ -161,6 +155,32 @@ TEST(ModelAlloc, PredictNeverAllocatesInHighDimensions) {
   }
   EXPECT_EQ(ok, 60);
   EXPECT_EQ(allocs, 0u);
+}
+
+TEST(ModelAlloc, PredictNeverAllocatesInHighDimensions) {
+  // One 21-D framing (SARCOS-sized): the kNN takes the packed scan, EM runs in 28-D.
+  Options o;
+  o.state_dim = 21;
+  o.output_dim = 7;
+  o.num_neighbors = 200;
+  o.num_components = 2;
+  o.brute_force_tail = 700;
+  expect_no_allocation_21d(o);
+  // ilogmr-sarcos's input groups: seven framings, each regressing on all 21 inputs, equal weights,
+  // M = 1 in closed form.
+  o.framings = {{0, 1, 2, 3, 4, 5, 6}, {7, 8, 9, 10, 11, 12, 13}, {14, 15, 16, 17, 18, 19, 20}};
+  for (const auto& [a, b] : std::vector<std::pair<int, int>>{{0, 1}, {0, 2}, {1, 2}}) {
+    std::vector<int> f = o.framings[static_cast<std::size_t>(a)];
+    f.insert(f.end(), o.framings[static_cast<std::size_t>(b)].begin(), o.framings[static_cast<std::size_t>(b)].end());
+    o.framings.push_back(f);
+  }
+  o.framings.push_back({});
+  for (int d = 0; d < 21; ++d) o.framings.back().push_back(d);
+  o.conditioning = ilogmr::Conditioning::kAllDims;
+  o.framing_weight_power = 0.0;
+  o.num_components = 1;
+  ASSERT_EQ(o.framings.size(), 7u);
+  expect_no_allocation_21d(o);
 }
 
 TEST(ModelAlloc, InsertMayAllocateAndTheCounterSeesIt) {
