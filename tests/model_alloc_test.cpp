@@ -166,20 +166,16 @@ TEST(ModelAlloc, PredictNeverAllocatesInHighDimensions) {
   o.num_components = 2;
   o.brute_force_tail = 700;
   expect_no_allocation_21d(o);
-  // ilogmr-sarcos's input groups: seven framings, each regressing on all 21 inputs, equal weights,
-  // M = 1 in closed form.
-  o.framings = {{0, 1, 2, 3, 4, 5, 6}, {7, 8, 9, 10, 11, 12, 13}, {14, 15, 16, 17, 18, 19, 20}};
-  for (const auto& [a, b] : std::vector<std::pair<int, int>>{{0, 1}, {0, 2}, {1, 2}}) {
-    std::vector<int> f = o.framings[static_cast<std::size_t>(a)];
-    f.insert(f.end(), o.framings[static_cast<std::size_t>(b)].begin(), o.framings[static_cast<std::size_t>(b)].end());
-    o.framings.push_back(f);
-  }
-  o.framings.push_back({});
+  // Many framings at M = 1 (fitted in closed form), each regressing on all 21 inputs, equally weighed
+  // (power 0, E_f not computed): the kind of model ilogmr-sarcos's input groups are.
+  o.framings = {
+      {0, 1, 2, 3, 4, 5, 6},   {7, 8, 9, 10, 11, 12, 13}, {14, 15, 16, 17, 18, 19, 20}, {0, 2, 4, 6, 8, 10, 12},
+      {1, 3, 5, 7, 9, 11, 13}, {14, 16, 18, 20},          {0, 7, 14, 1, 8, 15},         {}};
   for (int d = 0; d < 21; ++d) o.framings.back().push_back(d);
+  ASSERT_EQ(static_cast<int>(o.framings.size()), ilogmr::kMaxFramings);
   o.conditioning = ilogmr::Conditioning::kAllDims;
   o.framing_weight_power = 0.0;
   o.num_components = 1;
-  ASSERT_EQ(o.framings.size(), 7u);
   expect_no_allocation_21d(o);
 }
 

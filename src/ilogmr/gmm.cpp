@@ -507,6 +507,7 @@ EmStats fit_points(const double* data, double* colmajor, int components, const E
     gmm.valid = false;
     return st;
   }
+  if (components == 1) return fit_single(data, colmajor, options.regularization, gmm, ws);
   const auto cold = [&]() {
     if (data == nullptr) {
       MatrixMap(colmajor, d, n) = kernels::ConstSoaMap(ws.points.data(), d, n);
@@ -514,7 +515,6 @@ EmStats fit_points(const double* data, double* colmajor, int components, const E
     }
     return cold_start(ConstMatrixMap(data, d, n), components, options, gmm, ws);
   };
-  if (components == 1) return fit_single(data, colmajor, options.regularization, gmm, ws);
   bool warm = warm_start && gmm.valid && gmm.dim == d && gmm.components == components && gmm.finite();
   // The previous fit's factors serve when nothing moved since (no new samples: restandardize()
   // left the mixture alone).
