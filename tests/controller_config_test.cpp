@@ -44,6 +44,7 @@ std::vector<std::string> differing_fields(const ilogmr::Options& a, const ilogmr
   check(a.covariance_regularization == b.covariance_regularization, "covariance_regularization");
   check(a.conditioning == b.conditioning, "conditioning");
   check(a.framing_error_memory == b.framing_error_memory, "framing_error_memory");
+  check(a.framing_error_every == b.framing_error_every, "framing_error_every");
   check(a.framing_weight_power == b.framing_weight_power, "framing_weight_power");
   check(a.em_max_iterations == b.em_max_iterations, "em_max_iterations");
   check(a.em_max_iterations_warm == b.em_max_iterations_warm, "em_max_iterations_warm");
@@ -89,6 +90,7 @@ TEST(ControllerConfig, EachModelKeySetsItsOptionsField) {
       {"covariance-regularization = 0.002", [](ilogmr::Options& o) { o.covariance_regularization = 0.002; }},
       {"conditioning = \"all\"", [](ilogmr::Options& o) { o.conditioning = ilogmr::Conditioning::kAllDims; }},
       {"framing-error-memory = 0", [](ilogmr::Options& o) { o.framing_error_memory = 0; }},
+      {"framing-error-every = 1", [](ilogmr::Options& o) { o.framing_error_every = 1; }},
       {"framing-weight-power = 1", [](ilogmr::Options& o) { o.framing_weight_power = 1.0; }},
       {"em-max-iterations = 7", [](ilogmr::Options& o) { o.em_max_iterations = 7; }},
       {"em-max-iterations-warm = 4", [](ilogmr::Options& o) { o.em_max_iterations_warm = 4; }},
@@ -270,6 +272,7 @@ TEST(ControllerConfig, InvalidValuesNameTheField) {
       {{"--num-components", "0"}, "Options::num_components"},
       {{"--num-components", "3", "--num-neighbors", "2"}, "Options::num_neighbors"},
       {{"--framing-error-memory", "-1"}, "Options::framing_error_memory"},
+      {{"--framing-error-every", "0"}, "Options::framing_error_every"},
       {{"--framing-weight-power", "-1"}, "Options::framing_weight_power"},
       {{"--covariance-regularization", "-1"}, "Options::covariance_regularization"},
       {{"--em-max-iterations", "0"}, "Options::em_max_iterations"},
@@ -308,6 +311,7 @@ TEST(ControllerConfig, HelpExitsZeroWithText) {
                            "--covariance-regularization",
                            "--conditioning",
                            "--framing-error-memory",
+                           "--framing-error-every",
                            "--framing-weight-power",
                            "--em-max-iterations",
                            "--warm-start",

@@ -158,15 +158,27 @@ TEST(Gmr, FittedPointsReuseTheEStepAndEqualTheBatch) {
   FittedMixture f(dx + dy, m, n, 31, 3, 0, 3.0);
   ASSERT_TRUE(f.ok);
   Eigen::MatrixXd a(dy, n), b(dy, n);
-  ASSERT_TRUE(ilogmr::gmr_predict_fitted(f.gm, dx, dy, n, f.ews, ilogmr::MatrixMap(a.data(), dy, n), f.gws));
+  ASSERT_TRUE(ilogmr::gmr_predict_fitted(f.gm, dx, dy, n, 1, f.ews, ilogmr::MatrixMap(a.data(), dy, n), f.gws));
   ASSERT_TRUE(ilogmr::gmr_predict_batch(f.gm, dx, dy, f.data, ilogmr::MatrixMap(b.data(), dy, n), f.gws));
   EXPECT_LT((a - b).cwiseAbs().maxCoeff(), 1e-10);
+  // every second point (0, 2, ..., 148): the same values as those columns, bit for bit (a point's
+  // arithmetic does not depend on where it falls); the output's width must match
+  Eigen::MatrixXd h(dy, n / 2);
+  ASSERT_TRUE(ilogmr::gmr_predict_fitted(f.gm, dx, dy, n, 2, f.ews, ilogmr::MatrixMap(h.data(), dy, n / 2), f.gws));
+  for (int j = 0; j < n / 2; ++j) EXPECT_TRUE((h.col(j).array() == a.col(2 * j).array()).all()) << j;
+  Eigen::MatrixXd t(dy, 50);
+  ASSERT_TRUE(ilogmr::gmr_predict_fitted(f.gm, dx, dy, n, 3, f.ews, ilogmr::MatrixMap(t.data(), dy, 50), f.gws));
+  EXPECT_TRUE((t.col(49).array() == a.col(147).array()).all());
+  EXPECT_FALSE(
+      ilogmr::gmr_predict_fitted(f.gm, dx, dy, n, 2, f.ews, ilogmr::MatrixMap(h.data(), dy, n / 2 - 1), f.gws));
   // another fit on the same workspace replaces the points: the first mixture's fitted path refuses
   Gmm other;
   ASSERT_TRUE(
       ilogmr::fit_gmm(ConstMatrixMap(f.data.data(), dx + dy, n - 1), m, ilogmr::EmOptions{}, false, other, f.ews).ok);
-  EXPECT_FALSE(ilogmr::gmr_predict_fitted(f.gm, dx, dy, n - 1, f.ews, ilogmr::MatrixMap(a.data(), dy, n - 1), f.gws));
-  EXPECT_TRUE(ilogmr::gmr_predict_fitted(other, dx, dy, n - 1, f.ews, ilogmr::MatrixMap(a.data(), dy, n - 1), f.gws));
+  EXPECT_FALSE(
+      ilogmr::gmr_predict_fitted(f.gm, dx, dy, n - 1, 1, f.ews, ilogmr::MatrixMap(a.data(), dy, n - 1), f.gws));
+  EXPECT_TRUE(
+      ilogmr::gmr_predict_fitted(other, dx, dy, n - 1, 1, f.ews, ilogmr::MatrixMap(a.data(), dy, n - 1), f.gws));
 }
 
 // The marginal of mixture component k over dims `keep` (a Gaussian's marginal: the blocks).
@@ -221,7 +233,7 @@ TEST(Gmr, MiddleDimensionsAreMarginalisedOut) {
   Gmm gl = gm;  // as if fitted on `in`
   gl.fitted_points = ews.points_serial;
   Eigen::MatrixXd fit(dy, n);
-  ASSERT_TRUE(ilogmr::gmr_predict_fitted(gl, dx, dy, n, ews, ilogmr::MatrixMap(fit.data(), dy, n), ws));
+  ASSERT_TRUE(ilogmr::gmr_predict_fitted(gl, dx, dy, n, 1, ews, ilogmr::MatrixMap(fit.data(), dy, n), ws));
   EXPECT_LT((fit - out).cwiseAbs().maxCoeff(), 1e-10);
   // sizes that do not fit are refused
   double mean[2];

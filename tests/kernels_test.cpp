@@ -94,6 +94,14 @@ TEST(Kernels, WhitenRowsEqualsTheTriangularProduct) {
       const Eigen::MatrixXd want = (P.topLeftCorner(rows, rows) * z.topRows(rows)).colwise() - off.head(rows);
       EXPECT_LT((u.topRows(rows) - want).cwiseAbs().maxCoeff(), 1e-12) << n << " " << rows;
       for (int j = 0; j < n; ++j) EXPECT_NEAR(sq[static_cast<std::size_t>(j)], want.col(j).squaredNorm(), 1e-10);
+      if (n < 8) continue;
+      // A point's arithmetic does not depend on where it falls: the first 5 points alone (the
+      // remainder path) give the bits they had in the first block.
+      Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> z5 = z.leftCols(5), u5(d, 5);
+      std::vector<double> sq5(5);
+      kernels::whiten_rows(z5.data(), 5, 5, rows, P.data(), d, off.data(), sq5.data(), u5.data(), 5);
+      for (int j = 0; j < 5; ++j) EXPECT_EQ(sq5[static_cast<std::size_t>(j)], sq[static_cast<std::size_t>(j)]);
+      EXPECT_TRUE((u5.topRows(rows).array() == u.topLeftCorner(rows, 5).array()).all());
     }
   }
 }
@@ -134,8 +142,29 @@ TEST(Kernels, BlockSqDistancesEqualTheScalarMetric) {
   }
 }
 
+// Equal bit for bit with the baseline kernels; with fused multiply-adds (the x86-64-v3 clones),
+// within the rounding of the products that fused away.
+void expect_same(const Eigen::ArrayXXd& got, const Eigen::ArrayXXd& want, const char* what) {
+  if (!kernels::fused()) {
+    EXPECT_TRUE((got == want).all()) << what;
+    return;
+  }
+  EXPECT_LE((got - want).abs().maxCoeff(), 1e-15 * (1.0 + want.abs().maxCoeff())) << what;
+}
+
+// fused() says which kernels run: log_density's base - 0.5 sq is one fused multiply-add or two
+// roundings, and the two differ for these values.
+TEST(Kernels, FusedSaysWhichKernelsRun) {
+  const double base = 1.0 / 3.0, sq = 2.0 / 7.0 + 1e-9;
+  double out = 0.0;
+  kernels::log_density(base, &sq, 1, &out);
+  const double separate = base - 0.5 * sq, one = std::fma(-0.5, sq, base);
+  EXPECT_EQ(out, kernels::fused() ? one : separate);
+  RecordProperty("fused", kernels::fused() ? "yes" : "no");
+}
+
 // The elementwise kernels of the E-step and the batch GMR: the Eigen expressions they replace,
-// bit for bit (the same operations per element).
+// bit for bit with the baseline kernels (the same operations per element).
 TEST(Kernels, ElementwiseKernelsEqualTheirEigenExpressions) {
   std::mt19937_64 rng(8);
   std::normal_distribution<double> g(0.0, 1.0);
@@ -144,7 +173,7 @@ TEST(Kernels, ElementwiseKernelsEqualTheirEigenExpressions) {
     Eigen::ArrayXd sq = Eigen::ArrayXd::NullaryExpr(n, [&] { return std::abs(g(rng)); }), out(n);
     kernels::log_density(-1.25, sq.data(), n, out.data());
     const Eigen::ArrayXd want_ld = -1.25 - 0.5 * sq;
-    EXPECT_TRUE((out == want_ld).all());
+    expect_same(out, want_ld, "log_density");
     using SoA = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
     const SoA u = SoA::NullaryExpr(dx, n, [&] { return g(rng); });
     const Eigen::MatrixXd a = Eigen::MatrixXd::NullaryExpr(dy + 1, dx, [&] { return g(rng); });  // rows 1..dy used
@@ -156,7 +185,7 @@ TEST(Kernels, ElementwiseKernelsEqualTheirEigenExpressions) {
       for (int t = 1; t < dx; ++t) want_p.row(i) += a(1 + i, t) * u.row(t);
       want_p.row(i).array() += b[i];
     }
-    EXPECT_TRUE((p.array() == want_p.array()).all());
+    expect_same(p.array(), want_p.array(), "affine_rows");
     Eigen::ArrayXd h = Eigen::ArrayXd::NullaryExpr(n, [&] { return std::abs(g(rng)); }), h2 = h;
     const Eigen::ArrayXd s = Eigen::ArrayXd::NullaryExpr(n, [&] { return 1.0 + std::abs(g(rng)); });
     SoA acc = SoA::NullaryExpr(dy, n, [&] { return g(rng); }), want_acc = acc;
@@ -164,7 +193,7 @@ TEST(Kernels, ElementwiseKernelsEqualTheirEigenExpressions) {
     h2 /= s;
     want_acc.array() += p.array().rowwise() * h2.transpose();
     EXPECT_TRUE((h == h2).all());
-    EXPECT_TRUE((acc.array() == want_acc.array()).all());
+    expect_same(acc.array(), want_acc.array(), "divide_accumulate");
     SoA z = SoA::NullaryExpr(dx, n, [&] { return 10.0 * g(rng); }), want_z(dx, n);
     const double zm[dx] = {1.5, -2.0, 0.25}, zs[dx] = {3.0, 0.7, 1e-3};
     for (int t = 0; t < dx; ++t) want_z.row(t) = (z.row(t).array() - zm[t]) / zs[t];

@@ -273,17 +273,19 @@ void check_conditioning(ilogmr::Conditioning conditioning, const std::vector<std
     EXPECT_EQ(fr.neighbors, n);
     for (int i = 0; i < od; ++i)
       EXPECT_NEAR(fr.prediction[static_cast<std::size_t>(i)], mean[sd + i] + scale[sd + i] * zm[i], 1e-8);
-    // E_f: the same marginal GMR at the local points against their outputs.
-    Eigen::MatrixXd pred(od, n), targ(od, n);
+    // E_f: the same marginal GMR at every second local point (in row order) against its output.
+    Eigen::MatrixXd all(od, n);
     ilogmr::GmrWorkspace gws(jd, n, 2);
-    ASSERT_TRUE(ilogmr::gmr_predict_batch(mg, dx, od, z, ilogmr::MatrixMap(pred.data(), od, n), gws));
-    for (int j = 0; j < n; ++j)
+    ASSERT_TRUE(ilogmr::gmr_predict_batch(mg, dx, od, z, ilogmr::MatrixMap(all.data(), od, n), gws));
+    const int h = (n + 1) / 2;
+    Eigen::MatrixXd pred(od, h), targ(od, h);
+    for (int j = 0; j < h; ++j)
       for (int i = 0; i < od; ++i) {
-        pred(i, j) = mean[sd + i] + scale[sd + i] * pred(i, j);
-        targ(i, j) = rows[static_cast<std::size_t>(jd * j + sd + i)];
+        pred(i, j) = mean[sd + i] + scale[sd + i] * all(i, 2 * j);
+        targ(i, j) = rows[static_cast<std::size_t>(jd * 2 * j + sd + i)];
       }
     const double e =
-        ilogmr::mean_angle_error(ilogmr::ConstMatrixMap(pred.data(), od, n), ilogmr::ConstMatrixMap(targ.data(), od, n),
+        ilogmr::mean_angle_error(ilogmr::ConstMatrixMap(pred.data(), od, h), ilogmr::ConstMatrixMap(targ.data(), od, h),
                                  1e-3 * std::sqrt(rms2), nullptr);
     if (framings.size() > 1)
       EXPECT_NEAR(fr.error, e, 1e-9);

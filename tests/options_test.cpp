@@ -45,6 +45,7 @@ TEST(Options, DefaultsAreValidOnceTheDimensionsAreSet) {
   EXPECT_DOUBLE_EQ(o.covariance_regularization, 1e-4);
   EXPECT_DOUBLE_EQ(o.framing_weight_power, 2.0);
   EXPECT_EQ(o.framing_error_memory, 100);
+  EXPECT_EQ(o.framing_error_every, 2);
   EXPECT_EQ(o.conditioning, ilogmr::Conditioning::kFramingOwnDims);
 }
 
@@ -61,6 +62,7 @@ TEST(Options, ArmModelOptionsAreTheDefaultsWithTheArmsStateAndFramings) {
   EXPECT_EQ(a.covariance_regularization, d.covariance_regularization);
   EXPECT_EQ(a.conditioning, d.conditioning);
   EXPECT_EQ(a.framing_error_memory, d.framing_error_memory);
+  EXPECT_EQ(a.framing_error_every, d.framing_error_every);
   EXPECT_EQ(a.framing_weight_power, d.framing_weight_power);
   EXPECT_EQ(a.warm_start, d.warm_start);
   EXPECT_NO_THROW(a.validate());
@@ -128,6 +130,9 @@ TEST(Options, ErrorsNameFieldAndConstraint) {
   o = base;
   o.framing_error_memory = -1;
   EXPECT_NE(error_of(o).find("Options::framing_error_memory must be >= 0 (got -1)"), std::string::npos);
+  o = base;
+  o.framing_error_every = 0;
+  EXPECT_NE(error_of(o).find("Options::framing_error_every must be >= 1 (got 0)"), std::string::npos);
   o = base;
   o.framing_weight_power = -1;
   EXPECT_NE(error_of(o).find("Options::framing_weight_power must be finite and >= 0 (got -1)"), std::string::npos);

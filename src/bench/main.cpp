@@ -201,9 +201,10 @@ void write_export(const char* name, const bench::Dataset& train, const Export& e
     << "\nM=" << o.num_components << "\nem_max_iterations=" << o.em_max_iterations
     << "\nem_max_iterations_warm=" << o.em_max_iterations_warm << "\nem_tolerance=" << o.em_tolerance
     << "\ncovariance_regularization=" << o.covariance_regularization << "\nwarm_start=" << o.warm_start
-    << "\nframing_error_memory=" << o.framing_error_memory << "\nframing_error_floor=" << o.framing_error_floor
-    << "\nframing_weight_power=" << o.framing_weight_power << "\nkmeans_iterations=" << o.kmeans_iterations
-    << "\nseed=" << o.seed << "\nconditioning=" << (o.conditioning == ilogmr::Conditioning::kAllDims ? "all" : "own")
+    << "\nframing_error_memory=" << o.framing_error_memory << "\nframing_error_every=" << o.framing_error_every
+    << "\nframing_error_floor=" << o.framing_error_floor << "\nframing_weight_power=" << o.framing_weight_power
+    << "\nkmeans_iterations=" << o.kmeans_iterations << "\nseed=" << o.seed
+    << "\nconditioning=" << (o.conditioning == ilogmr::Conditioning::kAllDims ? "all" : "own")
     << "\ncompute_single_framing_error=" << o.compute_single_framing_error
     << "\ngoal_consistency=" << o.goal_consistency << "\nframing_goal_floor=" << o.framing_goal_floor
     << "\nstable_end=" << o.stable_end << "\ncontext_radius=" << o.context_radius

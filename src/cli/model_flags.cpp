@@ -35,6 +35,9 @@ void add_model_flags(CLI::App& app, Options& o) {
                  "Framing weights from the running mean of each framing's E_f over this many predictions of the "
                  "episode (0: each prediction's own E_f, the paper's)")
       ->capture_default_str();
+  app.add_option("--framing-error-every", o.framing_error_every,
+                 "E_f at every this-many-th local point in store order (1: every point, the paper's)")
+      ->capture_default_str();
   app.add_option("--framing-weight-power", o.framing_weight_power,
                  "w_f = (1 / (0.001 + E_f))^power (1: the paper's formula; 0: every framing weighs the same)")
       ->capture_default_str();

@@ -21,6 +21,7 @@ namespace ilogmr::cli {
 //!   --covariance-regularization      covariance_regularization
 //!   --conditioning own|all           conditioning (kFramingOwnDims, kAllDims)
 //!   --framing-error-memory           framing_error_memory
+//!   --framing-error-every            framing_error_every
 //!   --framing-weight-power           framing_weight_power
 //!   --em-max-iterations              em_max_iterations
 //!   --em-max-iterations-warm         em_max_iterations_warm

@@ -90,6 +90,7 @@ GmrWorkspace::GmrWorkspace(int max_dim, int max_points_, int max_components_)
       logh(static_cast<std::size_t>(max_points_) * static_cast<std::size_t>(max_components_)),
       pk(static_cast<std::size_t>(max_dim) * static_cast<std::size_t>(max_points_) *
          static_cast<std::size_t>(max_components_)),
+      sub(static_cast<std::size_t>(max_dim) * static_cast<std::size_t>(max_points_)),
       lse(2 * static_cast<std::size_t>(max_points_)) {}
 
 bool gmr_predict_batch(const Gmm& gmm, int dx, int dy,
@@ -137,18 +138,17 @@ bool gmr_predict_batch(const Gmm& gmm, int dx, int dy,
 
 namespace {
 
-// Component c of the GMR at the points in ews.points: u = L_xx^-1 (x - mu_x) (the top-left block
-// of L^-1: L_xx^-1 x - (L^-1 mu)_x, as EM whitens), log h_c = log alpha_c - log|L_xx| - |u|^2 / 2
-// into logh.col(c) and E_c[y|x] = mu_y + L_yx u into p (dy x n, row-major).
-void fitted_component(const Gmm& gmm, int c, int dx, int dy, const EmWorkspace& ews, MatrixMap logh, kernels::SoaMap p,
-                      GmrWorkspace& ws) {
+// Component c of the GMR at the n points of the SoA set z (row stride ld): u = L_xx^-1 (x - mu_x)
+// (the top-left block of L^-1: L_xx^-1 x - (L^-1 mu)_x, as EM whitens), log h_c = log alpha_c -
+// log|L_xx| - |u|^2 / 2 into logh.col(c) and E_c[y|x] = mu_y + L_yx u into p (dy x n, row-major).
+void fitted_component(const Gmm& gmm, int c, int dx, int dy, const double* z, Eigen::Index ld, Eigen::Index n,
+                      MatrixMap logh, kernels::SoaMap p, GmrWorkspace& ws) {
   const auto k = static_cast<std::size_t>(c);
-  const Eigen::Index n = ews.points_n;
   const MatrixMax& L = gmm.chol[k];
   const MatrixMax& P = gmm.chol_inv[k];
   VectorMax off(dx);
   off.noalias() = P.topLeftCorner(dx, dx).triangularView<Eigen::Lower>() * gmm.mean[k].head(dx);
-  kernels::whiten_rows(ews.points.data(), n, n, dx, P.data(), P.outerStride(), off.data(), &logh(0, c), ws.u.data(), n);
+  kernels::whiten_rows(z, ld, n, dx, P.data(), P.outerStride(), off.data(), &logh(0, c), ws.u.data(), n);
   double hld = 0.0;
   for (int i = 0; i < dx; ++i) hld += std::log(L(i, i));
   kernels::log_density(std::log(gmm.weight[k]) - hld, &logh(0, c), n, &logh(0, c));
@@ -158,13 +158,23 @@ void fitted_component(const Gmm& gmm, int c, int dx, int dy, const EmWorkspace& 
 
 }  // namespace
 
-bool gmr_predict_fitted(const Gmm& gmm, int dx, int dy, int n, const EmWorkspace& ews, MatrixMap out,
+bool gmr_predict_fitted(const Gmm& gmm, int dx, int dy, int n, int every, const EmWorkspace& ews, MatrixMap out,
                         GmrWorkspace& ws) {
   const int y0 = gmm.dim - dy;
   const int m = gmm.components;
   if (!gmm.valid || gmm.fitted_points != ews.points_serial || ews.points_dim != gmm.dim || ews.points_n != n ||
-      dx < 1 || dy < 1 || dx > y0 || n > ws.max_points || m > ws.max_components)
+      dx < 1 || dy < 1 || dx > y0 || n > ws.max_points || m > ws.max_components || every < 1 ||
+      out.cols() != (n + every - 1) / every)
     return false;
+  const double* z = ews.points.data();
+  const int ld = n;
+  n = (n + every - 1) / every;
+  if (every > 1) {  // the dx conditioning rows of points 0, every, 2 every, ... into ws.sub
+    for (int r = 0; r < dx; ++r)
+      for (int j = 0; j < n; ++j) ws.sub[static_cast<std::size_t>(r * n + j)] = z[r * ld + j * every];
+    z = ws.sub.data();
+  }
+  const int zld = every > 1 ? n : ld;
   MatrixMap logh(ws.logh.data(), n, m);
   Eigen::Map<Eigen::VectorXd> lse(ws.lse.data(), n);
   const auto pk = [&](int c) {
@@ -173,7 +183,7 @@ bool gmr_predict_fitted(const Gmm& gmm, int dx, int dy, int n, const EmWorkspace
   bool first = true;
   for (int c = 0; c < m; ++c) {
     if (!gmm.active[static_cast<std::size_t>(c)]) continue;
-    fitted_component(gmm, c, dx, dy, ews, logh, pk(c), ws);
+    fitted_component(gmm, c, dx, dy, z, zld, n, logh, pk(c), ws);
     if (first)
       lse = logh.col(c);
     else

@@ -29,6 +29,7 @@ struct GmrWorkspace {
   std::vector<double> u;     //!< max_dim x max_points
   std::vector<double> logh;  //!< max_points x max_components
   std::vector<double> pk;    //!< max_dim x max_points x max_components
+  std::vector<double> sub;   //!< max_dim x max_points: the inputs of a subsample (gmr_predict_fitted)
   std::vector<double> lse;   //!< max_points
 };
 
@@ -39,10 +40,12 @@ bool gmr_predict_batch(const Gmm& gmm, int dx, int dy,
                        GmrWorkspace& ws);
 
 //! E[y|x] at the n points an EM fit was run on (ews.points: fit_gmm leaves them there, or
-//! load_points), into out (dy x n); y the last dy dimensions of the mixture. Since L_k^-1 is lower
-//! triangular, only its top-left dx x dx block whitens the inputs: u = L_xx^-1 (x - mu_x), a
-//! block of points at a time (Structure of Arrays). False when ews does not hold the n points
-//! the mixture was fitted on (another fit or load_points came since: Gmm::fitted_points).
-bool gmr_predict_fitted(const Gmm& gmm, int dx, int dy, int n, const EmWorkspace& ews, MatrixMap out, GmrWorkspace& ws);
+//! load_points), or at every `every`-th of them (points 0, every, 2 every, ...), into out (dy x
+//! ceil(n / every)); y the last dy dimensions of the mixture. Since L_k^-1 is lower triangular,
+//! only its top-left dx x dx block whitens the inputs: u = L_xx^-1 (x - mu_x), a block of points
+//! at a time (Structure of Arrays). False when ews does not hold the n points the mixture was
+//! fitted on (another fit or load_points came since: Gmm::fitted_points).
+bool gmr_predict_fitted(const Gmm& gmm, int dx, int dy, int n, int every, const EmWorkspace& ews, MatrixMap out,
+                        GmrWorkspace& ws);
 
 }  // namespace ilogmr

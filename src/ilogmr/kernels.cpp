@@ -5,8 +5,12 @@
 #if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && defined(__linux__) && \
     !defined(ILOGMR_NO_TARGET_CLONES)
 #define ILOGMR_CLONES __attribute__((target_clones("avx2", "default")))
+// x86-64-v3 (AVX2 and FMA) for the E- and M-step kernels: a product and a sum contract into one
+// fused multiply-add there (one rounding instead of two); the baseline has no FMA instruction.
+#define ILOGMR_CLONES_FMA __attribute__((target_clones("arch=x86-64-v3", "default"), optimize("fp-contract=fast")))
 #else
 #define ILOGMR_CLONES
+#define ILOGMR_CLONES_FMA
 #endif
 #if defined(__GNUC__) || defined(__clang__)
 #define ILOGMR_INLINE inline __attribute__((always_inline))  // compiled into each clone's own ISA
@@ -15,6 +19,7 @@
 #endif
 
 #include <algorithm>
+#include <cmath>
 #include <cstring>
 #include <limits>
 
@@ -39,9 +44,11 @@ ILOGMR_INLINE void store(double* p, const V8& v) {
   std::memcpy(p, &v.lo, sizeof v.lo);
   std::memcpy(p + 4, &v.hi, sizeof v.hi);
 }
-ILOGMR_INLINE void set_mul(V8& w, double a, const V8& z) {  // w = a z
-  w.lo = a * z.lo;
-  w.hi = a * z.hi;
+// w = 0 + a z: with fused multiply-adds every product of a whitening then fuses with the sum it
+// enters, the same way in every code path (a bare first product could fuse with either operand).
+ILOGMR_INLINE void set_mul(V8& w, double a, const V8& z) {
+  w.lo = 0.0 + a * z.lo;
+  w.hi = 0.0 + a * z.hi;
 }
 ILOGMR_INLINE void add_mul(V8& w, double a, const V8& z) {  // w += a z
   w.lo += a * z.lo;
@@ -241,13 +248,13 @@ ILOGMR_INLINE Index whiten_blocks_fixed(std::integer_sequence<int, Rs...>, const
 
 }  // namespace
 
-ILOGMR_CLONES void whiten_rows(const double* z, Index ldz, Index n, int rows, const double* P, Index ldp,
-                               const double* off, double* sq, double* u, Index ldu) {
+ILOGMR_CLONES_FMA void whiten_rows(const double* z, Index ldz, Index n, int rows, const double* P, Index ldp,
+                                   const double* off, double* sq, double* u, Index ldu) {
   const Index j = whiten_blocks_fixed(FixedDims{}, z, ldz, n, rows, P, ldp, off, sq, u, ldu);
   if (j < n) whiten_tail(z + j, ldz, n - j, rows, P, ldp, off, sq + j, u == nullptr ? nullptr : u + j, ldu);
 }
 
-ILOGMR_CLONES double dot(const double* a, const double* b, Index n) { return dot_impl(a, b, n); }
+ILOGMR_CLONES_FMA double dot(const double* a, const double* b, Index n) { return dot_impl(a, b, n); }
 
 namespace {
 
@@ -283,7 +290,7 @@ ILOGMR_INLINE void dot2x2(const double* a0, const double* a1, const double* b0, 
 
 }  // namespace
 
-ILOGMR_CLONES void lower_gram(const double* c, Index ldc, int d, Index n, double scale, double* out, Index ldo) {
+ILOGMR_CLONES_FMA void lower_gram(const double* c, Index ldc, int d, Index n, double scale, double* out, Index ldo) {
   // 2 x 2 tiles of the lower triangle (a diagonal tile's upper entry is computed, not written);
   // the last row and column alone when d is odd.
   int j = 0;
@@ -386,16 +393,16 @@ ILOGMR_CLONES void standardize_rows(double* z, Index ld, int d, Index n, const d
   }
 }
 
-ILOGMR_CLONES void log_density(double base, const double* sq, Index n, double* out) {
+ILOGMR_CLONES_FMA void log_density(double base, const double* sq, Index n, double* out) {
   for (Index j = 0; j < n; ++j) out[j] = base - 0.5 * sq[j];
 }
 
-ILOGMR_CLONES void affine_rows(const double* u, Index ldu, int dx, Index n, const double* a, Index lda, const double* b,
-                               int dy, double* p, Index ldp) {
+ILOGMR_CLONES_FMA void affine_rows(const double* u, Index ldu, int dx, Index n, const double* a, Index lda,
+                                   const double* b, int dy, double* p, Index ldp) {
   for (int i = 0; i < dy; ++i) {
     double* pi = p + i * ldp;
     const double a0 = a[i];
-    for (Index j = 0; j < n; ++j) pi[j] = a0 * u[j];
+    for (Index j = 0; j < n; ++j) pi[j] = 0.0 + a0 * u[j];  // fused with 0 (as set_mul)
     for (int t = 1; t < dx; ++t) {
       const double at = a[i + t * lda];
       const double* ut = u + t * ldu;
@@ -406,8 +413,8 @@ ILOGMR_CLONES void affine_rows(const double* u, Index ldu, int dx, Index n, cons
   }
 }
 
-ILOGMR_CLONES void divide_accumulate(double* h, const double* s, Index n, const double* p, Index ldp, int dy,
-                                     double* acc, Index ldacc) {
+ILOGMR_CLONES_FMA void divide_accumulate(double* h, const double* s, Index n, const double* p, Index ldp, int dy,
+                                         double* acc, Index ldacc) {
   for (Index j = 0; j < n; ++j) h[j] /= s[j];
   for (int i = 0; i < dy; ++i) {
     const double* pi = p + i * ldp;
@@ -416,7 +423,7 @@ ILOGMR_CLONES void divide_accumulate(double* h, const double* s, Index n, const 
   }
 }
 
-ILOGMR_CLONES void exp_shifted(const double* a, const double* m, Index n, double* out, double* sum) {
+ILOGMR_CLONES_FMA void exp_shifted(const double* a, const double* m, Index n, double* out, double* sum) {
   Index j = 0;
   for (; j + 4 <= n; j += 4) exp_shifted4(a + j, m + j, out + j, sum + j);
   if (j == n) return;
@@ -433,7 +440,7 @@ ILOGMR_CLONES void exp_shifted(const double* a, const double* m, Index n, double
   }
 }
 
-ILOGMR_CLONES void atan2_nonneg(const double* y, const double* x, Index n, double* out) {
+ILOGMR_CLONES_FMA void atan2_nonneg(const double* y, const double* x, Index n, double* out) {
   Index j = 0;
   V4 vy, vx;
   for (; j + 4 <= n; j += 4) {
@@ -453,6 +460,13 @@ ILOGMR_CLONES void atan2_nonneg(const double* y, const double* x, Index n, doubl
   atan2_nonneg4(vy, vx);
   std::memcpy(py, &vy, sizeof vy);
   for (Index i = 0; j + i < n; ++i) out[j + i] = py[i];
+}
+
+ILOGMR_CLONES_FMA double multiply_add(double a, double b, double c) { return a * b + c; }
+
+bool fused() {
+  const double e = std::ldexp(1.0, -30);  // (1 + e)(1 - e) = 1 - e^2: rounds to 1 unless fused
+  return multiply_add(1.0 + e, 1.0 - e, -1.0) != 0.0;
 }
 
 }  // namespace ilogmr::kernels

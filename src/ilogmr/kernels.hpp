@@ -2,12 +2,17 @@
 // holding dimension t of every point (contiguous), so that one operation covers a block of
 // points (SIMD across points).
 //
-// Results do not depend on the instruction set: a point's arithmetic is the same whether it falls
-// in a block or in the remainder, sums over points use kBlock fixed partial sums combined in a
-// fixed order, and nothing is contracted into FMAs (-ffp-contract=off, no FMA target). On x86-64
-// Linux with GCC each kernel is compiled twice, for the baseline and for AVX2, and the loader picks
-// one at start-up (target_clones): the AVX2 one only uses wider registers for the same additions
-// and multiplications, so both give bit-identical results (Clang 14 builds the baseline only).
+// Results do not depend on where a point falls: a point's arithmetic is the same whether it falls
+// in a block or in the remainder, and sums over points use kBlock fixed partial sums combined in a
+// fixed order. On x86-64 Linux with GCC each kernel is compiled twice and the loader picks one at
+// start-up (target_clones): the search's distances (block_sq_distances, sq_distances) and the
+// elementwise scalings for the baseline and AVX2, the same additions and multiplications in both
+// (bit-identical); the E- and M-step kernels (whiten_rows, dot, lower_gram, log_density,
+// affine_rows, divide_accumulate, exp_shifted, atan2_nonneg) for the baseline and x86-64-v3, where
+// a product and a sum contract into one fused multiply-add (one rounding instead of two: the last
+// bits differ from the baseline's, fused() says which one runs). Elsewhere nothing is contracted
+// (-ffp-contract=off), and Clang 14 builds the baseline only. So a run is bit-identical to any
+// other on a machine of the same kind (with or without FMA), within rounding of the other kind.
 #pragma once
 
 #include <Eigen/Core>
@@ -80,5 +85,9 @@ void exp_shifted(const double* a, const double* m, Eigen::Index n, double* out, 
 //! out_j = atan2(y_j, x_j) for y_j, x_j >= 0, not both 0 (n values; out may be y): Cephes' atan,
 //! within ~2 ulp of std::atan2.
 void atan2_nonneg(const double* y, const double* x, Eigen::Index n, double* out);
+
+//! True when the kernels in use fuse a product and a sum (the x86-64-v3 clones on a machine with
+//! FMA), false for the baseline kernels.
+bool fused();
 
 }  // namespace ilogmr::kernels

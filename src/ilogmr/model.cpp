@@ -387,24 +387,27 @@ bool Model::Impl::fit_and_regress(int f, FramingResult& fr) {
 }
 
 // Step vi, E_f: the mean training angle error of framing f's GMR on its own local set, with the
-// same conditioning as its prediction (how well y follows from the framing's dimensions there).
+// same conditioning as its prediction (how well y follows from the framing's dimensions there),
+// at every Options::framing_error_every-th local point in store order.
 bool Model::Impl::framing_error(int f, const Query& q, FramingResult& fr) {
+  const int every = opt.framing_error_every;
   const std::size_t fu = ix(f);
   const int cnt = ws.knn_count[fu];
+  const int used = (cnt + every - 1) / every;
   const Gmm& gmm = ws.framing[fu].gmm;
-  MatrixMap pred(ws.predicted.data(), od, cnt);
-  MatrixMap targ(ws.target.data(), od, cnt);
-  if (!gmr_predict_fitted(gmm, dx[fu], od, cnt, ws.em, pred, ws.gmr)) return false;
+  MatrixMap pred(ws.predicted.data(), od, used);
+  MatrixMap targ(ws.target.data(), od, used);
+  if (!gmr_predict_fitted(gmm, dx[fu], od, cnt, every, ws.em, pred, ws.gmr)) return false;
   const std::uint32_t* rows = ws.knn_index.data() + fu * ix(opt.num_neighbors);
-  for (int j = 0; j < cnt; ++j) {
-    const double* row = store.row(rows[j]);
+  for (int j = 0; j < used; ++j) {
+    const double* row = store.row(rows[j * every]);
     for (int i = 0; i < od; ++i) {
       const std::size_t u = ix(sd + i);
       pred(i, j) = ws.stats.mean[u] + ws.stats.scale[u] * pred(i, j);
       targ(i, j) = row[sd + i];
     }
   }
-  fr.error = mean_angle_error(ConstMatrixMap(ws.predicted.data(), od, cnt), ConstMatrixMap(ws.target.data(), od, cnt),
+  fr.error = mean_angle_error(ConstMatrixMap(ws.predicted.data(), od, used), ConstMatrixMap(ws.target.data(), od, used),
                               q.min_norm, nullptr);
   return true;
 }

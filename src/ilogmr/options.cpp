@@ -95,6 +95,7 @@ void check_weights_and_store(const Options& o) {
   if (!(o.framing_error_floor > 0.0) || !std::isfinite(o.framing_error_floor))
     fail("framing_error_floor", "finite and > 0" + got(o.framing_error_floor));
   if (o.framing_error_memory < 0) fail("framing_error_memory", ">= 0" + got(o.framing_error_memory));
+  if (o.framing_error_every < 1) fail("framing_error_every", ">= 1" + got(o.framing_error_every));
   if (!(o.framing_weight_power >= 0.0) || !std::isfinite(o.framing_weight_power))
     fail("framing_weight_power", "finite and >= 0" + got(o.framing_weight_power));
   if (!(o.framing_goal_floor > 0.0) || !std::isfinite(o.framing_goal_floor))

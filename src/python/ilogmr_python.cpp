@@ -244,6 +244,7 @@ void bind_options(py::module_& m) {
   field(cls, "warm_start", &ilogmr::Options::warm_start, "start EM from the previous mixture");
   field(cls, "seed", &ilogmr::Options::seed, "k-means++ seed");
   field(cls, "framing_error_memory", &ilogmr::Options::framing_error_memory, "predictions averaged in E_f");
+  field(cls, "framing_error_every", &ilogmr::Options::framing_error_every, "E_f at every this-many-th local point");
   field(cls, "framing_error_floor", &ilogmr::Options::framing_error_floor, "w_f = (1 / (floor + E_f))^power");
   field(cls, "framing_weight_power", &ilogmr::Options::framing_weight_power, "the power of w_f");
   field(cls, "goal_consistency", &ilogmr::Options::goal_consistency, "weigh framings by their demonstrations' goals");

@@ -382,6 +382,7 @@ class ExactModel:
         self.kiters, self.reg = int(cfg["kmeans_iterations"]), float(cfg["covariance_regularization"])
         self.seed = int(cfg["seed"])
         self.memory_len, self.floor = int(cfg["framing_error_memory"]), float(cfg["framing_error_floor"])
+        self.error_every = int(cfg.get("framing_error_every", "1"))
         self.power = float(cfg["framing_weight_power"])
         framings = [[int(v) for v in f.split(",")] for f in cfg["framings"].split(";")]
         if cfg.get("conditioning", "own") != "own":
@@ -427,8 +428,10 @@ class ExactModel:
             y = self._stable_end(perm[:dx], rows, y)
         if not self.want_error:
             return y, 1.0, rows
-        pred = gmr_exact(g, local, dx, od) * self.scale[sd:] + self.mean[sd:]
-        e = mean_angle_error(pred, self.train[rows, sd:], self.min_norm)
+        # E_f at every framing_error_every-th local point in store order (Options::framing_error_every)
+        ev = self.error_every
+        pred = gmr_exact(g, local[::ev], dx, od) * self.scale[sd:] + self.mean[sd:]
+        e = mean_angle_error(pred, self.train[rows[::ev], sd:], self.min_norm)
         m = self.mem[i]
         if self.memory_len > 0 and np.isfinite(e):
             m[0] = min(m[0] + 1, self.memory_len)

@@ -72,6 +72,11 @@ struct Options {
   //! Model::reset_warm_start). 0: each prediction's own E_f (the paper). Default 100.
   //! DEVIATION from the paper, see src/ilogmr/README.md#deviation-error-memory
   int framing_error_memory = 100;
+  //! [-] E_f over every this-many-th local point in store order (points 0, every, 2 every, ...):
+  //! consecutive rows are mostly consecutive samples of one demonstration, so 2 estimates the same
+  //! mean at half the cost. 1: every local point (the paper). Default 2.
+  //! DEVIATION from the paper, see src/ilogmr/README.md#deviation-error-every
+  int framing_error_every = 2;
   //! [rad] w_f = (1 / (floor + E_f))^power, paper Algorithm 1 step vi. Default 0.001 (the paper's).
   double framing_error_floor = 0.001;
   //! [-] the power of w_f above. Default 2 (the paper: 1). 0: every framing weighs the same and E_f
