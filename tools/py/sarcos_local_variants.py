@@ -24,6 +24,9 @@ each candidate local model would change against that reference:
                regressing on all 21 inputs, averaged with equal weights
   input-groups-own  the same, each regressing on its own union's inputs only
   input-groups-loo  the same as input-groups, weighed by 1 / (leave-one-out MSE on its local set)
+  input-groups-stack  the seven framings combined per joint with weights >= 0 summing to 1, learned on
+               the training rows' leave-one-out predictions (each row's N nearest other rows)
+  input-groups-ls  the same with unconstrained least-squares weights
 
 Prints joint-1 and 7-joint mean nMSE per variant.
 """
@@ -38,6 +41,7 @@ for _v in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
 import json  # noqa: E402
 
 import numpy as np  # noqa: E402
+from scipy.optimize import nnls  # noqa: E402
 from scipy.spatial import cKDTree  # noqa: E402
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
@@ -98,6 +102,40 @@ def predict_input_groups(f, own=False, loo_weights=False):
     P = np.stack([p for p, _ in runs])
     w = np.stack([1.0 / e for _, e in runs]) if loo_weights else np.ones(P.shape[:2])
     return (w[:, :, None] * P).sum(0) / w.sum(0)[:, None]
+
+
+def loo_framing(f, dims, N=200, chunk=256):
+    """One framing's leave-one-out predictions of the training rows: each row from the same local
+    linear model on its N nearest other training rows (in the framing's dims)."""
+    _, I = cKDTree(f.Xtr[:, dims]).query(f.Xtr[:, dims], N + 1)
+    own = I == np.arange(len(I))[:, None]
+    own[~own.any(1), -1] = True  # a tie at distance 0 hid the row: drop the farthest instead
+    I = I[~own].reshape(len(I), N)
+    P = np.empty(f.Ytr.shape)
+    for s in range(0, len(I), chunk):
+        X, Y = f.Xtr[I[s:s + chunk]], f.Ytr[I[s:s + chunk]]
+        mx, my = X.mean(1), Y.mean(1)
+        Xc = X - mx[:, None]
+        A = np.einsum("mni,mnj->mij", Xc, Xc) / N + REG * np.eye(N_INPUTS)
+        B = np.linalg.solve(A, np.einsum("mni,mnk->mik", Xc, Y - my[:, None]) / N)
+        P[s:s + chunk] = my + np.einsum("mi,mik->mk", f.Xtr[s:s + chunk] - mx, B)
+    return P
+
+
+def predict_input_groups_stacked(f, simplex):
+    """The seven framings weighed per joint by least squares on their leave-one-out predictions."""
+    T = np.stack([predict_framing(f, dims, False)[0] for dims in INPUT_GROUPS])
+    L = np.stack([loo_framing(f, dims) for dims in INPUT_GROUPS])
+    P = np.empty(T.shape[1:])
+    for j in range(N_OUTPUTS):
+        F, y = L[:, :, j].T, f.Ytr[:, j]
+        if simplex:  # the sum-to-one row weighed heavily
+            lam = 1e4 * np.sqrt(len(y))
+            w, _ = nnls(np.vstack([F, lam * np.ones(len(T))]), np.r_[y, lam])
+        else:
+            w = np.linalg.lstsq(F, y, rcond=None)[0]
+        P[:, j] = T[:, :, j].T @ w
+    return P
 
 
 def predict_gcv(f, per_joint, N=200):
@@ -180,7 +218,9 @@ def main():
                 ("linear-metric", lambda: predict_gmr1(f, relevance / np.sqrt((relevance ** 2).mean()))),
                 ("input-groups", lambda: predict_input_groups(f)),
                 ("input-groups-own", lambda: predict_input_groups(f, own=True)),
-                ("input-groups-loo", lambda: predict_input_groups(f, loo_weights=True))]
+                ("input-groups-loo", lambda: predict_input_groups(f, loo_weights=True)),
+                ("input-groups-stack", lambda: predict_input_groups_stacked(f, True)),
+                ("input-groups-ls", lambda: predict_input_groups_stacked(f, False))]
     if a.gpr_peers:
         scales = gpr_scales(a.gpr_peers)
 
