@@ -965,6 +965,76 @@ TEST(ModelStableEnd, LeavesMotionThatDoesNotApproachItsGoalAlone) {
   }
 }
 
+// Only a demonstration's final approach counts as approaching its goal (the rows past its farthest
+// point from it): each demonstration goes down to the x axis, right towards its goal (1, 0), then on
+// a loop through (-1.5, 1.5), its farthest point, and ends coming down at the goal. Near its start
+// every local row approaches the goal, so the 90 % rule alone would pull the prediction (down)
+// towards it; none of those rows is on its final approach, so the prediction is left alone.
+TEST(ModelStableEnd, CountsOnlyTheFinalApproach) {
+  Options o;
+  o.state_dim = 2;
+  o.output_dim = 2;
+  o.framings = {{0, 1}};
+  o.num_neighbors = 300;
+  Options o_on = o;
+  o_on.stable_end = true;
+  Model on(o_on), off(o);
+  const double corners[][2] = {{0, 0.4}, {0, 0}, {0.6, 0}, {0.6, 1.5}, {-1.5, 1.5}, {1, 1.5}, {1, 0}};
+  std::vector<std::size_t> ends;  // per demonstration: the row after its last
+  const auto teach = [&](const double* x, const double* y, int d) {
+    ASSERT_EQ(on.insert(x, y, 10 + d), Status::kOk);
+    ASSERT_EQ(off.insert(x, y, 10 + d), Status::kOk);
+  };
+  for (int d = 0; d < 4; ++d) {
+    const double dy = 0.01 * d, v = 1.0 + 0.1 * d, step = 0.01 * v;
+    for (int c = 0; c + 1 < 7; ++c) {
+      const double* a = corners[c];
+      const double* b = corners[c + 1];
+      const double len = std::hypot(b[0] - a[0], b[1] - a[1]);
+      const double u[2] = {(b[0] - a[0]) / len, (b[1] - a[1]) / len};
+      for (double s = 0; s < len; s += step) {
+        const double x[2] = {a[0] + s * u[0], a[1] + s * u[1] + dy}, y[2] = {v * u[0], v * u[1]};
+        teach(x, y, d);
+      }
+    }
+    const double x[2] = {1, dy}, y[2] = {0, 0};  // at rest on its goal
+    teach(x, y, d);
+    ends.push_back(on.size());
+  }
+  const double q[2] = {0.0, 0.3};
+  Prediction p1, p0;
+  ASSERT_EQ(on.predict(q, p1), Status::kOk);
+  ASSERT_EQ(off.predict(q, p0), Status::kOk);
+  // Reference: every local row approaches its goal and is before its loop, and the 90 % rule
+  // alone (rate from the local rows, e = x_q - their mean goal) would move the prediction.
+  std::vector<std::size_t> local(300);
+  ASSERT_EQ(on.neighbors(q, 0, local.data(), nullptr, 300), 300);
+  double net = 0, ee_sum = 0, goal[2] = {0, 0};
+  for (std::size_t r : local) {
+    double x[2], y[2], g[2];
+    ASSERT_TRUE(on.sample(r, x, y));
+    const auto d = std::upper_bound(ends.begin(), ends.end(), r) - ends.begin();
+    ASSERT_TRUE(on.sample(ends[static_cast<std::size_t>(d)] - 1, g, nullptr));
+    const double ex = x[0] - g[0], ey = x[1] - g[1], ev = ex * y[0] + ey * y[1];
+    ASSERT_LT(ev, 0.0) << "row " << r << " approaches its goal";
+    ASSERT_LT(x[1], 0.45) << "row " << r << " is before its loop";
+    net -= ev;
+    ee_sum += ex * ex + ey * ey;
+    goal[0] += g[0] / 300.0;
+    goal[1] += g[1] / 300.0;
+  }
+  const double e[2] = {q[0] - goal[0], q[1] - goal[1]};
+  const double* y0 = p0.framings[0].prediction.data();
+  EXPECT_GT(e[0] * y0[0] + e[1] * y0[1] + net / ee_sum * (e[0] * e[0] + e[1] * e[1]), 0.1)
+      << "the 90 % rule alone would move the prediction";
+  for (int i = 0; i < 2; ++i) EXPECT_EQ(p1.mean[i], p0.mean[i]);
+  EXPECT_EQ(p1.framings[0].stable_end_rate, 0.0);
+  // Below the goal, where the local rows come down to it on their final approach, it still acts.
+  const double q2[2] = {1.4, 0.7};
+  ASSERT_EQ(on.predict(q2, p1), Status::kOk);
+  EXPECT_GT(p1.framings[0].stable_end_rate, 0.0);
+}
+
 TEST(ModelGoal, FloorMustBePositive) {
   Options o = GoalScene().options(true);
   o.framing_goal_floor = 0.0;
