@@ -1,6 +1,5 @@
-// DemoIndex: each row's demonstration slot, the newest row of its demonstration below a visible
-// size and the row before it, against a brute-force reference; the approach starts stored per row
-// and framing.
+// DemoIndex: each row's demonstration slot and the newest row of its demonstration below a
+// visible size, against a brute-force reference.
 #include "ilogmr/demonstrations.hpp"
 
 #include <gtest/gtest.h>
@@ -40,21 +39,6 @@ TEST(DemoIndex, ManyDemonstrationsAcrossChunks) {
     EXPECT_EQ(index.last_row(r & ~std::size_t{1}, (r & ~std::size_t{1}) + 1), r & ~std::size_t{1});
     EXPECT_EQ(index.slot(r), static_cast<std::uint32_t>(r / 2));
   }
-}
-
-TEST(DemoIndex, PreviousRowAndApproachStartsAcrossChunks) {
-  const std::size_t n = 9000;  // three chunks
-  ilogmr::DemoIndex index(n, 3);
-  std::vector<std::size_t> last(4, ilogmr::DemoIndex::kNone);
-  for (std::size_t r = 0; r < n; ++r) {
-    const std::size_t d = (r * r) % 4;  // demonstrations interleaved unevenly
-    index.append(r, static_cast<std::int64_t>(d));
-    ASSERT_EQ(index.previous(r), last[d]) << "row " << r;
-    last[d] = r;
-    for (int f = 0; f < 3; ++f) index.set_approach_start(r, f, static_cast<std::uint32_t>(3 * r + f));
-  }
-  for (std::size_t r = 0; r < n; r += 37)
-    for (int f = 0; f < 3; ++f) EXPECT_EQ(index.approach_start(r, f), 3 * r + f) << "row " << r;
 }
 
 }  // namespace

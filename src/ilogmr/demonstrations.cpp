@@ -2,17 +2,8 @@
 
 namespace ilogmr {
 
-DemoIndex::DemoIndex(std::size_t capacity, int framings)
-    : links_((capacity + kRows - 1) / kRows),
-      newest_((capacity + kRows - 1) / kRows),
-      approach_(framings > 0 ? (capacity + kRows - 1) / kRows : 0),
-      framings_(static_cast<std::size_t>(framings > 0 ? framings : 0)) {}
-
-void DemoIndex::set_approach_start(std::size_t row, int f, std::uint32_t start) {
-  auto& chunk = approach_[row >> kShift];
-  if (!chunk) chunk.reset(new std::uint32_t[kRows * framings_]);
-  chunk[(row & (kRows - 1)) * framings_ + static_cast<std::size_t>(f)] = start;
-}
+DemoIndex::DemoIndex(std::size_t capacity)
+    : links_((capacity + kRows - 1) / kRows), newest_((capacity + kRows - 1) / kRows) {}
 
 void DemoIndex::append(std::size_t row, std::int64_t id) {
   const auto found = slot_of_.find(id);

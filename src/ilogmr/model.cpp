@@ -102,7 +102,7 @@ struct Model::Impl {
         od(opt.output_dim),
         jd(opt.state_dim + opt.output_dim),
         store(jd, opt.capacity),
-        demos(opt.capacity, opt.stable_end ? nf : 0),
+        demos(opt.capacity),
         welford(jd),
         published(jd),
         index(store, framings),
@@ -154,36 +154,11 @@ struct Model::Impl {
     std::copy(y, y + od, row.begin() + sd);
     if (!store.append_unpublished(row.data())) return Status::kStoreFull;
     demos.append(store.written() - 1, demonstration);
-    if (opt.stable_end) mark_approach_start(store.written() - 1);
     index.append(row.data());
     welford.add(row.data());
     published.publish(welford);  // the reader's visible prefix is the statistics' count
     store.publish();
     return Status::kOk;
-  }
-
-  // Options::stable_end, writer side: with the new row r as its demonstration's goal, each
-  // framing's approach start, the demonstration's farthest row from r in the framing's
-  // conditioning dimensions (the latest of equals), looked for over the last kApproachWindow rows
-  // (older rows count as before it). From there on the demonstration is its final approach.
-  void mark_approach_start(std::size_t r) {
-    constexpr int kApproachWindow = 4096;  // 41 s at 100 Hz: longer than a demonstration
-    const double* g = store.row(r);
-    for (int f = 0; f < nf; ++f) {
-      const int* pf = perm[ix(f)].data();
-      std::uint32_t best = static_cast<std::uint32_t>(r), i = best;
-      double far = 0.0;
-      for (int n = 0; n < kApproachWindow && i != DemoIndex::kNone; ++n, i = demos.previous(i)) {
-        const double* x = store.row(i);
-        double d = 0.0;
-        for (int k = 0; k < dx[ix(f)]; ++k) d += (x[pf[k]] - g[pf[k]]) * (x[pf[k]] - g[pf[k]]);
-        if (d > far) {
-          far = d;
-          best = i;
-        }
-      }
-      demos.set_approach_start(r, f, best);
-    }
   }
 
   void maybe_rebuild() {
@@ -467,20 +442,16 @@ class GoalCursor {
     changed = slot != slot_;
     if (changed) {
       slot_ = slot;
-      goal_row_ = demos_.last_row(row, visible_);
-      goal_ = store_.row(goal_row_);
+      goal_ = store_.row(demos_.last_row(row, visible_));
     }
     return goal_;
   }
-  //! Whether `row` (the last goal() call's) is on its demonstration's final approach in framing f.
-  bool on_final_approach(std::uint32_t row, int f) const { return row >= demos_.approach_start(goal_row_, f); }
 
  private:
   const SampleStore& store_;
   const DemoIndex& demos_;
   std::size_t visible_;
   std::uint32_t slot_ = 0xffffffffu;
-  std::size_t goal_row_ = 0;
   const double* goal_ = nullptr;
 };
 
@@ -488,8 +459,7 @@ class GoalCursor {
 
 // The stable end of framing f (Options::stable_end): over its local set, e_i = x_i - g_i in its
 // conditioning dimensions (g_i the newest visible sample of row i's demonstration) and y_i; where
-// the approach -e_i . y_i of the rows on their final approach (past their demonstration's farthest
-// point from g_i: mark_approach_start) makes at least 90 % of sum |e_i . y_i|, rate = sum(-e_i . y_i) /
+// the approach -e_i . y_i makes at least 90 % of sum |e_i . y_i|, rate = sum(-e_i . y_i) /
 // sum |e_i|^2, and the prediction y_f at x_q, with e = x_q - g_f (g_f the mean of the g_i), is
 // moved along e just enough that e . y_f <= -rate |e|^2.
 void Model::Impl::stable_end(int f, const double* xq, FramingResult& fr) const {
@@ -513,7 +483,7 @@ void Model::Impl::stable_end(int f, const double* xq, FramingResult& fr) const {
       ee += e * e;
       goal[ix(r)] += g[pf[r]];
     }
-    if (goals.on_final_approach(rows[j], f)) approach += std::max(0.0, -ey);
+    approach += std::max(0.0, -ey);
     net -= ey;
     total += std::abs(ey);
     ee_sum += ee;
