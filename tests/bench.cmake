@@ -15,3 +15,8 @@ set_tests_properties(bench_compare_help PROPERTIES LABELS "core;script" TIMEOUT 
 add_test(NAME bench_compare_bad_rev COMMAND bash -c
   "out=$(${CMAKE_SOURCE_DIR}/tools/bench-compare no-such-rev-xyz 2>&1); rc=$?; echo \"$out\"; [[ $rc == 2 && $out == *\"unknown revision 'no-such-rev-xyz'\"* ]]")
 set_tests_properties(bench_compare_bad_rev PROPERTIES LABELS "core;script" TIMEOUT 30)
+# ilogmr-bench --jitter-reps: the machine's tail on identical work; the line is well formed and its
+# order statistics are ordered (p50 <= p99 <= max, max_over_p99 = max / p99 >= 1), no case runs.
+add_test(NAME bench_jitter_smoke COMMAND bash -c
+  "out=$(${CMAKE_BINARY_DIR}/bin/ilogmr-bench --cpu-time --case none --reference-reps 2 --jitter-reps 300 2>/dev/null) || exit 1; echo \"$out\"; [[ $out != *case=* ]] || exit 1; line=$(grep '^reference jitter gemm96 reps=300 ' <<<\"$out\") || exit 1; awk '{for (i = 4; i <= NF; ++i) {split($i, kv, \"=\"); v[kv[1]] = kv[2]}; r = v[\"max_us\"] / v[\"p99_us\"]; d = v[\"max_over_p99\"] - r; if (d < 0) d = -d; exit !(v[\"p50_us\"] > 0 && v[\"p50_us\"] <= v[\"p99_us\"] && v[\"p99_us\"] <= v[\"max_us\"] && v[\"max_over_p99\"] >= 1 && d <= 0.006 + 0.002 * r)}' <<<\"$line\"")
+set_tests_properties(bench_jitter_smoke PROPERTIES LABELS "core;script" TIMEOUT 60)

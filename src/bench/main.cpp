@@ -1,7 +1,8 @@
 // ilogmr-bench: latency of Model::predict on the paper's two configurations, and the machine's
 // single-core throughput measured in the same run (a reference kernel, before the cases).
-// Prints one reference line, then exactly one line per case:
+// Prints one reference line (two with --jitter-reps), then exactly one line per case:
 //   reference gemm256 gflops=<best> p50_gflops=<x> reps=<n>
+//   reference jitter gemm96 reps=<n> p50_us=<x> p99_us=<x> max_us=<x> max_over_p99=<x>
 //   case=<name> p50_us=<x> p99_us=<x> max_us=<x> allocs_per_call=<n> flops_per_call=<x> gflops=<x> efficiency=<x>
 // flops_per_call: the counted floating-point work of one call (flops.hpp), mean over the timed
 // calls; gflops: the case's total counted flops over its total timed time; efficiency: that
@@ -384,6 +385,33 @@ void run_sarcos(int calls, int warmup, bool warm_start) {
   write_export("sarcos44k", train, ex, o);
 }
 
+// The machine's own tail on identical work of a tick's size: C = A B with 96 x 96 matrices (1.8
+// Mflop, the same instructions every time), `reps` times with the cases' clock. With --cpu-time,
+// max / p99 is what this machine adds to a worst tick whatever the code does (on a virtual
+// machine a vCPU the host preempts keeps its thread's CPU clock running).
+void reference_jitter(int reps) {
+  constexpr int n = 96;
+  const Eigen::MatrixXd a = Eigen::MatrixXd::Random(n, n), b = Eigen::MatrixXd::Random(n, n);
+  Eigen::MatrixXd c(n, n);
+  std::vector<double> us;
+  us.reserve(static_cast<std::size_t>(reps));
+  double sink = 0.0;
+  for (int r = -20; r < reps; ++r) {
+    const double t0 = now_us();
+    c.noalias() = a * b;
+    const double t1 = now_us();
+    sink += c(r & (n - 1), 5);
+    if (r >= 0) us.push_back(t1 - t0);
+  }
+  std::sort(us.begin(), us.end());
+  const double p99 = us[std::min(us.size() - 1, static_cast<std::size_t>(0.99 * static_cast<double>(us.size())))];
+  std::printf("reference jitter gemm96 reps=%d p50_us=%.1f p99_us=%.1f max_us=%.1f max_over_p99=%.2f\n", reps,
+              us[us.size() / 2], p99, us.back(), us.back() / p99);
+  std::fprintf(stderr, "reference: Eigen %dx%d double GEMM, the same product %d times (checksum %.3g)\n", n, n, reps,
+               sink);
+  std::fflush(stdout);
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -398,6 +426,7 @@ int main(int argc, char** argv) {
   bool quick = false;
   bool no_warm = false;
   int reference_reps = 20;
+  int jitter_reps = 0;
   std::vector<std::string> cases{"arm", "sarcos44k"};
   app.add_option("--calls", calls, "timed predict() calls per case")->check(CLI::Range(1, 100000000));
   app.add_option("--warmup", warmup, "untimed calls before timing")->check(CLI::Range(0, 100000000));
@@ -412,10 +441,15 @@ int main(int argc, char** argv) {
   app.add_option("--em-max-iterations-warm", g_iters_warm, "override Options::em_max_iterations_warm");
   app.add_option("--num-components", g_components, "override each case's M (Options::num_components)")
       ->check(CLI::Range(1, ilogmr::kMaxComponents));
-  app.add_option("--case", cases, "cases to run (arm, sarcos44k)")->check(CLI::IsMember({"arm", "sarcos44k"}));
+  app.add_option("--case", cases, "cases to run (arm, sarcos44k; none: the reference lines only)")
+      ->check(CLI::IsMember({"arm", "sarcos44k", "none"}));
   app.add_option("--reference-reps", reference_reps,
                  "timed repetitions of the reference kernel (Eigen 256x256 double GEMM), run before the cases")
       ->check(CLI::Range(1, 100000));
+  app.add_option("--jitter-reps", jitter_reps,
+                 "also time one 96x96 GEMM (a tick's work, identical every time) this many times and print its "
+                 "p50/p99/max: the machine's own worst-over-p99 on identical work (0: not run)")
+      ->check(CLI::Range(0, 100000000));
   app.add_option("--export", g_export,
                  "write each case's stored samples, timed queries, ilogmr's predictions (CSV) and settings into "
                  "this existing folder (tools/bench-peers)")
@@ -427,6 +461,7 @@ int main(int argc, char** argv) {
     warmup = 100;
   }
   g_reference_gflops = reference_gemm(reference_reps);
+  if (jitter_reps > 0) reference_jitter(jitter_reps);
   for (const auto& c : cases) {
     if (c == "arm") run_arm(calls, warmup, !no_warm);
     if (c == "sarcos44k") run_sarcos(calls, warmup, !no_warm);
