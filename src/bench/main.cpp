@@ -106,28 +106,36 @@ void load(Model& m, const bench::Dataset& d) {
   }
 }
 
-// The machine's single-core double-precision throughput: C = A B with 256 x 256 Eigen matrices
-// (2 * 256^3 flops), timed with the same clock as the cases, `reps` times after two untimed
-// runs. Prints the best and the median GFLOP/s; returns the best.
-double reference_gemm(int reps) {
-  constexpr int n = 256;
+// C = A B with n x n random Eigen matrices, `reps` timed products after `untimed` ones, with the
+// cases' clock: the microseconds of each, sorted; `checksum` uses every result (none is dropped).
+std::vector<double> time_gemm(int n, int reps, int untimed, double& checksum) {
   const Eigen::MatrixXd a = Eigen::MatrixXd::Random(n, n), b = Eigen::MatrixXd::Random(n, n);
   Eigen::MatrixXd c(n, n);
-  std::vector<double> g;
-  g.reserve(static_cast<std::size_t>(reps));
-  double sink = 0.0;
-  for (int r = -2; r < reps; ++r) {
+  std::vector<double> us;
+  us.reserve(static_cast<std::size_t>(reps));
+  for (int r = -untimed; r < reps; ++r) {
     const double t0 = now_us();
     c.noalias() = a * b;
     const double t1 = now_us();
-    sink += c(r & (n - 1), 7);  // the result is used: the product cannot be dropped
-    if (r >= 0) g.push_back(2.0 * n * n * n / ((t1 - t0) * 1e3));
+    checksum += c(r & (n - 1), 7);
+    if (r >= 0) us.push_back(t1 - t0);
   }
-  std::sort(g.begin(), g.end());
-  std::printf("reference gemm256 gflops=%.3f p50_gflops=%.3f reps=%d\n", g.back(), g[g.size() / 2], reps);
+  std::sort(us.begin(), us.end());
+  return us;
+}
+
+// The machine's single-core double-precision throughput: a 256 x 256 product (2 * 256^3 flops),
+// `reps` times after two untimed runs. Prints the best and the median GFLOP/s; returns the best.
+double reference_gemm(int reps) {
+  constexpr int n = 256;
+  double sink = 0.0;
+  const std::vector<double> us = time_gemm(n, reps, 2, sink);
+  const double flop = 2.0 * n * n * n;
+  const double best = flop / (us.front() * 1e3), median = flop / (us[us.size() - 1 - us.size() / 2] * 1e3);
+  std::printf("reference gemm256 gflops=%.3f p50_gflops=%.3f reps=%d\n", best, median, reps);
   std::fprintf(stderr, "reference: Eigen %dx%d double GEMM, best of %d (checksum %.3g)\n", n, n, reps, sink);
   std::fflush(stdout);
-  return g.back();
+  return best;
 }
 
 // Counted flops of one predict call (flops.hpp) from what each framing reports, and the blend.
@@ -385,25 +393,14 @@ void run_sarcos(int calls, int warmup, bool warm_start) {
   write_export("sarcos44k", train, ex, o);
 }
 
-// The machine's own tail on identical work of a tick's size: C = A B with 96 x 96 matrices (1.8
-// Mflop, the same instructions every time), `reps` times with the cases' clock. With --cpu-time,
-// max / p99 is what this machine adds to a worst tick whatever the code does (on a virtual
-// machine a vCPU the host preempts keeps its thread's CPU clock running).
+// The machine's own tail on identical work of a tick's size: a 96 x 96 product (1.8 Mflop, the same
+// instructions every time), `reps` times. With --cpu-time, max / p99 is what this machine adds to a
+// worst tick whatever the code does (on a virtual machine a vCPU the host preempts keeps its
+// thread's CPU clock running).
 void reference_jitter(int reps) {
   constexpr int n = 96;
-  const Eigen::MatrixXd a = Eigen::MatrixXd::Random(n, n), b = Eigen::MatrixXd::Random(n, n);
-  Eigen::MatrixXd c(n, n);
-  std::vector<double> us;
-  us.reserve(static_cast<std::size_t>(reps));
   double sink = 0.0;
-  for (int r = -20; r < reps; ++r) {
-    const double t0 = now_us();
-    c.noalias() = a * b;
-    const double t1 = now_us();
-    sink += c(r & (n - 1), 5);
-    if (r >= 0) us.push_back(t1 - t0);
-  }
-  std::sort(us.begin(), us.end());
+  const std::vector<double> us = time_gemm(n, reps, 20, sink);
   const double p99 = us[std::min(us.size() - 1, static_cast<std::size_t>(0.99 * static_cast<double>(us.size())))];
   std::printf("reference jitter gemm96 reps=%d p50_us=%.1f p99_us=%.1f max_us=%.1f max_over_p99=%.2f\n", reps,
               us[us.size() / 2], p99, us.back(), us.back() / p99);
