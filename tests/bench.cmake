@@ -4,10 +4,11 @@
 set(_bench_env "ILOGMR_BIN=${CMAKE_BINARY_DIR}/bin;ILOGMR_PYTHON=${ILOGMR_PYTHON}")
 set(_num "[0-9][0-9.e+-]*")
 # bench_peers_smoke: both cases at their own M (arm 3, sarcos44k 2) through the Python
-# reimplementation of the same algorithm; the predictions must agree within 1e-9 relative.
+# reimplementation of the same algorithm; the predictions must agree within 1e-9 relative, and the
+# floor of the counted work at the GEMM's rate is printed.
 add_test(NAME bench_peers_smoke COMMAND ${CMAKE_SOURCE_DIR}/tools/bench-peers --queries 5)
 set_tests_properties(bench_peers_smoke PROPERTIES LABELS "core;script" TIMEOUT 300 ENVIRONMENT "${_bench_env}"
-  PASS_REGULAR_EXPRESSION "peers case=arm M=3 N=200 em_cap=${_num} warm_start=off queries=5 python_p50_us=${_num} ilogmr_p50_us=${_num} ratio=${_num} max_rel_diff=${_num} median_rel_diff=${_num} equal_1e-9=yes\npeers case=sarcos44k M=2 N=200 em_cap=${_num} warm_start=off queries=5 python_p50_us=${_num} ilogmr_p50_us=${_num} ratio=${_num} max_rel_diff=${_num} median_rel_diff=${_num} equal_1e-9=yes\n")
+  PASS_REGULAR_EXPRESSION "peers case=arm M=3 N=200 em_cap=${_num} warm_start=off queries=5 python_p50_us=${_num} ilogmr_p50_us=${_num} ratio=${_num} max_rel_diff=${_num} median_rel_diff=${_num} equal_1e-9=yes flops_per_call=${_num} gemm_gflops=${_num} floor_us=${_num} ceiling_ratio=${_num}\npeers case=sarcos44k M=2 N=200 em_cap=${_num} warm_start=off queries=5 python_p50_us=${_num} ilogmr_p50_us=${_num} ratio=${_num} max_rel_diff=${_num} median_rel_diff=${_num} equal_1e-9=yes flops_per_call=${_num} gemm_gflops=${_num} floor_us=${_num} ceiling_ratio=${_num}\n")
 add_test(NAME bench_compare_help COMMAND ${CMAKE_SOURCE_DIR}/tools/bench-compare --help)
 set_tests_properties(bench_compare_help PROPERTIES LABELS "core;script" TIMEOUT 30
   PASS_REGULAR_EXPRESSION "tools/bench-compare \\[options\\] REV \\[-- ilogmr-bench args\\]")

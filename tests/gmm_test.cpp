@@ -162,6 +162,35 @@ TEST(Gmm, DeterministicAndWarmStartConvergesFaster) {
     EXPECT_LT((a.mean[static_cast<std::size_t>(k)] - b.mean[static_cast<std::size_t>(k)]).norm(), 1e-3);
 }
 
+// EmStats::kmeans_updates counts the Lloyd updates a cold start ran: the uncapped run's count U
+// (Lloyd stops when no assignment changes), capped by EmOptions::kmeans_iterations; 0 when warm.
+TEST(Gmm, ReportsTheLloydUpdatesOfItsColdStart) {
+  Truth t;
+  t.w = {0.4, 0.3, 0.3};
+  t.mu = {Eigen::Vector2d(0, 0), Eigen::Vector2d(1.5, 0.5), Eigen::Vector2d(0.5, 1.5)};
+  t.cov = {Eigen::Matrix2d::Identity(), Eigen::Matrix2d::Identity(), Eigen::Matrix2d::Identity()};
+  const int n = 400;
+  const auto data = sample(t, n, 11);
+  EmWorkspace ws(2, n, 3);
+  EmOptions o;
+  o.max_iterations = 1;
+  o.kmeans_iterations = 100;
+  Gmm g;
+  const int uncapped = ilogmr::fit_gmm(ConstMatrixMap(data.data(), 2, n), 3, o, false, g, ws).kmeans_updates;
+  ASSERT_GE(uncapped, 2);  // overlapping clusters: Lloyd moves more than once
+  ASSERT_LT(uncapped, 100);
+  for (int cap = 0; cap <= uncapped + 1; ++cap) {
+    o.kmeans_iterations = cap;
+    const auto st = ilogmr::fit_gmm(ConstMatrixMap(data.data(), 2, n), 3, o, false, g, ws);
+    ASSERT_TRUE(st.ok);
+    EXPECT_FALSE(st.warm_started);
+    EXPECT_EQ(st.kmeans_updates, std::min(cap, uncapped)) << "cap " << cap;
+  }
+  const auto warm = ilogmr::fit_gmm(ConstMatrixMap(data.data(), 2, n), 3, o, true, g, ws);
+  ASSERT_TRUE(warm.ok && warm.warm_started);
+  EXPECT_EQ(warm.kmeans_updates, 0);
+}
+
 TEST(Gmm, AWarmStartReusesTheFactorsOnlyWhileTheyBelongToTheParameters) {
   Truth t;
   t.w = {0.5, 0.5};

@@ -8,18 +8,18 @@
 //    (SearchScratch::visited, src/ilogmr/neighbor_index.hpp), which Model keeps internal and
 //    Prediction does not report;
 //  - a warm start that falls back to k-means++ (a starved component): Prediction reports the
-//    cold start, not the discarded first E-step;
-//  - the k-means++ Lloyd passes are counted at their cap (Options::kmeans_iterations + 1
-//    assignments): kmeans_init stops early when no assignment changes and does not report it.
+//    cold start, not the discarded first E-step.
+// The k-means++ Lloyd passes are those the call ran (FramingResult::kmeans_updates: that many
+// centre updates, one assignment more; kmeans_init stops early when no assignment changes).
 #pragma once
 
 namespace ilogmr::bench {
 
 //! Sizes of one framing's fit: joint dimension d (x and y), dx conditioned dims, dy outputs,
-//! M components, the EM caps and the k-means Lloyd cap.
+//! M components and the EM caps.
 struct FitShape {
   int d = 0, dx = 0, dy = 0, m = 0;
-  int em_cap = 10, em_cap_warm = 2, kmeans_iterations = 5;
+  int em_cap = 10, em_cap_warm = 2;
 };
 
 //! The E-step's whitening: u_k = L_k^-1 z - L_k^-1 mu_k for n points (kernels::whiten_rows, the
@@ -64,14 +64,14 @@ inline double factorize_flops(const FitShape& s) {
   return s.m * (2.0 * d * d * d / 3.0 + d) + s.m;
 }
 
-//! kmeans_init(): k-means++ seeding, Lloyd passes at their cap, a hard M-step, factorization.
-inline double cold_start_flops(const FitShape& s, double n) {
+//! kmeans_init(): k-means++ seeding, `updates` Lloyd updates and one assignment more, a hard
+//! M-step, factorization.
+inline double cold_start_flops(const FitShape& s, double n, int updates) {
   const double d = s.d, m = s.m;
-  const double passes = s.kmeans_iterations + 1;
-  return m * 3.0 * d * n                          // seeding: squared distance to each chosen centre
-         + m * n                                  // running minimum / cumulative sum
-         + passes * (m * 3.0 * d * n + m * n)     // assignments: distances to every centre, argmin
-         + s.kmeans_iterations * (d * n + d * m)  // updates: sums and means
+  return m * 3.0 * d * n                                // seeding: squared distance to each chosen centre
+         + m * n                                        // running minimum / cumulative sum
+         + (updates + 1.0) * (m * 3.0 * d * n + m * n)  // assignments: distances to every centre, argmin
+         + updates * (d * n + d * m)                    // updates: sums and means
          + m_step_flops(s, n) + factorize_flops(s);
 }
 
@@ -107,13 +107,15 @@ inline double framing_error_flops(const FitShape& s, double n) {
 //! query, E_f when computed. em_iterations: M-steps run (FramingResult::em_iterations). EM runs
 //! iterations + 1 E-steps when it stopped on the tolerance (iterations below the cap) and
 //! `iterations` when it stopped on the cap, where the last check comes after an M-step.
-inline double framing_flops(const FitShape& s, int neighbors, int em_iterations, bool warm_started, bool with_error) {
+//! kmeans_updates: FramingResult::kmeans_updates of a cold start.
+inline double framing_flops(const FitShape& s, int neighbors, int em_iterations, bool warm_started, int kmeans_updates,
+                            bool with_error) {
   const double n = neighbors;
   const int cap = warm_started ? s.em_cap_warm : s.em_cap;
   const bool capped = em_iterations >= cap;
   const double e_steps = capped ? em_iterations : em_iterations + 1;
   double f = 2.0 * s.d * n;  // load_local_set: (row - mean) / scale
-  f += warm_started ? factorize_flops(s) : cold_start_flops(s, n);
+  f += warm_started ? factorize_flops(s) : cold_start_flops(s, n, kmeans_updates);
   f += e_steps * e_step_flops(s, n) + em_iterations * (m_step_flops(s, n) + factorize_flops(s));
   f += gmr_query_flops(s) + 2.0 * s.dy;                  // and back to raw units
   if (with_error) f += framing_error_flops(s, n) + 8.0;  // + the weight w_f and its memory

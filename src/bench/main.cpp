@@ -144,7 +144,8 @@ double predict_flops(const bench::FitShape& s, const Prediction& p, bool with_er
   for (int i = 0; i < p.num_framings; ++i) {
     const ilogmr::FramingResult& fr = p.framings[static_cast<std::size_t>(i)];
     if (fr.neighbors < 1) continue;
-    f += bench::framing_flops(s, fr.neighbors, fr.em_iterations, fr.warm_started, with_error && fr.ok);
+    f += bench::framing_flops(s, fr.neighbors, fr.em_iterations, fr.warm_started, fr.kmeans_updates,
+                              with_error && fr.ok);
     f += 3.0 * s.dy * s.dy + 3.0 * s.dy + 1.0;  // blend: weighted covariance and mean, weight sum
   }
   return f;
@@ -158,7 +159,6 @@ bench::FitShape fit_shape(const Options& o, int dx) {
   s.m = o.num_components;
   s.em_cap = o.em_max_iterations;
   s.em_cap_warm = o.em_max_iterations_warm;
-  s.kmeans_iterations = o.kmeans_iterations;
   return s;
 }
 

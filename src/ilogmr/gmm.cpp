@@ -384,7 +384,8 @@ void hard_m_step(ConstMatrixMap data, const int* assign, double regularization, 
 }
 
 // kmeans_init on points already in ws.points (the same as `data`).
-void kmeans_init_loaded(ConstMatrixMap data, int components, const EmOptions& options, Gmm& gmm, EmWorkspace& ws) {
+// Returns the Lloyd updates run (the assignments are one more).
+int kmeans_init_loaded(ConstMatrixMap data, int components, const EmOptions& options, Gmm& gmm, EmWorkspace& ws) {
   const int d = static_cast<int>(data.rows());
   const int n = static_cast<int>(data.cols());
   const int m = components;
@@ -393,13 +394,16 @@ void kmeans_init_loaded(ConstMatrixMap data, int components, const EmOptions& op
   kmeans_seed(ws, m, options.seed, centers, Eigen::Map<Eigen::VectorXd>(ws.scratch.data(), n));
   // Lloyd iterations; the last pass only assigns.
   MatrixMap dist(ws.logp.data(), n, m);
+  int updates = 0;
   for (int it = 0; it <= options.kmeans_iterations; ++it) {
     const bool changed =
         kmeans_assign(ws, ConstMatrixMap(ws.centers.data(), d, m), dist, ws.assign.data(), ws.label.data(), it == 0);
     if (it == options.kmeans_iterations || !changed) break;
     kmeans_update(data, ws.assign.data(), MatrixMap(ws.sums.data(), d, m), centers);
+    ++updates;
   }
   hard_m_step(data, ws.assign.data(), options.regularization, gmm, ws);
+  return updates;
 }
 
 }  // namespace
@@ -447,9 +451,10 @@ bool factorize_all(Gmm& gmm, double reg) {
 
 namespace {
 
-// A k-means++ start, factorized; false when no component can be factorized.
-bool cold_start(ConstMatrixMap data, int components, const EmOptions& options, Gmm& gmm, EmWorkspace& ws) {
-  kmeans_init_loaded(data, components, options, gmm, ws);  // fit_points loaded ws.points
+// A k-means++ start, factorized (its Lloyd updates into st); false when no component can be
+// factorized.
+bool cold_start(ConstMatrixMap data, int components, const EmOptions& options, Gmm& gmm, EmWorkspace& ws, EmStats& st) {
+  st.kmeans_updates = kmeans_init_loaded(data, components, options, gmm, ws);  // fit_points loaded ws.points
   return factorize_all(gmm, options.regularization);
 }
 
@@ -513,7 +518,7 @@ EmStats fit_points(const double* data, double* colmajor, int components, const E
       MatrixMap(colmajor, d, n) = kernels::ConstSoaMap(ws.points.data(), d, n);
       data = colmajor;
     }
-    return cold_start(ConstMatrixMap(data, d, n), components, options, gmm, ws);
+    return cold_start(ConstMatrixMap(data, d, n), components, options, gmm, ws, st);
   };
   bool warm = warm_start && gmm.valid && gmm.dim == d && gmm.components == components && gmm.finite();
   // The previous fit's factors serve when nothing moved since (no new samples: restandardize()

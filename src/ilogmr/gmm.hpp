@@ -63,6 +63,7 @@ struct EmStats {
   bool ok = false;                   //!< the mixture is valid
   int iterations = 0;                //!< [-] M-steps run
   bool warm_started = false;         //!< started from the given mixture
+  int kmeans_updates = 0;            //!< [-] Lloyd updates of the (last) k-means++ start; 0 if warm
   double mean_log_likelihood = 0.0;  //!< [-] per point, of the last E-step
 };
 

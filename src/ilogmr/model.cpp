@@ -374,6 +374,7 @@ bool Model::Impl::fit_and_regress(int f, FramingResult& fr) {
   st.fitted_in = ws.stats;
   fr.em_iterations = es.iterations;
   fr.warm_started = es.warm_started;
+  fr.kmeans_updates = es.kmeans_updates;
   if (!es.ok) return false;
   std::array<double, kMaxStateDim> zq{};
   for (int r = 0; r < dx[fu]; ++r) zq[ix(r)] = ws.zquery[ix(pf[r])];

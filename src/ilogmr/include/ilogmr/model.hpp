@@ -40,6 +40,7 @@ struct FramingResult {
   double stable_end_rate = 0.0;
   int neighbors = 0;          //!< [-] points in the local set (min(N, size))
   int em_iterations = 0;      //!< [-] EM iterations run
+  int kmeans_updates = 0;     //!< [-] Lloyd centre updates of a k-means++ start (0 when warm-started)
   bool warm_started = false;  //!< EM started from the previous call's mixture (else k-means++)
   bool ok = false;            //!< false if this framing was skipped (numerical failure)
 };
