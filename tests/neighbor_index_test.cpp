@@ -19,14 +19,16 @@ namespace {
 using ilogmr::NeighborIndex;
 using ilogmr::SampleStore;
 
-// Reference: all distances, sorted by (distance, index), first k.
+// Reference: all distances of the rows the gate (nullable) admits, sorted by (distance, index), first k.
 std::vector<std::pair<double, std::uint32_t>> brute_force(const SampleStore& s, std::size_t n,
                                                           const std::vector<int>& dims, const double* q,
-                                                          const double* w, int k) {
+                                                          const double* w, int k,
+                                                          const ilogmr::ContextGate* gate = nullptr) {
   std::vector<std::pair<double, std::uint32_t>> all;
   for (std::size_t i = 0; i < n; ++i)
-    all.emplace_back(ilogmr::weighted_sq_distance(q, s.row(i), dims.data(), w, static_cast<int>(dims.size())),
-                     static_cast<std::uint32_t>(i));
+    if (gate == nullptr || gate->admits(static_cast<std::uint32_t>(i)))
+      all.emplace_back(ilogmr::weighted_sq_distance(q, s.row(i), dims.data(), w, static_cast<int>(dims.size())),
+                       static_cast<std::uint32_t>(i));
   std::sort(all.begin(), all.end());
   all.resize(std::min<std::size_t>(all.size(), static_cast<std::size_t>(k)));
   return all;
@@ -45,6 +47,15 @@ void check_query(const NeighborIndex& index, const SampleStore& store, int f, st
   std::vector<std::uint32_t> idx(static_cast<std::size_t>(k));
   std::vector<double> dist(static_cast<std::size_t>(k));
   ilogmr::SearchScratch scratch;
+  // A third of the queries are gated on the framing's first dimension (the tree prunes the nodes
+  // outside the gate): the result must be the brute force's among the admitted rows.
+  ilogmr::ContextGate gate;
+  const bool gated = rng() % 3 == 0;
+  gate.store = &store;
+  gate.nd = 1;
+  gate.dims[0] = dims[0];
+  gate.q[0] = q[0];
+  gate.r2 = 9.0 * 0.45 * 0.45;
   // Every other query seeds the bound with the largest distance of k distinct random rows,
   // as predict() does with the previous neighbours: the result must not change.
   double seed = std::numeric_limits<double>::max();
@@ -57,8 +68,10 @@ void check_query(const NeighborIndex& index, const SampleStore& store, int f, st
       seed = std::max(seed, ilogmr::weighted_sq_distance(q.data(), store.row(rows[static_cast<std::size_t>(j)]),
                                                          dims.data(), w.data(), static_cast<int>(dims.size())));
   }
-  const int got = index.search(slot, f, q.data(), w.data(), n, k, idx.data(), dist.data(), scratch, true, seed);
-  const auto ref = brute_force(store, n, dims, q.data(), w.data(), k);
+  if (gated) seed = std::numeric_limits<double>::max();  // the seed above is not one of admitted rows
+  const int got = index.search(slot, f, q.data(), w.data(), n, k, idx.data(), dist.data(), scratch, true, seed,
+                               gated ? &gate : nullptr);
+  const auto ref = brute_force(store, n, dims, q.data(), w.data(), k, gated ? &gate : nullptr);
   ASSERT_EQ(static_cast<std::size_t>(got), ref.size());
   for (int j = 0; j < got; ++j) {
     ASSERT_EQ(idx[static_cast<std::size_t>(j)], ref[static_cast<std::size_t>(j)].second) << "rank " << j << " n " << n;
@@ -222,6 +235,63 @@ TEST(NeighborIndex, PrunesOnATrajectoryIn21Dims) {
     ASSERT_EQ(index.search(slot, 0, q.data(), w.data(), n, k, idx.data(), dist.data(), scratch), k);
     EXPECT_LT(scratch.visited, n / 4) << "query " << rep;
     const auto ref = brute_force(store, n, all, q.data(), w.data(), k);
+    for (int j = 0; j < k; ++j) ASSERT_EQ(idx[static_cast<std::size_t>(j)], ref[static_cast<std::size_t>(j)].second);
+  }
+  index.release(slot);
+}
+
+// A gated search (Options::context_radius) where the metric barely weighs the context: the rows
+// nearest the query in the metric belong to every context, the gate admits one context's. The tree
+// enters no node whose box lies outside the gate, so it computes distances for fewer rows than lie
+// within the gated k-th distance (without that pruning: 1,845 for the first query, 420 with it),
+// and the neighbours are the brute force's among the admitted rows.
+TEST(NeighborIndex, TheGatePrunesTheTree) {
+  const int stride = 6, k = 200, contexts = 6;
+  const std::size_t n = 12000;
+  SampleStore store(stride, n);
+  std::mt19937_64 rng(3);
+  std::normal_distribution<double> g(0.0, 0.01);
+  std::vector<double> row(stride, 0.0);
+  for (std::size_t i = 0; i < n; ++i) {  // per context (x2, x3) loops of the hand (x0, x1) around the origin
+    const double t = 0.01 * static_cast<double>(i);
+    const int c = static_cast<int>(i * contexts / n);
+    row[0] = (0.3 + 0.1 * std::sin(0.05 * t)) * std::cos(t) + g(rng);
+    row[1] = (0.3 + 0.1 * std::sin(0.05 * t)) * std::sin(t) + g(rng);
+    row[2] = 0.4 * std::cos(c) + g(rng);
+    row[3] = 0.4 * std::sin(c) + g(rng);
+    ASSERT_TRUE(store.append_unpublished(row.data()));
+  }
+  store.publish();
+  NeighborIndex index(store, {{0, 1, 2, 3}}, 32);
+  for (std::size_t i = 0; i < n; ++i) index.append(store.row(i));
+  index.rebuild(n);
+  const std::vector<double> w{1.0, 1.0, 1e-3, 1e-3};
+  std::vector<std::uint32_t> idx(k);
+  std::vector<double> dist(k);
+  ilogmr::ContextGate gate;
+  gate.store = &store;
+  gate.nd = 2;
+  gate.dims[0] = 2;
+  gate.dims[1] = 3;
+  gate.r2 = 0.15 * 0.15;
+  const int slot = index.acquire();
+  for (int rep = 0; rep < 12; ++rep) {
+    const double a = 0.7 * rep;
+    const int c = rep % contexts;
+    const std::vector<double> q{0.35 * std::cos(a), 0.35 * std::sin(a), 0.4 * std::cos(c), 0.4 * std::sin(c)};
+    gate.q[0] = q[2];
+    gate.q[1] = q[3];
+    ilogmr::SearchScratch scratch;
+    ASSERT_EQ(index.search(slot, 0, q.data(), w.data(), n, k, idx.data(), dist.data(), scratch, true,
+                           std::numeric_limits<double>::max(), &gate),
+              k);
+    const auto ref = brute_force(store, n, {0, 1, 2, 3}, q.data(), w.data(), k, &gate);
+    std::size_t within = 0;  // rows of any context within the gated k-th distance
+    for (std::size_t i = 0; i < n; ++i)
+      within += ilogmr::weighted_sq_distance(q.data(), store.row(i), index.framing(0).data(), w.data(), 4) <=
+                ref.back().first;
+    EXPECT_GT(within, 3u * k) << "query " << rep;  // the metric alone would visit these and more
+    EXPECT_LT(scratch.visited, 3u * k) << "query " << rep;
     for (int j = 0; j < k; ++j) ASSERT_EQ(idx[static_cast<std::size_t>(j)], ref[static_cast<std::size_t>(j)].second);
   }
   index.release(slot);

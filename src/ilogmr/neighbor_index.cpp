@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <array>
+#include <optional>
 #include <thread>
 #include <utility>
 
@@ -37,7 +38,6 @@ void CanonicalKnnResult::sift_down(int i, int n) {
 
 bool CanonicalKnnResult::addPoint(double dist, std::uint32_t index) {
   if (cap_ <= 0) return true;
-  if (gate_ != nullptr && !gate_->admits(index)) return true;
   if (count_ < cap_) {
     // Until full the pairs are only appended (the bound does not move yet); the heap is built
     // once, when the last one arrives (Floyd's bottom-up construction, O(k)).
@@ -130,8 +130,45 @@ void NeighborIndex::append(const double* row) {
   for (auto& p : packed_) p.append(row);
 }
 
+struct NeighborIndex::GateView {
+  GateView(const ContextGate& g, const std::vector<int>& dims) : gate(g) {
+    for (int j = 0; j < g.nd; ++j) {
+      const auto it = std::find(dims.begin(), dims.end(), g.dims[static_cast<std::size_t>(j)]);
+      pos[static_cast<std::size_t>(j)] = it == dims.end() ? -1 : static_cast<int>(it - dims.begin());
+      all_in = all_in && it != dims.end();
+    }
+  }
+  //! ContextGate::admits(row) from the row's framing coordinates x (the same values and sums).
+  bool admits(const double* x, std::uint32_t row) const {
+    if (!all_in) return gate.admits(row);
+    double s = 0.0;
+    for (int j = 0; j < gate.nd; ++j) {
+      const double d = x[pos[static_cast<std::size_t>(j)]] - gate.q[static_cast<std::size_t>(j)];
+      s += d * d;
+    }
+    return s <= gate.r2;
+  }
+  //! No row inside the box [lo, hi] (framing coordinates) is admitted: the gate's sum at the box
+  //! point nearest its centre exceeds r2. Each term is at most a contained row's (the clamp lies
+  //! between the centre and the row; rounding is monotone), so is their sum in the same order.
+  bool excludes_box(const double* lo, const double* hi) const {
+    double s = 0.0;
+    for (int j = 0; j < gate.nd; ++j) {
+      const int p = pos[static_cast<std::size_t>(j)];
+      if (p < 0) continue;  // a dimension the framing lacks bounds nothing (a term >= 0 omitted)
+      const double c = gate.q[static_cast<std::size_t>(j)];
+      const double d = std::min(std::max(c, lo[p]), hi[p]) - c;
+      s += d * d;
+    }
+    return s > gate.r2;
+  }
+  const ContextGate& gate;
+  std::array<int, kMaxStateDim> pos{};  // gate dimension j's position in the framing (-1: absent)
+  bool all_in = true;
+};
+
 void NeighborIndex::scan(const PackedRows& rows, std::size_t begin, std::size_t end, const double* q, const double* w,
-                         CanonicalKnnResult& result) const {
+                         const GateView* gate, CanonicalKnnResult& result) const {
   // Runs of up to kRun blocks of four rows (contiguous inside a chunk) through
   // kernels::block_sq_distances with the bound at the run's start, then (when any is below it)
   // the rows below the current bound offered in row order: the same offers as block by block
@@ -149,7 +186,7 @@ void NeighborIndex::scan(const PackedRows& rows, std::size_t begin, std::size_t 
     const double bound = result.worstDist();
     if (kernels::block_sq_distances(rows.block(blk), static_cast<Eigen::Index>(len), k, q, w, bound, part.data()) <
         bound)
-      offer(part.data(), blk * kLanes, len * kLanes, begin, end, result);
+      offer(part.data(), blk * kLanes, len * kLanes, begin, end, gate, result);
     blk += len;
   }
   if (blk * kLanes < end) {
@@ -161,16 +198,17 @@ void NeighborIndex::scan(const PackedRows& rows, std::size_t begin, std::size_t 
     for (std::size_t d = 0; d < static_cast<std::size_t>(k); ++d)
       for (std::size_t j = 0; j < kLanes; ++j) tail_block[d * kLanes + j] = j < valid ? b[d * kLanes + j] : 0.0;
     kernels::block_sq_distances(tail_block.data(), 1, k, q, w, result.worstDist(), part.data());
-    offer(part.data(), blk * kLanes, kLanes, begin, end, result);
+    offer(part.data(), blk * kLanes, kLanes, begin, end, gate, result);
   }
 }
 
 void NeighborIndex::offer(const double* part, std::size_t first, std::size_t count, std::size_t begin, std::size_t end,
-                          CanonicalKnnResult& result) {
+                          const GateView* gate, CanonicalKnnResult& result) {
   double bound = result.worstDist();
   for (std::size_t j = 0; j < count; ++j) {
     const std::size_t r = first + j;
-    if (part[j] < bound && r >= begin && r < end) {
+    if (part[j] < bound && r >= begin && r < end &&
+        (gate == nullptr || gate->gate.admits(static_cast<std::uint32_t>(r)))) {
       result.addPoint(part[j], static_cast<std::uint32_t>(r));
       bound = result.worstDist();
     }
@@ -276,8 +314,13 @@ std::size_t NeighborIndex::slot_size(int slot) const {
   return slot < 0 ? 0 : slots_[static_cast<std::size_t>(slot)].count;
 }
 
+bool NeighborIndex::gate_excludes(const Tree& t, std::uint32_t node, int k, const GateView* gate) {
+  const std::size_t off = static_cast<std::size_t>(node) * static_cast<std::size_t>(k);
+  return gate != nullptr && gate->excludes_box(t.box_lo.data() + off, t.box_hi.data() + off);
+}
+
 void NeighborIndex::descend(const Tree& t, std::uint32_t node, const double* q, const double* w, int k,
-                            CanonicalKnnResult& result, SearchScratch& scratch) const {
+                            const GateView* gate, CanonicalKnnResult& result, SearchScratch& scratch) const {
   const FlatNode& nd = t.nodes[node];
   if (nd.child1 == 0) {
     const auto ku = static_cast<std::size_t>(k);
@@ -288,7 +331,7 @@ void NeighborIndex::descend(const Tree& t, std::uint32_t node, const double* q, 
       const double* x = pts + p * ku;
       const double d = weighted_sq_distance_bounded_impl(
           q, w, k, [x](int j) { return x[j]; }, bound);
-      if (d < bound) {
+      if (d < bound && (gate == nullptr || gate->admits(x, orig[p]))) {
         result.addPoint(d, orig[p]);
         bound = result.worstDist();
       }
@@ -296,13 +339,15 @@ void NeighborIndex::descend(const Tree& t, std::uint32_t node, const double* q, 
     scratch.visited += nd.right - nd.left;
     return;
   }
-  const double d1 = box_distance(t, nd.child1, q, w, k);
-  const double d2 = box_distance(t, nd.child2, q, w, k);
+  // A child outside the gate holds no admitted row: it is never entered.
+  const double inf = std::numeric_limits<double>::infinity();
+  const double d1 = gate_excludes(t, nd.child1, k, gate) ? inf : box_distance(t, nd.child1, q, w, k);
+  const double d2 = gate_excludes(t, nd.child2, k, gate) ? inf : box_distance(t, nd.child2, q, w, k);
   const bool first_is_1 = d1 <= d2;
   const std::uint32_t near = first_is_1 ? nd.child1 : nd.child2, far = first_is_1 ? nd.child2 : nd.child1;
   const double dnear = first_is_1 ? d1 : d2, dfar = first_is_1 ? d2 : d1;
-  if (dnear <= result.worstDist()) descend(t, near, q, w, k, result, scratch);
-  if (dfar <= result.worstDist()) descend(t, far, q, w, k, result, scratch);
+  if (dnear <= result.worstDist()) descend(t, near, q, w, k, gate, result, scratch);
+  if (dfar <= result.worstDist()) descend(t, far, q, w, k, gate, result, scratch);
 }
 
 int NeighborIndex::search(int slot, int f, const double* q, const double* w, std::size_t n, int k,
@@ -310,22 +355,27 @@ int NeighborIndex::search(int slot, int f, const double* q, const double* w, std
                           double initial_bound, const ContextGate* gate) const {
   const auto fi = static_cast<std::size_t>(f);
   const int kd = static_cast<int>(framings_[fi].size());
-  CanonicalKnnResult result(k, indices, dists, initial_bound, gate);
-  std::size_t tree_n = 0;
   int& countdown = scan_countdown_[fi];
+  // The pinned slot's tree, unless the framing scans for now (countdown > 0) or it has none.
+  const Tree* tree = nullptr;
   if (slot >= 0 && countdown == 0) {
     const Slot& s = slots_[static_cast<std::size_t>(slot)];
-    const Tree& t = s.trees[fi];
-    if (s.count > 0 && s.count <= n && !t.nodes.empty()) {
-      tree_n = s.count;
-      scratch.visited = 0;
-      if (box_distance(t, 0, q, w, kd) <= result.worstDist()) descend(t, 0, q, w, kd, result, scratch);
-      if (4 * scratch.visited > tree_n) countdown = kScanPeriod;
-    }
+    if (s.count > 0 && s.count <= n && !s.trees[fi].nodes.empty()) tree = &s.trees[fi];
   } else if (countdown > 0) {
     --countdown;
   }
-  if (tree_n < n) scan(packed_[fi], tree_n, n, q, w, result);
+  std::optional<GateView> view;
+  if (gate != nullptr) view.emplace(*gate, framings_[fi]);
+  const GateView* gv = view ? &*view : nullptr;
+  CanonicalKnnResult result(k, indices, dists, initial_bound);
+  std::size_t tree_n = 0;
+  if (tree != nullptr) {
+    tree_n = slots_[static_cast<std::size_t>(slot)].count;
+    scratch.visited = 0;
+    if (box_distance(*tree, 0, q, w, kd) <= result.worstDist()) descend(*tree, 0, q, w, kd, gv, result, scratch);
+    if (4 * scratch.visited > tree_n) countdown = kScanPeriod;
+  }
+  if (tree_n < n) scan(packed_[fi], tree_n, n, q, w, gv, result);
   if (sorted) result.finish();
   return result.size();
 }

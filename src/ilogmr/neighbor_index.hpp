@@ -136,10 +136,9 @@ class CanonicalKnnResult {
  public:
   //! initial_bound: only pairs with distance <= initial_bound are kept; exact when at least
   //! `capacity` rows lie within it (e.g. the maximum distance of any `capacity` distinct rows).
-  //! gate (nullable): pairs of rows it does not admit are dropped.
   CanonicalKnnResult(int capacity, std::uint32_t* indices, double* dists,
-                     double initial_bound = std::numeric_limits<double>::max(), const ContextGate* gate = nullptr)
-      : cap_(capacity), idx_(indices), dist_(dists), bound_(inclusive(initial_bound)), gate_(gate) {}
+                     double initial_bound = std::numeric_limits<double>::max())
+      : cap_(capacity), idx_(indices), dist_(dists), bound_(inclusive(initial_bound)) {}
   //! The exclusive bound that still admits distances equal to b (and rounding around it).
   static double inclusive(double b) {
     return b >= std::numeric_limits<double>::max() / 2 ? std::numeric_limits<double>::max()
@@ -167,7 +166,6 @@ class CanonicalKnnResult {
   std::uint32_t* idx_;
   double* dist_;
   double bound_;
-  const ContextGate* gate_;
 };
 
 //! nanoflann dataset adaptor: contiguous points of k coordinates (the build input).
@@ -276,7 +274,8 @@ class NeighborIndex {
   //! (else in heap order: the same set); returns how many (min(k, n)).
   //! initial_bound: an upper bound on the k-th distance (see CanonicalKnnResult), e.g. the
   //! largest distance from q to the previous query's k neighbours; it only speeds the search.
-  //! gate (nullable): only the rows it admits (fewer than k when fewer are admitted within the bound).
+  //! gate (nullable): only the rows it admits (fewer than k when fewer are admitted within the bound);
+  //! the tree never enters a node whose box lies outside it.
   int search(int slot, int f, const double* q, const double* w, std::size_t n, int k, std::uint32_t* indices,
              double* dists, SearchScratch& scratch, bool sorted = true,
              double initial_bound = std::numeric_limits<double>::max(), const ContextGate* gate = nullptr) const;
@@ -309,14 +308,19 @@ class NeighborIndex {
   //! Lower bound of the distance from q to any point in node's box (the metric on q clamped
   //! to the box, same summation order, so never above a contained point's distance).
   static double box_distance(const Tree& t, std::uint32_t node, const double* q, const double* w, int k);
-  void descend(const Tree& t, std::uint32_t node, const double* q, const double* w, int k, CanonicalKnnResult& result,
-               SearchScratch& scratch) const;
+  //! A ContextGate in one framing's coordinates (neighbor_index.cpp): tests rows on the coordinates
+  //! a search reads anyway, and prunes nodes whose box lies outside it.
+  struct GateView;
+  //! The gate (nullable) admits no row in node's box.
+  static bool gate_excludes(const Tree& t, std::uint32_t node, int k, const GateView* gate);
+  void descend(const Tree& t, std::uint32_t node, const double* q, const double* w, int k, const GateView* gate,
+               CanonicalKnnResult& result, SearchScratch& scratch) const;
   void scan(const PackedRows& rows, std::size_t begin, std::size_t end, const double* q, const double* w,
-            CanonicalKnnResult& result) const;
-  //! Offers rows first.. first + count - 1 that lie in [begin, end) with their distances part[]
-  //! below the current bound, in order.
+            const GateView* gate, CanonicalKnnResult& result) const;
+  //! Offers rows first.. first + count - 1 that lie in [begin, end), with their distances part[]
+  //! below the current bound and admitted by the gate (nullable), in order.
   static void offer(const double* part, std::size_t first, std::size_t count, std::size_t begin, std::size_t end,
-                    CanonicalKnnResult& result);
+                    const GateView* gate, CanonicalKnnResult& result);
 
   const SampleStore& store_;
   std::vector<std::vector<int>> framings_;
