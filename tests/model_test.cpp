@@ -965,6 +965,104 @@ TEST(ModelStableEnd, LeavesMotionThatDoesNotApproachItsGoalAlone) {
   }
 }
 
+// Options::path_attraction on circling demonstrations, queried off their path: counter-clockwise
+// circles of radii 1.0-1.15 and clockwise ones of radii 1.5-1.65 (a pass the other way), the query
+// at radius 1.3. Each framing's prediction y loses (|y| / s) times the part across y of
+// e = x_q - p, p the mean of the 8 local samples nearest x_q in the framing's own dimensions among
+// those moving with y (y_i . y > 0), s the local set's RMS spread there (the reference is computed
+// here from the stored rows): its speed along y stays, and the correction points toward p.
+TEST(ModelPathAttraction, PullsAcrossThePredictionTowardTheNearestPathAlongIt) {
+  Options o;
+  o.state_dim = 4;
+  o.output_dim = 2;
+  o.framings = {{0, 1}, {2, 3}};
+  o.num_neighbors = 300;
+  Options o_on = o;
+  o_on.path_attraction = true;
+  Model on(o_on), off(o);
+  for (int d = 0; d < 8; ++d)
+    for (int k = 0; k < 150; ++k) {
+      const double a = 2.5 * M_PI * k / 149.0, r = (d < 4 ? 1.0 : 1.5) + 0.05 * (d % 4), s = d < 4 ? 1.0 : -1.0;
+      const double x[4] = {r * std::cos(a), s * r * std::sin(a), r * std::cos(a) + 0.2 * d, s * r * std::sin(a)};
+      const double y[2] = {-r * std::sin(a), s * r * std::cos(a)};
+      ASSERT_EQ(on.insert(x, y, 10 + d), Status::kOk);
+      ASSERT_EQ(off.insert(x, y, 10 + d), Status::kOk);
+    }
+  int filtered = 0;  // framings where the 8 nearest local samples include one moving against y
+  for (double a : {0.3, 1.7, 3.9}) {
+    const double q[4] = {1.3 * std::cos(a), 1.3 * std::sin(a), 1.3 * std::cos(a) + 0.1, 1.3 * std::sin(a)};
+    Prediction p1, p0;
+    ASSERT_EQ(on.predict(q, p1), Status::kOk);
+    ASSERT_EQ(off.predict(q, p0), Status::kOk);
+    for (int f = 0; f < 2; ++f) {
+      const double* y0 = p0.framings[f].prediction.data();
+      std::vector<std::size_t> rows(300);
+      ASSERT_EQ(on.neighbors(q, f, rows.data(), nullptr, 300), 300);
+      std::vector<std::pair<double, std::size_t>> near, any;
+      double mean[2] = {0, 0}, sq[2] = {0, 0};
+      for (std::size_t r : rows) {
+        double x[4], y[2];
+        ASSERT_TRUE(on.sample(r, x, y));
+        const double u = x[2 * f], v = x[2 * f + 1];
+        const double d = (u - q[2 * f]) * (u - q[2 * f]) + (v - q[2 * f + 1]) * (v - q[2 * f + 1]);
+        if (y[0] * y0[0] + y[1] * y0[1] > 0) near.emplace_back(d, r);
+        any.emplace_back(d, y[0] * y0[0] + y[1] * y0[1] > 0 ? 0 : 1);
+        mean[0] += u / 300;
+        mean[1] += v / 300;
+        sq[0] += u * u / 300;
+        sq[1] += v * v / 300;
+      }
+      std::sort(near.begin(), near.end());
+      std::sort(any.begin(), any.end());
+      for (int i = 0; i < 8; ++i) filtered += any[static_cast<std::size_t>(i)].second == 1 ? 1 : 0;
+      ASSERT_GE(near.size(), 8u);
+      double pnt[2] = {0, 0};
+      for (int i = 0; i < 8; ++i) {
+        double x[4];
+        ASSERT_TRUE(on.sample(near[static_cast<std::size_t>(i)].second, x, nullptr));
+        pnt[0] += x[2 * f] / 8;
+        pnt[1] += x[2 * f + 1] / 8;
+      }
+      const double spread = std::sqrt(sq[0] - mean[0] * mean[0] + sq[1] - mean[1] * mean[1]);
+      const double* y1 = p1.framings[f].prediction.data();
+      const double yy = y0[0] * y0[0] + y0[1] * y0[1], rate = std::sqrt(yy) / spread;
+      const double e[2] = {q[2 * f] - pnt[0], q[2 * f + 1] - pnt[1]};
+      const double ey = e[0] * y0[0] + e[1] * y0[1];
+      EXPECT_NEAR(p1.framings[f].path_attraction_rate, rate, 1e-9 * rate);
+      for (int i = 0; i < 2; ++i) EXPECT_NEAR(y1[i], y0[i] - rate * (e[i] - ey / yy * y0[i]), 1e-9);
+      EXPECT_NEAR((y1[0] - y0[0]) * y0[0] + (y1[1] - y0[1]) * y0[1], 0.0, 1e-9) << "the speed along y stays";
+      EXPECT_LT((y1[0] - y0[0]) * e[0] + (y1[1] - y0[1]) * e[1], 0.0) << "toward p";
+      EXPECT_EQ(p0.framings[f].path_attraction_rate, 0.0);
+    }
+  }
+  EXPECT_GT(filtered, 0) << "the scene must put a pass the other way among the nearest samples";
+}
+
+// A framing whose GMR conditions on more dimensions than the outputs (a lone framing of all four)
+// has no path to be pulled to: the predictions equal those without the option, bit for bit.
+TEST(ModelPathAttraction, LeavesAFramingOfOtherDimensionsAlone) {
+  Options o;
+  o.state_dim = 4;
+  o.output_dim = 2;
+  o.num_neighbors = 100;
+  Options o_on = o;
+  o_on.path_attraction = true;
+  Model on(o_on), off(o);
+  for (int k = 0; k < 300; ++k) {
+    const double a = 0.02 * k;
+    const double x[4] = {std::cos(a), std::sin(a), 0.5 * a, 1.0}, y[2] = {-std::sin(a), std::cos(a)};
+    ASSERT_EQ(on.insert(x, y, 1), Status::kOk);
+    ASSERT_EQ(off.insert(x, y, 1), Status::kOk);
+  }
+  const double q[4] = {1.3, 0.4, 1.0, 1.1};
+  Prediction p1, p0;
+  ASSERT_EQ(on.predict(q, p1), Status::kOk);
+  ASSERT_EQ(off.predict(q, p0), Status::kOk);
+  EXPECT_EQ(p1.mean[0], p0.mean[0]);
+  EXPECT_EQ(p1.mean[1], p0.mean[1]);
+  EXPECT_EQ(p1.framings[0].path_attraction_rate, 0.0);
+}
+
 TEST(ModelGoal, FloorMustBePositive) {
   Options o = GoalScene().options(true);
   o.framing_goal_floor = 0.0;

@@ -59,6 +59,8 @@ TEST(Options, ArmModelOptionsAreTheDefaultsWithTheArmsStateAndFramings) {
   EXPECT_EQ(a.num_components, 3);  // the arm's, with the stable end (the library's: 2)
   EXPECT_TRUE(a.stable_end);
   EXPECT_FALSE(d.stable_end);
+  EXPECT_TRUE(a.path_attraction);
+  EXPECT_FALSE(d.path_attraction);
   EXPECT_EQ(a.covariance_regularization, d.covariance_regularization);
   EXPECT_EQ(a.conditioning, d.conditioning);
   EXPECT_EQ(a.framing_error_memory, d.framing_error_memory);

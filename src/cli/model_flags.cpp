@@ -52,6 +52,12 @@ void add_model_flags(CLI::App& app, Options& o) {
                "Where a framing's local demonstrations all move toward their goals, its prediction approaches "
                "their mean goal at least at their rate (--no-stable-end: the paper's GMR alone)")
       ->default_str(o.stable_end ? "true" : "false");
+  app.add_flag("--path-attraction,!--no-path-attraction", o.path_attraction,
+               "Pull each framing's prediction, across its direction, toward the demonstrated path near the query "
+               "(the mean of its 8 nearest local samples moving the same way) at |y_f| / the local set's spread "
+               "(--no-path-attraction: "
+               "the paper's GMR alone)")
+      ->default_str(o.path_attraction ? "true" : "false");
   app.add_option("--context-radius", o.context_radius,
                  "Local sets only from samples whose context (the dimensions in every framing; the arm: the "
                  "object) lies within this distance of the query's [raw units]; 0: off (the paper)")

@@ -187,6 +187,8 @@ struct Model::Impl {
   bool framing_error(int f, const Query& q, FramingResult& fr);
   void weigh(int f, const Query& q, FramingResult& fr);
   void stable_end(int f, const double* xq, FramingResult& fr) const;
+  bool nearest_path_point(int f, const double* xq, const double* y, double* point, double& spread) const;
+  void path_attraction(int f, const double* xq, FramingResult& fr) const;
   bool goal_spread(int f, double& spread) const;
   void apply_goal_consistency(Prediction& out) const;
   Status blend(Prediction& out) const;
@@ -227,6 +229,7 @@ Status Model::Impl::predict(const double* xq, int only, Prediction& out) {
       if (only >= 0 && f != only) continue;
       FramingResult& fr = out.framings[ix(f)];
       if (!fit_and_regress(f, fr)) continue;
+      if (opt.path_attraction) path_attraction(f, xq, fr);
       if (opt.stable_end) stable_end(f, xq, fr);
       if (!q.want_error)
         fr.error = -1.0;
@@ -463,6 +466,75 @@ class GoalCursor {
 // the approach -e_i . y_i makes at least 90 % of sum |e_i . y_i|, rate = sum(-e_i . y_i) /
 // sum |e_i|^2, and the prediction y_f at x_q, with e = x_q - g_f (g_f the mean of the g_i), is
 // moved along e just enough that e . y_f <= -rate |e|^2.
+// Framing f's demonstrated path near x_q along y (its prediction), in the framing's own dimensions
+// (raw units): the mean of the kPathSamples local samples nearest x_q there among those moving with
+// y (y_i . y > 0; the smallest (distance, row) pairs: the local rows are in row order), and the local
+// set's RMS spread about its mean. False for a framing whose own dimensions are not the outputs'
+// count, or fewer than kPathSamples local samples moving with y.
+bool Model::Impl::nearest_path_point(int f, const double* xq, const double* y, double* point, double& spread) const {
+  constexpr int kPathSamples = 8;
+  const std::size_t fu = ix(f);
+  const int cnt = ws.knn_count[fu];
+  if (dx[fu] != od || cnt < kPathSamples) return false;
+  const std::uint32_t* rows = ws.knn_index.data() + fu * ix(opt.num_neighbors);
+  const int* pf = perm[fu].data();
+  std::array<double, kPathSamples> best_d{};
+  std::array<std::uint32_t, kPathSamples> best_row{};
+  std::array<double, kMaxOutputDim> sum{}, sum2{};
+  int worst = 0, held = 0;  // the slot of the farthest of the held samples; samples held
+  for (int j = 0; j < cnt; ++j) {
+    const double* row = store.row(rows[j]);
+    double d = 0.0, along = 0.0;
+    for (int r = 0; r < od; ++r) {
+      const double v = row[pf[r]], t = v - xq[pf[r]];
+      d += t * t;
+      along += row[sd + r] * y[r];
+      sum[ix(r)] += v;
+      sum2[ix(r)] += v * v;
+    }
+    if (!(along > 0.0)) continue;  // a pass the other way (or at rest) is no path to follow here
+    if (held < kPathSamples || d < best_d[ix(worst)]) {
+      const int slot = held < kPathSamples ? held++ : worst;
+      best_d[ix(slot)] = d;
+      best_row[ix(slot)] = rows[j];
+      if (held == kPathSamples)
+        for (int i = 0; i < kPathSamples; ++i) {
+          const bool later = best_d[ix(i)] == best_d[ix(worst)] && best_row[ix(i)] > best_row[ix(worst)];
+          worst = best_d[ix(i)] > best_d[ix(worst)] || later ? i : worst;
+        }
+    }
+  }
+  if (held < kPathSamples) return false;
+  double var = 0.0;
+  for (int r = 0; r < od; ++r) {
+    const double m = sum[ix(r)] / cnt;
+    var += std::max(0.0, sum2[ix(r)] / cnt - m * m);
+    point[r] = 0.0;
+    for (int i = 0; i < kPathSamples; ++i) point[r] += store.row(best_row[ix(i)])[pf[r]] / kPathSamples;
+  }
+  spread = std::sqrt(var);
+  return spread > 0.0 && std::isfinite(spread);
+}
+
+// Options::path_attraction on framing f's prediction.
+void Model::Impl::path_attraction(int f, const double* xq, FramingResult& fr) const {
+  std::array<double, kMaxOutputDim> p{};
+  double spread = 0.0;
+  if (!nearest_path_point(f, xq, fr.prediction.data(), p.data(), spread)) return;
+  const int* pf = perm[ix(f)].data();
+  std::array<double, kMaxOutputDim> e{};
+  double yy = 0.0, ey = 0.0;
+  for (int r = 0; r < od; ++r) {
+    e[ix(r)] = xq[pf[r]] - p[ix(r)];
+    yy += fr.prediction[ix(r)] * fr.prediction[ix(r)];
+    ey += e[ix(r)] * fr.prediction[ix(r)];
+  }
+  if (!(yy > 0.0) || !std::isfinite(yy)) return;
+  const double rate = std::sqrt(yy) / spread;
+  for (int r = 0; r < od; ++r) fr.prediction[ix(r)] -= rate * (e[ix(r)] - ey / yy * fr.prediction[ix(r)]);
+  fr.path_attraction_rate = rate;
+}
+
 void Model::Impl::stable_end(int f, const double* xq, FramingResult& fr) const {
   const std::size_t fu = ix(f);
   const int cnt = ws.knn_count[fu];

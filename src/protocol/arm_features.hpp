@@ -34,7 +34,8 @@ inline Options model_options() {
   o.framings = paper_framings();
   o.context_radius = 0.15;
   o.num_components = 3;
-  o.stable_end = true;  // every framing conditions on hand - frame, whose rate is the hand velocity
+  o.stable_end = true;       // every framing conditions on hand - frame, whose rate is the hand velocity
+  o.path_attraction = true;  // the same framings
   return o;
 }
 

@@ -195,7 +195,8 @@ Options TaskSpace::model_options() const {
   o.state_dim = state_dim();
   o.output_dim = output_dim();
   o.framings = framing_dims();
-  o.stable_end = true;  // see Options::stable_end: own vectors "controlled - frame"
+  o.stable_end = true;       // see Options::stable_end: own vectors "controlled - frame"
+  o.path_attraction = true;  // the same framings
   return o;
 }
 

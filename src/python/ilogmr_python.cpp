@@ -250,6 +250,8 @@ void bind_options(py::module_& m) {
   field(cls, "goal_consistency", &ilogmr::Options::goal_consistency, "weigh framings by their demonstrations' goals");
   field(cls, "framing_goal_floor", &ilogmr::Options::framing_goal_floor, "floor of the goal spread, standardized");
   field(cls, "stable_end", &ilogmr::Options::stable_end, "approach the local demonstrations' goal at their rate");
+  field(cls, "path_attraction", &ilogmr::Options::path_attraction,
+        "pull each framing's prediction across its direction toward the nearest demonstrated path");
   field(cls, "context_radius", &ilogmr::Options::context_radius, "context gate of the local sets, raw units; 0: off");
   field(cls, "capacity", &ilogmr::Options::capacity, "most samples stored");
   field(cls, "brute_force_tail", &ilogmr::Options::brute_force_tail, "newest samples scanned before a rebuild");

@@ -412,6 +412,7 @@ class ExactModel:
         # framing) lies within the radius of the query's, raw units; ungated when fewer than N do
         self.radius = float(cfg.get("context_radius", "0"))
         self.stable_end = cfg.get("stable_end", "0") == "1"  # Options::stable_end
+        self.path_attraction = cfg.get("path_attraction", "0") == "1"  # Options::path_attraction
         self.context = shared if self.radius > 0 else []
 
     def _framing(self, i, zq):
@@ -424,6 +425,8 @@ class ExactModel:
         if g is None:
             return None
         y = gmr_exact(g, zq[perm[:dx]][None, :], dx, od)[0] * self.scale[sd:] + self.mean[sd:]
+        if self.path_attraction and dx == od:
+            y = self._path_attraction(perm[:dx], rows, y)
         if self.stable_end and dx == od:
             y = self._stable_end(perm[:dx], rows, y)
         if not self.want_error:
@@ -452,6 +455,23 @@ class ExactModel:
                 return np.sort(near[np.lexsort((near, d))[:k]])
         _, idx = tree.query(zq[f], k=k)
         return np.sort(np.atleast_1d(idx))  # ilogmr fits its local set in row order
+
+    def _path_attraction(self, own, rows, y):
+        """Options::path_attraction: p = the mean of the 8 local rows nearest x_q in the own dims (raw;
+        the smallest (distance, row) pairs) among those moving with y (y_i . y > 0), s = the local
+        rows' RMS spread there; y minus (|y| / s) times the part of e = x_q - p across y."""
+        X = self.train[rows][:, own]
+        with_y = np.flatnonzero(self.train[rows, self.sd:] @ y > 0)
+        if len(with_y) < 8:
+            return y
+        d = ((X[with_y] - self._xq[own]) ** 2).sum(1)
+        p = X[with_y[np.lexsort((rows[with_y], d))[:8]]].mean(0)
+        s = np.sqrt(np.maximum(0.0, (X * X).mean(0) - X.mean(0) ** 2).sum())
+        yy = y @ y
+        if not (s > 0 and np.isfinite(s) and yy > 0 and np.isfinite(yy)):
+            return y
+        e = self._xq[own] - p
+        return y - np.sqrt(yy) / s * (e - (e @ y) / yy * y)
 
     def _stable_end(self, own, rows, y):
         """Options::stable_end: where >= 90 % of sum |e_i . y_i| (e_i = x_i - its demonstration's
