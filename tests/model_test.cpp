@@ -936,25 +936,37 @@ TEST(ModelStableEnd, TurnsARecedingPredictionToTheDemonstratedRate) {
   }
 }
 
-// Demonstrations that circle (half of the motion recedes from the goal) get no stable end: the
-// predictions are those without it, bit for bit.
-TEST(ModelStableEnd, LeavesMotionThatDoesNotApproachItsGoalAlone) {
+// Circling demonstrations in two framings (hand - origin, and the same shifted by 0.2 d in x): d = 0..3
+// counter-clockwise at radii 1.0-1.15, d = 4..7 clockwise at radii 1.5-1.65; 150 samples over 1.25
+// turns each, demonstration ids 10 + d, taught to both models.
+Options circles_options(int num_neighbors) {
   Options o;
   o.state_dim = 4;
   o.output_dim = 2;
   o.framings = {{0, 1}, {2, 3}};
-  o.num_neighbors = 200;
+  o.num_neighbors = num_neighbors;
+  return o;
+}
+
+void teach_circles(Model& a, Model& b, int demos) {
+  for (int d = 0; d < demos; ++d)
+    for (int k = 0; k < 150; ++k) {
+      const double t = 2.5 * M_PI * k / 149.0, r = (d < 4 ? 1.0 : 1.5) + 0.05 * (d % 4), s = d < 4 ? 1.0 : -1.0;
+      const double x[4] = {r * std::cos(t), s * r * std::sin(t), r * std::cos(t) + 0.2 * d, s * r * std::sin(t)};
+      const double y[2] = {-r * std::sin(t), s * r * std::cos(t)};
+      ASSERT_EQ(a.insert(x, y, 10 + d), Status::kOk);
+      ASSERT_EQ(b.insert(x, y, 10 + d), Status::kOk);
+    }
+}
+
+// Demonstrations that circle (half of the motion recedes from the goal) get no stable end: the
+// predictions are those without it, bit for bit.
+TEST(ModelStableEnd, LeavesMotionThatDoesNotApproachItsGoalAlone) {
+  Options o = circles_options(200);
   Options o_on = o;
   o_on.stable_end = true;
   Model on(o_on), off(o);
-  for (int d = 0; d < 4; ++d)
-    for (int k = 0; k < 150; ++k) {
-      const double a = 2.5 * M_PI * k / 149.0, r = 1.0 + 0.05 * d;
-      const double x[4] = {r * std::cos(a), r * std::sin(a), r * std::cos(a) + 0.2 * d, r * std::sin(a)};
-      const double y[2] = {-r * std::sin(a), r * std::cos(a)};
-      ASSERT_EQ(on.insert(x, y, 10 + d), Status::kOk);
-      ASSERT_EQ(off.insert(x, y, 10 + d), Status::kOk);
-    }
+  teach_circles(on, off, 4);
   for (double a : {0.3, 1.7, 3.9, 5.2}) {
     const double q[4] = {std::cos(a), std::sin(a), std::cos(a) + 0.1, std::sin(a)};
     Prediction p1, p0;
@@ -972,22 +984,11 @@ TEST(ModelStableEnd, LeavesMotionThatDoesNotApproachItsGoalAlone) {
 // those moving with y (y_i . y > 0), s the local set's RMS spread there (the reference is computed
 // here from the stored rows): its speed along y stays, and the correction points toward p.
 TEST(ModelPathAttraction, PullsAcrossThePredictionTowardTheNearestPathAlongIt) {
-  Options o;
-  o.state_dim = 4;
-  o.output_dim = 2;
-  o.framings = {{0, 1}, {2, 3}};
-  o.num_neighbors = 300;
+  Options o = circles_options(300);
   Options o_on = o;
   o_on.path_attraction = true;
   Model on(o_on), off(o);
-  for (int d = 0; d < 8; ++d)
-    for (int k = 0; k < 150; ++k) {
-      const double a = 2.5 * M_PI * k / 149.0, r = (d < 4 ? 1.0 : 1.5) + 0.05 * (d % 4), s = d < 4 ? 1.0 : -1.0;
-      const double x[4] = {r * std::cos(a), s * r * std::sin(a), r * std::cos(a) + 0.2 * d, s * r * std::sin(a)};
-      const double y[2] = {-r * std::sin(a), s * r * std::cos(a)};
-      ASSERT_EQ(on.insert(x, y, 10 + d), Status::kOk);
-      ASSERT_EQ(off.insert(x, y, 10 + d), Status::kOk);
-    }
+  teach_circles(on, off, 8);
   int filtered = 0;  // framings where the 8 nearest local samples include one moving against y
   for (double a : {0.3, 1.7, 3.9}) {
     const double q[4] = {1.3 * std::cos(a), 1.3 * std::sin(a), 1.3 * std::cos(a) + 0.1, 1.3 * std::sin(a)};
