@@ -87,7 +87,7 @@ TEST_P(ModelAllocConditioning, PredictNeverAllocatesWithThreeFramings) {
   o.framings = {{0, 1, 6, 7}, {2, 3, 6, 7}, {4, 5, 6, 7}};
   o.num_neighbors = 200;
   o.num_components = 3;
-  o.stable_end = true;       // the arm's per-framing corrections (with kFramingOwnDims they act)
+  o.stable_end = true;  // the arm's per-framing corrections (with kFramingOwnDims they act)
   o.path_attraction = true;
   o.brute_force_tail = 500;  // leaves a tail after the last rebuild: both search paths run
   Model m(o);
