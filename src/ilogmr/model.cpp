@@ -461,11 +461,6 @@ class GoalCursor {
 
 }  // namespace
 
-// The stable end of framing f (Options::stable_end): over its local set, e_i = x_i - g_i in its
-// conditioning dimensions (g_i the newest visible sample of row i's demonstration) and y_i; where
-// the approach -e_i . y_i makes at least 90 % of sum |e_i . y_i|, rate = sum(-e_i . y_i) /
-// sum |e_i|^2, and the prediction y_f at x_q, with e = x_q - g_f (g_f the mean of the g_i), is
-// moved along e just enough that e . y_f <= -rate |e|^2.
 // Framing f's demonstrated path near x_q along y (its prediction), in the framing's own dimensions
 // (raw units): the mean of the kPathSamples local samples nearest x_q there among those moving with
 // y (y_i . y > 0; the smallest (distance, row) pairs: the local rows are in row order), and the local
@@ -535,6 +530,11 @@ void Model::Impl::path_attraction(int f, const double* xq, FramingResult& fr) co
   fr.path_attraction_rate = rate;
 }
 
+// The stable end of framing f (Options::stable_end): over its local set, e_i = x_i - g_i in its
+// conditioning dimensions (g_i the newest visible sample of row i's demonstration) and y_i; where
+// the approach -e_i . y_i makes at least 90 % of sum |e_i . y_i|, rate = sum(-e_i . y_i) /
+// sum |e_i|^2, and the prediction y_f at x_q, with e = x_q - g_f (g_f the mean of the g_i), is
+// moved along e just enough that e . y_f <= -rate |e|^2.
 void Model::Impl::stable_end(int f, const double* xq, FramingResult& fr) const {
   const std::size_t fu = ix(f);
   const int cnt = ws.knn_count[fu];

@@ -141,12 +141,7 @@ struct NeighborIndex::GateView {
   //! ContextGate::admits(row) from the row's framing coordinates x (the same values and sums).
   bool admits(const double* x, std::uint32_t row) const {
     if (!all_in) return gate.admits(row);
-    double s = 0.0;
-    for (int j = 0; j < gate.nd; ++j) {
-      const double d = x[pos[static_cast<std::size_t>(j)]] - gate.q[static_cast<std::size_t>(j)];
-      s += d * d;
-    }
-    return s <= gate.r2;
+    return gate.admits_values([this, x](int j) { return x[pos[static_cast<std::size_t>(j)]]; });
   }
   //! No row inside the box [lo, hi] (framing coordinates) is admitted: the gate's sum at the box
   //! point nearest its centre exceeds r2. Each term is at most a contained row's (the clamp lies

@@ -120,9 +120,14 @@ struct ContextGate {
   double r2 = 0.0;
   bool admits(std::uint32_t row) const {
     const double* r = store->row(row);
+    return admits_values([this, r](int j) { return r[dims[static_cast<std::size_t>(j)]]; });
+  }
+  //! The same test on the values value(j) of the context dimensions dims[j] (the same sums).
+  template <class Value>
+  bool admits_values(Value value) const {
     double s = 0.0;
     for (int j = 0; j < nd; ++j) {
-      const double d = r[dims[static_cast<std::size_t>(j)]] - q[static_cast<std::size_t>(j)];
+      const double d = value(j) - q[static_cast<std::size_t>(j)];
       s += d * d;
     }
     return s <= r2;
