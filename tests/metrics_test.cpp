@@ -259,6 +259,56 @@ TEST(Success, ShapeTaskInStartFrame) {
   EXPECT_GT(straight.error, 3 * good.error);
 }
 
+TEST(LastCycle, StartsAFullTurnBeforeTheEnd) {
+  // A 30-point approach, then 1.25 turns in 250 points: the last turn starts 50 points in.
+  m::Path p = line({0.3, 0.0}, {0.2, 0.0}, 30);
+  const m::Path turns = circle({0.0, 0.0}, 0.2, 0.0, 2.5 * kPi, 250);
+  p.insert(p.end(), turns.begin(), turns.end());
+  EXPECT_NEAR(static_cast<double>(m::last_cycle_start(p)), 30 + 50, 2.0);
+  // Less than a full turn: no cycle.
+  const m::Path arc = circle({0.0, 0.0}, 0.2, 0.0, 1.8 * kPi, 100);
+  EXPECT_EQ(m::last_cycle_start(arc), arc.size());
+  EXPECT_EQ(m::last_cycle_start(line({0, 0}, {1, 0}, 50)), 50u);
+}
+
+TEST(LastCycle, ContinuingACircleDrawsMoreOfIt) {
+  const m::Path p = circle({0.1, 0.0}, 0.2, 0.0, 2.5 * kPi, 251);  // 0.01 turn per step
+  const m::Path more = m::continue_cycle(p, m::last_cycle_start(p), 401);
+  const m::Path want = circle({0.1, 0.0}, 0.2, 0.0, 4.0 * kPi, 401);
+  ASSERT_EQ(more.size(), 401u);
+  for (std::size_t i = 0; i < want.size(); ++i) {
+    EXPECT_NEAR(more[i][0], want[i][0], 1e-3) << i;
+    EXPECT_NEAR(more[i][1], want[i][1], 1e-3) << i;
+  }
+  EXPECT_EQ(m::continue_cycle(p, p.size(), 401).size(), p.size());  // no cycle: unchanged
+}
+
+TEST(Success, CyclicTaskMeetsTheContinuedCycle) {
+  // Task 4 (robot frame): demonstrations of 1.2 turns around the centre; a reproduction runs 1.5
+  // turns at the same speed, as one 1.25x the demonstrations' duration does.
+  const m::Point c{0.0, 0.75}, obj{0.3, 0.45};
+  std::vector<m::Trajectory> demos;
+  for (int k = 0; k < 4; ++k) {
+    const double r = 0.17 + 0.004 * (k - 1.5);
+    const m::Path p = circle(c, r, -0.5 * kPi, -0.5 * kPi + 2.4 * kPi, 241);
+    demos.push_back(traj(p, p.front(), obj));
+  }
+  const m::TaskReference ref = m::make_reference(4, demos);
+  const m::Path going_on = circle(c, 0.17, -0.5 * kPi, -0.5 * kPi + 3.0 * kPi, 301);
+  m::Path stopping = circle(c, 0.17, -0.5 * kPi, -0.5 * kPi + 2.4 * kPi, 241);
+  stopping.resize(301, stopping.back());
+  const m::Evaluation on = m::evaluate(ref, traj(going_on, going_on.front(), obj));
+  const m::Evaluation stop = m::evaluate(ref, traj(stopping, stopping.front(), obj));
+  EXPECT_LT(on.error, 0.01);
+  EXPECT_GT(stop.error, 2.0 * on.error);
+  // Against the demonstrations as they end, the reproduction that goes on would score worse.
+  const double uncontinued = m::dtw_mean_distance(m::decimate(going_on, 200), ref.demos[0]) / ref.size;
+  EXPECT_GT(uncontinued, 2.0 * on.error);
+  // A task that is not cyclic (2, the S) is compared with its demonstrations as they are.
+  EXPECT_FALSE(m::is_cyclic(2));
+  EXPECT_TRUE(m::make_reference(2, demos).full_demos.empty());
+}
+
 TEST(Reference, Errors) {
   EXPECT_THROW(m::make_reference(2, {}), std::invalid_argument);
   const m::Point p{0.1, 0.1};

@@ -22,6 +22,18 @@ double quantile_sorted(const std::vector<double>& v, double q) {
   return v[lo] * (1.0 - frac) + v[hi] * frac;
 }
 
+// Demonstration k of ref as a reproduction is compared with it: decimated, and for a cyclic task
+// continued by its own last cycle when it is shorter than the reproduction (at its own rate).
+Path reference_path(const TaskReference& ref, std::size_t k, const Trajectory& repro, const Criteria& criteria) {
+  if (k >= ref.full_demos.size() || repro.t.size() != repro.hand.size() || repro.t.empty()) return ref.demos[k];
+  const Path& full = ref.full_demos[k];
+  const double duration = repro.t.back() - repro.t.front(), own = ref.demo_durations[k];
+  if (!(own > 0.0) || duration <= own || full.size() < 2) return ref.demos[k];
+  const double dt = own / static_cast<double>(full.size() - 1);
+  const auto points = static_cast<std::size_t>(std::lround(duration / dt)) + 1;
+  return decimate(continue_cycle(full, ref.cycle_starts[k], points), criteria.dtw_points);
+}
+
 }  // namespace
 
 const char* to_string(Frame f) {
@@ -138,6 +150,37 @@ Frame relevant_frame(int task) {
   }
 }
 
+bool is_cyclic(int task) { return task == 3 || task == 4 || task == 5; }
+
+std::size_t last_cycle_start(const Path& p) {
+  if (p.size() < 3) return p.size();
+  Point c{0.0, 0.0};
+  for (const Point& q : p) c = {c[0] + q[0], c[1] + q[1]};
+  c = {c[0] / static_cast<double>(p.size()), c[1] / static_cast<double>(p.size())};
+  double swept = 0.0;
+  for (std::size_t j = p.size() - 1; j > 0; --j) {
+    double d = std::atan2(p[j][1] - c[1], p[j][0] - c[0]) - std::atan2(p[j - 1][1] - c[1], p[j - 1][0] - c[0]);
+    while (d > kPi) d -= 2.0 * kPi;
+    while (d < -kPi) d += 2.0 * kPi;
+    swept += d;
+    if (std::fabs(swept) >= 2.0 * kPi) return j - 1;
+  }
+  return p.size();
+}
+
+Path continue_cycle(const Path& p, std::size_t cycle_start, std::size_t points) {
+  Path out = p;
+  if (p.empty() || cycle_start + 1 >= p.size()) return out;
+  out.reserve(std::max(points, p.size()));
+  while (out.size() < points) {
+    for (std::size_t j = cycle_start + 1; j < p.size() && out.size() < points; ++j) {
+      const Point& last = out.back();
+      out.push_back({last[0] + p[j][0] - p[j - 1][0], last[1] + p[j][1] - p[j - 1][1]});
+    }
+  }
+  return out;
+}
+
 const char* task_name(int task) {
   switch (task) {
     case 1: return "reach the object";
@@ -162,6 +205,11 @@ TaskReference make_reference(int task, const std::vector<Trajectory>& demos, con
     const Path in_frame = to_frame(d, ref.frame);
     ref.size += extent(in_frame) / n;
     ref.demos.push_back(decimate(in_frame, criteria.dtw_points));
+    if (is_cyclic(task)) {
+      ref.cycle_starts.push_back(last_cycle_start(in_frame));
+      ref.demo_durations.push_back(d.t.size() == d.hand.size() ? d.t.back() - d.t.front() : 0.0);
+      ref.full_demos.push_back(in_frame);
+    }
     const Path rel_obj = to_frame(d, Frame::kObject);
     ref.reach_size += std::hypot(rel_obj.front()[0], rel_obj.front()[1]) / n;
     ref.demo_final_distance += std::hypot(rel_obj.back()[0], rel_obj.back()[1]) / n;
@@ -181,7 +229,7 @@ Evaluation evaluate(const TaskReference& ref, const Trajectory& repro, const Cri
   const Path in_frame = decimate(to_frame(repro, ref.frame), criteria.dtw_points);
   double best = std::numeric_limits<double>::infinity();
   for (std::size_t k = 0; k < ref.demos.size(); ++k) {
-    const double d = dtw_mean_distance(in_frame, ref.demos[k]);
+    const double d = dtw_mean_distance(in_frame, reference_path(ref, k, repro, criteria));
     if (d < best) {
       best = d;
       ev.nearest_demo = static_cast<int>(k);

@@ -57,6 +57,19 @@ enum class Task : int { kReach = 1, kDrawS = 2, kEncircle = 3, kSquare = 4 };
 //! 2, robot for 4.
 Frame relevant_frame(int task);
 const char* task_name(int task);
+//! Whether the task repeats a cycle until the episode ends (3 encircle, 4 square, 5 loop). Its
+//! demonstrations are continued by their own last cycle before they are compared with a
+//! reproduction that runs longer than they do (see evaluate).
+bool is_cyclic(int task);
+
+//! Index where p's last full turn around its centroid begins: walking back from the end, the
+//! first index at which the angle swept around the centroid reaches 2 pi. p.size() when p makes
+//! no full turn.
+std::size_t last_cycle_start(const Path& p);
+//! p followed by copies of its last cycle p[cycle_start..] (each copy starting where the path
+//! so far ends) up to `points` points; p itself when it has that many or cycle_start is not a
+//! cycle's start (>= p.size() - 1).
+Path continue_cycle(const Path& p, std::size_t cycle_start, std::size_t points);
 
 //! Thresholds of the success criteria (all relative to the demonstrations' size).
 struct Criteria {
@@ -80,6 +93,11 @@ struct TaskReference {
   int task = 0;                      //!< [-] 1..6
   Frame frame = Frame::kStart;       //!< [-] relevant frame
   std::vector<Path> demos;           //!< [m] demonstrations in `frame`, decimated
+  //! Cyclic tasks only: each demonstration in `frame` at full rate, its duration [s] and the
+  //! start of its last cycle (last_cycle_start), to continue it as long as a reproduction.
+  std::vector<Path> full_demos;
+  std::vector<double> demo_durations;
+  std::vector<std::size_t> cycle_starts;
   double size = 0.0;                 //!< [m] mean bounding-box diagonal of the demos in `frame`
   double reach_size = 0.0;           //!< [m] mean initial hand-object distance (task 1)
   double demo_final_distance = 0.0;  //!< [m] mean final hand-object distance of the demos
@@ -95,7 +113,10 @@ TaskReference make_reference(int task, const std::vector<Trajectory>& demos, con
 //! The evaluation of one reproduction.
 struct Evaluation {
   //! [-] normalised DTW distance to the nearest demonstration in the relevant frame:
-  //! dtw_mean_distance / reference size. The error used for all ratios and comparisons.
+  //! dtw_mean_distance / reference size. The error used for all ratios and comparisons. For a
+  //! cyclic task (is_cyclic) each demonstration shorter than the reproduction is first continued
+  //! by its own last cycle to the reproduction's duration: the reproduction's part past the
+  //! demonstration's end meets more of the demonstrated cycle, not the demonstration's end point.
   double error = 0.0;
   bool success = false;             //!< the task's success criterion (see Criteria)
   double final_distance = 0.0;      //!< [m] final hand-object distance
