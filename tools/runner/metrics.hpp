@@ -90,9 +90,9 @@ struct Criteria {
 //! What the demonstrations of one task define: its frame, its demonstrations in that frame and
 //! the sizes used to normalise. Built from the task's demonstrations only.
 struct TaskReference {
-  int task = 0;                      //!< [-] 1..6
-  Frame frame = Frame::kStart;       //!< [-] relevant frame
-  std::vector<Path> demos;           //!< [m] demonstrations in `frame`, decimated
+  int task = 0;                 //!< [-] 1..6
+  Frame frame = Frame::kStart;  //!< [-] relevant frame
+  std::vector<Path> demos;      //!< [m] demonstrations in `frame`, decimated
   //! Cyclic tasks only: each demonstration in `frame` at full rate, its duration [s] and the
   //! start of its last cycle (last_cycle_start), to continue it as long as a reproduction.
   std::vector<Path> full_demos;
