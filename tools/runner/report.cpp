@@ -72,7 +72,8 @@ Json criteria_json(const mt::Criteria& c) {
   return Json::object()
       .set("error",
            "DTW mean point distance to the nearest demonstration of the task, in the task's frame, / "
-           "the demonstrations' mean bounding-box diagonal in that frame")
+           "the demonstrations' mean bounding-box diagonal in that frame; a cyclic task's (3, 4, 5) "
+           "demonstrations continued by their own last cycle to the reproduction's duration")
       .set("task1", "final hand-object distance <= " + fmt("%.2f", c.reach_tolerance) +
                         " x mean initial hand-object distance of the demonstrations")
       .set("task2_task4", "error <= " + fmt("%.2f", c.shape_tolerance))
@@ -215,7 +216,8 @@ void md_header(std::ostream& md, const ExperimentRecord& rec) {
   md << "\n\n";
   const mt::Criteria& k = c.criteria;
   md << "Error: DTW distance to the nearest demonstration in the task's frame, normalised by the demonstrations' size "
-        "(bounding-box diagonal). Success: task 1 final hand-object distance <= "
+        "(bounding-box diagonal); the demonstrations of tasks 3, 4 and 5 continued by their own last cycle to the "
+        "reproduction's duration. Success: task 1 final hand-object distance <= "
      << fmt("%.2f", k.reach_tolerance)
      << " x demonstrated reach; tasks 2, 4 error <= " << fmt("%.2f", k.shape_tolerance)
      << "; task 3 >= " << fmt("%.0f", degrees(k.encircle_min_angle)) << " deg around the object at a radius within "
