@@ -990,8 +990,10 @@ TEST(ModelPathAttraction, PullsAcrossThePredictionTowardTheNearestPathAlongIt) {
   Model on(o_on), off(o);
   teach_circles(on, off, 8);
   int filtered = 0;  // framings where the 8 nearest local samples include one moving against y
-  for (double a : {0.3, 1.7, 3.9}) {
-    const double q[4] = {1.3 * std::cos(a), 1.3 * std::sin(a), 1.3 * std::cos(a) + 0.1, 1.3 * std::sin(a)};
+  int capped = 0;    // framings whose offset across y exceeds the local spread
+  for (double a : {0.3, 1.7, 3.9, 5.0}) {
+    const double rq = a < 5.0 ? 1.3 : 3.0;  // the last query far outside every circle
+    const double q[4] = {rq * std::cos(a), rq * std::sin(a), rq * std::cos(a) + 0.1, rq * std::sin(a)};
     Prediction p1, p0;
     ASSERT_EQ(on.predict(q, p1), Status::kOk);
     ASSERT_EQ(off.predict(q, p0), Status::kOk);
@@ -1026,9 +1028,12 @@ TEST(ModelPathAttraction, PullsAcrossThePredictionTowardTheNearestPathAlongIt) {
       }
       const double spread = std::sqrt(sq[0] - mean[0] * mean[0] + sq[1] - mean[1] * mean[1]);
       const double* y1 = p1.framings[f].prediction.data();
-      const double yy = y0[0] * y0[0] + y0[1] * y0[1], rate = std::sqrt(yy) / spread;
+      const double yy = y0[0] * y0[0] + y0[1] * y0[1];
       const double e[2] = {q[2 * f] - pnt[0], q[2 * f + 1] - pnt[1]};
       const double ey = e[0] * y0[0] + e[1] * y0[1];
+      const double across = std::hypot(e[0] - ey / yy * y0[0], e[1] - ey / yy * y0[1]);
+      const double rate = std::sqrt(yy) / std::max(spread, across);  // the pull stays |y| past s
+      capped += across > spread ? 1 : 0;
       EXPECT_NEAR(p1.framings[f].path_attraction_rate, rate, 1e-9 * rate);
       for (int i = 0; i < 2; ++i) EXPECT_NEAR(y1[i], y0[i] - rate * (e[i] - ey / yy * y0[i]), 1e-9);
       EXPECT_NEAR((y1[0] - y0[0]) * y0[0] + (y1[1] - y0[1]) * y0[1], 0.0, 1e-9) << "the speed along y stays";
@@ -1037,6 +1042,8 @@ TEST(ModelPathAttraction, PullsAcrossThePredictionTowardTheNearestPathAlongIt) {
     }
   }
   EXPECT_GT(filtered, 0) << "the scene must put a pass the other way among the nearest samples";
+  EXPECT_GT(capped, 0) << "the far query must be farther off the path than the local spread";
+  EXPECT_LT(capped, 8) << "the near queries must lie within it";
 }
 
 // A framing whose GMR conditions on more dimensions than the outputs (a lone framing of all four)

@@ -525,8 +525,16 @@ void Model::Impl::path_attraction(int f, const double* xq, FramingResult& fr) co
     ey += e[ix(r)] * fr.prediction[ix(r)];
   }
   if (!(yy > 0.0) || !std::isfinite(yy)) return;
-  const double rate = std::sqrt(yy) / spread;
-  for (int r = 0; r < od; ++r) fr.prediction[ix(r)] -= rate * (e[ix(r)] - ey / yy * fr.prediction[ix(r)]);
+  double across = 0.0;  // |e - (e . u) u|
+  for (int r = 0; r < od; ++r) {
+    e[ix(r)] -= ey / yy * fr.prediction[ix(r)];
+    across += e[ix(r)] * e[ix(r)];
+  }
+  across = std::sqrt(across);
+  // (|y| / s) per unit offset, up to an offset of one spread: beyond the local set's extent the
+  // pull stays |y| (the framing's local model is not beside this path any more).
+  const double rate = std::sqrt(yy) / std::max(spread, across);
+  for (int r = 0; r < od; ++r) fr.prediction[ix(r)] -= rate * e[ix(r)];
   fr.path_attraction_rate = rate;
 }
 

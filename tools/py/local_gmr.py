@@ -459,7 +459,7 @@ class ExactModel:
     def _path_attraction(self, own, rows, y):
         """Options::path_attraction: p = the mean of the 8 local rows nearest x_q in the own dims (raw;
         the smallest (distance, row) pairs) among those moving with y (y_i . y > 0), s = the local
-        rows' RMS spread there; y minus (|y| / s) times the part of e = x_q - p across y."""
+        rows' RMS spread there; y minus (|y| / max(s, |c|)) times c, the part of e = x_q - p across y."""
         X = self.train[rows][:, own]
         with_y = np.flatnonzero(self.train[rows, self.sd:] @ y > 0)
         if len(with_y) < 8:
@@ -471,7 +471,8 @@ class ExactModel:
         if not (s > 0 and np.isfinite(s) and yy > 0 and np.isfinite(yy)):
             return y
         e = self._xq[own] - p
-        return y - np.sqrt(yy) / s * (e - (e @ y) / yy * y)
+        c = e - (e @ y) / yy * y
+        return y - np.sqrt(yy) / max(s, np.sqrt(c @ c)) * c  # the pull stays |y| past one spread
 
     def _stable_end(self, own, rows, y):
         """Options::stable_end: where >= 90 % of sum |e_i . y_i| (e_i = x_i - its demonstration's
