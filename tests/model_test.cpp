@@ -978,11 +978,12 @@ TEST(ModelStableEnd, LeavesMotionThatDoesNotApproachItsGoalAlone) {
 }
 
 // Options::path_attraction on circling demonstrations, queried off their path: counter-clockwise
-// circles of radii 1.0-1.15 and clockwise ones of radii 1.5-1.65 (a pass the other way), the query
-// at radius 1.3. Each framing's prediction y loses (|y| / s) times the part across y of
-// e = x_q - p, p the mean of the 8 local samples nearest x_q in the framing's own dimensions among
-// those moving with y (y_i . y > 0), s the local set's RMS spread there (the reference is computed
-// here from the stored rows): its speed along y stays, and the correction points toward p.
+// circles of radii 1.0-1.15 and clockwise ones of radii 1.5-1.65 (a pass the other way), queries
+// at radius 1.3 and one at 3.0. Each framing's prediction y loses (|y| / max(s, |c|)) times c, the
+// part across y of e = x_q - p, p the mean of the 8 local samples nearest x_q in the framing's own
+// dimensions among those moving with y (y_i . y > 0), s the local set's RMS spread there (the
+// reference is computed here from the stored rows): its speed along y stays, the correction points
+// toward p, and past one spread of offset (the far query) it stays |y|.
 TEST(ModelPathAttraction, PullsAcrossThePredictionTowardTheNearestPathAlongIt) {
   Options o = circles_options(300);
   Options o_on = o;
