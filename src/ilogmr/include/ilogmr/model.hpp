@@ -38,8 +38,8 @@ struct FramingResult {
   double weight = 0.0;  //!< [-] normalised w_f / sum(w) (1 for a lone framing)
   //! [1/s] the approach rate the stable end enforced on prediction (Options::stable_end); 0: none.
   double stable_end_rate = 0.0;
-  //! [1/s] the rate |y_f| / s_f of the path attraction applied to prediction (Options::path_attraction);
-  //! 0: none.
+  //! [1/s] the rate |y_f| / max(s_f, |c|) of the path attraction applied to prediction
+  //! (Options::path_attraction); 0: none.
   double path_attraction_rate = 0.0;
   int neighbors = 0;          //!< [-] points in the local set (min(N, size))
   int em_iterations = 0;      //!< [-] EM iterations run

@@ -105,10 +105,10 @@ struct Options {
   bool stable_end = false;
   //! Path attraction: each framing's prediction y_f is pulled, across its own direction, toward the
   //! demonstrated path near x_q (the mean p of the 8 local samples nearest x_q in the framing's own
-  //! dimensions among those moving with y_f, y_i . y_f > 0): y_f -= (|y_f| / s_f) (e - (e . u) u),
-  //! e = x_q - p, u = y_f / |y_f|, s_f the local
-  //! set's RMS spread in those dimensions, so an offset from the path is taken back within about
-  //! one local-set extent of travel. The framings of stable_end (y the rate of the framing's own
+  //! dimensions among those moving with y_f, y_i . y_f > 0): y_f -= (|y_f| / max(s_f, |c|)) c,
+  //! c = e - (e . u) u, e = x_q - p, u = y_f / |y_f|, s_f the local set's RMS spread in those
+  //! dimensions, so an offset from the path is taken back within about one local-set extent of
+  //! travel, and past one spread the pull stays |y_f|. The framings of stable_end (y the rate of the framing's own
   //! dimensions), applied before it. Default false; the arm's (arm::model_options) and task
   //! spaces' true.
   //! DEVIATION from the paper, see src/ilogmr/README.md#path-attraction
