@@ -54,7 +54,8 @@ void add_model_flags(CLI::App& app, Options& o) {
       ->default_str(o.stable_end ? "true" : "false");
   app.add_flag("--path-attraction,!--no-path-attraction", o.path_attraction,
                "Pull each framing's prediction, across its direction, toward the demonstrated path near the query "
-               "(the mean of its 8 nearest local samples moving the same way) at |y_f| / the local set's spread "
+               "(the mean of its 8 nearest local samples moving the same way) at |y_f| / the local set's spread, "
+               "at most |y_f| "
                "(--no-path-attraction: "
                "the paper's GMR alone)")
       ->default_str(o.path_attraction ? "true" : "false");
