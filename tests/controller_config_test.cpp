@@ -52,6 +52,7 @@ std::vector<std::string> differing_fields(const ilogmr::Options& a, const ilogmr
   check(a.warm_start == b.warm_start, "warm_start");
   check(a.stable_end == b.stable_end, "stable_end");
   check(a.path_attraction == b.path_attraction, "path_attraction");
+  check(a.local_speed_cap == b.local_speed_cap, "local_speed_cap");
   check(a.capacity == b.capacity, "capacity");
   return d;
 }
@@ -89,6 +90,7 @@ TEST(ControllerConfig, EachModelKeySetsItsOptionsField) {
       {"num-components = 2", [](ilogmr::Options& o) { o.num_components = 2; }},
       {"stable-end = false", [](ilogmr::Options& o) { o.stable_end = false; }},
       {"path-attraction = false", [](ilogmr::Options& o) { o.path_attraction = false; }},
+      {"local-speed-cap = false", [](ilogmr::Options& o) { o.local_speed_cap = false; }},
       {"covariance-regularization = 0.002", [](ilogmr::Options& o) { o.covariance_regularization = 0.002; }},
       {"conditioning = \"all\"", [](ilogmr::Options& o) { o.conditioning = ilogmr::Conditioning::kAllDims; }},
       {"framing-error-memory = 0", [](ilogmr::Options& o) { o.framing_error_memory = 0; }},

@@ -89,6 +89,7 @@ TEST_P(ModelAllocConditioning, PredictNeverAllocatesWithThreeFramings) {
   o.num_components = 3;
   o.stable_end = true;  // the arm's per-framing corrections (with kFramingOwnDims they act)
   o.path_attraction = true;
+  o.local_speed_cap = true;
   o.brute_force_tail = 500;  // leaves a tail after the last rebuild: both search paths run
   Model m(o);
   fill_arm(m, 20, 300, 1);

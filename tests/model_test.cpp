@@ -865,25 +865,37 @@ TEST(ModelGoal, SpreadMatchesAReferenceAndScalesTheWeights) {
   ASSERT_EQ(off.predict(q, b), Status::kOk);
   std::array<double, 6> mean{}, sd{};
   on.statistics(mean.data(), sd.data());
-  std::array<double, 2> s{};
-  for (int f = 0; f < 2; ++f) {  // reference: the local rows, their demonstrations' last samples
+  // Reference: the local rows of both framings pooled (a row in both counts twice), their
+  // demonstrations' last samples, the spread of those goals in each framing's coordinates.
+  std::vector<std::size_t> pooled, own_b;
+  for (int f = 0; f < 2; ++f) {
     std::vector<std::size_t> rows(120);
-    const int n = on.neighbors(q, f, rows.data(), nullptr, 120);
-    ASSERT_EQ(n, 120);
+    ASSERT_EQ(on.neighbors(q, f, rows.data(), nullptr, 120), 120);
+    pooled.insert(pooled.end(), rows.begin(), rows.end());
+    if (f == 1) own_b = rows;
+  }
+  const auto spread = [&](const std::vector<std::size_t>& rows, int f) {
     double m0 = 0, m1 = 0, ss = 0;
     std::vector<std::array<double, 2>> goals;
-    for (int j = 0; j < n; ++j) {
-      const std::size_t d = rows[j] / GoalScene::kSteps, last = (d + 1) * GoalScene::kSteps - 1;
+    for (std::size_t r : rows) {
+      const std::size_t d = r / GoalScene::kSteps, last = (d + 1) * GoalScene::kSteps - 1;
       double x[4];
-      ASSERT_TRUE(on.sample(last, x, nullptr));
+      EXPECT_TRUE(on.sample(last, x, nullptr));
       goals.push_back({x[2 * f] / sd[2 * f], x[2 * f + 1] / sd[2 * f + 1]});
-      m0 += goals.back()[0] / n;
-      m1 += goals.back()[1] / n;
+      m0 += goals.back()[0] / double(rows.size());
+      m1 += goals.back()[1] / double(rows.size());
     }
     for (const auto& e : goals) ss += (e[0] - m0) * (e[0] - m0) + (e[1] - m1) * (e[1] - m1);
-    s[f] = std::sqrt(ss / n);
+    return std::sqrt(ss / double(rows.size()));
+  };
+  std::array<double, 2> s{};
+  for (int f = 0; f < 2; ++f) {
+    s[f] = spread(pooled, f);
     EXPECT_NEAR(a.framings[f].goal_spread, s[f], 1e-9 * (1 + s[f])) << "framing " << f;
   }
+  // Judged on its own local set alone, B would look more consistent than on the pooled
+  // demonstrations: the scene tells the two estimates apart.
+  EXPECT_LT(spread(own_b, 1), 0.9 * s[1]);
   EXPECT_LT(s[0], 1e-9) << "the demonstrations end together in A";
   EXPECT_GT(s[1], 0.1) << "and apart in B";
   const double floor = g.options(true).framing_goal_floor;
@@ -1070,6 +1082,44 @@ TEST(ModelPathAttraction, LeavesAFramingOfOtherDimensionsAlone) {
   EXPECT_EQ(p1.mean[0], p0.mean[0]);
   EXPECT_EQ(p1.mean[1], p0.mean[1]);
   EXPECT_EQ(p1.framings[0].path_attraction_rate, 0.0);
+}
+
+// Options::local_speed_cap on a field that speeds up along a line, y = (1 + 2 x0, 0) for x0 in
+// [0, 1]: a linear regression asked at x0 = 5 extrapolates to 11, the cap holds it at the fastest
+// local sample; at x0 = 0.5 the prediction is slower than that and left alone, bit for bit.
+TEST(ModelLocalSpeedCap, HoldsAnExtrapolationToTheFastestLocalSample) {
+  Options o;
+  o.state_dim = 2;
+  o.output_dim = 2;
+  o.num_neighbors = 100;
+  o.num_components = 1;
+  Options o_on = o;
+  o_on.local_speed_cap = true;
+  Model on(o_on), off(o);
+  for (int k = 0; k < 300; ++k) {
+    const double x0 = k / 299.0, x[2] = {x0, 0.01 * std::sin(7.0 * k)}, y[2] = {1.0 + 2.0 * x0, 0.0};
+    ASSERT_EQ(on.insert(x, y, 1), Status::kOk);
+    ASSERT_EQ(off.insert(x, y, 1), Status::kOk);
+  }
+  const double far[2] = {5.0, 0.0}, near[2] = {0.5, 0.0};
+  Prediction p1, p0;
+  ASSERT_EQ(on.predict(far, p1), Status::kOk);
+  ASSERT_EQ(off.predict(far, p0), Status::kOk);
+  std::vector<std::size_t> rows(100);
+  ASSERT_EQ(on.neighbors(far, 0, rows.data(), nullptr, 100), 100);
+  double top = 0.0;
+  for (std::size_t r : rows) {
+    double x[2], y[2];
+    ASSERT_TRUE(on.sample(r, x, y));
+    top = std::max(top, std::hypot(y[0], y[1]));
+  }
+  EXPECT_GT(std::hypot(p0.mean[0], p0.mean[1]), 2.0 * top) << "without the cap the regression extrapolates";
+  EXPECT_NEAR(std::hypot(p1.mean[0], p1.mean[1]), top, 1e-9 * top);
+  EXPECT_NEAR(p1.mean[1] / p1.mean[0], p0.mean[1] / p0.mean[0], 1e-9) << "the direction is kept";
+  ASSERT_EQ(on.predict(near, p1), Status::kOk);
+  ASSERT_EQ(off.predict(near, p0), Status::kOk);
+  EXPECT_EQ(p1.mean[0], p0.mean[0]);
+  EXPECT_EQ(p1.mean[1], p0.mean[1]);
 }
 
 TEST(ModelGoal, FloorMustBePositive) {

@@ -42,8 +42,8 @@ void add_model_flags(CLI::App& app, Options& o) {
                  "w_f = (1 / (0.001 + E_f))^power (1: the paper's formula; 0: every framing weighs the same)")
       ->capture_default_str();
   app.add_flag("--goal-consistency,!--no-goal-consistency", o.goal_consistency,
-               "Weigh each framing also by how alike its local demonstrations end in it: w_f x (1 / (floor + "
-               "goal spread))^2 (--no-goal-consistency: the paper's E_f alone)")
+               "Weigh each framing also by how alike the local demonstrations (of every framing's local set) end in "
+               "it: w_f x (1 / (floor + goal spread))^2 (--no-goal-consistency: the paper's E_f alone)")
       ->default_str(o.goal_consistency ? "true" : "false");
   app.add_option("--framing-goal-floor", o.framing_goal_floor,
                  "Floor of the goal spread [standardized units]: goals closer than this count as one")
@@ -59,6 +59,10 @@ void add_model_flags(CLI::App& app, Options& o) {
                "(--no-path-attraction: "
                "the paper's GMR alone)")
       ->default_str(o.path_attraction ? "true" : "false");
+  app.add_flag("--local-speed-cap,!--no-local-speed-cap", o.local_speed_cap,
+               "Scale each framing's prediction down to the largest speed of its local samples where it is faster "
+               "(--no-local-speed-cap: the paper's GMR alone)")
+      ->default_str(o.local_speed_cap ? "true" : "false");
   app.add_option("--context-radius", o.context_radius,
                  "Local sets only from samples whose context (the dimensions in every framing; the arm: the "
                  "object) lies within this distance of the query's [raw units]; 0: off (the paper)")

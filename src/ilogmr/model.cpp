@@ -47,7 +47,8 @@ Workspace::Workspace(const Options& o, int num_framings)
       target(ix(o.output_dim) * ix(o.num_neighbors)),
       em(joint_dim, o.num_neighbors, o.num_components),
       gmr(joint_dim, o.num_neighbors, o.num_components),
-      framing(ix(num_framings)) {
+      framing(ix(num_framings)),
+      local_demos(ix(num_framings) * ix(o.num_neighbors)) {
   for (auto& f : framing) f.gmm.resize(joint_dim, o.num_components);
 }
 
@@ -189,8 +190,10 @@ struct Model::Impl {
   void stable_end(int f, const double* xq, FramingResult& fr) const;
   bool nearest_path_point(int f, const double* xq, const double* y, double* point, double& spread) const;
   void path_attraction(int f, const double* xq, FramingResult& fr) const;
-  bool goal_spread(int f, double& spread) const;
-  void apply_goal_consistency(Prediction& out) const;
+  int pool_local_demos(const Prediction& out);
+  void speed_cap(int f, FramingResult& fr) const;
+  double goal_spread(int f, int num_demos) const;
+  void apply_goal_consistency(Prediction& out);
   Status blend(Prediction& out) const;
 
   Options opt;
@@ -231,6 +234,7 @@ Status Model::Impl::predict(const double* xq, int only, Prediction& out) {
       if (!fit_and_regress(f, fr)) continue;
       if (opt.path_attraction) path_attraction(f, xq, fr);
       if (opt.stable_end) stable_end(f, xq, fr);
+      if (opt.local_speed_cap) speed_cap(f, fr);
       if (!q.want_error)
         fr.error = -1.0;
       else if (!framing_error(f, q, fr))
@@ -388,6 +392,27 @@ bool Model::Impl::fit_and_regress(int f, FramingResult& fr) {
     fr.prediction[ix(i)] = ws.stats.mean[u] + ws.stats.scale[u] * ym[ix(i)];
   }
   return true;
+}
+
+// Options::local_speed_cap: framing f's prediction scaled down, where needed, to the largest
+// output norm of its local samples (raw units).
+void Model::Impl::speed_cap(int f, FramingResult& fr) const {
+  const std::size_t fu = ix(f);
+  const int cnt = ws.knn_count[fu];
+  const std::uint32_t* rows = ws.knn_index.data() + fu * ix(opt.num_neighbors);
+  double mx = 0.0;
+  for (int j = 0; j < cnt; ++j) {
+    const double* row = store.row(rows[j]);
+    double s2 = 0.0;
+    for (int i = 0; i < od; ++i) s2 += row[sd + i] * row[sd + i];
+    mx = std::max(mx, s2);
+  }
+  double p2 = 0.0;
+  for (int i = 0; i < od; ++i) p2 += fr.prediction[ix(i)] * fr.prediction[ix(i)];
+  if (p2 > mx && p2 > 0.0) {
+    const double k = std::sqrt(mx / p2);
+    for (int i = 0; i < od; ++i) fr.prediction[ix(i)] *= k;
+  }
 }
 
 // Step vi, E_f: the mean training angle error of framing f's GMR on its own local set, with the
@@ -585,51 +610,77 @@ void Model::Impl::stable_end(int f, const double* xq, FramingResult& fr) const {
   fr.stable_end_rate = rate;
 }
 
-// s_f of framing f: the RMS spread, in its conditioning dimensions (standardized), of the goals of
-// its local points' demonstrations (the newest sample of each point's demonstration that this
-// prediction sees), each point counting once. False when the local set holds one demonstration.
-bool Model::Impl::goal_spread(int f, double& spread) const {
-  const std::size_t fu = ix(f);
-  const int cnt = ws.knn_count[fu];
-  const std::uint32_t* rows = ws.knn_index.data() + fu * ix(opt.num_neighbors);
-  const int* pf = perm[fu].data();
-  const int nd = dx[fu];
-  if (cnt < 2) return false;
-  bool several = false;
-  std::array<double, kMaxStateDim> mean{}, gs{};
-  GoalCursor goals(store, demos, ws.stats.count);
-  const auto standardized_goal = [&](std::uint32_t row) {  // into gs, once per run of one demonstration
-    bool changed = false;
-    const double* g = goals.goal(row, changed);
-    if (changed)
-      for (int r = 0; r < nd; ++r) gs[ix(r)] = g[pf[r]] / ws.stats.scale[ix(pf[r])];
-  };
-  for (int j = 0; j < cnt; ++j) {
-    several = several || demos.slot(rows[j]) != demos.slot(rows[0]);
-    standardized_goal(rows[j]);
-    for (int r = 0; r < nd; ++r) mean[ix(r)] += gs[ix(r)];
-  }
-  if (!several) return false;
-  for (int r = 0; r < nd; ++r) mean[ix(r)] /= cnt;
-  double ss = 0.0;
-  for (int j = 0; j < cnt; ++j) {
-    standardized_goal(rows[j]);
-    for (int r = 0; r < nd; ++r) {
-      const double d = gs[ix(r)] - mean[ix(r)];
-      ss += d * d;
+// The demonstrations that the usable framings' local sets draw from, pooled: into the first
+// entries of ws.local_demos, each distinct demonstration once with its goal row (the newest sample
+// of it that this prediction sees) and its local points summed over the framings. Returns how
+// many. Each local set is in store order, so its rows come in runs of one demonstration: the runs
+// are sorted by slot (no allocation) and merged.
+int Model::Impl::pool_local_demos(const Prediction& out) {
+  auto* e = ws.local_demos.data();
+  std::size_t n = 0;
+  for (int f = 0; f < nf; ++f) {
+    if (!out.framings[ix(f)].ok) continue;
+    const std::uint32_t* rows = ws.knn_index.data() + ix(f) * ix(opt.num_neighbors);
+    for (int j = 0; j < ws.knn_count[ix(f)]; ++j) {
+      const std::uint32_t slot = demos.slot(rows[j]);
+      if (n > 0 && e[n - 1].slot == slot)
+        ++e[n - 1].count;
+      else
+        e[n++] = {slot, rows[j], 1};
     }
   }
-  spread = std::sqrt(ss / cnt);
-  return std::isfinite(spread);
+  std::sort(e, e + n, [](const Workspace::LocalDemo& a, const Workspace::LocalDemo& b) { return a.slot < b.slot; });
+  std::size_t d = 0;
+  for (std::size_t j = 0; j < n; ++j) {
+    if (d > 0 && e[d - 1].slot == e[j].slot)
+      e[d - 1].count += e[j].count;
+    else
+      e[d++] = e[j];
+  }
+  for (std::size_t k = 0; k < d; ++k) e[k].row = static_cast<std::uint32_t>(demos.last_row(e[k].row, ws.stats.count));
+  return static_cast<int>(d);
+}
+
+// s_f of framing f: the RMS spread, in its conditioning dimensions (standardized), of the goals of
+// the pooled local demonstrations (pool_local_demos), each weighed by its local points. Every
+// framing is judged on the same demonstrations: a framing whose own local set leaves out the
+// demonstrations that disagree in it cannot look consistent by that.
+double Model::Impl::goal_spread(int f, int num_demos) const {
+  const int* pf = perm[ix(f)].data();
+  const int nd = dx[ix(f)];
+  const auto* e = ws.local_demos.data();
+  std::array<double, kMaxStateDim> mean{};
+  double total = 0.0;
+  for (int k = 0; k < num_demos; ++k) {
+    const double* g = store.row(e[k].row);
+    const double c = e[k].count;
+    for (int r = 0; r < nd; ++r) mean[ix(r)] += c * g[pf[r]] / ws.stats.scale[ix(pf[r])];
+    total += c;
+  }
+  for (int r = 0; r < nd; ++r) mean[ix(r)] /= total;
+  double ss = 0.0;
+  for (int k = 0; k < num_demos; ++k) {
+    const double* g = store.row(e[k].row);
+    for (int r = 0; r < nd; ++r) {
+      const double d = g[pf[r]] / ws.stats.scale[ix(pf[r])] - mean[ix(r)];
+      ss += e[k].count * d * d;
+    }
+  }
+  return std::sqrt(ss / total);
 }
 
 // The goal factor (Options::goal_consistency): w_f *= (1 / (framing_goal_floor + s_f))^2 for every
-// usable framing, or for none when some framing's local set holds a single demonstration (its s_f
-// would be 0 without evidence of agreement).
-void Model::Impl::apply_goal_consistency(Prediction& out) const {
+// usable framing, or for none when the local sets hold a single demonstration (s_f would be 0
+// without evidence of agreement).
+void Model::Impl::apply_goal_consistency(Prediction& out) {
+  const int num_demos = pool_local_demos(out);
+  if (num_demos < 2) return;
   std::array<double, kMaxFramings> s{};
-  for (int f = 0; f < nf; ++f)
-    if (out.framings[ix(f)].ok && !goal_spread(f, s[ix(f)])) return;
+  for (int f = 0; f < nf; ++f) {
+    if (!out.framings[ix(f)].ok) continue;
+    s[ix(f)] = goal_spread(f, num_demos);
+    if (!std::isfinite(s[ix(f)])) return;
+  }
   for (int f = 0; f < nf; ++f) {
     FramingResult& fr = out.framings[ix(f)];
     if (!fr.ok) continue;

@@ -47,6 +47,13 @@ struct Workspace {
   //! per framing Cov[y | x_q] of this prediction, standardized, output_dim x output_dim column-major
   std::array<std::array<double, kMaxOutputDim * kMaxOutputDim>, kMaxFramings> framing_cov{};
   std::vector<FramingState> framing;  //!< per framing warm-start state
+  //! The demonstrations of the usable framings' local sets, pooled (Options::goal_consistency):
+  //! up to F x N entries, {slot, a row of it, its local points over all framings}; the first
+  //! entries then hold each distinct demonstration once, with its goal row.
+  struct LocalDemo {
+    std::uint32_t slot, row, count;
+  };
+  std::vector<LocalDemo> local_demos;
 };
 
 }  // namespace ilogmr

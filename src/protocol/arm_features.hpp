@@ -36,6 +36,7 @@ inline Options model_options() {
   o.num_components = 3;
   o.stable_end = true;       // every framing conditions on hand - frame, whose rate is the hand velocity
   o.path_attraction = true;  // the same framings
+  o.local_speed_cap = true;
   return o;
 }
 

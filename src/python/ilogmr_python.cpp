@@ -252,6 +252,8 @@ void bind_options(py::module_& m) {
   field(cls, "stable_end", &ilogmr::Options::stable_end, "approach the local demonstrations' goal at their rate");
   field(cls, "path_attraction", &ilogmr::Options::path_attraction,
         "pull each framing's prediction across its direction toward the nearest demonstrated path");
+  field(cls, "local_speed_cap", &ilogmr::Options::local_speed_cap,
+        "each framing's prediction at most as fast as its fastest local sample");
   field(cls, "context_radius", &ilogmr::Options::context_radius, "context gate of the local sets, raw units; 0: off");
   field(cls, "capacity", &ilogmr::Options::capacity, "most samples stored");
   field(cls, "brute_force_tail", &ilogmr::Options::brute_force_tail, "newest samples scanned before a rebuild");

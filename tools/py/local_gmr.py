@@ -413,6 +413,7 @@ class ExactModel:
         self.radius = float(cfg.get("context_radius", "0"))
         self.stable_end = cfg.get("stable_end", "0") == "1"  # Options::stable_end
         self.path_attraction = cfg.get("path_attraction", "0") == "1"  # Options::path_attraction
+        self.speed_cap = cfg.get("local_speed_cap", "0") == "1"  # Options::local_speed_cap
         self.context = shared if self.radius > 0 else []
 
     def _framing(self, i, zq):
@@ -429,6 +430,10 @@ class ExactModel:
             y = self._path_attraction(perm[:dx], rows, y)
         if self.stable_end and dx == od:
             y = self._stable_end(perm[:dx], rows, y)
+        if self.speed_cap:  # Options::local_speed_cap: at most the fastest local sample
+            top = np.sqrt((self.train[rows, sd:] ** 2).sum(1).max())
+            if y @ y > top * top:
+                y = y * (top / np.sqrt(y @ y))
         if not self.want_error:
             return y, 1.0, rows
         # E_f at every framing_error_every-th local point in store order (Options::framing_error_every)
@@ -489,14 +494,13 @@ class ExactModel:
         excess = eq @ y + rate * (eq @ eq)
         return y - excess / (eq @ eq) * eq if (eq @ eq) > 0 and excess > 0 and np.isfinite(excess) else y
 
-    def _goal_spread(self, i, rows):
-        """s_f: the RMS spread of the local rows' demonstration goals in framing i's conditioning
-        dimensions (raw / scale); None when the rows come from one demonstration."""
+    def _goal_spread(self, i, pooled):
+        """s_f: the RMS spread, in framing i's conditioning dimensions (raw / scale), of the goals of
+        the pooled local rows (every usable framing's local set, a row in two sets counting twice):
+        every framing is judged on the same demonstrations."""
         _, _, dx, perm = self.fr[i]
-        if not (self.demo[rows] != self.demo[rows[0]]).any():
-            return None
-        g = self.train[self.goal_row[rows]][:, perm[:dx]] / self.scale[perm[:dx]]
-        return float(np.sqrt(((g - g.mean(0)) ** 2).sum() / len(rows)))
+        g = self.train[self.goal_row[pooled]][:, perm[:dx]] / self.scale[perm[:dx]]
+        return float(np.sqrt(((g - g.mean(0)) ** 2).sum() / len(pooled)))
 
     def predict_one(self, xq):
         self._xq = np.asarray(xq, dtype=np.float64)
@@ -507,8 +511,9 @@ class ExactModel:
             return np.full(self.od, np.nan)
         w = np.array([r[1] for r in res])
         if self.want_error and self.goal:
-            s = [self._goal_spread(i, r[2]) for i, r in enumerate(out) if r is not None]
-            if all(v is not None for v in s):
+            pooled = np.concatenate([r[2] for r in res])
+            if (self.demo[pooled] != self.demo[pooled[0]]).any():  # else no evidence of agreement
+                s = [self._goal_spread(i, pooled) for i, r in enumerate(out) if r is not None]
                 w = w / (self.goal_floor + np.array(s)) ** 2
         w /= w.sum()
         return sum(wi * r[0] for wi, r in zip(w, res))

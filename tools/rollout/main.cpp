@@ -85,10 +85,12 @@ void add_flags(CLI::App& app, Settings& s) {
                "Print per task, at the demonstrated states: the framings' mean E_f, how many demonstrations their "
                "neighbours come from, and the share from the same task");
   app.add_option("--trace-task", s.trace_task,
-                 "Print the framings (prediction, E_f, weight) every 10 steps along an in-area run of this task "
-                 "(0: none)")
+                 "Print the framings (prediction, E_f, goal spread, weight) every 10 steps along one run of this "
+                 "task (0: none)")
       ->capture_default_str();
-  app.add_option("--trace-run", s.trace_run, "Index of the in-area run --trace-task traces")->capture_default_str();
+  app.add_option("--trace-run", s.trace_run,
+                 "Index of the run --trace-task traces: 0 .. in-runs - 1 in-area, from in-runs on the outside runs")
+      ->capture_default_str();
   app.add_option("--only-framing", s.only_framing,
                  "Reproduce with this framing index alone (an oracle of the framing choice; -1: all framings)")
       ->capture_default_str();
@@ -162,7 +164,9 @@ void run_task(int task, const Settings& s, Model& all, const std::vector<rollout
   }
   for (int i = 0; i < s.out_runs; ++i) {
     const scene::Vec2 start = teacher::random_outside_start(rng, s.scales.start);
-    const rollout::Run r = rollout::rollout(all, start, teacher::random_object(region, rng, s.scales.object), spec);
+    rollout::RolloutSpec traced = spec;
+    traced.trace_every = (s.in_runs + i == s.trace_run && task == s.trace_task) ? 10 : 0;
+    const rollout::Run r = rollout::rollout(all, start, teacher::random_object(region, rng, s.scales.object), traced);
     add_ticks(res, r);
     const auto e = metrics::evaluate(ref, r.traj);
     if (s.verbose) rollout::print_run("outside", task, e, r);

@@ -42,7 +42,8 @@ void print_trace(int k, const double hand[2], const scene::Vec2& object, const d
               v[1]);
   for (int f = 0; f < p.num_framings; ++f) {
     const auto& fr = p.framings[static_cast<std::size_t>(f)];
-    std::printf(" F%d %+.3f,%+.3f E %.3f w %.2f |", f + 1, fr.prediction[0], fr.prediction[1], fr.error, fr.weight);
+    std::printf(" F%d %+.3f,%+.3f E %.3f s %.3f w %.2f |", f + 1, fr.prediction[0], fr.prediction[1], fr.error,
+                fr.goal_spread, fr.weight);
   }
   std::printf("\n");
 }

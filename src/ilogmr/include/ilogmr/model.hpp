@@ -30,10 +30,11 @@ struct FramingResult {
   //! src/ilogmr/README.md#deviation-resting-samples).
   //! -1 when not computed (a single framing, unless Options::compute_single_framing_error).
   double error = 0.0;
-  //! [standardized units] s_f, the RMS spread of the local set's demonstration goals (each
-  //! sample's demonstration's newest visible sample) in the framing's conditioning dimensions;
-  //! -1 when not computed (Options::goal_consistency off, one framing, or a local set of one
-  //! demonstration in some framing: then no framing's weight has the goal factor).
+  //! [standardized units] s_f, the RMS spread, in the framing's conditioning dimensions, of the
+  //! goals (each demonstration's newest visible sample) of the demonstrations that every usable
+  //! framing's local set draws from, pooled and weighed by their local points; -1 when not
+  //! computed (Options::goal_consistency off, one framing, or all local sets from one
+  //! demonstration: then no framing's weight has the goal factor).
   double goal_spread = -1.0;
   double weight = 0.0;  //!< [-] normalised w_f / sum(w) (1 for a lone framing)
   //! [1/s] the approach rate the stable end enforced on prediction (Options::stable_end); 0: none.

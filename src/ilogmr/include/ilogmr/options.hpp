@@ -85,8 +85,9 @@ struct Options {
   //! DEVIATION from the paper, see src/ilogmr/README.md#deviation-weight-power
   double framing_weight_power = 2.0;
   //! Multiply each framing's weight by (1 / (framing_goal_floor + s_f))^2, s_f the spread of the
-  //! goals (last samples) of the demonstrations in its local set, in its conditioning dimensions:
-  //! a framing is relevant where the demonstrations end alike in it. Needs demonstration ids
+  //! goals (last samples) of the demonstrations in the framings' local sets (pooled over the
+  //! framings, so every framing is judged on the same demonstrations), in its conditioning
+  //! dimensions: a framing is relevant where the demonstrations end alike in it. Needs demonstration ids
   //! (Model::insert); with one id for every sample it changes nothing. Default true.
   //! DEVIATION from the paper, see src/ilogmr/README.md#goal-consistency
   bool goal_consistency = true;
@@ -113,6 +114,12 @@ struct Options {
   //! spaces' true.
   //! DEVIATION from the paper, see src/ilogmr/README.md#path-attraction
   bool path_attraction = false;
+  //! Local speed cap: each framing's prediction y_f (after path attraction and the stable end) is
+  //! scaled down, where needed, to the largest |y| of its local samples: a local regression asked
+  //! far from its data extrapolates, and no demonstration near the framing's local set ever moved
+  //! faster. Default false; the arm's (arm::model_options) and task spaces' true.
+  //! DEVIATION from the paper, see src/ilogmr/README.md#local-speed-cap
+  bool local_speed_cap = false;
   //! [raw units of the context] Context gating: each framing's local set only from samples whose
   //! context (the state dimensions in every framing; on the arm the object's position) lies within
   //! this Euclidean distance of the query's, so a task does not borrow the points of another task
