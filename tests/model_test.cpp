@@ -1059,26 +1059,43 @@ TEST(ModelPathAttraction, PullsAcrossThePredictionTowardTheNearestPathAlongIt) {
   EXPECT_LT(capped, 8) << "the near queries must lie within it";
 }
 
-// A framing whose GMR conditions on more dimensions than the outputs (a lone framing of all four)
-// has no path to be pulled to: the predictions equal those without the option, bit for bit.
-TEST(ModelPathAttraction, LeavesAFramingOfOtherDimensionsAlone) {
-  Options o;
-  o.state_dim = 4;
-  o.output_dim = 2;
-  o.num_neighbors = 100;
-  Options o_on = o;
-  o_on.path_attraction = true;
-  Model on(o_on), off(o);
-  for (int k = 0; k < 300; ++k) {
-    const double a = 0.02 * k;
-    const double x[4] = {std::cos(a), std::sin(a), 0.5 * a, 1.0}, y[2] = {-std::sin(a), std::cos(a)};
+// Two models, an option under test on and off, taught the same samples (one demonstration).
+struct OnOff {
+  //! Options of one framing over every state dimension, N local points.
+  static Options lone_framing(int state_dim, int output_dim, int n) {
+    Options o;
+    o.state_dim = state_dim;
+    o.output_dim = output_dim;
+    o.num_neighbors = n;
+    return o;
+  }
+  Model on, off;
+  OnOff(const Options& with, const Options& without) : on(with), off(without) {}
+  void insert(const double* x, const double* y) {
     ASSERT_EQ(on.insert(x, y, 1), Status::kOk);
     ASSERT_EQ(off.insert(x, y, 1), Status::kOk);
   }
+  void predict(const double* q, Prediction& p_on, Prediction& p_off) {
+    ASSERT_EQ(on.predict(q, p_on), Status::kOk);
+    ASSERT_EQ(off.predict(q, p_off), Status::kOk);
+  }
+};
+
+// A framing whose GMR conditions on more dimensions than the outputs (a lone framing of all four)
+// has no path to be pulled to: the predictions equal those without the option, bit for bit.
+TEST(ModelPathAttraction, LeavesAFramingOfOtherDimensionsAlone) {
+  const Options o = OnOff::lone_framing(4, 2, 100);
+  Options o_on = o;
+  o_on.path_attraction = true;
+  OnOff m(o_on, o);
+  for (int k = 0; k < 300; ++k) {
+    const double a = 0.02 * k;
+    const double x[4] = {std::cos(a), std::sin(a), 0.5 * a, 1.0}, y[2] = {-std::sin(a), std::cos(a)};
+    m.insert(x, y);
+  }
   const double q[4] = {1.3, 0.4, 1.0, 1.1};
   Prediction p1, p0;
-  ASSERT_EQ(on.predict(q, p1), Status::kOk);
-  ASSERT_EQ(off.predict(q, p0), Status::kOk);
+  m.predict(q, p1, p0);
   EXPECT_EQ(p1.mean[0], p0.mean[0]);
   EXPECT_EQ(p1.mean[1], p0.mean[1]);
   EXPECT_EQ(p1.framings[0].path_attraction_rate, 0.0);
@@ -1088,36 +1105,30 @@ TEST(ModelPathAttraction, LeavesAFramingOfOtherDimensionsAlone) {
 // [0, 1]: a linear regression asked at x0 = 5 extrapolates to 11, the cap holds it at the fastest
 // local sample; at x0 = 0.5 the prediction is slower than that and left alone, bit for bit.
 TEST(ModelLocalSpeedCap, HoldsAnExtrapolationToTheFastestLocalSample) {
-  Options o;
-  o.state_dim = 2;
-  o.output_dim = 2;
-  o.num_neighbors = 100;
+  Options o = OnOff::lone_framing(2, 2, 100);
   o.num_components = 1;
   Options o_on = o;
   o_on.local_speed_cap = true;
-  Model on(o_on), off(o);
+  OnOff m(o_on, o);
   for (int k = 0; k < 300; ++k) {
     const double x0 = k / 299.0, x[2] = {x0, 0.01 * std::sin(7.0 * k)}, y[2] = {1.0 + 2.0 * x0, 0.0};
-    ASSERT_EQ(on.insert(x, y, 1), Status::kOk);
-    ASSERT_EQ(off.insert(x, y, 1), Status::kOk);
+    m.insert(x, y);
   }
   const double far[2] = {5.0, 0.0}, near[2] = {0.5, 0.0};
   Prediction p1, p0;
-  ASSERT_EQ(on.predict(far, p1), Status::kOk);
-  ASSERT_EQ(off.predict(far, p0), Status::kOk);
+  m.predict(far, p1, p0);
   std::vector<std::size_t> rows(100);
-  ASSERT_EQ(on.neighbors(far, 0, rows.data(), nullptr, 100), 100);
+  ASSERT_EQ(m.on.neighbors(far, 0, rows.data(), nullptr, 100), 100);
   double top = 0.0;
   for (std::size_t r : rows) {
     double x[2], y[2];
-    ASSERT_TRUE(on.sample(r, x, y));
+    ASSERT_TRUE(m.on.sample(r, x, y));
     top = std::max(top, std::hypot(y[0], y[1]));
   }
   EXPECT_GT(std::hypot(p0.mean[0], p0.mean[1]), 2.0 * top) << "without the cap the regression extrapolates";
   EXPECT_NEAR(std::hypot(p1.mean[0], p1.mean[1]), top, 1e-9 * top);
   EXPECT_NEAR(p1.mean[1] / p1.mean[0], p0.mean[1] / p0.mean[0], 1e-9) << "the direction is kept";
-  ASSERT_EQ(on.predict(near, p1), Status::kOk);
-  ASSERT_EQ(off.predict(near, p0), Status::kOk);
+  m.predict(near, p1, p0);
   EXPECT_EQ(p1.mean[0], p0.mean[0]);
   EXPECT_EQ(p1.mean[1], p0.mean[1]);
 }
