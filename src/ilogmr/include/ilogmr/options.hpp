@@ -117,7 +117,8 @@ struct Options {
   //! Local speed cap: each framing's prediction y_f (after path attraction and the stable end) is
   //! scaled down, where needed, to the largest |y| of its local samples: a local regression asked
   //! far from its data extrapolates, and no demonstration near the framing's local set ever moved
-  //! faster. Default false; the arm's (arm::model_options) and task spaces' true.
+  //! faster. Where it engages it takes precedence over the stable end's rate. Default false; the
+  //! arm's (arm::model_options) and task spaces' true.
   //! DEVIATION from the paper, see src/ilogmr/README.md#local-speed-cap
   bool local_speed_cap = false;
   //! [raw units of the context] Context gating: each framing's local set only from samples whose
