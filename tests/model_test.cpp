@@ -866,7 +866,11 @@ TEST(ModelGoal, SpreadMatchesAReferenceAndScalesTheWeights) {
   std::array<double, 6> mean{}, sd{};
   on.statistics(mean.data(), sd.data());
   // Reference: the local rows of both framings pooled (a row in both counts twice), their
-  // demonstrations' last samples, the spread of those goals in each framing's coordinates.
+  // demonstrations' last samples, the spread of those goals in each framing's coordinates, in one
+  // unit for both framings (the RMS standard deviation of their conditioning dimensions, here all 4).
+  const double unit = std::sqrt((sd[0] * sd[0] + sd[1] * sd[1] + sd[2] * sd[2] + sd[3] * sd[3]) / 4);
+  for (int i = 0; i < 4; ++i)  // the scene tells the common unit from each dimension's own scale
+    EXPECT_GT(std::abs(sd[i] / unit - 1.0), 0.05) << "dimension " << i;
   std::vector<std::size_t> pooled, own_b;
   for (int f = 0; f < 2; ++f) {
     std::vector<std::size_t> rows(120);
@@ -881,7 +885,7 @@ TEST(ModelGoal, SpreadMatchesAReferenceAndScalesTheWeights) {
       const std::size_t d = r / GoalScene::kSteps, last = (d + 1) * GoalScene::kSteps - 1;
       double x[4];
       EXPECT_TRUE(on.sample(last, x, nullptr));
-      goals.push_back({x[2 * f] / sd[2 * f], x[2 * f + 1] / sd[2 * f + 1]});
+      goals.push_back({x[2 * f] / unit, x[2 * f + 1] / unit});
       m0 += goals.back()[0] / double(rows.size());
       m1 += goals.back()[1] / double(rows.size());
     }

@@ -46,7 +46,8 @@ void add_model_flags(CLI::App& app, Options& o) {
                "it: w_f x (1 / (floor + goal spread))^2 (--no-goal-consistency: the paper's E_f alone)")
       ->default_str(o.goal_consistency ? "true" : "false");
   app.add_option("--framing-goal-floor", o.framing_goal_floor,
-                 "Floor of the goal spread [standardized units]: goals closer than this count as one")
+                 "Floor of the goal spread [its unit: the RMS standard deviation of the framings' conditioning "
+                 "dimensions]: goals closer than this count as one")
       ->capture_default_str();
   app.add_flag("--stable-end,!--no-stable-end", o.stable_end,
                "Where a framing's local demonstrations all move toward their goals, its prediction approaches "

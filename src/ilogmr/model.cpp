@@ -192,7 +192,8 @@ struct Model::Impl {
   void path_attraction(int f, const double* xq, FramingResult& fr) const;
   int pool_local_demos(const Prediction& out);
   void speed_cap(int f, FramingResult& fr) const;
-  double goal_spread(int f, int num_demos) const;
+  double goal_unit() const;
+  double goal_spread(int f, int num_demos, double unit) const;
   void apply_goal_consistency(Prediction& out);
   Status blend(Prediction& out) const;
 
@@ -641,11 +642,27 @@ int Model::Impl::pool_local_demos(const Prediction& out) {
   return static_cast<int>(d);
 }
 
-// s_f of framing f: the RMS spread, in its conditioning dimensions (standardized), of the goals of
-// the pooled local demonstrations (pool_local_demos), each weighed by its local points. Every
-// framing is judged on the same demonstrations: a framing whose own local set leaves out the
+// The unit of every framing's s_f: the RMS standard deviation over all framings' conditioning
+// dimensions. The spreads of different framings are compared, so they are measured in one unit;
+// each dimension's own scale would shrink the goals' spread in a framing whose coordinates vary
+// more over the store (on the arm, hand - object: 1.5x hand - start's) and favour it for that alone.
+double Model::Impl::goal_unit() const {
+  double ss = 0.0;
+  int n = 0;
+  for (int f = 0; f < nf; ++f)
+    for (int r = 0; r < dx[ix(f)]; ++r) {
+      const double sc = ws.stats.scale[ix(perm[ix(f)][ix(r)])];
+      ss += sc * sc;
+      ++n;
+    }
+  return std::sqrt(ss / n);
+}
+
+// s_f of framing f: the RMS spread, in its conditioning dimensions (raw / unit, goal_unit), of the
+// goals of the pooled local demonstrations (pool_local_demos), each weighed by its local points.
+// Every framing is judged on the same demonstrations: a framing whose own local set leaves out the
 // demonstrations that disagree in it cannot look consistent by that.
-double Model::Impl::goal_spread(int f, int num_demos) const {
+double Model::Impl::goal_spread(int f, int num_demos, double unit) const {
   const int* pf = perm[ix(f)].data();
   const int nd = dx[ix(f)];
   const auto* e = ws.local_demos.data();
@@ -654,7 +671,7 @@ double Model::Impl::goal_spread(int f, int num_demos) const {
   for (int k = 0; k < num_demos; ++k) {
     const double* g = store.row(e[k].row);
     const double c = e[k].count;
-    for (int r = 0; r < nd; ++r) mean[ix(r)] += c * g[pf[r]] / ws.stats.scale[ix(pf[r])];
+    for (int r = 0; r < nd; ++r) mean[ix(r)] += c * g[pf[r]] / unit;
     total += c;
   }
   for (int r = 0; r < nd; ++r) mean[ix(r)] /= total;
@@ -662,7 +679,7 @@ double Model::Impl::goal_spread(int f, int num_demos) const {
   for (int k = 0; k < num_demos; ++k) {
     const double* g = store.row(e[k].row);
     for (int r = 0; r < nd; ++r) {
-      const double d = g[pf[r]] / ws.stats.scale[ix(pf[r])] - mean[ix(r)];
+      const double d = g[pf[r]] / unit - mean[ix(r)];
       ss += e[k].count * d * d;
     }
   }
@@ -675,10 +692,11 @@ double Model::Impl::goal_spread(int f, int num_demos) const {
 void Model::Impl::apply_goal_consistency(Prediction& out) {
   const int num_demos = pool_local_demos(out);
   if (num_demos < 2) return;
+  const double unit = goal_unit();
   std::array<double, kMaxFramings> s{};
   for (int f = 0; f < nf; ++f) {
     if (!out.framings[ix(f)].ok) continue;
-    s[ix(f)] = goal_spread(f, num_demos);
+    s[ix(f)] = goal_spread(f, num_demos, unit);
     if (!std::isfinite(s[ix(f)])) return;
   }
   for (int f = 0; f < nf; ++f) {

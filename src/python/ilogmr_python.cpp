@@ -248,7 +248,8 @@ void bind_options(py::module_& m) {
   field(cls, "framing_error_floor", &ilogmr::Options::framing_error_floor, "w_f = (1 / (floor + E_f))^power");
   field(cls, "framing_weight_power", &ilogmr::Options::framing_weight_power, "the power of w_f");
   field(cls, "goal_consistency", &ilogmr::Options::goal_consistency, "weigh framings by their demonstrations' goals");
-  field(cls, "framing_goal_floor", &ilogmr::Options::framing_goal_floor, "floor of the goal spread, standardized");
+  field(cls, "framing_goal_floor", &ilogmr::Options::framing_goal_floor,
+        "floor of the goal spread, in its unit (the RMS standard deviation of the framings' conditioning dimensions)");
   field(cls, "stable_end", &ilogmr::Options::stable_end, "approach the local demonstrations' goal at their rate");
   field(cls, "path_attraction", &ilogmr::Options::path_attraction,
         "pull each framing's prediction across its direction toward the nearest demonstrated path");

@@ -495,11 +495,13 @@ class ExactModel:
         return y - excess / (eq @ eq) * eq if (eq @ eq) > 0 and excess > 0 and np.isfinite(excess) else y
 
     def _goal_spread(self, i, pooled):
-        """s_f: the RMS spread, in framing i's conditioning dimensions (raw / scale), of the goals of
-        the pooled local rows (every usable framing's local set, a row in two sets counting twice):
-        every framing is judged on the same demonstrations."""
+        """s_f: the RMS spread, in framing i's conditioning dimensions (raw / one unit for every
+        framing: the RMS scale of all framings' conditioning dimensions), of the goals of the pooled
+        local rows (every usable framing's local set, a row in two sets counting twice): every
+        framing is judged on the same demonstrations."""
         _, _, dx, perm = self.fr[i]
-        g = self.train[self.goal_row[pooled]][:, perm[:dx]] / self.scale[perm[:dx]]
+        unit = np.sqrt(np.mean(np.concatenate([self.scale[p[:d]] ** 2 for _, _, d, p in self.fr])))
+        g = self.train[self.goal_row[pooled]][:, perm[:dx]] / unit
         return float(np.sqrt(((g - g.mean(0)) ** 2).sum() / len(pooled)))
 
     def predict_one(self, xq):

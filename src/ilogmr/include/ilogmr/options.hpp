@@ -87,11 +87,13 @@ struct Options {
   //! Multiply each framing's weight by (1 / (framing_goal_floor + s_f))^2, s_f the spread of the
   //! goals (last samples) of the demonstrations in the framings' local sets (pooled over the
   //! framings, so every framing is judged on the same demonstrations), in its conditioning
-  //! dimensions: a framing is relevant where the demonstrations end alike in it. Needs demonstration ids
+  //! dimensions, in one unit for every framing (the RMS standard deviation of all framings'
+  //! conditioning dimensions; so the framings' coordinates should share a unit, as frames of one
+  //! point do): a framing is relevant where the demonstrations end alike in it. Needs demonstration ids
   //! (Model::insert); with one id for every sample it changes nothing. Default true.
   //! DEVIATION from the paper, see src/ilogmr/README.md#goal-consistency
   bool goal_consistency = true;
-  //! [standardized units] the floor of s_f above: goals closer than this count as one. Default 0.01.
+  //! [units of s_f above] the floor of s_f: goals closer than this count as one. Default 0.01.
   double framing_goal_floor = 0.01;
   //! Stable end: where the demonstrations of a framing's local set all move toward their goals
   //! (their last samples; at least 90 % of the sum of |(x - g) . y| is approach), the framing's
