@@ -28,6 +28,7 @@ find_package(pybind11 2.10 CONFIG REQUIRED)   # Debian's pybind11-dev
 pybind11_add_module(ilogmr_python MODULE NO_EXTRAS ilogmr_python.cpp)  # NO_EXTRAS: no LTO, no strip
 set_target_properties(ilogmr_python PROPERTIES OUTPUT_NAME ilogmr LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/python)
 target_link_libraries(ilogmr_python PRIVATE ilogmr::core)
+target_include_directories(ilogmr_python PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/..)  # protocol/arm_features.hpp
 target_compile_definitions(ilogmr_python PRIVATE ILOGMR_VERSION="${PROJECT_VERSION}")
 ilogmr_target_defaults(ilogmr_python)
 if(ilogmr_python_standalone)

@@ -4,6 +4,7 @@
 #include <pybind11/stl.h>
 
 #include <algorithm>
+#include <array>
 #include <cstddef>
 #include <memory>
 #include <mutex>
@@ -13,6 +14,7 @@
 
 #include "ilogmr/model.hpp"
 #include "ilogmr/options.hpp"
+#include "protocol/arm_features.hpp"
 
 namespace py = pybind11;
 
@@ -326,4 +328,14 @@ PYBIND11_MODULE(ilogmr, m) {
   });
   bind_options(m);
   bind_model(m);
+  m.def("arm_options", &ilogmr::arm::model_options,
+        "the arm's Options (ilogmr::arm::model_options: 8-D state, the paper's three framings, the "
+        "controller's defaults)");
+  m.def(
+      "arm_state",
+      [](const std::array<double, 2>& hand, const std::array<double, 2>& start, const std::array<double, 2>& object) {
+        return ilogmr::arm::make_state(hand.data(), start.data(), object.data());
+      },
+      py::arg("hand"), py::arg("start"), py::arg("object"),
+      "the arm's 8-D state (ilogmr::arm::make_state): hand - start, hand, hand - object, object");
 }
