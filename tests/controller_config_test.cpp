@@ -53,6 +53,7 @@ std::vector<std::string> differing_fields(const ilogmr::Options& a, const ilogmr
   check(a.stable_end == b.stable_end, "stable_end");
   check(a.path_attraction == b.path_attraction, "path_attraction");
   check(a.local_speed_cap == b.local_speed_cap, "local_speed_cap");
+  check(a.bounded_extrapolation == b.bounded_extrapolation, "bounded_extrapolation");
   check(a.capacity == b.capacity, "capacity");
   return d;
 }
@@ -91,6 +92,7 @@ TEST(ControllerConfig, EachModelKeySetsItsOptionsField) {
       {"stable-end = false", [](ilogmr::Options& o) { o.stable_end = false; }},
       {"path-attraction = false", [](ilogmr::Options& o) { o.path_attraction = false; }},
       {"local-speed-cap = false", [](ilogmr::Options& o) { o.local_speed_cap = false; }},
+      {"bounded-extrapolation = false", [](ilogmr::Options& o) { o.bounded_extrapolation = false; }},
       {"covariance-regularization = 0.002", [](ilogmr::Options& o) { o.covariance_regularization = 0.002; }},
       {"conditioning = \"all\"", [](ilogmr::Options& o) { o.conditioning = ilogmr::Conditioning::kAllDims; }},
       {"framing-error-memory = 0", [](ilogmr::Options& o) { o.framing_error_memory = 0; }},

@@ -119,6 +119,49 @@ TEST(Gmr, MatchesTheExplicitFormulasOfThePaper) {
   }
 }
 
+// Options::bounded_extrapolation: each component's E_k[y|x] at its whitened offset capped at the
+// radius, by the explicit formulas (u = Sxx^-1/2 (x - mu) along the offset: the capped point is
+// mu + (r / |u|) (x - mu)); the responsibilities at the true x. Far queries move.
+TEST(Gmr, ACappedOffsetTakesEachComponentsRegressionAtItsEllipsoidsEdge) {
+  const int dx = 2, dy = 2, d = dx + dy, m = 3;
+  const Gmm gm = random_mixture(d, m, 41);
+  const double r = ilogmr::chi_radius_95(dx);
+  EXPECT_NEAR(r, std::sqrt(-2.0 * std::log(0.05)), 1e-12);  // two dof: the exponential's quantile
+  std::mt19937_64 rng(42);
+  std::normal_distribution<double> g(0.0, 1.0);
+  int moved = 0;
+  for (int t = 0; t < 40; ++t) {
+    Eigen::VectorXd xq(dx);
+    for (int i = 0; i < dx; ++i) xq[i] = (t % 2 == 0 ? 0.1 : 4.0) * g(rng);
+    std::vector<double> h(m);
+    Eigen::VectorXd mref = Eigen::VectorXd::Zero(dy);
+    double hs = 0.0;
+    bool capped = false;
+    for (int k = 0; k < m; ++k) {
+      const auto u = static_cast<std::size_t>(k);
+      const Eigen::MatrixXd S = gm.cov[u];
+      const Eigen::MatrixXd Sxx = S.topLeftCorner(dx, dx), Syx = S.bottomLeftCorner(dy, dx);
+      const Eigen::VectorXd off = xq - gm.mean[u].head(dx);
+      const double maha = std::sqrt(off.dot(Sxx.inverse() * off));
+      h[u] = gm.weight[u] / std::sqrt(Sxx.determinant()) * std::exp(-0.5 * maha * maha);
+      hs += h[u];
+      const double shrink = maha > r ? r / maha : 1.0;
+      capped = capped || shrink < 1.0;
+      mref += h[u] * (gm.mean[u].tail(dy) + Syx * Sxx.inverse() * (shrink * off));
+    }
+    mref /= hs;
+    Eigen::VectorXd mean(dy), plain(dy);
+    ASSERT_TRUE(ilogmr::gmr_predict(gm, dx, dy, xq.data(), mean.data(), nullptr, r));
+    ASSERT_TRUE(ilogmr::gmr_predict(gm, dx, dy, xq.data(), plain.data(), nullptr));
+    EXPECT_LT((mean - mref).cwiseAbs().maxCoeff(), 1e-10);
+    if (capped) moved += (mean - plain).norm() > 1e-6 ? 1 : 0;
+    Eigen::VectorXd wide(dy);  // a cap no offset reaches: the plain GMR, bit for bit
+    ASSERT_TRUE(ilogmr::gmr_predict(gm, dx, dy, xq.data(), wide.data(), nullptr, 1e300));
+    EXPECT_EQ(wide, plain);
+  }
+  EXPECT_GT(moved, 10);  // the far queries (every second one, offsets ~4 sd)
+}
+
 TEST(Gmr, BatchEqualsPointwise) {
   const int dx = 5, dy = 2, d = dx + dy, m = 2, n = 64;
   const Gmm gm = random_mixture(d, m, 5);

@@ -90,6 +90,7 @@ TEST_P(ModelAllocConditioning, PredictNeverAllocatesWithThreeFramings) {
   o.stable_end = true;  // the arm's per-framing corrections (with kFramingOwnDims they act)
   o.path_attraction = true;
   o.local_speed_cap = true;
+  o.bounded_extrapolation = true;
   o.brute_force_tail = 500;  // leaves a tail after the last rebuild: both search paths run
   Model m(o);
   fill_arm(m, 20, 300, 1);

@@ -5,6 +5,7 @@
 #include <array>
 
 #include <Eigen/Core>
+#include <Eigen/LU>
 #include <algorithm>
 #include <atomic>
 #include <cmath>
@@ -1133,6 +1134,43 @@ TEST(ModelLocalSpeedCap, HoldsAnExtrapolationToTheFastestLocalSample) {
   EXPECT_NEAR(std::hypot(p1.mean[0], p1.mean[1]), top, 1e-9 * top);
   EXPECT_NEAR(p1.mean[1] / p1.mean[0], p0.mean[1] / p0.mean[0], 1e-9) << "the direction is kept";
   m.predict(near, p1, p0);
+  EXPECT_EQ(p1.mean[0], p0.mean[0]);
+  EXPECT_EQ(p1.mean[1], p0.mean[1]);
+}
+
+// Options::bounded_extrapolation with M = 1 on y = 1 + 2 x0 (exactly linear): far from its local
+// set the regression is taken at the edge of the local Gaussian's 95 % ellipse, x_mu + (r / |u|)
+// (x_q - x_mu), |u| the query's Mahalanobis distance in the local set's own mean and covariance.
+TEST(ModelBoundedExtrapolation, TakesAFarQueryToTheEdgeOfItsLocalData) {
+  Options o = OnOff::lone_framing(2, 2, 100);
+  o.num_components = 1;
+  Options o_on = o;
+  o_on.bounded_extrapolation = true;
+  OnOff m(o_on, o);
+  for (int k = 0; k < 300; ++k) {
+    const double x0 = k / 299.0, x[2] = {x0, 0.01 * std::sin(7.0 * k)}, y[2] = {1.0 + 2.0 * x0, 0.0};
+    m.insert(x, y);
+  }
+  const double far[2] = {5.0, 0.0}, near[2] = {0.5, 0.0};
+  Prediction p1, p0;
+  m.predict(far, p1, p0);
+  std::vector<std::size_t> rows(100);
+  ASSERT_EQ(m.on.neighbors(far, 0, rows.data(), nullptr, 100), 100);
+  Eigen::MatrixXd X(2, 100);
+  for (int j = 0; j < 100; ++j) {
+    double x[2], y[2];
+    ASSERT_TRUE(m.on.sample(rows[static_cast<std::size_t>(j)], x, y));
+    X.col(j) << x[0], x[1];
+  }
+  const Eigen::Vector2d mu = X.rowwise().mean();
+  const Eigen::MatrixXd C = (X.colwise() - mu) * (X.colwise() - mu).transpose() / 100.0;
+  const Eigen::Vector2d off = Eigen::Vector2d(far[0], far[1]) - mu;
+  const double maha = std::sqrt(off.dot(C.inverse() * off)), r = ilogmr::chi_radius_95(2);
+  const double edge = 1.0 + 2.0 * (mu[0] + r / maha * off[0]);
+  EXPECT_NEAR(p0.mean[0], 11.0, 0.05) << "the plain regression extrapolates the line";
+  EXPECT_NEAR(p1.mean[0], edge, 0.01 * edge) << "bounded: the line at the local ellipse's edge";
+  EXPECT_LT(p1.mean[0], 1.0 + 2.0 * (X.row(0).maxCoeff() + 0.5));
+  m.predict(near, p1, p0);  // inside the local data: the paper's GMR, bit for bit
   EXPECT_EQ(p1.mean[0], p0.mean[0]);
   EXPECT_EQ(p1.mean[1], p0.mean[1]);
 }

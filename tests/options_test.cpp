@@ -63,6 +63,8 @@ TEST(Options, ArmModelOptionsAreTheDefaultsWithTheArmsStateAndFramings) {
   EXPECT_FALSE(d.path_attraction);
   EXPECT_TRUE(a.local_speed_cap);
   EXPECT_FALSE(d.local_speed_cap);
+  EXPECT_TRUE(a.bounded_extrapolation);
+  EXPECT_FALSE(d.bounded_extrapolation);
   EXPECT_EQ(a.covariance_regularization, d.covariance_regularization);
   EXPECT_EQ(a.conditioning, d.conditioning);
   EXPECT_EQ(a.framing_error_memory, d.framing_error_memory);

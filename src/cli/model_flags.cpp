@@ -60,6 +60,10 @@ void add_model_flags(CLI::App& app, Options& o) {
                "(--no-path-attraction: "
                "the paper's GMR alone)")
       ->default_str(o.path_attraction ? "true" : "false");
+  app.add_flag("--bounded-extrapolation,!--no-bounded-extrapolation", o.bounded_extrapolation,
+               "Each local component's regression at the query no farther out than its 95 % ellipsoid: off the local "
+               "data a framing predicts what the data's edge does (--no-bounded-extrapolation: the paper's GMR)")
+      ->default_str(o.bounded_extrapolation ? "true" : "false");
   app.add_flag("--local-speed-cap,!--no-local-speed-cap", o.local_speed_cap,
                "Scale each framing's prediction down to the largest speed of its local samples where it is faster "
                "(--no-local-speed-cap: the paper's GMR alone)")

@@ -1,8 +1,11 @@
 #include "ilogmr/gmr.hpp"
 
 #include "ilogmr/kernels.hpp"
+#include "ilogmr/options.hpp"
 
+#include <array>
 #include <cmath>
+#include <cstddef>
 #include <limits>
 
 namespace ilogmr {
@@ -46,7 +49,20 @@ void gmr_covariance(const Gmm& gmm, int dx, int dy, const std::array<double, kMa
 
 }  // namespace
 
-bool gmr_predict(const Gmm& gmm, int dx, int dy, const double* x, double* mean, double* cov) {
+double chi_radius_95(int dof) {
+  // sqrt(chi2.ppf(0.95, dof)) for dof = 1 .. kMaxStateDim (scipy.stats, 15 digits)
+  static constexpr std::array<double, kMaxStateDim> kRadius{
+      1.95996398454005, 2.44774683068082, 2.79548348291511, 3.08021574516805, 3.32723574360404, 3.54846265920102,
+      3.7506186755441,  3.93793258650595, 4.11326848195209, 4.27867246389288, 4.43566653082516, 4.58541926299908,
+      4.72885107556021, 4.86670230287826, 4.99957899624845, 5.12798475084162, 5.25234344252881, 5.37301585986796,
+      5.49031212278921, 5.60450112358191, 5.71581781908043, 5.82446894329808, 5.93063753966705, 6.0344865980303,
+      6.13616200352327, 6.23579495011102, 6.33350393300688, 6.42939640646207, 6.52357017317149, 6.6161145565764,
+      6.70711139614999, 6.79663589728613};
+  if (dof >= 1 && dof <= kMaxStateDim) return kRadius[static_cast<std::size_t>(dof - 1)];
+  return std::numeric_limits<double>::quiet_NaN();
+}
+
+bool gmr_predict(const Gmm& gmm, int dx, int dy, const double* x, double* mean, double* cov, double offset_cap) {
   const int y0 = gmm.dim - dy;  // first output dimension
   if (!gmm.valid || dx < 1 || dy < 1 || dx > y0) return false;
   Eigen::Map<const Eigen::VectorXd> xq(x, dx);
@@ -61,6 +77,8 @@ bool gmr_predict(const Gmm& gmm, int dx, int dy, const double* x, double* mean, 
     }
     VectorMax u;
     logh[k] = component_log_marginal(gmm, k, xq, dx, u);
+    const double un = u.norm();
+    if (offset_cap > 0.0 && un > offset_cap) u *= offset_cap / un;  // no farther than its own data
     mk[k].noalias() = gmm.mean[k].tail(dy);
     mk[k].noalias() += gmm.chol[k].block(y0, 0, dy, dx) * u;
     if (logh[k] > mx) mx = logh[k];

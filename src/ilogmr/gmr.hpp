@@ -18,9 +18,15 @@
 namespace ilogmr {
 
 //! GMR at one input x (dx values) predicting the last dy dimensions (dx + dy <= dim).
-//! mean: dy values; cov (nullable): dy x dy, column-major (symmetric). Returns false if the
-//! mixture has no active component or the sizes are wrong. Never allocates.
-bool gmr_predict(const Gmm& gmm, int dx, int dy, const double* x, double* mean, double* cov);
+//! mean: dy values; cov (nullable): dy x dy, column-major (symmetric). offset_cap > 0: each
+//! component's E_k[y|x] is taken at its whitened offset u_k scaled down to at most that norm (the
+//! responsibilities keep the whole offset; Options::bounded_extrapolation); 0: the plain GMR.
+//! Returns false if the mixture has no active component or the sizes are wrong. Never allocates.
+bool gmr_predict(const Gmm& gmm, int dx, int dy, const double* x, double* mean, double* cov, double offset_cap = 0.0);
+
+//! The radius of a standard normal's central 95 % ball in dof dimensions: sqrt of the chi-square
+//! 0.95 quantile (tabulated for 1 .. kMaxStateDim; NaN outside).
+double chi_radius_95(int dof);
 
 //! Buffers for gmr_predict_batch, sized once.
 struct GmrWorkspace {

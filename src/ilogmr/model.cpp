@@ -387,7 +387,8 @@ bool Model::Impl::fit_and_regress(int f, FramingResult& fr) {
   std::array<double, kMaxStateDim> zq{};
   for (int r = 0; r < dx[fu]; ++r) zq[ix(r)] = ws.zquery[ix(pf[r])];
   std::array<double, kMaxOutputDim> ym{};
-  if (!gmr_predict(st.gmm, dx[fu], od, zq.data(), ym.data(), ws.framing_cov[fu].data())) return false;
+  const double cap = opt.bounded_extrapolation ? chi_radius_95(dx[fu]) : 0.0;
+  if (!gmr_predict(st.gmm, dx[fu], od, zq.data(), ym.data(), ws.framing_cov[fu].data(), cap)) return false;
   for (int i = 0; i < od; ++i) {
     const std::size_t u = ix(sd + i);
     fr.prediction[ix(i)] = ws.stats.mean[u] + ws.stats.scale[u] * ym[ix(i)];

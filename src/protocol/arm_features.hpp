@@ -37,6 +37,7 @@ inline Options model_options() {
   o.stable_end = true;       // every framing conditions on hand - frame, whose rate is the hand velocity
   o.path_attraction = true;  // the same framings
   o.local_speed_cap = true;
+  o.bounded_extrapolation = true;
   return o;
 }
 

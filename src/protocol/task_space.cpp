@@ -198,6 +198,7 @@ Options TaskSpace::model_options() const {
   o.stable_end = true;       // see Options::stable_end: own vectors "controlled - frame"
   o.path_attraction = true;  // the same framings
   o.local_speed_cap = true;
+  o.bounded_extrapolation = true;
   return o;
 }
 

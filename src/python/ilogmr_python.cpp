@@ -61,7 +61,10 @@ Array matrix_arg(const py::object& o, int n, const char* name) {
 struct PyFraming {
   py::array_t<double> prediction;
   double error = 0.0;
+  double goal_spread = -1.0;
   double weight = 0.0;
+  double stable_end_rate = 0.0;
+  double path_attraction_rate = 0.0;
   int neighbors = 0;
   int em_iterations = 0;
   bool warm_started = false;
@@ -100,7 +103,10 @@ PyPrediction to_python(const ilogmr::Prediction& p, int out_dim) {
     PyFraming pf;
     pf.prediction = copy_array(c.prediction.data(), out_dim);
     pf.error = c.error;
+    pf.goal_spread = c.goal_spread;
     pf.weight = c.weight;
+    pf.stable_end_rate = c.stable_end_rate;
+    pf.path_attraction_rate = c.path_attraction_rate;
     pf.neighbors = c.neighbors;
     pf.em_iterations = c.em_iterations;
     pf.warm_started = c.warm_started;
@@ -255,6 +261,8 @@ void bind_options(py::module_& m) {
   field(cls, "stable_end", &ilogmr::Options::stable_end, "approach the local demonstrations' goal at their rate");
   field(cls, "path_attraction", &ilogmr::Options::path_attraction,
         "pull each framing's prediction across its direction toward the nearest demonstrated path");
+  field(cls, "bounded_extrapolation", &ilogmr::Options::bounded_extrapolation,
+        "each component's regression at the query no farther out than its 95 % ellipsoid");
   field(cls, "local_speed_cap", &ilogmr::Options::local_speed_cap,
         "each framing's prediction at most as fast as its fastest local sample");
   field(cls, "context_radius", &ilogmr::Options::context_radius, "context gate of the local sets, raw units; 0: off");
@@ -286,7 +294,11 @@ void bind_model(py::module_& m) {
   py::class_<PyFraming>(m, "FramingResult", "one framing's part of a prediction (ilogmr::FramingResult)")
       .def_readonly("prediction", &PyFraming::prediction, "y_f(x), output units")
       .def_readonly("error", &PyFraming::error, "E_f [rad] (-1: not computed)")
+      .def_readonly("goal_spread", &PyFraming::goal_spread, "s_f, the spread of the local goals (-1: not computed)")
       .def_readonly("weight", &PyFraming::weight, "normalised weight")
+      .def_readonly("stable_end_rate", &PyFraming::stable_end_rate, "[1/s] the stable end's rate (0: none)")
+      .def_readonly("path_attraction_rate", &PyFraming::path_attraction_rate,
+                    "[1/s] the path attraction's rate (0: none)")
       .def_readonly("neighbors", &PyFraming::neighbors)
       .def_readonly("em_iterations", &PyFraming::em_iterations)
       .def_readonly("warm_started", &PyFraming::warm_started)

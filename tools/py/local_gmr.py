@@ -28,6 +28,7 @@ import time  # noqa: E402
 import numpy as np  # noqa: E402
 from scipy.linalg import solve_triangular  # noqa: E402
 from scipy.spatial import cKDTree  # noqa: E402
+from scipy.stats import chi2  # noqa: E402
 from sklearn.mixture import GaussianMixture  # noqa: E402
 
 N_INPUTS = 21
@@ -341,9 +342,10 @@ def fit_gmm_cold(Z, m, cap, tol, kiters, reg, seed):
     return g if ok and g.finite() else None
 
 
-def gmr_exact(g, X, dx, dy):
+def gmr_exact(g, X, dx, dy, cap=0.0):
     """gmr_predict / gmr_predict_fitted at the rows of X (n x >= dx): E[y | x] through each
-    component's Cholesky factor, u = L_xx^-1 (x - mu_x), E_k = mu_y + L_yx u (n x dy)."""
+    component's Cholesky factor, u = L_xx^-1 (x - mu_x), E_k = mu_y + L_yx u (n x dy); cap > 0:
+    E_k at u scaled down to norm <= cap (Options::bounded_extrapolation), the weights at u."""
     y0 = g.mu.shape[1] - dy
     act = np.flatnonzero(g.active)
     logh = np.empty((len(X), len(act)))
@@ -352,6 +354,9 @@ def gmr_exact(g, X, dx, dy):
         L = g.L[k]
         u = (X[:, :dx] - g.mu[k, :dx]) @ g.P[k][:dx, :dx].T
         logh[:, j] = np.log(g.w[k]) - np.log(np.diag(L)[:dx]).sum() - 0.5 * (u * u).sum(1)
+        if cap > 0:
+            un = np.sqrt((u * u).sum(1))
+            u = u * np.where(un > cap, cap / np.where(un > 0, un, 1.0), 1.0)[:, None]
         ek[j] = g.mu[k, y0:] + u @ L[y0:, :dx].T
     h = np.exp(np.maximum(logh - logh.max(1, keepdims=True), -700.0))
     h /= h.sum(1, keepdims=True)
@@ -414,6 +419,7 @@ class ExactModel:
         self.stable_end = cfg.get("stable_end", "0") == "1"  # Options::stable_end
         self.path_attraction = cfg.get("path_attraction", "0") == "1"  # Options::path_attraction
         self.speed_cap = cfg.get("local_speed_cap", "0") == "1"  # Options::local_speed_cap
+        self.bounded = cfg.get("bounded_extrapolation", "0") == "1"  # Options::bounded_extrapolation
         self.context = shared if self.radius > 0 else []
 
     def _framing(self, i, zq):
@@ -425,7 +431,8 @@ class ExactModel:
         g = fit_gmm_cold(local, self.M, self.cap, self.tol, self.kiters, self.reg, self.seed)
         if g is None:
             return None
-        y = gmr_exact(g, zq[perm[:dx]][None, :], dx, od)[0] * self.scale[sd:] + self.mean[sd:]
+        cap = np.sqrt(chi2.ppf(0.95, dx)) if self.bounded else 0.0  # the 95 % ellipsoid's radius
+        y = gmr_exact(g, zq[perm[:dx]][None, :], dx, od, cap)[0] * self.scale[sd:] + self.mean[sd:]
         if self.path_attraction and dx == od:
             y = self._path_attraction(perm[:dx], rows, y)
         if self.stable_end and dx == od:

@@ -79,7 +79,8 @@ def replay(model, start, obj, steps, trace_every, out=sys.stdout):
         v = np.array(p.mean[:2])
         weights += np.array([f.weight for f in p.framings]) / steps
         if trace_every and k % trace_every == 0:
-            frames = " | ".join(f"F{i + 1} {f.prediction[0]:+.3f},{f.prediction[1]:+.3f} E {f.error:.3f} w {f.weight:.2f}"
+            frames = " | ".join(f"F{i + 1} {f.prediction[0]:+.3f},{f.prediction[1]:+.3f} E {f.error:.3f} s {f.goal_spread:.2f} "
+                                f"pa {f.path_attraction_rate:.1f} se {f.stable_end_rate:.1f} w {f.weight:.2f}"
                                 for i, f in enumerate(p.framings))
             print(f"step {k:4d} hand-obj {hand[0] - obj[0]:+.3f},{hand[1] - obj[1]:+.3f} v {v[0]:+.3f},{v[1]:+.3f} | {frames}",
                   file=out)

@@ -116,6 +116,15 @@ struct Options {
   //! spaces' true.
   //! DEVIATION from the paper, see src/ilogmr/README.md#path-attraction
   bool path_attraction = false;
+  //! Bounded extrapolation: at the query, each local component's regression E_k[y|x] = mu_y + L_yx u_k
+  //! takes its whitened offset u_k = L_xx^-1 (x - mu_x) scaled down to at most the radius of the
+  //! component's central 95 % ellipsoid (sqrt of the chi-square 0.95 quantile with dx degrees of
+  //! freedom): beyond its own data a component's linear regression does not go on extrapolating,
+  //! and a query off the local data gets the prediction of the data's edge. The responsibilities
+  //! keep the whole offset, and E_f's training predictions (at the local points) are the plain GMR.
+  //! Default false; the arm's (arm::model_options) and task spaces' true.
+  //! DEVIATION from the paper, see src/ilogmr/README.md#bounded-extrapolation
+  bool bounded_extrapolation = false;
   //! Local speed cap: each framing's prediction y_f (after path attraction and the stable end) is
   //! scaled down, where needed, to the largest |y| of its local samples: a local regression asked
   //! far from its data extrapolates, and no demonstration near the framing's local set ever moved
