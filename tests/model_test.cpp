@@ -1074,8 +1074,16 @@ struct OnOff {
     o.num_neighbors = n;
     return o;
   }
+  //! Lone framing, N = 100, M = 1, with `flag` on and off, taught teach_line().
+  static Options line_options(bool Options::*flag, bool value) {
+    Options o = lone_framing(2, 2, 100);
+    o.num_components = 1;
+    o.*flag = value;
+    return o;
+  }
   Model on, off;
   OnOff(const Options& with, const Options& without) : on(with), off(without) {}
+  explicit OnOff(bool Options::*flag) : OnOff(line_options(flag, true), line_options(flag, false)) { teach_line(); }
   void insert(const double* x, const double* y) {
     ASSERT_EQ(on.insert(x, y, 1), Status::kOk);
     ASSERT_EQ(off.insert(x, y, 1), Status::kOk);
@@ -1083,6 +1091,18 @@ struct OnOff {
   void predict(const double* q, Prediction& p_on, Prediction& p_off) {
     ASSERT_EQ(on.predict(q, p_on), Status::kOk);
     ASSERT_EQ(off.predict(q, p_off), Status::kOk);
+  }
+  //! The field y = (1 + 2 x0, 0) along a line, x0 in [0, 1], 300 samples; x1 a little noise.
+  void teach_line() {
+    for (int k = 0; k < 300; ++k) {
+      const double x0 = k / 299.0, x[2] = {x0, 0.01 * std::sin(7.0 * k)}, y[2] = {1.0 + 2.0 * x0, 0.0};
+      insert(x, y);
+    }
+  }
+  //! The 100 local rows of a query (lone framing, N = 100) into rows.
+  void local_rows(const double* q, std::vector<std::size_t>& rows) {
+    rows.resize(100);
+    ASSERT_EQ(on.neighbors(q, 0, rows.data(), nullptr, 100), 100);
   }
 };
 
@@ -1110,20 +1130,12 @@ TEST(ModelPathAttraction, LeavesAFramingOfOtherDimensionsAlone) {
 // [0, 1]: a linear regression asked at x0 = 5 extrapolates to 11, the cap holds it at the fastest
 // local sample; at x0 = 0.5 the prediction is slower than that and left alone, bit for bit.
 TEST(ModelLocalSpeedCap, HoldsAnExtrapolationToTheFastestLocalSample) {
-  Options o = OnOff::lone_framing(2, 2, 100);
-  o.num_components = 1;
-  Options o_on = o;
-  o_on.local_speed_cap = true;
-  OnOff m(o_on, o);
-  for (int k = 0; k < 300; ++k) {
-    const double x0 = k / 299.0, x[2] = {x0, 0.01 * std::sin(7.0 * k)}, y[2] = {1.0 + 2.0 * x0, 0.0};
-    m.insert(x, y);
-  }
+  OnOff m(&Options::local_speed_cap);
   const double far[2] = {5.0, 0.0}, near[2] = {0.5, 0.0};
   Prediction p1, p0;
   m.predict(far, p1, p0);
-  std::vector<std::size_t> rows(100);
-  ASSERT_EQ(m.on.neighbors(far, 0, rows.data(), nullptr, 100), 100);
+  std::vector<std::size_t> rows;
+  m.local_rows(far, rows);
   double top = 0.0;
   for (std::size_t r : rows) {
     double x[2], y[2];
@@ -1142,20 +1154,10 @@ TEST(ModelLocalSpeedCap, HoldsAnExtrapolationToTheFastestLocalSample) {
 // set the regression is taken at the edge of the local Gaussian's 95 % ellipse, x_mu + (r / |u|)
 // (x_q - x_mu), |u| the query's Mahalanobis distance in the local set's own mean and covariance.
 TEST(ModelBoundedExtrapolation, TakesAFarQueryToTheEdgeOfItsLocalData) {
-  Options o = OnOff::lone_framing(2, 2, 100);
-  o.num_components = 1;
-  Options o_on = o;
-  o_on.bounded_extrapolation = true;
-  OnOff m(o_on, o);
-  for (int k = 0; k < 300; ++k) {
-    const double x0 = k / 299.0, x[2] = {x0, 0.01 * std::sin(7.0 * k)}, y[2] = {1.0 + 2.0 * x0, 0.0};
-    m.insert(x, y);
-  }
+  OnOff m(&Options::bounded_extrapolation);
   const double far[2] = {5.0, 0.0}, near[2] = {0.5, 0.0};
-  Prediction p1, p0;
-  m.predict(far, p1, p0);
-  std::vector<std::size_t> rows(100);
-  ASSERT_EQ(m.on.neighbors(far, 0, rows.data(), nullptr, 100), 100);
+  std::vector<std::size_t> rows;  // the far query's local set: its mean and covariance
+  m.local_rows(far, rows);
   Eigen::MatrixXd X(2, 100);
   for (int j = 0; j < 100; ++j) {
     double x[2], y[2];
@@ -1167,6 +1169,8 @@ TEST(ModelBoundedExtrapolation, TakesAFarQueryToTheEdgeOfItsLocalData) {
   const Eigen::Vector2d off = Eigen::Vector2d(far[0], far[1]) - mu;
   const double maha = std::sqrt(off.dot(C.inverse() * off)), r = ilogmr::chi_radius_95(2);
   const double edge = 1.0 + 2.0 * (mu[0] + r / maha * off[0]);
+  Prediction p1, p0;
+  m.predict(far, p1, p0);
   EXPECT_NEAR(p0.mean[0], 11.0, 0.05) << "the plain regression extrapolates the line";
   EXPECT_NEAR(p1.mean[0], edge, 0.01 * edge) << "bounded: the line at the local ellipse's edge";
   EXPECT_LT(p1.mean[0], 1.0 + 2.0 * (X.row(0).maxCoeff() + 0.5));
