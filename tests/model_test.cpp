@@ -953,6 +953,54 @@ TEST(ModelStableEnd, TurnsARecedingPredictionToTheDemonstratedRate) {
   }
 }
 
+// The same scene, queried behind the starts and beside the lines, where the GMR already approaches
+// the goal but more slowly than the local samples' rate asks: the stable end keeps its direction and
+// speeds it up by k = min(rate |e|^2 / -e . y, max(1, max_i |y_i| / |y|)). Both bounds must be met
+// among the queries: the rate where it is within the local speeds, the fastest local sample where not.
+TEST(ModelStableEnd, SpeedsAnApproachingPredictionUpAlongItselfAtMostToTheLocalSpeeds) {
+  const GoalScene g;
+  Options o_on = g.options(false), o_off = g.options(false);
+  o_on.stable_end = true;
+  Model on(o_on), off(o_off);
+  g.teach(on, true);
+  g.teach(off, true);
+  int by_rate = 0, by_speed = 0;
+  for (const auto& q : std::vector<std::array<double, 4>>{
+           {0.75, -0.25, 0.85, -0.05}, {1.25, 0.5, 1.35, 0.7}, {0.75, -0.5, 0.85, -0.3}, {2.4, 0.9, 2.5, 1.0}}) {
+    Prediction a, b;
+    ASSERT_EQ(on.predict(q.data(), a), Status::kOk);
+    ASSERT_EQ(off.predict(q.data(), b), Status::kOk);
+    for (int f = 0; f < 2; ++f) {
+      std::vector<std::size_t> rows(120);
+      ASSERT_EQ(on.neighbors(q.data(), f, rows.data(), nullptr, 120), 120);
+      double net = 0, ee_sum = 0, vmax = 0, goal[2] = {0, 0};
+      for (std::size_t r : rows) {
+        const std::size_t d = r / GoalScene::kSteps, k = r % GoalScene::kSteps, last = GoalScene::kSteps - 1;
+        for (int i = 0; i < 2; ++i) {
+          const double gi = g.xs[d][last * 4 + 2 * f + i], e = g.xs[d][k * 4 + 2 * f + i] - gi;
+          net -= e * g.ys[d][k * 2 + i];
+          ee_sum += e * e;
+          goal[i] += gi / 120.0;
+        }
+        vmax = std::max(vmax, std::hypot(g.ys[d][k * 2], g.ys[d][k * 2 + 1]));
+      }
+      const double rate = net / ee_sum;
+      const double e[2] = {q[2 * f] - goal[0], q[2 * f + 1] - goal[1]};
+      const double* y0 = b.framings[f].prediction.data();
+      const double ey = e[0] * y0[0] + e[1] * y0[1], ee = e[0] * e[0] + e[1] * e[1];
+      if (!(ey < 0.0 && ey + rate * ee > 0.0)) continue;  // receding, or fast enough: other tests
+      const double k_rate = rate * ee / -ey, k_speed = std::max(1.0, vmax / std::hypot(y0[0], y0[1]));
+      const double k = std::min(k_rate, k_speed);
+      (k_rate < k_speed ? by_rate : by_speed) += 1;
+      const double* y1 = a.framings[f].prediction.data();
+      for (int i = 0; i < 2; ++i) EXPECT_NEAR(y1[i], k * y0[i], 1e-9 * (1 + std::abs(y0[i])));
+      EXPECT_NEAR(a.framings[f].stable_end_rate, rate, 1e-9 * rate);
+    }
+  }
+  EXPECT_GT(by_rate, 0) << "no query where the rate is within the local speeds";
+  EXPECT_GT(by_speed, 0) << "no query where the fastest local sample bounds it";
+}
+
 // Circling demonstrations in two framings (hand - origin, and the same shifted by 0.2 d in x): d = 0..3
 // counter-clockwise at radii 1.0-1.15, d = 4..7 clockwise at radii 1.5-1.65; 150 samples over 1.25
 // turns each, demonstration ids 10 + d, taught to both models.

@@ -569,7 +569,9 @@ void Model::Impl::path_attraction(int f, const double* xq, FramingResult& fr) co
 // conditioning dimensions (g_i the newest visible sample of row i's demonstration) and y_i; where
 // the approach -e_i . y_i makes at least 90 % of sum |e_i . y_i|, rate = sum(-e_i . y_i) /
 // sum |e_i|^2, and the prediction y_f at x_q, with e = x_q - g_f (g_f the mean of the g_i), is
-// moved along e just enough that e . y_f <= -rate |e|^2.
+// held to e . y_f <= -rate |e|^2: where y_f approaches already (e . y_f < 0), by speeding it up in
+// its own direction, no faster than the fastest local sample (the path attraction's direction
+// kept); where it does not, by moving it along e just enough.
 void Model::Impl::stable_end(int f, const double* xq, FramingResult& fr) const {
   const std::size_t fu = ix(f);
   const int cnt = ws.knn_count[fu];
@@ -578,19 +580,21 @@ void Model::Impl::stable_end(int f, const double* xq, FramingResult& fr) const {
   const int* pf = perm[fu].data();
   const std::size_t visible = ws.stats.count;
   std::array<double, kMaxOutputDim> goal{};
-  double approach = 0.0, net = 0.0, total = 0.0, ee_sum = 0.0;
+  double approach = 0.0, net = 0.0, total = 0.0, ee_sum = 0.0, vmax2 = 0.0;
   GoalCursor goals(store, demos, visible);
   bool changed = false;
   for (int j = 0; j < cnt; ++j) {
     const double* row = store.row(rows[j]);
     const double* g = goals.goal(rows[j], changed);
-    double ey = 0.0, ee = 0.0;
+    double ey = 0.0, ee = 0.0, yy = 0.0;
     for (int r = 0; r < od; ++r) {
       const double e = row[pf[r]] - g[pf[r]];
       ey += e * row[sd + r];
       ee += e * e;
+      yy += row[sd + r] * row[sd + r];
       goal[ix(r)] += g[pf[r]];
     }
+    vmax2 = std::max(vmax2, yy);
     approach += std::max(0.0, -ey);
     net -= ey;
     total += std::abs(ey);
@@ -599,16 +603,22 @@ void Model::Impl::stable_end(int f, const double* xq, FramingResult& fr) const {
   constexpr double kApproachShare = 0.9;  // "all approach": the resting samples' noise allowed
   if (!(total > 0.0) || approach < kApproachShare * total || !(net > 0.0) || !(ee_sum > 0.0)) return;
   const double rate = net / ee_sum;
-  double ey = 0.0, ee = 0.0;
+  double ey = 0.0, ee = 0.0, yy = 0.0;
   std::array<double, kMaxOutputDim> e{};
   for (int r = 0; r < od; ++r) {
     e[ix(r)] = xq[pf[r]] - goal[ix(r)] / cnt;
     ey += e[ix(r)] * fr.prediction[ix(r)];
     ee += e[ix(r)] * e[ix(r)];
+    yy += fr.prediction[ix(r)] * fr.prediction[ix(r)];
   }
   const double excess = ey + rate * ee;
   if (!(ee > 0.0) || !(excess > 0.0) || !std::isfinite(excess)) return;
-  for (int r = 0; r < od; ++r) fr.prediction[ix(r)] -= excess / ee * e[ix(r)];
+  if (ey < 0.0) {  // approaching too slowly: faster along y_f, up to the local samples' top speed
+    const double k = std::min(rate * ee / -ey, std::max(1.0, std::sqrt(vmax2 / yy)));
+    for (int r = 0; r < od; ++r) fr.prediction[ix(r)] *= k;
+  } else {
+    for (int r = 0; r < od; ++r) fr.prediction[ix(r)] -= excess / ee * e[ix(r)];
+  }
   fr.stable_end_rate = rate;
 }
 
