@@ -910,17 +910,29 @@ TEST(ModelGoal, SpreadMatchesAReferenceAndScalesTheWeights) {
   EXPECT_GT(a.framings[0].weight, 0.99);
 }
 
+// GoalScene taught to a model with the stable end and to one without it.
+struct StableEndScene {
+  const GoalScene g;
+  Model on, off;
+  static Options options(const GoalScene& g, bool stable_end) {
+    Options o = g.options(false);
+    o.stable_end = stable_end;
+    return o;
+  }
+  StableEndScene() : on(options(g, true)), off(options(g, false)) {
+    g.teach(on, true);
+    g.teach(off, true);
+  }
+};
+
 // The stable end (Options::stable_end) on GoalScene: every demonstration moves straight to its goal,
 // so in both framings every local sample approaches its own goal. From a query beyond the goal the
 // GMR keeps the demonstrations' direction (away from the goal); the stable end must turn it so that
 // e . y = -rate |e|^2 exactly, e = x_q - mean goal, rate the local samples' least-squares rate.
 TEST(ModelStableEnd, TurnsARecedingPredictionToTheDemonstratedRate) {
-  const GoalScene g;
-  Options o_on = g.options(false), o_off = g.options(false);
-  o_on.stable_end = true;
-  Model on(o_on), off(o_off);
-  g.teach(on, true);
-  g.teach(off, true);
+  StableEndScene scene;
+  const GoalScene& g = scene.g;
+  Model &on = scene.on, &off = scene.off;
   const double q[4] = {-0.8, 0.6, -0.7, 0.5};
   Prediction a, b;
   ASSERT_EQ(on.predict(q, a), Status::kOk);
@@ -958,12 +970,9 @@ TEST(ModelStableEnd, TurnsARecedingPredictionToTheDemonstratedRate) {
 // speeds it up by k = min(rate |e|^2 / -e . y, max(1, max_i |y_i| / |y|)). Both bounds must be met
 // among the queries: the rate where it is within the local speeds, the fastest local sample where not.
 TEST(ModelStableEnd, SpeedsAnApproachingPredictionUpAlongItselfAtMostToTheLocalSpeeds) {
-  const GoalScene g;
-  Options o_on = g.options(false), o_off = g.options(false);
-  o_on.stable_end = true;
-  Model on(o_on), off(o_off);
-  g.teach(on, true);
-  g.teach(off, true);
+  StableEndScene scene;
+  const GoalScene& g = scene.g;
+  Model &on = scene.on, &off = scene.off;
   int by_rate = 0, by_speed = 0;
   for (const auto& q : std::vector<std::array<double, 4>>{
            {0.75, -0.25, 0.85, -0.05}, {1.25, 0.5, 1.35, 0.7}, {0.75, -0.5, 0.85, -0.3}, {2.4, 0.9, 2.5, 1.0}}) {
