@@ -99,7 +99,8 @@ struct Options {
   //! (their last samples; at least 90 % of the sum of |(x - g) . y| is approach), the framing's
   //! prediction approaches the goal g_f (their mean) at least at the rate they do (the least-squares
   //! rate of their samples): a control-Lyapunov condition (x - g_f) . y <= -rate |x - g_f|^2, met by
-  //! removing the least of y along x - g_f. For framings whose GMR conditions on output_dim
+  //! speeding y up along itself where it approaches already (at most to the fastest local sample),
+  //! else by the least change of y along x - g_f. For framings whose GMR conditions on output_dim
   //! dimensions that are the controlled point relative to the framing's frame, so that y is their
   //! rate (on the arm and in task spaces: hand - frame, y the hand velocity); other framings are
   //! left alone. Needs demonstration ids, like goal_consistency. Default false; the arm's
