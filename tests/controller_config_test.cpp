@@ -54,6 +54,8 @@ std::vector<std::string> differing_fields(const ilogmr::Options& a, const ilogmr
   check(a.path_attraction == b.path_attraction, "path_attraction");
   check(a.local_speed_cap == b.local_speed_cap, "local_speed_cap");
   check(a.bounded_extrapolation == b.bounded_extrapolation, "bounded_extrapolation");
+  check(a.state_unit == b.state_unit, "state_unit");
+  check(a.output_unit == b.output_unit, "output_unit");
   check(a.capacity == b.capacity, "capacity");
   return d;
 }
@@ -93,6 +95,8 @@ TEST(ControllerConfig, EachModelKeySetsItsOptionsField) {
       {"path-attraction = false", [](ilogmr::Options& o) { o.path_attraction = false; }},
       {"local-speed-cap = false", [](ilogmr::Options& o) { o.local_speed_cap = false; }},
       {"bounded-extrapolation = false", [](ilogmr::Options& o) { o.bounded_extrapolation = false; }},
+      {"state-unit = 0.5", [](ilogmr::Options& o) { o.state_unit = 0.5; }},
+      {"output-unit = 0.25", [](ilogmr::Options& o) { o.output_unit = 0.25; }},
       {"covariance-regularization = 0.002", [](ilogmr::Options& o) { o.covariance_regularization = 0.002; }},
       {"conditioning = \"all\"", [](ilogmr::Options& o) { o.conditioning = ilogmr::Conditioning::kAllDims; }},
       {"framing-error-memory = 0", [](ilogmr::Options& o) { o.framing_error_memory = 0; }},

@@ -12,6 +12,7 @@
 #include <cstdio>
 #include <cstring>
 #include <limits>
+#include <numeric>
 #include <random>
 #include <thread>
 #include <vector>
@@ -1207,6 +1208,46 @@ TEST(ModelLocalSpeedCap, HoldsAnExtrapolationToTheFastestLocalSample) {
   EXPECT_EQ(p1.mean[1], p0.mean[1]);
 }
 
+// Options::state_unit: 400 random points in the unit square, then 300 far off in x only (x in
+// [10, 30]), which stretch x's standard deviation and not y's. With a fixed unit the N = 30 nearest
+// of a query in the square are its Euclidean nearest in raw units (brute force), before and after
+// the far points; with a scale per dimension the far points squash x and the set changes.
+TEST(ModelUnits, TheLocalSetIsTheRawEuclideanOneWhateverTheOtherDataSpread) {
+  Options with = OnOff::lone_framing(2, 2, 30), without = with;
+  with.state_unit = 0.5;
+  with.output_unit = 2.0;
+  OnOff m(with, without);
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  std::vector<std::array<double, 2>> pts;
+  for (int k = 0; k < 400; ++k) {
+    pts.push_back({u(rng), u(rng)});
+    const double y[2] = {1.0, 0.0};
+    m.insert(pts.back().data(), y);
+  }
+  const double q[2] = {0.45, 0.55};
+  const auto local = [&](Model& model) {
+    std::vector<std::size_t> rows(30);
+    EXPECT_EQ(model.neighbors(q, 0, rows.data(), nullptr, 30), 30);
+    std::sort(rows.begin(), rows.end());
+    return rows;
+  };
+  std::vector<std::size_t> euclid(pts.size());
+  std::iota(euclid.begin(), euclid.end(), std::size_t{0});
+  const auto d2 = [&](std::size_t i) { return std::pow(pts[i][0] - q[0], 2) + std::pow(pts[i][1] - q[1], 2); };
+  std::sort(euclid.begin(), euclid.end(), [&](std::size_t a, std::size_t b) { return d2(a) < d2(b); });
+  euclid.resize(30);
+  std::sort(euclid.begin(), euclid.end());
+  const auto on_before = local(m.on), off_before = local(m.off);
+  EXPECT_EQ(on_before, euclid);
+  for (int k = 0; k < 300; ++k) {
+    const double x[2] = {10.0 + 20.0 * u(rng), u(rng)}, y[2] = {1.0, 0.0};
+    m.insert(x, y);
+  }
+  EXPECT_EQ(local(m.on), euclid) << "the far points move no neighbour in a fixed unit";
+  EXPECT_NE(local(m.off), off_before) << "per-dimension scales: the far points reshape the local set";
+}
+
 // Options::bounded_extrapolation with M = 1 on y = 1 + 2 x0 (exactly linear): far from its local
 // set the regression is taken at the edge of the local Gaussian's 95 % ellipse, x_mu + (r / |u|)
 // (x_q - x_mu), |u| the query's Mahalanobis distance in the local set's own mean and covariance.
@@ -1277,7 +1318,8 @@ struct GateScene {
 };
 
 // The reference: the n nearest rows by (standardized distance in the framing's dims, row), among
-// those whose context lies within the radius (all rows when radius <= 0).
+// those whose context lies within the radius, the context (dimension 4) then out of the distance;
+// all rows, in all the framing's dims, when radius <= 0.
 std::vector<std::size_t> brute_local_set(const Model& m, const double* q, const std::vector<int>& dims, double radius,
                                          int n) {
   std::array<double, 7> mean{}, sd{};
@@ -1289,7 +1331,8 @@ std::vector<std::size_t> brute_local_set(const Model& m, const double* q, const 
     if (radius > 0.0 && std::abs(x[4] - q[4]) > radius) continue;
     double d = 0.0;
     for (int k : dims)
-      d += (x[k] - q[k]) * (x[k] - q[k]) / (sd[static_cast<std::size_t>(k)] * sd[static_cast<std::size_t>(k)]);
+      if (radius <= 0.0 || k != 4)
+        d += (x[k] - q[k]) * (x[k] - q[k]) / (sd[static_cast<std::size_t>(k)] * sd[static_cast<std::size_t>(k)]);
     all.emplace_back(d, i);
   }
   std::sort(all.begin(), all.end());
@@ -1322,6 +1365,77 @@ TEST(ModelGate, LocalSetsAreTheNearestAdmittedRowsOrAllWhenTooFew) {
       }
     }
   }
+}
+
+// The gate matches the context, so the gated search leaves it out of its metric: a query whose
+// context moves within the cluster (every admitted row still admitted) keeps its local sets and,
+// conditioning on the framings' own dimensions, its prediction bit for bit. Ungated, the context
+// is a coordinate of the search and the local sets move with it.
+TEST(ModelGate, TheContextWithinTheGateMovesNoLocalSet) {
+  const GateScene g;
+  Model gated(g.options(0.1)), off(g.options(0.0));
+  g.teach(gated);
+  g.teach(off);
+  const double qa[5] = {0.3, -0.2, 0.1, 0.4, 0.30}, qb[5] = {0.3, -0.2, 0.1, 0.4, 0.33};
+  const auto local = [](Model& m, const double* q, int f) {
+    std::vector<std::size_t> rows(GateScene::kN);
+    EXPECT_EQ(m.neighbors(q, f, rows.data(), nullptr, GateScene::kN), GateScene::kN);
+    return rows;
+  };
+  for (int f = 0; f < 2; ++f) {
+    EXPECT_EQ(local(gated, qa, f), local(gated, qb, f)) << "framing " << f;
+    EXPECT_NE(local(off, qa, f), local(off, qb, f)) << "framing " << f;
+  }
+  Prediction pa, pb;
+  ASSERT_EQ(gated.predict(qa, pa), Status::kOk);
+  ASSERT_EQ(gated.predict(qb, pb), Status::kOk);
+  EXPECT_EQ(std::memcmp(pa.mean.data(), pb.mean.data(), sizeof(pa.mean)), 0);
+}
+
+// With fixed units and the gate, a task's model does not depend on another task's data stored
+// outside its context: the context-0.3 cluster's predictions with the contexts 0 and 0.6 stored
+// beside it equal (to rounding: the data's means still centre the coordinates) those with it
+// alone, over a run of warm-started predictions. With the data's per-dimension scales the other
+// contexts reshape its search and its fits.
+TEST(ModelGate, WithUnitsATaskIgnoresTheOtherContextsData) {
+  const GateScene g;
+  Options units = g.options(0.1);
+  units.state_unit = 1.0;
+  units.output_unit = 1.0;
+  units.warm_start = true;
+  units.framing_error_memory = 20;
+  Options own = units;
+  own.state_unit = own.output_unit = 0.0;
+  Model alone(units), all(units), alone_own(own), all_own(own);
+  std::mt19937_64 rng(41);
+  std::normal_distribution<double> n01(0.0, 1.0);
+  for (int c = 0; c < 3; ++c)
+    for (int i = 0; i < GateScene::kPerCluster; ++i) {
+      const double x[5] = {n01(rng), n01(rng), n01(rng), n01(rng), 0.3 * c + 0.01 * n01(rng)};
+      const double y[2] = {x[0] + c * x[2], x[1] - c};
+      for (Model* m : {&all, &all_own}) {
+        ASSERT_EQ(m->insert(x, y, c), Status::kOk);
+      }
+      if (c != 1) continue;
+      for (Model* m : {&alone, &alone_own}) {
+        ASSERT_EQ(m->insert(x, y, c), Status::kOk);
+      }
+    }
+  double worst = 0.0, worst_own = 0.0;
+  for (int k = 0; k < 20; ++k) {
+    const double q[5] = {0.3 - 0.03 * k, -0.2 + 0.02 * k, 0.1, 0.4 - 0.01 * k, 0.3};
+    Prediction a, b, ao, bo;
+    ASSERT_EQ(alone.predict(q, a), Status::kOk);
+    ASSERT_EQ(all.predict(q, b), Status::kOk);
+    ASSERT_EQ(alone_own.predict(q, ao), Status::kOk);
+    ASSERT_EQ(all_own.predict(q, bo), Status::kOk);
+    for (std::size_t i = 0; i < 2; ++i) {
+      worst = std::max(worst, std::abs(a.mean[i] - b.mean[i]));
+      worst_own = std::max(worst_own, std::abs(ao.mean[i] - bo.mean[i]));
+    }
+  }
+  EXPECT_LT(worst, 1e-9);
+  EXPECT_GT(worst_own, 1e-6) << "the data's scales: the other contexts move the prediction";
 }
 
 TEST(ModelGate, PredictionsDoNotDependOnThePreviousQuery) {

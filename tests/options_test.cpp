@@ -65,6 +65,10 @@ TEST(Options, ArmModelOptionsAreTheDefaultsWithTheArmsStateAndFramings) {
   EXPECT_FALSE(d.local_speed_cap);
   EXPECT_TRUE(a.bounded_extrapolation);
   EXPECT_FALSE(d.bounded_extrapolation);
+  EXPECT_EQ(a.state_unit, ilogmr::arm::kStateUnit);
+  EXPECT_EQ(a.output_unit, ilogmr::arm::kOutputUnit);
+  EXPECT_EQ(d.state_unit, 0.0);
+  EXPECT_EQ(d.output_unit, 0.0);
   EXPECT_EQ(a.covariance_regularization, d.covariance_regularization);
   EXPECT_EQ(a.conditioning, d.conditioning);
   EXPECT_EQ(a.framing_error_memory, d.framing_error_memory);

@@ -56,6 +56,33 @@ TEST(Standardizer, ConstantAndSingleSampleDimensionsScaleToOne) {
   EXPECT_DOUBLE_EQ(s.mean(1), 1e9);
 }
 
+// Options::state_unit / output_unit: dims [0, split) scale by the first unit and [split, dim) by
+// the second whatever the data, where that unit is > 0 (0: the data's rule); the means stay the data's.
+TEST(Standardizer, UnitsReplaceTheDataScales) {
+  const int d = 5;
+  Standardizer own(d), both(d), first(d);
+  both.set_units(3, 0.25, 4.0);
+  first.set_units(3, 0.25, 0.0);
+  std::mt19937_64 rng(11);
+  std::normal_distribution<double> g(0.0, 1.0);
+  const double offset[d] = {0.5, -1.0, 2.0, 0.1, 7.0}, sd[d] = {0.1, 0.4, 0.05, 2.0, 0.0};
+  for (int i = 0; i < 3000; ++i) {
+    double v[d];
+    for (int k = 0; k < d; ++k) v[k] = offset[k] + sd[k] * g(rng);
+    own.add(v);
+    both.add(v);
+    first.add(v);
+  }
+  for (int k = 0; k < d; ++k) {
+    EXPECT_EQ(both.mean(k), own.mean(k)) << k;
+    EXPECT_EQ(both.scale(k), k < 3 ? 0.25 : 4.0) << k;
+    EXPECT_EQ(first.scale(k), k < 3 ? 0.25 : own.scale(k)) << k;
+  }
+  EXPECT_NE(own.scale(0), 0.25);
+  both.reset(d);
+  EXPECT_EQ(both.scale(4), 4.0) << "reset keeps the units";
+}
+
 TEST(PublishedStatistics, ReaderAlwaysSeesAConsistentSnapshot) {
   // The writer publishes statistics in which every mean equals the count; a torn read
   // would mix counts.

@@ -64,6 +64,17 @@ void add_model_flags(CLI::App& app, Options& o) {
                "Each local component's regression at the query no farther out than its 95 % ellipsoid: off the local "
                "data a framing predicts what the data's edge does (--no-bounded-extrapolation: the paper's GMR)")
       ->default_str(o.bounded_extrapolation ? "true" : "false");
+  app.add_option("--state-unit", o.state_unit,
+                 "Standardize every state dimension by this fixed scale [raw units of the state]: the search is "
+                 "Euclidean, and no task's model moves with other tasks' data (0: each dimension by its own "
+                 "standard deviation over the store, the paper)")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+  app.add_option("--output-unit", o.output_unit,
+                 "Standardize every output dimension by this fixed scale [raw units of the output] (0: each by its "
+                 "own standard deviation, the paper)")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
   app.add_flag("--local-speed-cap,!--no-local-speed-cap", o.local_speed_cap,
                "Scale each framing's prediction down to the largest speed of its local samples where it is faster "
                "(--no-local-speed-cap: the paper's GMR alone)")

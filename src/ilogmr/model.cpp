@@ -108,6 +108,7 @@ struct Model::Impl {
         published(jd),
         index(store, framings),
         ws(opt, nf) {
+    welford.set_units(sd, opt.state_unit, opt.output_unit);
     em.max_iterations = opt.em_max_iterations;
     em.max_iterations_warm = opt.em_max_iterations_warm;
     em.tolerance = opt.em_tolerance;
@@ -120,7 +121,10 @@ struct Model::Impl {
     gate.store = &store;
     gate.r2 = opt.context_radius * opt.context_radius;
     for (int d = 0; d < sd && opt.context_radius > 0.0 && framings.size() > 1; ++d)
-      if (in_every(d, framings)) gate.dims[ix(gate.nd++)] = d;
+      if (in_every(d, framings)) {
+        gate.dims[ix(gate.nd++)] = d;
+        gated[ix(d)] = true;
+      }
   }
 
   // Row order of a framing's local matrix and the number of dimensions its GMR conditions on
@@ -178,6 +182,7 @@ struct Model::Impl {
 
   Status predict(const double* xq, int only, Prediction& out);
   void set_framing_query(int f, const double* xq);
+  void set_framing_weights(int f, bool with_context);
   std::size_t find_local_sets(const double* xq, int only);
   const ContextGate* set_gate(const double* xq);
   int search_local(int slot, int f, std::size_t n, int k, std::uint32_t* rows, double* dists, double seed,
@@ -211,6 +216,7 @@ struct Model::Impl {
   NeighborIndex index;
   Workspace ws;
   ContextGate gate;  // Options::context_radius: the dims in every framing (gate.nd = 0: off)
+  std::array<bool, kMaxStateDim> gated{};  // per state dim: one of gate.dims (out of the gated search metric)
 };
 
 // Algorithm 1 at x_q: i) the local sets, then per framing ii-v) fit and regress, vi) the
@@ -266,17 +272,28 @@ int Model::Impl::search_local(int slot, int f, std::size_t n, int k, std::uint32
   int cnt = index.search(slot, f, q, w, n, k, rows, dists, ws.search, sorted, seed, g);
   if (g != nullptr && cnt < k && seed < kNone)
     cnt = index.search(slot, f, q, w, n, k, rows, dists, ws.search, sorted, kNone, g);
-  if (g != nullptr && cnt < k) cnt = index.search(slot, f, q, w, n, k, rows, dists, ws.search, sorted, seed);
+  if (g != nullptr && cnt < k) {  // ungated: the context back in the metric, so no seed of the gated one
+    set_framing_weights(f, /*with_context=*/true);
+    cnt = index.search(slot, f, q, w, n, k, rows, dists, ws.search, sorted, kNone);
+  }
   return cnt;
 }
 
-// Framing f's coordinates of x_q and its metric weights (1 / scale^2 of the snapshot) into ws.
+// Framing f's coordinates of x_q and its metric weights into ws (set_framing_weights, the gated
+// search's: without the context).
 void Model::Impl::set_framing_query(int f, const double* xq) {
+  const auto& dims = framings[ix(f)];
+  for (std::size_t j = 0; j < dims.size(); ++j) ws.query[j] = xq[dims[j]];
+  set_framing_weights(f, /*with_context=*/false);
+}
+
+// Framing f's metric weights: 1 / scale^2 of the snapshot; 0 for the context dimensions while the
+// gate is on and they are not wanted (Options::context_radius: the gate matches the context).
+void Model::Impl::set_framing_weights(int f, bool with_context) {
   const auto& dims = framings[ix(f)];
   for (std::size_t j = 0; j < dims.size(); ++j) {
     const std::size_t d = ix(dims[j]);
-    ws.query[j] = xq[d];
-    ws.weights[j] = 1.0 / (ws.stats.scale[d] * ws.stats.scale[d]);
+    ws.weights[j] = !with_context && gated[d] ? 0.0 : 1.0 / (ws.stats.scale[d] * ws.stats.scale[d]);
   }
 }
 

@@ -100,6 +100,9 @@ void check_weights_and_store(const Options& o) {
     fail("framing_weight_power", "finite and >= 0" + got(o.framing_weight_power));
   if (!(o.framing_goal_floor > 0.0) || !std::isfinite(o.framing_goal_floor))
     fail("framing_goal_floor", "finite and > 0" + got(o.framing_goal_floor));
+  if (!(o.state_unit >= 0.0) || !std::isfinite(o.state_unit)) fail("state_unit", "finite and >= 0" + got(o.state_unit));
+  if (!(o.output_unit >= 0.0) || !std::isfinite(o.output_unit))
+    fail("output_unit", "finite and >= 0" + got(o.output_unit));
   if (!(o.context_radius >= 0.0) || !std::isfinite(o.context_radius))
     fail("context_radius", "finite and >= 0" + got(o.context_radius));
   if (o.capacity < 1 || o.capacity > static_cast<std::size_t>(std::numeric_limits<std::uint32_t>::max()))

@@ -40,7 +40,16 @@ double Standardizer::variance(int d) const {
 
 double Standardizer::stddev(int d) const { return std::sqrt(variance(d)); }
 
-double Standardizer::scale(int d) const { return standardization_scale(mean(d), variance(d)); }
+void Standardizer::set_units(int split, double first_unit, double rest_unit) {
+  split_ = split;
+  first_unit_ = first_unit;
+  rest_unit_ = rest_unit;
+}
+
+double Standardizer::scale(int d) const {
+  const double unit = d < split_ ? first_unit_ : rest_unit_;
+  return unit > 0.0 ? unit : standardization_scale(mean(d), variance(d));
+}
 
 void PublishedStatistics::publish(const Standardizer& s) {
   const std::uint64_t q = seq_.load(std::memory_order_relaxed);

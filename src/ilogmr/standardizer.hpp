@@ -18,19 +18,24 @@ inline constexpr int kMaxJointDim = kMaxStateDim + kMaxOutputDim;
 class Standardizer {
  public:
   explicit Standardizer(int dim = 0);
-  void reset(int dim);
+  void reset(int dim);  //!< keeps set_units()
+  //! Fixed scales (Options::state_unit, output_unit): scale(d) is first_unit for d < split and
+  //! rest_unit from split on, where that unit is > 0; the data's scale where it is 0.
+  void set_units(int split, double first_unit, double rest_unit);
   void add(const double* v);                                               //!< one sample of dim() values
   int dim() const { return dim_; }                                         //!< [-]
   std::size_t count() const { return count_; }                             //!< [-] samples seen
   double mean(int d) const { return mean_[static_cast<std::size_t>(d)]; }  //!< running mean
   double variance(int d) const;                                            //!< population variance (0 before 2 samples)
   double stddev(int d) const;                                              //!< sqrt(variance)
-  //! The scale used to standardize: stddev, or 1 where the dimension is (numerically)
-  //! constant, so constant dimensions map to 0 instead of dividing by ~0.
+  //! The scale used to standardize: its unit (set_units), else stddev, or 1 where the dimension is
+  //! (numerically) constant, so constant dimensions map to 0 instead of dividing by ~0.
   double scale(int d) const;
 
  private:
   int dim_ = 0;
+  int split_ = 0;
+  double first_unit_ = 0.0, rest_unit_ = 0.0;
   std::size_t count_ = 0;
   std::array<double, kMaxJointDim> mean_{};
   std::array<double, kMaxJointDim> m2_{};

@@ -10,6 +10,12 @@ namespace ilogmr::arm {
 
 inline constexpr int kStateDim = 8;
 inline constexpr int kOutputDim = 2;
+//! The model's units (Options::state_unit, output_unit): the RMS standard deviation of the state
+//! dimensions [m] and of the velocities [m/s] over the development stores' six tasks (style A,
+//! seeds 1-3: 0.2218-0.2234 m, 0.1742-0.1798 m/s). Fixed, so that no task's model moves with the
+//! others' data (src/ilogmr/README.md#units); also the task spaces' (metres, m/s).
+inline constexpr double kStateUnit = 0.222;
+inline constexpr double kOutputUnit = 0.177;
 
 //! x = [hand-start (2), hand-robot (2), hand-object (2), object-robot (2)], robot at the origin.
 inline std::array<double, kStateDim> make_state(const double hand[2], const double start[2], const double object[2]) {
@@ -38,6 +44,8 @@ inline Options model_options() {
   o.path_attraction = true;  // the same framings
   o.local_speed_cap = true;
   o.bounded_extrapolation = true;
+  o.state_unit = kStateUnit;
+  o.output_unit = kOutputUnit;
   return o;
 }
 

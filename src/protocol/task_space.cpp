@@ -1,5 +1,7 @@
 #include "protocol/task_space.hpp"
 
+#include "protocol/arm_features.hpp"
+
 #include <algorithm>
 #include <cctype>
 #include <fstream>
@@ -199,6 +201,8 @@ Options TaskSpace::model_options() const {
   o.path_attraction = true;  // the same framings
   o.local_speed_cap = true;
   o.bounded_extrapolation = true;
+  o.state_unit = arm::kStateUnit;  // metres and m/s, as the arm's
+  o.output_unit = arm::kOutputUnit;
   return o;
 }
 

@@ -263,6 +263,10 @@ void bind_options(py::module_& m) {
         "pull each framing's prediction across its direction toward the nearest demonstrated path");
   field(cls, "bounded_extrapolation", &ilogmr::Options::bounded_extrapolation,
         "each component's regression at the query no farther out than its 95 % ellipsoid");
+  field(cls, "state_unit", &ilogmr::Options::state_unit,
+        "every state dimension standardized by this fixed scale, raw units; 0: the data's per dimension");
+  field(cls, "output_unit", &ilogmr::Options::output_unit,
+        "every output dimension standardized by this fixed scale, raw units; 0: the data's per dimension");
   field(cls, "local_speed_cap", &ilogmr::Options::local_speed_cap,
         "each framing's prediction at most as fast as its fastest local sample");
   field(cls, "context_radius", &ilogmr::Options::context_radius, "context gate of the local sets, raw units; 0: off");

@@ -396,6 +396,10 @@ class ExactModel:
         self.train = np.asarray(train, dtype=np.float64)
         self.mean = self.train.mean(0)
         self.scale = standardization_scale(self.mean, self.train.var(0))
+        for g, key in ((slice(0, sd), "state_unit"), (slice(sd, sd + od), "output_unit")):
+            unit = float(cfg.get(key, "0"))  # Options::state_unit / output_unit: a fixed scale
+            if unit > 0:
+                self.scale[g] = unit
         self.Z = (self.train - self.mean) / self.scale
         shared = [v for v in framings[0] if all(v in f for f in framings)] if len(framings) > 1 else []
         self.fr = []
@@ -456,14 +460,16 @@ class ExactModel:
         return (y, w, rows) if np.isfinite(w) and np.isfinite(y[0]) else None
 
     def _local_rows(self, tree, f, zq):
-        """The framing's local set (rows in row order): the N nearest in its dims, standardized,
-        among the rows the context gate admits, or among all when it admits fewer than N."""
+        """The framing's local set (rows in row order): the N nearest in its dims but the context's,
+        standardized, among the rows the context gate admits; the N nearest in all its dims when the
+        gate admits fewer than N."""
         k = min(self.N, len(self.Z))
         if self.context:
             q = self._xq[self.context]
             near = np.flatnonzero(((self.train[:, self.context] - q) ** 2).sum(1) <= self.radius ** 2)
-            if len(near) >= k:
-                d = ((self.Z[near][:, f] - zq[f]) ** 2).sum(1)
+            if len(near) >= k:  # the gate matches the context: the metric is the framing's other dims
+                own = [v for v in f if v not in self.context]
+                d = ((self.Z[near][:, own] - zq[own]) ** 2).sum(1)
                 return np.sort(near[np.lexsort((near, d))[:k]])
         _, idx = tree.query(zq[f], k=k)
         return np.sort(np.atleast_1d(idx))  # ilogmr fits its local set in row order

@@ -133,10 +133,26 @@ struct Options {
   //! arm's (arm::model_options) and task spaces' true.
   //! DEVIATION from the paper, see src/ilogmr/README.md#local-speed-cap
   bool local_speed_cap = false;
+  //! [raw units of the state] Units: when > 0, every state dimension is standardized by this one
+  //! scale (its mean still the data's) instead of by its own standard deviation over the store,
+  //! and with output_unit > 0 every output dimension by that one. The scales then do not move with
+  //! the data: the neighbour search is the Euclidean metric of the state's unit, and the ridge, the
+  //! goal floor and the local fits are the same whatever other tasks are stored, so a task's
+  //! reproduction does not depend on them. For data whose inputs share one unit (the arm's and a
+  //! task space's coordinates, metres; their velocities, m/s). 0: the data's per-dimension scales
+  //! (the paper; SARCOS's inputs have different units). Default 0; the arm's (arm::model_options)
+  //! and task spaces' 0.22 m and 0.18 m/s (output_unit), the spread of the development store's six
+  //! tasks.
+  //! DEVIATION from the paper, see src/ilogmr/README.md#units
+  double state_unit = 0.0;
+  //! [raw units of the output] See state_unit. Default 0; the arm's and task spaces' 0.18 m/s.
+  double output_unit = 0.0;
   //! [raw units of the context] Context gating: each framing's local set only from samples whose
   //! context (the state dimensions in every framing; on the arm the object's position) lies within
   //! this Euclidean distance of the query's, so a task does not borrow the points of another task
-  //! whose context is elsewhere; ungated when fewer than num_neighbors samples are within it. 0: off
+  //! whose context is elsewhere; the gated search then measures distances in the framing's other
+  //! dimensions only (the gate has matched the context); ungated, with the context in the metric
+  //! again, when fewer than num_neighbors samples are within it. 0: off
   //! (the paper; also when no dimension is in every framing). Default 0; the arm's
   //! (arm::model_options) 0.15 m, half the spacing of its scene's object regions.
   //! DEVIATION from the paper, see src/ilogmr/README.md#context-gating
