@@ -215,7 +215,7 @@ struct Model::Impl {
   PublishedStatistics published;
   NeighborIndex index;
   Workspace ws;
-  ContextGate gate;  // Options::context_radius: the dims in every framing (gate.nd = 0: off)
+  ContextGate gate;                        // Options::context_radius: the dims in every framing (gate.nd = 0: off)
   std::array<bool, kMaxStateDim> gated{};  // per state dim: one of gate.dims (out of the gated search metric)
 };
 
