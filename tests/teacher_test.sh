@@ -68,15 +68,22 @@ awk -F, 'NR > 1 { last[$1] = $0 } END {
            exit n != 2 }' "$tmp/export.csv" || fail "CSV demonstrations do not end at their objects"
 
 # 3. A demonstration no recorder confirms is given again. The real recorder stops; a stand-in
-#    ignores the first END (as if its datagram were lost) and confirms the second one.
+#    ignores the first END (as if its datagram were lost; it only republishes a sample of an earlier
+#    demonstration, a new id with an earlier state's time, which confirms nothing) and confirms the
+#    second one.
 kill "${pids[1]}"
 wait "${pids[1]}" 2>/dev/null || true
 "${ILOGMR_PYTHON:-python3}" - "$url" "$tmp/fake.ready" >"$tmp/fake_recorder.log" 2>&1 <<'PY' &
 import sys, lcm
-from ilogmr import demo_event_t, demo_sample_t
+from ilogmr import arm_state_t, demo_event_t, demo_sample_t
 url, ready = sys.argv[1:3]
 lc = lcm.LCM(url)
 ends = begins = 0
+first = last = 0  # utime of the first state and of the newest
+def on_state(_, data):
+    global first, last
+    last = arm_state_t.decode(data).utime
+    first = first or last
 def on_event(_, data):
     global ends, begins
     e = demo_event_t.decode(data)
@@ -84,11 +91,14 @@ def on_event(_, data):
         begins += 1
     elif e.type == demo_event_t.END:
         ends += 1
-        if ends == 2:  # confirm like the recorder: samples of a new demonstration id
-            m = demo_sample_t()
-            m.demo_id, m.index, m.count = 77, 0, 1
-            lc.publish("ILOGMR_SAMPLE", m.encode())
+        m = demo_sample_t()
+        m.index, m.count = 0, 1
+        # the first END: an earlier demonstration's sample (a state before this one began); the
+        # second: confirmed like the recorder, a sample of a new demonstration id at a state of it
+        m.demo_id, m.utime = (76, first) if ends == 1 else (77, last)
+        lc.publish("ILOGMR_SAMPLE", m.encode())
     print(f"begins {begins} ends {ends}", flush=True)
+lc.subscribe("ILOGMR_STATE", on_state)
 lc.subscribe("ILOGMR_DEMO_EVENT", on_event)
 open(ready, "w").close()
 while ends < 2 or begins < 2:

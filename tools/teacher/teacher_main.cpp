@@ -290,9 +290,11 @@ class Driver {
   static void on_sample_raw(const lcm::ReceiveBuffer* rbuf, const std::string&, Driver* self) {
     ilogmr::demo_sample_t m{};
     if (!ilogmr::decode_exact(rbuf->data, rbuf->data_size, m)) return;
-    // Samples are published only after the commit: the first one of a new demonstration id
-    // proves that the recorder has stored it.
-    if (self->phase_ == Phase::kWaitRecorder && m.demo_id != self->last_demo_id_) {
+    // Samples are published only after the commit: the first one of a new demonstration id, with
+    // the time of a state of this demonstration, proves that the recorder has stored it. (A
+    // recorder still republishing an earlier demonstration, e.g. another teacher's last one, sends
+    // a new id too, but with earlier states.)
+    if (self->phase_ == Phase::kWaitRecorder && m.demo_id != self->last_demo_id_ && m.utime >= self->demo_t0_) {
       self->recorded_ = true;
       self->last_demo_id_ = m.demo_id;
     }
@@ -355,6 +357,7 @@ class Driver {
   bool give(const Plan& p, std::string& error) {
     phase_ = Phase::kReset;
     recorded_ = false;
+    demo_t0_ = INT64_MAX;
     max_error_ = 0.0;
     states_in_demo_ = 0;
     bool have_t0 = false;
@@ -441,6 +444,7 @@ class Driver {
             if (!have_t0) {
               have_t0 = true;
               t0 = s.utime;
+              demo_t0_ = t0;
             }
             ++states_in_demo_;
             const double tau = static_cast<double>(s.utime - t0) * 1e-6;
@@ -494,6 +498,7 @@ class Driver {
   bool recorded_ = false;
   int repeated_ = 0;  // demonstrations given again because no recorder confirmed them
   std::int64_t last_demo_id_ = -1;
+  std::int64_t demo_t0_ = INT64_MAX;  // utime of this demonstration's first state (INT64_MAX before it)
   double max_error_ = 0.0;
   int states_in_demo_ = 0;
   std::int64_t ignored_states_ = 0;
