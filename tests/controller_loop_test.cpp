@@ -126,13 +126,15 @@ TEST(ControllerLoop, CommandsAnswerStatesTowardsTheDemonstratedGoal) {
     EXPECT_GE(c.state_seq, 0);
     EXPECT_LT(c.state_seq, states.next_seq());
     seqs.insert(c.state_seq);
-    // The demonstrations head for the object: so must the command. (Within 25 degrees: the arm's
+    // The demonstrations head for the object: so must the command. (Within 30 degrees: the arm's
     // path attraction also steers towards the nearest demonstrated paths, whose starts lie up to
-    // 5 cm beside kStart, by 20 degrees here; without it the command points at the object.)
+    // 5 cm beside kStart: 23.4 degrees off at cf020b3, 25.3 since the gated search ranks the local
+    // samples by the hand's offsets alone (src/ilogmr/README.md#units); without path attraction
+    // the command points at the object.)
     const double to[2] = {kObject[0] - kStart[0], kObject[1] - kStart[1]};
     const double cosine = (c.velocity[0] * to[0] + c.velocity[1] * to[1]) /
                           (std::hypot(c.velocity[0], c.velocity[1]) * std::hypot(to[0], to[1]));
-    EXPECT_GT(cosine, std::cos(25.0 * M_PI / 180.0));
+    EXPECT_GT(cosine, std::cos(30.0 * M_PI / 180.0));
     EXPECT_LE(std::hypot(c.velocity[0], c.velocity[1]), ilogmr::scene::kMaxHandSpeed + 1e-12);
     EXPECT_GT(c.covariance[0], 0.0);
     EXPECT_GT(c.covariance[3], 0.0);
