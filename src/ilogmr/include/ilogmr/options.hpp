@@ -141,11 +141,11 @@ struct Options {
   //! reproduction does not depend on them. For data whose inputs share one unit (the arm's and a
   //! task space's coordinates, metres; their velocities, m/s). 0: the data's per-dimension scales
   //! (the paper; SARCOS's inputs have different units). Default 0; the arm's (arm::model_options)
-  //! and task spaces' 0.22 m and 0.18 m/s (output_unit), the spread of the development store's six
-  //! tasks.
+  //! and task spaces' 0.222 m and 0.177 m/s (output_unit), the spread of the development stores'
+  //! six tasks (arm::kStateUnit, kOutputUnit).
   //! DEVIATION from the paper, see src/ilogmr/README.md#units
   double state_unit = 0.0;
-  //! [raw units of the output] See state_unit. Default 0; the arm's and task spaces' 0.18 m/s.
+  //! [raw units of the output] See state_unit. Default 0; the arm's and task spaces' 0.177 m/s.
   double output_unit = 0.0;
   //! [raw units of the context] Context gating: each framing's local set only from samples whose
   //! context (the state dimensions in every framing; on the arm the object's position) lies within
