@@ -25,15 +25,16 @@ for name in ("demonstrations.csv", "reproductions.csv"):
     assert open(f"{out}/{name}").readline().strip() == header, name
 
 def trajectories(name):
-    tr = defaultdict(lambda: {"hand": [], "start": None, "object": None, "task": 0, "condition": ""})
+    tr = defaultdict(lambda: {"hand": [], "t": [], "start": None, "object": None, "task": 0, "condition": ""})
     for row in csv.DictReader(open(f"{out}/{name}")):
         t = tr[int(row["run"])]
         t["hand"].append((float(row["hand_x"]), float(row["hand_y"])))
+        t["t"].append(float(row["t"]))
         t["start"] = np.array((float(row["start_x"]), float(row["start_y"])))
         t["object"] = np.array((float(row["object_x"]), float(row["object_y"])))
         t["task"], t["condition"] = int(row["task"]), row["condition"]
     for t in tr.values():
-        t["hand"] = np.array(t["hand"])
+        t["hand"], t["t"] = np.array(t["hand"]), np.array(t["t"])
     return tr
 
 demos, repro = trajectories("demonstrations.csv"), trajectories("reproductions.csv")
@@ -55,6 +56,14 @@ for x in runs:
     assert int(x["commands_valid"]) >= 0.9 * steps, x              # the controller drove the run
     assert np.linalg.norm(t["hand"][0] - t["start"]) < 0.01, x     # the scene reset applied
     assert np.sum(np.linalg.norm(np.diff(t["hand"], axis=0), axis=1)) > 0.05, x  # the hand moved
+    # The reversals (runs.csv) recounted from the path: ticks whose step turns back on the previous
+    # one (cos < -0.5, both at least 0.03 m/s).
+    s, dt = np.diff(t["hand"], axis=0), np.diff(t["t"])
+    n = np.linalg.norm(s, axis=1)
+    fast = (n[1:] >= 0.03 * dt[1:]) & (n[:-1] >= 0.03 * dt[:-1])
+    back = np.sum(s[1:] * s[:-1], axis=1) < -0.5 * n[1:] * n[:-1]
+    assert abs(int(x["reversals"]) - int(np.sum(fast & back))) <= 1, x  # the CSV rounds to 1 um
+    assert int(x["reversals"]) < 10, x                             # no command flipping tick by tick
 
 # Task-relevant: in-area reproductions are closer to the demonstrations (the experiment's error)
 # than a hand that stays at its start would be.

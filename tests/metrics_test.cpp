@@ -315,6 +315,28 @@ TEST(Reference, Errors) {
   EXPECT_THROW(m::make_reference(2, {traj({p, p}, p, p)}), std::invalid_argument);
 }
 
+// count_reversals: a smooth path and a circle (turning 3.6 degrees a tick) have none; a hand
+// buzzing in place (steps of 1.4 mm back and forth at 100 Hz, 0.14 m/s) counts one a tick; the
+// same buzz at 0.1 mm a tick (0.01 m/s, under the 0.03 m/s floor) none; a single U-turn one.
+TEST(Reversals, CountTheTicksThatTurnBack) {
+  std::vector<double> t(101);
+  for (std::size_t i = 0; i < t.size(); ++i) t[i] = 0.01 * static_cast<double>(i);
+  EXPECT_EQ(m::count_reversals(t, line({0.0, 0.0}, {0.5, 0.0}, 101), 0.03), 0);
+  EXPECT_EQ(m::count_reversals(t, circle({0.0, 0.0}, 0.1, 0.0, 2.0 * kPi, 101), 0.03), 0);
+  const auto buzz = [&](double step) {
+    m::Path p;
+    for (std::size_t i = 0; i < t.size(); ++i) p.push_back({i % 2 == 0 ? 0.0 : step, 0.0});
+    return p;
+  };
+  EXPECT_EQ(m::count_reversals(t, buzz(1.4e-3), 0.03), 99);
+  EXPECT_EQ(m::count_reversals(t, buzz(1e-4), 0.03), 0);
+  m::Path u = line({0.0, 0.0}, {0.1, 0.0}, 51);
+  const m::Path back = line({0.1, 0.0}, {0.0, 0.0}, 51);
+  u.insert(u.end(), back.begin() + 1, back.end());
+  EXPECT_EQ(m::count_reversals(t, u, 0.03), 1);
+  EXPECT_EQ(m::count_reversals({0.0, 0.01}, buzz(1.4e-3), 0.03), 0) << "t and the path must match";
+}
+
 TEST(Summary, Statistics) {
   const m::Summary s = m::summarize({4, 1, 3, 2, 10});
   EXPECT_EQ(s.count, 5u);

@@ -188,15 +188,16 @@ void run_task(int task, const Settings& s, Model& all, const std::vector<rollout
 void print_table(const Settings& s, Results& res) {
   std::printf(
       "| task | in-area success | in-area error | outside success | outside error | alone error | "
-      "degradation ratio | mean weights in-area (F1 start / F2 robot / F3 object) |\n");
-  std::printf("|---|---|---|---|---|---|---|---|\n");
+      "degradation ratio | mean weights in-area (F1 start / F2 robot / F3 object) | runs buzzing (10+ reversals) |\n");
+  std::printf("|---|---|---|---|---|---|---|---|---|\n");
   for (int task : s.tasks) {
     const rollout::Tally& a = res.in_area[task];
     const rollout::Tally& b = res.outside[task];
     const double ratio = res.alone[task].runs ? res.same_scenes[task].mean_err() / res.alone[task].mean_err() : 0.0;
-    std::printf("| %d %s | %.0f %% (%d) | %.3f | %.0f %% (%d) | %.3f | %.3f | %.2f | %.2f / %.2f / %.2f |\n", task,
+    std::printf("| %d %s | %.0f %% (%d) | %.3f | %.0f %% (%d) | %.3f | %.3f | %.2f | %.2f / %.2f / %.2f | %d |\n", task,
                 metrics::task_name(task), a.rate(), a.runs, a.mean_err(), b.rate(), b.runs, b.mean_err(),
-                res.alone[task].mean_err(), ratio, a.w[0] / a.runs, a.w[1] / a.runs, a.w[2] / a.runs);
+                res.alone[task].mean_err(), ratio, a.w[0] / a.runs, a.w[1] / a.runs, a.w[2] / a.runs,
+                a.buzzing + b.buzzing);
   }
 }
 

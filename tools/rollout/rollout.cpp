@@ -106,15 +106,17 @@ Run rollout(Model& m, const scene::Vec2& start, const scene::Vec2& object, const
 void Tally::add(const metrics::Evaluation& e, const Run& r) {
   ++runs;
   ok += e.success;
+  buzzing += e.reversals >= 10;
   err += e.error;
   for (std::size_t f = 0; f < w.size(); ++f) w[f] += r.mean_weight[f];
 }
 
 void print_run(const char* condition, int task, const metrics::Evaluation& e, const Run& r) {
   std::printf(
-      "%s task %d: %s error %.3f final %.3f m swept %.0f deg radius %.2f weights %.2f/%.2f/%.2f start %.3f,%.3f\n",
+      "%s task %d: %s error %.3f final %.3f m swept %.0f deg radius %.2f weights %.2f/%.2f/%.2f start %.3f,%.3f "
+      "reversals %d\n",
       condition, task, e.success ? "ok  " : "FAIL", e.error, e.final_distance, e.swept_deg, e.radius_ratio,
-      r.mean_weight[0], r.mean_weight[1], r.mean_weight[2], r.traj.start[0], r.traj.start[1]);
+      r.mean_weight[0], r.mean_weight[1], r.mean_weight[2], r.traj.start[0], r.traj.start[1], e.reversals);
 }
 
 namespace {

@@ -223,6 +223,19 @@ TaskReference make_reference(int task, const std::vector<Trajectory>& demos, con
   return ref;
 }
 
+int count_reversals(const std::vector<double>& t, const Path& hand, double min_speed) {
+  if (t.size() != hand.size() || hand.size() < 3) return 0;
+  int count = 0;
+  for (std::size_t i = 2; i < hand.size(); ++i) {
+    const double ax = hand[i - 1][0] - hand[i - 2][0], ay = hand[i - 1][1] - hand[i - 2][1];
+    const double bx = hand[i][0] - hand[i - 1][0], by = hand[i][1] - hand[i - 1][1];
+    const double na = std::hypot(ax, ay), nb = std::hypot(bx, by);
+    const bool fast = na >= min_speed * (t[i - 1] - t[i - 2]) && nb >= min_speed * (t[i] - t[i - 1]);
+    if (fast && na > 0.0 && nb > 0.0 && ax * bx + ay * by < -0.5 * na * nb) ++count;
+  }
+  return count;
+}
+
 Evaluation evaluate(const TaskReference& ref, const Trajectory& repro, const Criteria& criteria) {
   if (repro.hand.empty()) throw std::invalid_argument("evaluate: empty reproduction");
   Evaluation ev;
@@ -236,6 +249,7 @@ Evaluation evaluate(const TaskReference& ref, const Trajectory& repro, const Cri
     }
   }
   ev.error = best / ref.size;
+  ev.reversals = count_reversals(repro.t, repro.hand, criteria.reversal_min_speed);
   const Path rel_obj = to_frame(repro, Frame::kObject);
   ev.final_distance = std::hypot(rel_obj.back()[0], rel_obj.back()[1]);
   ev.final_offset_error =

@@ -85,6 +85,9 @@ struct Criteria {
   double encircle_radius_tolerance = 0.35;
   //! Points per path kept for DTW (decimated evenly; bounds the cost at O(points^2)).
   std::size_t dtw_points = 200;
+  //! [m/s] A reversal (Evaluation::reversals) counts steps at least this fast: 5 % of the
+  //! controller's 0.6 m/s limit, above the sim's resting jitter.
+  double reversal_min_speed = 0.03;
 };
 
 //! What the demonstrations of one task define: its frame, its demonstrations in that frame and
@@ -124,7 +127,14 @@ struct Evaluation {
   double swept_deg = 0.0;           //!< [deg] |net angle| swept around the object
   double radius_ratio = 0.0;        //!< [-] median hand-object distance / demonstrated one
   int nearest_demo = -1;            //!< [-] index of the nearest demonstration (DTW)
+  //! [-] ticks at which the hand turns back on its previous step (cos < -0.5, both steps at least
+  //! Criteria::reversal_min_speed): a command that flips sign tick by tick (the hand buzzing in
+  //! place) counts about one per tick, a smooth path none. Not a success criterion.
+  int reversals = 0;
 };
+
+//! Evaluation::reversals of a path sampled at times t (same length; shorter paths: 0).
+int count_reversals(const std::vector<double>& t, const Path& hand, double min_speed);
 
 //! Evaluates a reproduction against the task's reference. Throws on an empty trajectory.
 Evaluation evaluate(const TaskReference& ref, const Trajectory& repro, const Criteria& criteria = {});

@@ -48,6 +48,7 @@ Json aggregate_json(const Aggregate& a) {
       .set("mean_error", a.error.mean)
       .set("median_error", a.error.median)
       .set("error", to_json(a.error))
+      .set("runs_buzzing", a.buzzing)
       .set("mean_framing_weights", w);
 }
 
@@ -83,7 +84,8 @@ Json criteria_json(const mt::Criteria& c) {
       .set("reach_tolerance", c.reach_tolerance)
       .set("shape_tolerance", c.shape_tolerance)
       .set("encircle_min_angle_deg", degrees(c.encircle_min_angle))
-      .set("encircle_radius_tolerance", c.encircle_radius_tolerance);
+      .set("encircle_radius_tolerance", c.encircle_radius_tolerance)
+      .set("reversal_min_speed", c.reversal_min_speed);
 }
 
 Json demonstrations_json(const ExperimentRecord& rec, const Results& r) {
@@ -226,8 +228,8 @@ void md_header(std::ostream& md, const ExperimentRecord& rec) {
 
 void md_tasks(std::ostream& md, const ExperimentRecord& rec, const Results& r) {
   md << "| task | frame | in-area success | in-area error (mean / median) | outside success | outside error (mean) "
-        "| degradation ratio |\n";
-  md << "|---|---|---|---|---|---|---|\n";
+        "| degradation ratio | runs buzzing |\n";
+  md << "|---|---|---|---|---|---|---|---|\n";
   for (int task : rec.tasks) {
     const Aggregate &ia = r.in_area.at(task), &os = r.outside.at(task);
     const std::optional<double>& ratio = r.degradation.at(task).ratio;
@@ -235,8 +237,13 @@ void md_tasks(std::ostream& md, const ExperimentRecord& rec, const Results& r) {
        << fmt("%.0f", ia.success_rate * 100) << " % (" << ia.runs << ") | " << fmt("%.3f", ia.error.mean) << " / "
        << fmt("%.3f", ia.error.median) << " | "
        << (os.runs ? fmt("%.0f", os.success_rate * 100) + " % (" + std::to_string(os.runs) + ")" : "-") << " | "
-       << (os.runs ? fmt("%.3f", os.error.mean) : "-") << " | " << (ratio ? fmt("%.2f", *ratio) : "-") << " |\n";
+       << (os.runs ? fmt("%.3f", os.error.mean) : "-") << " | " << (ratio ? fmt("%.2f", *ratio) : "-") << " | "
+       << ia.buzzing + os.buzzing << " |\n";
   }
+  md << "\nRuns buzzing: reproductions whose hand turned back on its previous step (cos < -0.5, both steps "
+        "at least "
+     << fmt("%.2f", rec.config.criteria.reversal_min_speed) << " m/s) on " << kBuzzingReversals
+     << " or more ticks (runs.csv: reversals): a command that flips tick by tick. Not a success criterion.\n";
 }
 
 void md_degradation(std::ostream& md, const ExperimentRecord& rec, const Results& r) {
@@ -310,20 +317,20 @@ void write_runs_csv(const std::string& dir, const ExperimentRecord& rec) {
   std::FILE* f = open_csv(dir, "runs.csv",
                           "run,condition,task,level,job,steps,start_x,start_y,object_x,object_y,error,success,"
                           "final_distance,swept_deg,radius_ratio,nearest_demo,num_framings,w1,w2,w3,w4,commands_valid,"
-                          "tick_us_p50,tick_cpu_max_us,round_trip_us_p50,wall_s");
+                          "tick_us_p50,tick_cpu_max_us,round_trip_us_p50,wall_s,reversals");
   for (const RunResult& r : rec.runs) {
     if (!r.done) continue;
     const Aggregate a = aggregate({&r});
     const EpisodeData& d = r.data;
     std::fprintf(f,
                  "%d,%s,%d,%d,%s,%zu,%.6f,%.6f,%.6f,%.6f,%.6f,%d,%.6f,%.2f,%.4f,%d,%d,%.4f,%.4f,%.4f,%.4f,%d,%.0f,%.0f,"
-                 "%.0f,%.3f\n",
+                 "%.0f,%.3f,%d\n",
                  r.spec.run, r.spec.condition.c_str(), r.spec.task, r.spec.level, r.spec.job.c_str(),
                  d.traj.hand.size(), d.traj.start[0], d.traj.start[1], d.traj.object[0], d.traj.object[1], r.eval.error,
                  r.eval.success ? 1 : 0, r.eval.final_distance, r.eval.swept_deg, r.eval.radius_ratio,
                  r.eval.nearest_demo, d.num_framings, a.mean_weight[0], a.mean_weight[1], a.mean_weight[2],
                  a.mean_weight[3], d.commands_valid, mt::quantile(d.tick_us, 0.5), d.tick_cpu_max_us(),
-                 mt::quantile(d.latency_us, 0.5), d.wall_s);
+                 mt::quantile(d.latency_us, 0.5), d.wall_s, r.eval.reversals);
   }
   std::fclose(f);
 }
