@@ -53,7 +53,6 @@ std::vector<std::string> differing_fields(const ilogmr::Options& a, const ilogmr
   check(a.stable_end == b.stable_end, "stable_end");
   check(a.path_attraction == b.path_attraction, "path_attraction");
   check(a.local_speed_cap == b.local_speed_cap, "local_speed_cap");
-  check(a.polar_blend == b.polar_blend, "polar_blend");
   check(a.bounded_extrapolation == b.bounded_extrapolation, "bounded_extrapolation");
   check(a.state_unit == b.state_unit, "state_unit");
   check(a.output_unit == b.output_unit, "output_unit");
@@ -95,7 +94,6 @@ TEST(ControllerConfig, EachModelKeySetsItsOptionsField) {
       {"stable-end = false", [](ilogmr::Options& o) { o.stable_end = false; }},
       {"path-attraction = false", [](ilogmr::Options& o) { o.path_attraction = false; }},
       {"local-speed-cap = false", [](ilogmr::Options& o) { o.local_speed_cap = false; }},
-      {"polar-blend = false", [](ilogmr::Options& o) { o.polar_blend = false; }},
       {"bounded-extrapolation = false", [](ilogmr::Options& o) { o.bounded_extrapolation = false; }},
       {"state-unit = 0.5", [](ilogmr::Options& o) { o.state_unit = 0.5; }},
       {"output-unit = 0.25", [](ilogmr::Options& o) { o.output_unit = 0.25; }},

@@ -91,7 +91,6 @@ TEST_P(ModelAllocConditioning, PredictNeverAllocatesWithThreeFramings) {
   o.path_attraction = true;
   o.local_speed_cap = true;
   o.bounded_extrapolation = true;
-  o.polar_blend = true;
   o.state_unit = 0.222;
   o.output_unit = 0.177;
   o.brute_force_tail = 500;  // leaves a tail after the last rebuild: both search paths run

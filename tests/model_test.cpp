@@ -1208,55 +1208,6 @@ TEST(ModelLocalSpeedCap, HoldsAnExtrapolationToTheFastestLocalSample) {
   EXPECT_EQ(p1.mean[1], p0.mean[1]);
 }
 
-// Options::polar_blend: two framings (x0 alone, x1 alone) of the field (cos 6 x0, sin 6 x1): each
-// sees one component, the other averaged out, so they point apart (about at right angles). The framings' predictions
-// and weights are the same with and without the option; without it the mean is sum(w_f y_f), with it the weighted mean
-// speed along the weighted mean direction (recomputed here from the framings), never slower than
-// the vector mean (the triangle inequality), and where the framings point apart clearly faster.
-TEST(ModelPolarBlend, BlendsSpeedsAndDirectionsApart) {
-  Options with = OnOff::lone_framing(2, 2, 100);
-  with.framings = {{0}, {1}};
-  with.num_components = 1;
-  Options without = with;
-  with.polar_blend = true;
-  OnOff m(with, without);
-  std::mt19937_64 rng(11);
-  std::uniform_real_distribution<double> u(0.0, 1.0);
-  for (int k = 0; k < 600; ++k) {
-    const double x[2] = {u(rng), u(rng)}, y[2] = {std::cos(6.0 * x[0]), std::sin(6.0 * x[1])};
-    m.insert(x, y);
-  }
-  int apart = 0;
-  for (int q = 0; q < 20; ++q) {
-    const double x[2] = {u(rng), u(rng)};
-    Prediction p1, p0;
-    m.predict(x, p1, p0);
-    double vec[2] = {0.0, 0.0}, dir[2] = {0.0, 0.0}, speed = 0.0;
-    for (int f = 0; f < 2; ++f) {
-      const auto& a = p1.framings[static_cast<std::size_t>(f)];
-      const auto& b = p0.framings[static_cast<std::size_t>(f)];
-      ASSERT_EQ(a.prediction[0], b.prediction[0]);
-      ASSERT_EQ(a.prediction[1], b.prediction[1]);
-      ASSERT_EQ(a.weight, b.weight);
-      const double n = std::hypot(a.prediction[0], a.prediction[1]);
-      speed += a.weight * n;
-      for (int i = 0; i < 2; ++i) {
-        vec[i] += a.weight * a.prediction[i];
-        dir[i] += a.weight * a.prediction[i] / n;
-      }
-    }
-    EXPECT_NEAR(p0.mean[0], vec[0], 1e-12);
-    EXPECT_NEAR(p0.mean[1], vec[1], 1e-12);
-    const double len = std::hypot(dir[0], dir[1]);
-    EXPECT_NEAR(p1.mean[0], speed * dir[0] / len, 1e-12);
-    EXPECT_NEAR(p1.mean[1], speed * dir[1] / len, 1e-12);
-    const double s1 = std::hypot(p1.mean[0], p1.mean[1]), s0 = std::hypot(p0.mean[0], p0.mean[1]);
-    EXPECT_GE(s1, s0 - 1e-12);
-    if (s1 > 1.2 * s0) ++apart;
-  }
-  EXPECT_GE(apart, 3) << "the field's framings point apart at some queries";
-}
-
 // Options::state_unit: 400 random points in the unit square, then 300 far off in x only (x in
 // [10, 30]), which stretch x's standard deviation and not y's. With a fixed unit the N = 30 nearest
 // of a query in the square are its Euclidean nearest in raw units (brute force), before and after

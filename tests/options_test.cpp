@@ -63,8 +63,6 @@ TEST(Options, ArmModelOptionsAreTheDefaultsWithTheArmsStateAndFramings) {
   EXPECT_FALSE(d.path_attraction);
   EXPECT_TRUE(a.local_speed_cap);
   EXPECT_FALSE(d.local_speed_cap);
-  EXPECT_TRUE(a.polar_blend);
-  EXPECT_FALSE(d.polar_blend);
   EXPECT_TRUE(a.bounded_extrapolation);
   EXPECT_FALSE(d.bounded_extrapolation);
   EXPECT_EQ(a.state_unit, ilogmr::arm::kStateUnit);
@@ -136,12 +134,6 @@ TEST(Options, ErrorsNameFieldAndConstraint) {
   o = base;
   o.conditioning = static_cast<ilogmr::Conditioning>(7);
   EXPECT_NE(error_of(o).find("Options::conditioning must be kAllDims or kFramingOwnDims (got 7)"), std::string::npos);
-  o = base;
-  o.output_dim = 1;
-  o.polar_blend = true;
-  EXPECT_EQ(error_of(o),
-            "Options::polar_blend must be false when output_dim < 2 (a speed and a direction need a vector "
-            "output) (got 1)");
   o = base;
   o.framing_error_floor = 0;
   EXPECT_NE(error_of(o).find("Options::framing_error_floor must be finite and > 0"), std::string::npos);

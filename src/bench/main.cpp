@@ -218,8 +218,8 @@ void write_export(const char* name, const bench::Dataset& train, const Export& e
     << "\ngoal_consistency=" << o.goal_consistency << "\nframing_goal_floor=" << o.framing_goal_floor
     << "\nstable_end=" << o.stable_end << "\npath_attraction=" << o.path_attraction
     << "\nbounded_extrapolation=" << o.bounded_extrapolation << "\nlocal_speed_cap=" << o.local_speed_cap
-    << "\npolar_blend=" << o.polar_blend << "\nstate_unit=" << o.state_unit << "\noutput_unit=" << o.output_unit
-    << "\ncontext_radius=" << o.context_radius << "\ndemo_samples=" << train.demo_samples << "\nframings=";
+    << "\nstate_unit=" << o.state_unit << "\noutput_unit=" << o.output_unit << "\ncontext_radius=" << o.context_radius
+    << "\ndemo_samples=" << train.demo_samples << "\nframings=";
   const auto fr = o.effective_framings();
   for (std::size_t f = 0; f < fr.size(); ++f)
     for (std::size_t j = 0; j < fr[f].size(); ++j)

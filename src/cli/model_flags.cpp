@@ -79,11 +79,6 @@ void add_model_flags(CLI::App& app, Options& o) {
                "Scale each framing's prediction down to the largest speed of its local samples where it is faster "
                "(--no-local-speed-cap: the paper's GMR alone)")
       ->default_str(o.local_speed_cap ? "true" : "false");
-  app.add_flag("--polar-blend,!--no-polar-blend", o.polar_blend,
-               "Blend the framings' speeds and directions apart: the weighted mean speed along the weighted mean "
-               "direction, so framings that point apart do not cancel into a stall (--no-polar-blend: the paper's "
-               "weighted mean of the predictions)")
-      ->default_str(o.polar_blend ? "true" : "false");
   app.add_option("--context-radius", o.context_radius,
                  "Local sets only from samples whose context (the dimensions in every framing; the arm: the "
                  "object) lies within this distance of the query's [raw units]; 0: off (the paper)")

@@ -201,7 +201,6 @@ struct Model::Impl {
   double goal_spread(int f, int num_demos, double unit) const;
   void apply_goal_consistency(Prediction& out);
   Status blend(Prediction& out) const;
-  void polar_mean(Prediction& out) const;
 
   Options opt;
   std::vector<std::vector<int>> framings;
@@ -763,31 +762,7 @@ Status Model::Impl::blend(Prediction& out) const {
     for (int i = 0; i < od; ++i) out.mean[ix(i)] += fr.weight * fr.prediction[ix(i)];
   }
   for (int i = 0; i < od * od; ++i) out.covariance[ix(i)] /= wsum;
-  if (opt.polar_blend) polar_mean(out);
   return Status::kOk;
-}
-
-// Options::polar_blend: out.mean replaced by sum(w_f |y_f|) along the unit vector of
-// sum(w_f y_f / |y_f|), the weights already normalised; a framing that asks no motion (|y_f| = 0)
-// adds to the speed's mean only. Where the directions cancel, the paper's mean stays.
-void Model::Impl::polar_mean(Prediction& out) const {
-  std::array<double, kMaxOutputDim> direction{};
-  double speed = 0.0;
-  for (std::size_t f = 0; f < framings.size(); ++f) {
-    const FramingResult& fr = out.framings[f];
-    if (!fr.ok) continue;
-    double norm = 0.0;
-    for (int i = 0; i < od; ++i) norm += fr.prediction[ix(i)] * fr.prediction[ix(i)];
-    norm = std::sqrt(norm);
-    speed += fr.weight * norm;
-    if (norm > 0.0)
-      for (int i = 0; i < od; ++i) direction[ix(i)] += fr.weight * fr.prediction[ix(i)] / norm;
-  }
-  double length = 0.0;
-  for (int i = 0; i < od; ++i) length += direction[ix(i)] * direction[ix(i)];
-  length = std::sqrt(length);
-  if (!(length > 1e-9)) return;
-  for (int i = 0; i < od; ++i) out.mean[ix(i)] = speed * direction[ix(i)] / length;
 }
 
 Model::Model(const Options& options) : impl_(new Impl(options)) {}

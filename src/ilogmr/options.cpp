@@ -108,8 +108,6 @@ void check_weights_and_store(const Options& o) {
   if (o.capacity < 1 || o.capacity > static_cast<std::size_t>(std::numeric_limits<std::uint32_t>::max()))
     fail("capacity", "in [1, 2^32 - 1]" + got(o.capacity));
   if (o.brute_force_tail < 0) fail("brute_force_tail", ">= 0" + got(o.brute_force_tail));
-  if (o.polar_blend && o.output_dim < 2)
-    fail("polar_blend", "false when output_dim < 2 (a speed and a direction need a vector output)" + got(o.output_dim));
 }
 
 }  // namespace

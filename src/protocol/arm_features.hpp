@@ -43,7 +43,6 @@ inline Options model_options() {
   o.stable_end = true;       // every framing conditions on hand - frame, whose rate is the hand velocity
   o.path_attraction = true;  // the same framings
   o.local_speed_cap = true;
-  o.polar_blend = true;  // the output is the hand's velocity
   o.bounded_extrapolation = true;
   o.state_unit = kStateUnit;
   o.output_unit = kOutputUnit;

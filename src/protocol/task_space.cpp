@@ -200,7 +200,6 @@ Options TaskSpace::model_options() const {
   o.stable_end = true;       // see Options::stable_end: own vectors "controlled - frame"
   o.path_attraction = true;  // the same framings
   o.local_speed_cap = true;
-  o.polar_blend = true;
   o.bounded_extrapolation = true;
   o.state_unit = arm::kStateUnit;  // metres and m/s, as the arm's
   o.output_unit = arm::kOutputUnit;

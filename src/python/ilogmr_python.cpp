@@ -269,8 +269,6 @@ void bind_options(py::module_& m) {
         "every output dimension standardized by this fixed scale, raw units; 0: the data's per dimension");
   field(cls, "local_speed_cap", &ilogmr::Options::local_speed_cap,
         "each framing's prediction at most as fast as its fastest local sample");
-  field(cls, "polar_blend", &ilogmr::Options::polar_blend,
-        "blend the framings' speeds and directions apart (the weighted mean speed along the weighted mean direction)");
   field(cls, "context_radius", &ilogmr::Options::context_radius, "context gate of the local sets, raw units; 0: off");
   field(cls, "capacity", &ilogmr::Options::capacity, "most samples stored");
   field(cls, "brute_force_tail", &ilogmr::Options::brute_force_tail, "newest samples scanned before a rebuild");

@@ -35,7 +35,7 @@ def test_arm_state_and_options_are_the_cxx_arm_ones():
     o = ilogmr.arm_options()
     assert (o.state_dim, o.output_dim) == (8, 2)
     assert o.framings == [[0, 1, 6, 7], [2, 3, 6, 7], [4, 5, 6, 7]]
-    assert o.stable_end and o.path_attraction and o.local_speed_cap and o.polar_blend
+    assert o.stable_end and o.path_attraction and o.local_speed_cap
     assert ilogmr.Options(state_dim=8, output_dim=2).framings != o.framings  # not the library's defaults
 
 

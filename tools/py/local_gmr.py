@@ -424,7 +424,6 @@ class ExactModel:
         self.path_attraction = cfg.get("path_attraction", "0") == "1"  # Options::path_attraction
         self.speed_cap = cfg.get("local_speed_cap", "0") == "1"  # Options::local_speed_cap
         self.bounded = cfg.get("bounded_extrapolation", "0") == "1"  # Options::bounded_extrapolation
-        self.polar = cfg.get("polar_blend", "0") == "1"  # Options::polar_blend
         self.context = shared if self.radius > 0 else []
 
     def _framing(self, i, zq):
@@ -538,14 +537,7 @@ class ExactModel:
                 s = [self._goal_spread(i, pooled) for i, r in enumerate(out) if r is not None]
                 w = w / (self.goal_floor + np.array(s)) ** 2
         w /= w.sum()
-        mean = sum(wi * r[0] for wi, r in zip(w, res))
-        if self.polar:  # Options::polar_blend: the mean speed along the mean direction
-            speed = np.array([np.linalg.norm(r[0]) for r in res])
-            direction = sum(wi * r[0] / s for wi, r, s in zip(w, res, speed) if s > 0)
-            length = np.linalg.norm(direction)
-            if length > 1e-9:
-                mean = float(w @ speed) * direction / length
-        return mean
+        return sum(wi * r[0] for wi, r in zip(w, res))
 
 
 def predict_fold(data, fold, n_folds, n_neighbors, n_components, max_queries=0, progress=None, seed=0,

@@ -133,16 +133,6 @@ struct Options {
   //! arm's (arm::model_options) and task spaces' true.
   //! DEVIATION from the paper, see src/ilogmr/README.md#local-speed-cap
   bool local_speed_cap = false;
-  //! Polar blend (step vii): the blended prediction's speed is the weighted mean of the framings'
-  //! speeds, sum(w_f |y_f|), and its direction the weighted mean of their directions,
-  //! sum(w_f y_f / |y_f|) normalised; where those directions cancel (their weighted mean shorter
-  //! than 1e-9), the paper's sum(w_f y_f). The paper's mean of the vectors lets framings that point
-  //! apart cancel into a speed none of them asks for, and gives a fast framing a say beyond its
-  //! weight over a slow one: a hand that stalls where no demonstration stopped. For outputs that are
-  //! a velocity (output_dim >= 2); the covariance is weight-averaged either way. Default false; the
-  //! arm's (arm::model_options) and task spaces' true.
-  //! DEVIATION from the paper, see src/ilogmr/README.md#polar-blend
-  bool polar_blend = false;
   //! [raw units of the state] Units: when > 0, every state dimension is standardized by this one
   //! scale (its mean still the data's) instead of by its own standard deviation over the store,
   //! and with output_unit > 0 every output dimension by that one. The scales then do not move with
