@@ -106,7 +106,7 @@ Run rollout(Model& m, const scene::Vec2& start, const scene::Vec2& object, const
 void Tally::add(const metrics::Evaluation& e, const Run& r) {
   ++runs;
   ok += e.success;
-  buzzing += e.reversals >= 10;
+  buzzing += e.reversals >= metrics::kBuzzingReversals;
   err += e.error;
   for (std::size_t f = 0; f < w.size(); ++f) w[f] += r.mean_weight[f];
 }

@@ -58,7 +58,7 @@ Run rollout(Model& m, const scene::Vec2& start, const scene::Vec2& object, const
 //! Sums of evaluations of one task and condition.
 struct Tally {
   int runs = 0, ok = 0;
-  int buzzing = 0;  //!< [-] runs with 10 or more reversals (metrics::Evaluation::reversals)
+  int buzzing = 0;  //!< [-] runs that buzz (metrics::kBuzzingReversals)
   double err = 0.0;
   std::array<double, kMaxFramings> w{};
   void add(const metrics::Evaluation& e, const Run& r);

@@ -139,7 +139,7 @@ Aggregate aggregate(const std::vector<const RunResult*>& rs) {
   for (const RunResult* r : rs) {
     err.push_back(r->eval.error);
     ok += r->eval.success ? 1 : 0;
-    a.buzzing += r->eval.reversals >= kBuzzingReversals ? 1 : 0;
+    a.buzzing += r->eval.reversals >= mt::kBuzzingReversals ? 1 : 0;
     for (const auto& w : r->data.weights) {
       for (std::size_t f = 0; f < wsum.size(); ++f) wsum[f] += w[f];
       ++wn;

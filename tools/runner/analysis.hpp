@@ -79,14 +79,11 @@ struct ExperimentRecord {
 };
 
 //! Aggregate of a set of runs.
-//! A run buzzes when its hand turns back on its previous step on this many ticks or more.
-inline constexpr int kBuzzingReversals = 10;
-
 struct Aggregate {
   int runs = 0;
   double success_rate = 0.0;  //!< [-]
   metrics::Summary error;     //!< [-] metrics::Evaluation::error
-  //! [-] runs whose hand turned back on itself on 10 or more ticks (metrics::Evaluation::reversals)
+  //! [-] runs that buzz (metrics::kBuzzingReversals or more metrics::Evaluation::reversals)
   int buzzing = 0;
   std::array<double, 4> mean_weight{};  //!< [-] framing weights averaged over every status received
   int num_framings = 0;

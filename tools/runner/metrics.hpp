@@ -133,6 +133,9 @@ struct Evaluation {
   int reversals = 0;
 };
 
+//! A run buzzes when it has this many Evaluation::reversals or more.
+inline constexpr int kBuzzingReversals = 10;
+
 //! Evaluation::reversals of a path sampled at times t (same length; shorter paths: 0).
 int count_reversals(const std::vector<double>& t, const Path& hand, double min_speed);
 

@@ -242,7 +242,7 @@ void md_tasks(std::ostream& md, const ExperimentRecord& rec, const Results& r) {
   }
   md << "\nRuns buzzing: reproductions whose hand turned back on its previous step (cos < -0.5, both steps "
         "at least "
-     << fmt("%.2f", rec.config.criteria.reversal_min_speed) << " m/s) on " << kBuzzingReversals
+     << fmt("%.2f", rec.config.criteria.reversal_min_speed) << " m/s) on " << mt::kBuzzingReversals
      << " or more ticks (runs.csv: reversals): a command that flips tick by tick. Not a success criterion.\n";
 }
 
