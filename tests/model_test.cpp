@@ -968,9 +968,11 @@ TEST(ModelStableEnd, TurnsARecedingPredictionToTheDemonstratedRate) {
 
 // The same scene, queried behind the starts and beside the lines, where the GMR already approaches
 // the goal but more slowly than the local samples' rate asks: the stable end keeps its direction and
-// speeds it up by k = min(rate |e|^2 / -e . y, max(1, max_i |y_i| / |y|)). Both bounds must be met
-// among the queries: the rate where it is within the local speeds, the fastest local sample where not.
-TEST(ModelStableEnd, SpeedsAnApproachingPredictionUpAlongItselfAtMostToTheLocalSpeeds) {
+// brings its speed to the demonstrated approach speed from there, min(rate |e|, max_i |y_i|), never
+// slowing it. Both bounds must be met among the queries: rate |e| where it is within the local
+// speeds (near the goal: a slow prediction is not blown up to the local top speed), the fastest
+// local sample where not.
+TEST(ModelStableEnd, BringsASlowApproachAlongItselfToTheDemonstratedApproachSpeed) {
   StableEndScene scene;
   const GoalScene& g = scene.g;
   Model &on = scene.on, &off = scene.off;
@@ -999,9 +1001,9 @@ TEST(ModelStableEnd, SpeedsAnApproachingPredictionUpAlongItselfAtMostToTheLocalS
       const double* y0 = b.framings[f].prediction.data();
       const double ey = e[0] * y0[0] + e[1] * y0[1], ee = e[0] * e[0] + e[1] * e[1];
       if (!(ey < 0.0 && ey + rate * ee > 0.0)) continue;  // receding, or fast enough: other tests
-      const double k_rate = rate * ee / -ey, k_speed = std::max(1.0, vmax / std::hypot(y0[0], y0[1]));
-      const double k = std::min(k_rate, k_speed);
-      (k_rate < k_speed ? by_rate : by_speed) += 1;
+      const double at_rate = rate * std::sqrt(ee);
+      const double k = std::max(1.0, std::min(at_rate, vmax) / std::hypot(y0[0], y0[1]));
+      (at_rate < vmax ? by_rate : by_speed) += 1;
       const double* y1 = a.framings[f].prediction.data();
       for (int i = 0; i < 2; ++i) EXPECT_NEAR(y1[i], k * y0[i], 1e-9 * (1 + std::abs(y0[i])));
       EXPECT_NEAR(a.framings[f].stable_end_rate, rate, 1e-9 * rate);

@@ -586,9 +586,10 @@ void Model::Impl::path_attraction(int f, const double* xq, FramingResult& fr) co
 // conditioning dimensions (g_i the newest visible sample of row i's demonstration) and y_i; where
 // the approach -e_i . y_i makes at least 90 % of sum |e_i . y_i|, rate = sum(-e_i . y_i) /
 // sum |e_i|^2, and the prediction y_f at x_q, with e = x_q - g_f (g_f the mean of the g_i), is
-// held to e . y_f <= -rate |e|^2: where y_f approaches already (e . y_f < 0), by speeding it up in
-// its own direction, no faster than the fastest local sample (the path attraction's direction
-// kept); where it does not, by moving it along e just enough.
+// held to e . y_f <= -rate |e|^2: where y_f approaches already (e . y_f < 0) but too slowly, by
+// speeding it up in its own direction (the path attraction's kept) to rate |e|, the speed at which
+// the local demonstrations approach from |e| (no faster than the fastest local sample); where it
+// does not approach, by moving it along e just enough.
 void Model::Impl::stable_end(int f, const double* xq, FramingResult& fr) const {
   const std::size_t fu = ix(f);
   const int cnt = ws.knn_count[fu];
@@ -630,8 +631,8 @@ void Model::Impl::stable_end(int f, const double* xq, FramingResult& fr) const {
   }
   const double excess = ey + rate * ee;
   if (!(ee > 0.0) || !(excess > 0.0) || !std::isfinite(excess)) return;
-  if (ey < 0.0) {  // approaching too slowly: faster along y_f, up to the local samples' top speed
-    const double k = std::min(rate * ee / -ey, std::max(1.0, std::sqrt(vmax2 / yy)));
+  if (ey < 0.0) {  // approaching too slowly: along y_f at the demonstrated approach speed rate |e|
+    const double k = std::sqrt(std::max(1.0, std::min(vmax2, rate * rate * ee) / yy));
     for (int r = 0; r < od; ++r) fr.prediction[ix(r)] *= k;
   } else {
     for (int r = 0; r < od; ++r) fr.prediction[ix(r)] -= excess / ee * e[ix(r)];
