@@ -495,8 +495,9 @@ class ExactModel:
     def _stable_end(self, own, rows, y):
         """Options::stable_end: where >= 90 % of sum |e_i . y_i| (e_i = x_i - its demonstration's
         goal, in the conditioning dims) is approach, y is held to e . y <= -rate |e|^2 (e = x_q - mean
-        goal, rate = sum(-e_i . y_i) / sum |e_i|^2): an approaching y sped up along itself, at most
-        to the fastest local sample; a receding one moved along e just enough."""
+        goal, rate = sum(-e_i . y_i) / sum |e_i|^2): an approaching y sped up along itself to rate |e|
+        (the demonstrated approach speed from there), at most to the fastest local sample; a
+        receding one moved along e just enough."""
         goals = self.train[self.goal_row[rows]][:, own]
         e = self.train[rows][:, own] - goals
         ey = (e * self.train[rows, self.sd:]).sum(1)
@@ -510,7 +511,7 @@ class ExactModel:
             return y
         if eq @ y < 0:
             vmax = np.sqrt((self.train[rows, self.sd:] ** 2).sum(1).max())
-            return y * min(rate * (eq @ eq) / -(eq @ y), max(1.0, vmax / np.sqrt(y @ y)))
+            return y * max(1.0, min(rate * np.sqrt(eq @ eq), vmax) / np.sqrt(y @ y))
         return y - excess / (eq @ eq) * eq
 
     def _goal_spread(self, i, pooled):

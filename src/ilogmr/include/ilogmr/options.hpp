@@ -97,10 +97,11 @@ struct Options {
   double framing_goal_floor = 0.01;
   //! Stable end: where the demonstrations of a framing's local set all move toward their goals
   //! (their last samples; at least 90 % of the sum of |(x - g) . y| is approach), the framing's
-  //! prediction approaches the goal g_f (their mean) at least at the rate they do (the least-squares
-  //! rate of their samples): a control-Lyapunov condition (x - g_f) . y <= -rate |x - g_f|^2, met by
-  //! speeding y up along itself where it approaches already (at most to the fastest local sample),
-  //! else by the least change of y along x - g_f. For framings whose GMR conditions on output_dim
+  //! prediction is held to approach the goal g_f (their mean) as they do (rate: the least-squares
+  //! rate of their samples): where (x - g_f) . y > -rate |x - g_f|^2 (a control-Lyapunov condition),
+  //! y is sped up along itself where it approaches already (to rate |x - g_f|, the demonstrated
+  //! approach speed from there, at most the fastest local sample), else moved along x - g_f just
+  //! enough to meet the condition. For framings whose GMR conditions on output_dim
   //! dimensions that are the controlled point relative to the framing's frame, so that y is their
   //! rate (on the arm and in task spaces: hand - frame, y the hand velocity); other framings are
   //! left alone. Needs demonstration ids, like goal_consistency. Default false; the arm's
