@@ -51,7 +51,8 @@ void add_model_flags(CLI::App& app, Options& o) {
       ->capture_default_str();
   app.add_flag("--stable-end,!--no-stable-end", o.stable_end,
                "Where a framing's local demonstrations all move toward their goals, its prediction approaches "
-               "their mean goal at least at their rate (--no-stable-end: the paper's GMR alone)")
+               "their mean goal as they do: a slow approach sped up to their approach speed there, a receding "
+               "prediction turned toward the goal (--no-stable-end: the paper's GMR alone)")
       ->default_str(o.stable_end ? "true" : "false");
   app.add_flag("--path-attraction,!--no-path-attraction", o.path_attraction,
                "Pull each framing's prediction, across its direction, toward the demonstrated path near the query "

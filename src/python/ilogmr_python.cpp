@@ -258,7 +258,7 @@ void bind_options(py::module_& m) {
   field(cls, "goal_consistency", &ilogmr::Options::goal_consistency, "weigh framings by their demonstrations' goals");
   field(cls, "framing_goal_floor", &ilogmr::Options::framing_goal_floor,
         "floor of the goal spread, in its unit (the RMS standard deviation of the framings' conditioning dimensions)");
-  field(cls, "stable_end", &ilogmr::Options::stable_end, "approach the local demonstrations' goal at their rate");
+  field(cls, "stable_end", &ilogmr::Options::stable_end, "approach the local demonstrations' goal as they do");
   field(cls, "path_attraction", &ilogmr::Options::path_attraction,
         "pull each framing's prediction across its direction toward the nearest demonstrated path");
   field(cls, "bounded_extrapolation", &ilogmr::Options::bounded_extrapolation,
